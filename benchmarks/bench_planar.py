@@ -36,8 +36,12 @@ from selfright.morphology import sagittal_section  # noqa: E402
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=3, help="timed runs of the fast sweep")
-    parser.add_argument("--reference-cells", type=int, default=6,
-                        help="cells timed with the plain reference (scaled to the full grid)")
+    parser.add_argument(
+        "--reference-cells",
+        type=int,
+        default=6,
+        help="cells timed with the plain reference (scaled to the full grid)",
+    )
     args = parser.parse_args()
     if hasattr(os, "sched_setaffinity"):
         os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})  # one core
@@ -66,8 +70,11 @@ def main() -> None:
 
     # Reference cells spread over the grid: eps from both ends and the middle, mu extremes.
     n = max(1, args.reference_cells)
-    picks = [(i, j) for i in np.linspace(0, len(eps) - 1, (n + 1) // 2).round().astype(int)
-             for j in (0, len(mus) - 1)][:n]
+    picks = [
+        (i, j)
+        for i in np.linspace(0, len(eps) - 1, (n + 1) // 2).round().astype(int)
+        for j in (0, len(mus) - 1)
+    ][:n]
     ref_times, worst = [], 0.0
     for i, j in picks:
         cell = m.replace(eps=float(eps[i]), mu=float(mus[j]))
@@ -77,18 +84,27 @@ def main() -> None:
         ref_times.append(time.perf_counter() - t0)
         want = math.nan if rr["theta_req"] is None else rr["theta_req"]
         same_nan = math.isnan(want) == math.isnan(sweep.theta_req[i, j])
-        worst = max(worst, 0.0 if math.isnan(want) and same_nan else
-                    (math.inf if not same_nan else abs(want - sweep.theta_req[i, j])),
-                    abs(rr["dz_min"] - sweep.dz_min[i, j]),
-                    abs(rr["dz_shell"] - sweep.dz_shell[i, j]))
+        worst = max(
+            worst,
+            0.0
+            if math.isnan(want) and same_nan
+            else (math.inf if not same_nan else abs(want - sweep.theta_req[i, j])),
+            abs(rr["dz_min"] - sweep.dz_min[i, j]),
+            abs(rr["dz_shell"] - sweep.dz_shell[i, j]),
+        )
     n_cells = len(eps) * len(mus)
     ref_full = statistics.mean(ref_times) * n_cells
     fast = min(fast_times)
     doc = {
         "benchmark": "planar Fig. 9 sweep (SPEC 3.7)",
-        "grid": {"eps": [float(eps[0]), float(eps[-1]), len(eps)], "mu": mus.tolist(),
-                 "theta_wing_deg": [0.0, 180.0, 0.25], "n_wing_angles": len(grid),
-                 "n_arc": planar.DEFAULT_N_ARC, "cells": n_cells},
+        "grid": {
+            "eps": [float(eps[0]), float(eps[-1]), len(eps)],
+            "mu": mus.tolist(),
+            "theta_wing_deg": [0.0, 180.0, 0.25],
+            "n_wing_angles": len(grid),
+            "n_arc": planar.DEFAULT_N_ARC,
+            "cells": n_cells,
+        },
         "cores": 1,
         "fast_sweep_s": fast,
         "fast_sweep_runs_s": fast_times,

@@ -59,8 +59,10 @@ def main() -> None:
     thetas = np.linspace(40, 70, 7) * DEG
     omegas = np.linspace(25, 125, 5) * DEG
     cells = [(th, w) for th in thetas for w in omegas]
-    specs = [R.TrialSpec(th, th, w, w, k, R.Variation(), th / w + 1.5)
-             for k, (th, w) in enumerate(cells[i % len(cells)] for i in range(args.trials))]
+    specs = [
+        R.TrialSpec(th, th, w, w, k, R.Variation(), th / w + 1.5)
+        for k, (th, w) in enumerate(cells[i % len(cells)] for i in range(args.trials))
+    ]
     t0 = time.perf_counter()
     batch = R.run_trials(m, specs, n_threads=args.threads)
     batch_wall = time.perf_counter() - t0

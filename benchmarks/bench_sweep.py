@@ -41,8 +41,9 @@ from selfright.sim.model import DEFAULT_OPTIONS, build_model
 TARGETS_S = {"symmetric": 5.0, "asymmetric": 20.0}
 
 
-def raw_step_time(config: experiments.ExperimentConfig, t_end: np.ndarray, every: int
-                  ) -> tuple[float, int]:
+def raw_step_time(
+    config: experiments.ExperimentConfig, t_end: np.ndarray, every: int
+) -> tuple[float, int]:
     """Mean wall time of one plain ``mj_step`` (s) over every ``every``-th trial, and the number
     of steps replayed. ``t_end`` (s), shape (n_trials,): how long the sweep simulated each."""
     m = config.morphology
@@ -66,8 +67,9 @@ def raw_step_time(config: experiments.ExperimentConfig, t_end: np.ndarray, every
     return total_s / max(total_steps, 1), total_steps
 
 
-def measure(config: experiments.ExperimentConfig, runner: runners.Runner, raw_every: int,
-            workers: int) -> dict[str, object]:
+def measure(
+    config: experiments.ExperimentConfig, runner: runners.Runner, raw_every: int, workers: int
+) -> dict[str, object]:
     """Run ``config`` into a fresh folder and compare with raw stepping."""
     with tempfile.TemporaryDirectory() as d:
         res = runners.run_sweep(config, Path(d) / "sweep", runner)
@@ -107,8 +109,11 @@ def main(argv: list[str] | None = None) -> dict[str, object]:
     agrid: dict[str, object] = {}
     if args.quick:
         grid = {"theta_wing": [40 * DEG, 70 * DEG], "omega_wing": [25 * DEG, 125 * DEG]}
-        agrid = {"theta_left": [25 * DEG, 70 * DEG], "theta_right": [25 * DEG, 70 * DEG],
-                 "trials_per_cell": 2}
+        agrid = {
+            "theta_left": [25 * DEG, 70 * DEG],
+            "theta_right": [25 * DEG, 70 * DEG],
+            "trials_per_cell": 2,
+        }
     configs = {
         "symmetric_robot-83g": experiments.symmetric(m83, **grid),
         "symmetric_robot-100g": experiments.symmetric(m100, **grid),
@@ -117,12 +122,14 @@ def main(argv: list[str] | None = None) -> dict[str, object]:
     local = runners.LocalRunner(workers=w)
     results = {name: measure(cfg, local, args.raw_every, w) for name, cfg in configs.items()}
     with tempfile.TemporaryDirectory() as d:
-        dask = runners.run_sweep(configs["symmetric_robot-83g"], Path(d) / "sweep",
-                                 runners.DaskRunner(local_workers=w))
+        dask = runners.run_sweep(
+            configs["symmetric_robot-83g"], Path(d) / "sweep", runners.DaskRunner(local_workers=w)
+        )
     with tempfile.TemporaryDirectory() as d:
         again = runners.run_sweep(configs["symmetric_robot-83g"], Path(d) / "sweep", local)
-    symmetric_s = (results["symmetric_robot-83g"]["wall_s"]
-                   + results["symmetric_robot-100g"]["wall_s"])
+    symmetric_s = (
+        results["symmetric_robot-83g"]["wall_s"] + results["symmetric_robot-100g"]["wall_s"]
+    )
     asymmetric_s = results["asymmetric_robot-100g"]["wall_s"]
     doc = {
         "benchmark": "sweep",
@@ -135,8 +142,10 @@ def main(argv: list[str] | None = None) -> dict[str, object]:
         "symmetric_both_masses_wall_s": symmetric_s,
         "asymmetric_wall_s": asymmetric_s,
         "targets_s": TARGETS_S,
-        "meets_targets": {"symmetric": symmetric_s < TARGETS_S["symmetric"],
-                          "asymmetric": asymmetric_s < TARGETS_S["asymmetric"]},
+        "meets_targets": {
+            "symmetric": symmetric_s < TARGETS_S["symmetric"],
+            "asymmetric": asymmetric_s < TARGETS_S["asymmetric"],
+        },
         "dask_local_cluster": {
             "sweep": "symmetric_robot-83g",
             "workers": w,

@@ -128,38 +128,159 @@ class FittedParameter:
 
 
 PARAMETERS: tuple[FittedParameter, ...] = (
-    FittedParameter("roll_per_pitch", "morphology", "roll_per_pitch", 1.0, 0.6, 1.4, "-",
-                    "without roll the model never rights (SPEC 8); roll near pitch"),
-    FittedParameter("roll_axis_y", "morphology", "roll_axis_y", 0.0, 0.0, 0.0225, "m",
-                    "from the sagittal plane out to the body's side (w_body / 2)"),
-    FittedParameter("x_hinge", "morphology", "x_hinge", 0.005, -0.005, 0.010, "m",
-                    "near the body's front face: 0.5 cm behind to 1 cm ahead of it"),
-    FittedParameter("z_hinge", "morphology", "z_hinge", 0.025, 0.018, 0.030, "m",
-                    "near the body's top (h_body = 2.5 cm)"),
-    FittedParameter("com_body_x", "morphology", "com_body_x", -0.035, -0.065, -0.010, "m",
-                    "within the 8 cm body, at least 1.5 cm from either end"),
-    FittedParameter("com_body_z", "morphology", "com_body_z", 0.0125, 0.005, 0.020, "m",
-                    "within the 2.5 cm body, at least 0.5 cm from top and bottom"),
-    FittedParameter("friction", "morphology", "friction", 0.8, 0.4, 1.2, "-",
-                    "plastic or metal on rigid flat ground"),
-    FittedParameter("servo_kp", "morphology", "servo_kp", 2.0, 0.5, 5.0, "N m/rad",
-                    "a small hobby servo reaches its stall torque within a few degrees"),
-    FittedParameter("servo_damping", "morphology", "servo_damping", 0.02, 0.002, 0.05,
-                    "N m s/rad", "small hobby servo"),
-    FittedParameter("servo_torque_max", "morphology", "servo_torque_max", 0.25, 0.10, 0.40,
-                    "N m", "small hobby servos stall at 1 to 4 kg cm"),
-    FittedParameter("variation_pitch", "variation", "pitch", 2.0 * DEG, 0.0, 4.0 * DEG, "rad",
-                    "initial pitch scatter"),
-    FittedParameter("variation_roll", "variation", "roll", 2.0 * DEG, 0.0, 4.0 * DEG, "rad",
-                    "initial roll scatter"),
-    FittedParameter("variation_yaw", "variation", "yaw", 5.0 * DEG, 0.0, 10.0 * DEG, "rad",
-                    "initial heading scatter"),
-    FittedParameter("variation_friction_scale", "variation", "friction_scale", 0.1, 0.0, 0.2,
-                    "-", "relative friction scatter"),
-    FittedParameter("variation_delay", "variation", "delay", 0.02, 0.0, 0.04, "s",
-                    "servo start delay"),
-    FittedParameter("variation_speed_scale", "variation", "speed_scale", 0.05, 0.0, 0.1, "-",
-                    "relative servo speed scatter"),
+    FittedParameter(
+        "roll_per_pitch",
+        "morphology",
+        "roll_per_pitch",
+        1.0,
+        0.6,
+        1.4,
+        "-",
+        "without roll the model never rights (SPEC 8); roll near pitch",
+    ),
+    FittedParameter(
+        "roll_axis_y",
+        "morphology",
+        "roll_axis_y",
+        0.0,
+        0.0,
+        0.0225,
+        "m",
+        "from the sagittal plane out to the body's side (w_body / 2)",
+    ),
+    FittedParameter(
+        "x_hinge",
+        "morphology",
+        "x_hinge",
+        0.005,
+        -0.005,
+        0.010,
+        "m",
+        "near the body's front face: 0.5 cm behind to 1 cm ahead of it",
+    ),
+    FittedParameter(
+        "z_hinge",
+        "morphology",
+        "z_hinge",
+        0.025,
+        0.018,
+        0.030,
+        "m",
+        "near the body's top (h_body = 2.5 cm)",
+    ),
+    FittedParameter(
+        "com_body_x",
+        "morphology",
+        "com_body_x",
+        -0.035,
+        -0.065,
+        -0.010,
+        "m",
+        "within the 8 cm body, at least 1.5 cm from either end",
+    ),
+    FittedParameter(
+        "com_body_z",
+        "morphology",
+        "com_body_z",
+        0.0125,
+        0.005,
+        0.020,
+        "m",
+        "within the 2.5 cm body, at least 0.5 cm from top and bottom",
+    ),
+    FittedParameter(
+        "friction",
+        "morphology",
+        "friction",
+        0.8,
+        0.4,
+        1.2,
+        "-",
+        "plastic or metal on rigid flat ground",
+    ),
+    FittedParameter(
+        "servo_kp",
+        "morphology",
+        "servo_kp",
+        2.0,
+        0.5,
+        5.0,
+        "N m/rad",
+        "a small hobby servo reaches its stall torque within a few degrees",
+    ),
+    FittedParameter(
+        "servo_damping",
+        "morphology",
+        "servo_damping",
+        0.02,
+        0.002,
+        0.05,
+        "N m s/rad",
+        "small hobby servo",
+    ),
+    FittedParameter(
+        "servo_torque_max",
+        "morphology",
+        "servo_torque_max",
+        0.25,
+        0.10,
+        0.40,
+        "N m",
+        "small hobby servos stall at 1 to 4 kg cm",
+    ),
+    FittedParameter(
+        "variation_pitch",
+        "variation",
+        "pitch",
+        2.0 * DEG,
+        0.0,
+        4.0 * DEG,
+        "rad",
+        "initial pitch scatter",
+    ),
+    FittedParameter(
+        "variation_roll",
+        "variation",
+        "roll",
+        2.0 * DEG,
+        0.0,
+        4.0 * DEG,
+        "rad",
+        "initial roll scatter",
+    ),
+    FittedParameter(
+        "variation_yaw",
+        "variation",
+        "yaw",
+        5.0 * DEG,
+        0.0,
+        10.0 * DEG,
+        "rad",
+        "initial heading scatter",
+    ),
+    FittedParameter(
+        "variation_friction_scale",
+        "variation",
+        "friction_scale",
+        0.1,
+        0.0,
+        0.2,
+        "-",
+        "relative friction scatter",
+    ),
+    FittedParameter(
+        "variation_delay", "variation", "delay", 0.02, 0.0, 0.04, "s", "servo start delay"
+    ),
+    FittedParameter(
+        "variation_speed_scale",
+        "variation",
+        "speed_scale",
+        0.05,
+        0.0,
+        0.1,
+        "-",
+        "relative servo speed scatter",
+    ),
 )
 """The parameters of SPEC 8's calibration, their starting values and their bounds."""
 
@@ -339,8 +460,9 @@ def trial_motion(result: TrialResult, m: Morphology, cell: int) -> TrialMotion:
     t = result.series.t
     spec, sample = result.spec, result.sample
     angle_err, speed_err, sat = 0.0, 0.0, 0.0
-    for i, (theta, omega) in enumerate(((spec.theta_left, spec.omega_left),
-                                        (spec.theta_right, spec.omega_right))):
+    for i, (theta, omega) in enumerate(
+        ((spec.theta_left, spec.omega_left), (spec.theta_right, spec.omega_right))
+    ):
         if theta <= 0.0:
             continue
         t0 = sample.delay[i]
@@ -360,12 +482,20 @@ def trial_motion(result: TrialResult, m: Morphology, cell: int) -> TrialMotion:
         theta_b = trial_analysis.theta_body(result.series.quat)
         reached = np.nonzero(theta_b >= 85.0 * DEG)[0]
         if reached.size:
-            after = theta_b[reached[0]:]
+            after = theta_b[reached[0] :]
             rebounded = bool(np.any(after < float(theta_b[-1]) - REBOUND))
         else:
             rebounded = False
-    return TrialMotion(cell, metrics.outcome, metrics.theta_body_start, metrics.theta_body_final,
-                       rebounded, angle_err, speed_err, sat)
+    return TrialMotion(
+        cell,
+        metrics.outcome,
+        metrics.theta_body_start,
+        metrics.theta_body_final,
+        rebounded,
+        angle_err,
+        speed_err,
+        sat,
+    )
 
 
 # ---------------------------------------------------------------------------------------------
@@ -434,8 +564,10 @@ class _Measures:
 
 def _measure(summary: SweepSummary, motions: Sequence[TrialMotion]) -> _Measures:
     if tuple(summary.grid_keys) != ("theta_wing", "omega_wing"):
-        raise InputError("calibration needs a symmetric-protocol summary "
-                         f"(grid theta_wing x omega_wing), got {summary.grid_keys}")
+        raise InputError(
+            "calibration needs a symmetric-protocol summary "
+            f"(grid theta_wing x omega_wing), got {summary.grid_keys}"
+        )
     theta, omega, p = summary.grid("p_right")
     tol = 1e-9
     never = theta <= NEVER_THETA + tol
@@ -474,17 +606,33 @@ def _measure(summary: SweepSummary, motions: Sequence[TrialMotion]) -> _Measures
         if v.size >= 2:
             spread.append(float((v.max() - v.min()) / v.mean()))
     ok = [mo for mo in motions if mo.outcome == "success"]
-    start = (float(np.mean([mo.theta_body_start for mo in ok]))
-             if ok and all(mo.theta_body_start is not None for mo in ok) else None)
-    end = (float(np.mean([mo.theta_body_final for mo in ok]))
-           if ok and all(mo.theta_body_final is not None for mo in ok) else None)
+    start = (
+        float(np.mean([mo.theta_body_start for mo in ok]))
+        if ok and all(mo.theta_body_start is not None for mo in ok)
+        else None
+    )
+    end = (
+        float(np.mean([mo.theta_body_final for mo in ok]))
+        if ok and all(mo.theta_body_final is not None for mo in ok)
+        else None
+    )
     sd = summary.values("t_right_sd")
     return _Measures(
-        theta=theta, omega=omega, p=p,
-        never_mean=mean_of(p[never]), first_right=first_right,
+        theta=theta,
+        omega=omega,
+        p=p,
+        never_mean=mean_of(p[never]),
+        first_right=first_right,
         always_mean=None if (m := mean_of(p[always])) is None else 1.0 - m,
-        last_fail=last_fail, band_drops=drops, band_gain=gain, theta_star=theta_star,
-        trends=trends, rise_cv=cv, rise_spread=spread, start=start, end=end,
+        last_fail=last_fail,
+        band_drops=drops,
+        band_gain=gain,
+        theta_star=theta_star,
+        trends=trends,
+        rise_cv=cv,
+        rise_spread=spread,
+        start=start,
+        end=end,
         sd=sd[np.isfinite(sd)],
         n_trials=int(sum(c.n_trials for c in summary.cells)),
         n_errors=int(sum(c.outcomes.get("error", 0) for c in summary.cells)),
@@ -546,8 +694,7 @@ def penalties(summary: SweepSummary, motions: Sequence[TrialMotion] = ()) -> dic
     if ms.rise_cv:
         out["t_rise_inv_omega"] = float(np.mean([_excess(c, RISE_TOLERANCE) for c in ms.rise_cv]))
     if ms.rise_spread:
-        out["t_rise_theta"] = float(np.mean([_excess(r, RISE_TOLERANCE)
-                                             for r in ms.rise_spread]))
+        out["t_rise_theta"] = float(np.mean([_excess(r, RISE_TOLERANCE) for r in ms.rise_spread]))
     if ms.start is not None:
         out["start"] = _excess(abs(ms.start - START_THETA), POSTURE_TOLERANCE)
     if ms.end is not None:
@@ -560,8 +707,11 @@ def penalties(summary: SweepSummary, motions: Sequence[TrialMotion] = ()) -> dic
     return out
 
 
-def objective(summary: SweepSummary, motions: Sequence[TrialMotion] = (),
-              weights: Mapping[str, float] = WEIGHTS) -> float:
+def objective(
+    summary: SweepSummary,
+    motions: Sequence[TrialMotion] = (),
+    weights: Mapping[str, float] = WEIGHTS,
+) -> float:
     """The misfit J_obs = sum_k w_k p_k of an evaluation (module docstring); 0 when every
     weighted observation is met."""
     pen = penalties(summary, motions)
@@ -609,28 +759,53 @@ class ObservationCheck:
         def conv(x: float | None) -> float | None:
             return None if x is None or not math.isfinite(x) else float(x) * f
 
-        return {"key": self.key, "observation": self.observation, "criterion": self.criterion,
-                "value": conv(self.value), "unit": unit, "met": self.met,
-                "margin": conv(self.margin), "detail": self.detail, "weighted": self.weighted}
+        return {
+            "key": self.key,
+            "observation": self.observation,
+            "criterion": self.criterion,
+            "value": conv(self.value),
+            "unit": unit,
+            "met": self.met,
+            "margin": conv(self.margin),
+            "detail": self.detail,
+            "weighted": self.weighted,
+        }
 
 
-def _trend_row(key: str, text: str, pairs: list[tuple[float, float]], along: str
-               ) -> ObservationCheck:
+def _trend_row(
+    key: str, text: str, pairs: list[tuple[float, float]], along: str
+) -> ObservationCheck:
     if not pairs:
-        return ObservationCheck(key, text, f"mean time falls at every step of {along}", None,
-                                "-", None, None, "no two neighbouring cells righted", True)
+        return ObservationCheck(
+            key,
+            text,
+            f"mean time falls at every step of {along}",
+            None,
+            "-",
+            None,
+            None,
+            "no two neighbouring cells righted",
+            True,
+        )
     dec = [(a - b) / a for a, b in pairs]
     worst = float(min(dec))
     n_bad = sum(d <= 0.0 for d in dec)
     return ObservationCheck(
-        key, text, f"mean time falls at every step of {along} (relative decrease > 0)", worst,
-        "-", worst > 0.0, worst,
+        key,
+        text,
+        f"mean time falls at every step of {along} (relative decrease > 0)",
+        worst,
+        "-",
+        worst > 0.0,
+        worst,
         f"smallest relative decrease over {len(dec)} neighbouring pairs; {n_bad} do not fall",
-        True)
+        True,
+    )
 
 
-def observations(summary: SweepSummary, motions: Sequence[TrialMotion] = ()
-                 ) -> list[ObservationCheck]:
+def observations(
+    summary: SweepSummary, motions: Sequence[TrialMotion] = ()
+) -> list[ObservationCheck]:
     """The table of SPEC 8's observations for a symmetric-protocol evaluation.
 
     Parameters
@@ -652,170 +827,424 @@ def observations(summary: SweepSummary, motions: Sequence[TrialMotion] = ()
     has_always = bool(np.any(ms.theta >= ALWAYS_THETA - 1e-9))
     # theta <= 40 deg never rights.
     if not has_never:
-        rows.append(ObservationCheck("never", "theta_wing <= 40 deg: never righted (25-125 "
-                                     "deg/s)", "P_right = 0 in every cell", None, "rad", None,
-                                     None, f"no cell at or below 40 {deg}", True))
+        rows.append(
+            ObservationCheck(
+                "never",
+                "theta_wing <= 40 deg: never righted (25-125 deg/s)",
+                "P_right = 0 in every cell",
+                None,
+                "rad",
+                None,
+                None,
+                f"no cell at or below 40 {deg}",
+                True,
+            )
+        )
     else:
         met = None if ms.never_mean is None else ms.never_mean == 0.0
         fr = ms.first_right
-        rows.append(ObservationCheck(
-            "never", "theta_wing <= 40 deg: never righted (25-125 deg/s)",
-            "P_right = 0 in every cell with theta_wing <= 40 deg; margin: lowest righting "
-            "theta_wing - 40 deg", fr, "rad", met,
-            None if fr is None else fr - NEVER_THETA,
-            "lowest theta_wing with P_right > 0 at any speed" if fr is not None
-            else "the model never rights on this grid", True))
+        rows.append(
+            ObservationCheck(
+                "never",
+                "theta_wing <= 40 deg: never righted (25-125 deg/s)",
+                "P_right = 0 in every cell with theta_wing <= 40 deg; margin: lowest righting "
+                "theta_wing - 40 deg",
+                fr,
+                "rad",
+                met,
+                None if fr is None else fr - NEVER_THETA,
+                "lowest theta_wing with P_right > 0 at any speed"
+                if fr is not None
+                else "the model never rights on this grid",
+                True,
+            )
+        )
     # theta >= 60 deg always rights.
     if not has_always:
-        rows.append(ObservationCheck("always", "theta_wing >= 60 deg: always righted, even at "
-                                     "25 deg/s", "P_right = 1 in every cell", None, "rad", None,
-                                     None, f"no cell at or above 60 {deg}", True))
+        rows.append(
+            ObservationCheck(
+                "always",
+                "theta_wing >= 60 deg: always righted, even at 25 deg/s",
+                "P_right = 1 in every cell",
+                None,
+                "rad",
+                None,
+                None,
+                f"no cell at or above 60 {deg}",
+                True,
+            )
+        )
     else:
         met = None if ms.always_mean is None else ms.always_mean == 0.0
         lf = ms.last_fail
-        rows.append(ObservationCheck(
-            "always", "theta_wing >= 60 deg: always righted, even at 25 deg/s",
-            "P_right = 1 in every cell with theta_wing >= 60 deg; margin: 60 deg - highest "
-            "theta_wing that fails", lf, "rad", met,
-            None if lf is None else ALWAYS_THETA - lf,
-            "highest theta_wing with P_right < 1 at any speed" if lf is not None
-            else "the model rights in every cell", True))
+        rows.append(
+            ObservationCheck(
+                "always",
+                "theta_wing >= 60 deg: always righted, even at 25 deg/s",
+                "P_right = 1 in every cell with theta_wing >= 60 deg; margin: 60 deg - highest "
+                "theta_wing that fails",
+                lf,
+                "rad",
+                met,
+                None if lf is None else ALWAYS_THETA - lf,
+                "highest theta_wing with P_right < 1 at any speed"
+                if lf is not None
+                else "the model rights in every cell",
+                True,
+            )
+        )
     # In between: rights at faster openings, fails at slower ones.
     text = "40 < theta_wing < 60 deg: righted at faster openings, failed at slower ones"
-    crit = "P_right never falls as omega_wing grows, and rises from slowest to fastest at " \
-           "some theta_wing"
+    crit = (
+        "P_right never falls as omega_wing grows, and rises from slowest to fastest at "
+        "some theta_wing"
+    )
     if ms.band_gain is None:
-        rows.append(ObservationCheck("faster", text, crit, None, "-", None, None,
-                                     "no opening strictly between 40 and 60 deg, or one speed",
-                                     True))
+        rows.append(
+            ObservationCheck(
+                "faster",
+                text,
+                crit,
+                None,
+                "-",
+                None,
+                None,
+                "no opening strictly between 40 and 60 deg, or one speed",
+                True,
+            )
+        )
     else:
         drops = ms.band_drops or 0.0
         met = ms.band_gain > 0.0 and drops == 0.0
-        rows.append(ObservationCheck(
-            "faster", text, crit, ms.band_gain, "-", met,
-            ms.band_gain if drops == 0.0 else -drops,
-            f"largest P_right gain from slowest to fastest opening; P_right drops by {drops:g} "
-            "in total as omega_wing grows", True))
+        rows.append(
+            ObservationCheck(
+                "faster",
+                text,
+                crit,
+                ms.band_gain,
+                "-",
+                met,
+                ms.band_gain if drops == 0.0 else -drops,
+                f"largest P_right gain from slowest to fastest opening; P_right drops by {drops:g} "
+                "in total as omega_wing grows",
+                True,
+            )
+        )
     # The boundary moves to smaller theta as omega grows.
     ts = ms.theta_star
     text = "the boundary moves to smaller theta_wing as omega_wing grows"
-    crit = ("boundary theta* (50% crossing of P_right) falls by >= 5 deg from slowest to "
-            "fastest opening, never rising")
+    crit = (
+        "boundary theta* (50% crossing of P_right) falls by >= 5 deg from slowest to "
+        "fastest opening, never rising"
+    )
     excess, rises = _boundary_shift(ts)
     if excess is None:
-        rows.append(ObservationCheck("boundary_moves", text, crit, None, "rad", None, None,
-                                     "needs two openings and two speeds", True))
+        rows.append(
+            ObservationCheck(
+                "boundary_moves",
+                text,
+                crit,
+                None,
+                "rad",
+                None,
+                None,
+                "needs two openings and two speeds",
+                True,
+            )
+        )
     else:
         shift = excess + BOUNDARY_SHIFT
         margin = excess if rises == 0.0 else min(excess, -rises)
-        rows.append(ObservationCheck(
-            "boundary_moves", text, crit, shift, "rad", margin >= 0.0, margin,
-            "theta*(slowest) - theta*(fastest); theta* = "
-            + ", ".join(f"{v / DEG:.1f}" for v in ts) + f" {deg} from slowest to fastest",
-            True))
-    rows.append(_trend_row("t_right_omega", "t_right fell with omega_wing at each theta_wing",
-                           ms.trends["t_right_omega"], "omega_wing"))
-    rows.append(_trend_row("t_right_theta", "t_right fell with theta_wing at each omega_wing",
-                           ms.trends["t_right_theta"], "theta_wing"))
+        rows.append(
+            ObservationCheck(
+                "boundary_moves",
+                text,
+                crit,
+                shift,
+                "rad",
+                margin >= 0.0,
+                margin,
+                "theta*(slowest) - theta*(fastest); theta* = "
+                + ", ".join(f"{v / DEG:.1f}" for v in ts)
+                + f" {deg} from slowest to fastest",
+                True,
+            )
+        )
+    rows.append(
+        _trend_row(
+            "t_right_omega",
+            "t_right fell with omega_wing at each theta_wing",
+            ms.trends["t_right_omega"],
+            "omega_wing",
+        )
+    )
+    rows.append(
+        _trend_row(
+            "t_right_theta",
+            "t_right fell with theta_wing at each omega_wing",
+            ms.trends["t_right_theta"],
+            "theta_wing",
+        )
+    )
     text = "t_rise nearly proportional to 1/omega_wing"
     if ms.rise_cv:
         v = max(ms.rise_cv)
-        rows.append(ObservationCheck(
-            "t_rise_inv_omega", text,
-            f"coefficient of variation of t_rise * omega_wing across speeds <= {RISE_TOLERANCE:g}"
-            " at each theta_wing", v, "-", v <= RISE_TOLERANCE, RISE_TOLERANCE - v,
-            f"largest over {len(ms.rise_cv)} openings", True))
+        rows.append(
+            ObservationCheck(
+                "t_rise_inv_omega",
+                text,
+                f"coefficient of variation of t_rise * omega_wing across speeds <= {RISE_TOLERANCE:g}"
+                " at each theta_wing",
+                v,
+                "-",
+                v <= RISE_TOLERANCE,
+                RISE_TOLERANCE - v,
+                f"largest over {len(ms.rise_cv)} openings",
+                True,
+            )
+        )
     else:
-        rows.append(ObservationCheck("t_rise_inv_omega", text, "needs two righting speeds",
-                                     None, "-", None, None, "no opening rights at two speeds",
-                                     True))
+        rows.append(
+            ObservationCheck(
+                "t_rise_inv_omega",
+                text,
+                "needs two righting speeds",
+                None,
+                "-",
+                None,
+                None,
+                "no opening rights at two speeds",
+                True,
+            )
+        )
     text = "t_rise hardly depended on theta_wing"
     if ms.rise_spread:
         v = max(ms.rise_spread)
-        rows.append(ObservationCheck(
-            "t_rise_theta", text,
-            f"(max - min) / mean of t_rise across theta_wing <= {RISE_TOLERANCE:g} at each "
-            "omega_wing", v, "-", v <= RISE_TOLERANCE, RISE_TOLERANCE - v,
-            f"largest over {len(ms.rise_spread)} speeds", True))
+        rows.append(
+            ObservationCheck(
+                "t_rise_theta",
+                text,
+                f"(max - min) / mean of t_rise across theta_wing <= {RISE_TOLERANCE:g} at each "
+                "omega_wing",
+                v,
+                "-",
+                v <= RISE_TOLERANCE,
+                RISE_TOLERANCE - v,
+                f"largest over {len(ms.rise_spread)} speeds",
+                True,
+            )
+        )
     else:
-        rows.append(ObservationCheck("t_rise_theta", text, "needs two righting openings", None,
-                                     "-", None, None, "no speed rights at two openings", True))
-    rows.append(_trend_row("t_fall_omega", "t_fall fell with omega_wing",
-                           ms.trends["t_fall_omega"], "omega_wing"))
-    rows.append(_trend_row("t_fall_theta", "t_fall fell with theta_wing",
-                           ms.trends["t_fall_theta"], "theta_wing"))
+        rows.append(
+            ObservationCheck(
+                "t_rise_theta",
+                text,
+                "needs two righting openings",
+                None,
+                "-",
+                None,
+                None,
+                "no speed rights at two openings",
+                True,
+            )
+        )
+    rows.append(
+        _trend_row(
+            "t_fall_omega", "t_fall fell with omega_wing", ms.trends["t_fall_omega"], "omega_wing"
+        )
+    )
+    rows.append(
+        _trend_row(
+            "t_fall_theta", "t_fall fell with theta_wing", ms.trends["t_fall_theta"], "theta_wing"
+        )
+    )
     ok = [mo for mo in ms.motions if mo.outcome == "success"]
     for key, text, target, value in (
-            ("start", "successful trials started near theta_body = -80 deg", START_THETA,
-             ms.start),
-            ("end", "successful trials ended at theta_body = +90 deg", END_THETA, ms.end)):
+        ("start", "successful trials started near theta_body = -80 deg", START_THETA, ms.start),
+        ("end", "successful trials ended at theta_body = +90 deg", END_THETA, ms.end),
+    ):
         crit = f"|mean theta_body - ({target / DEG:+.0f} deg)| <= {POSTURE_TOLERANCE / DEG:g} deg"
         if value is None:
-            rows.append(ObservationCheck(key, text, crit, None, "rad", None, None,
-                                         "no righted trial with motion data", True))
+            rows.append(
+                ObservationCheck(
+                    key,
+                    text,
+                    crit,
+                    None,
+                    "rad",
+                    None,
+                    None,
+                    "no righted trial with motion data",
+                    True,
+                )
+            )
         else:
             margin = POSTURE_TOLERANCE - abs(value - target)
-            vals = [getattr(mo, f"theta_body_{'start' if key == 'start' else 'final'}")
-                    for mo in ok]
-            rows.append(ObservationCheck(
-                key, text, crit, value, "rad", margin >= 0.0, margin,
-                f"mean over {len(ok)} righted trials, range {min(vals) / DEG:.1f} to "
-                f"{max(vals) / DEG:.1f} {deg}", True))
+            vals = [
+                getattr(mo, f"theta_body_{'start' if key == 'start' else 'final'}") for mo in ok
+            ]
+            rows.append(
+                ObservationCheck(
+                    key,
+                    text,
+                    crit,
+                    value,
+                    "rad",
+                    margin >= 0.0,
+                    margin,
+                    f"mean over {len(ok)} righted trials, range {min(vals) / DEG:.1f} to "
+                    f"{max(vals) / DEG:.1f} {deg}",
+                    True,
+                )
+            )
     reb = [mo.rebounded for mo in ok if mo.rebounded is not None]
     text = "successful trials often oscillated on impact before settling"
-    crit = (f"share of righted trials whose theta_body drops >= {REBOUND / DEG:g} deg below its "
-            f"final value after reaching 85 deg >= {OSCILLATION_FRACTION:g} (reported only)")
+    crit = (
+        f"share of righted trials whose theta_body drops >= {REBOUND / DEG:g} deg below its "
+        f"final value after reaching 85 deg >= {OSCILLATION_FRACTION:g} (reported only)"
+    )
     if reb:
         v = float(np.mean(reb))
-        rows.append(ObservationCheck("oscillation", text, crit, v, "-", v >= OSCILLATION_FRACTION,
-                                     v - OSCILLATION_FRACTION,
-                                     f"{sum(reb)} of {len(reb)} righted trials rebound", False))
+        rows.append(
+            ObservationCheck(
+                "oscillation",
+                text,
+                crit,
+                v,
+                "-",
+                v >= OSCILLATION_FRACTION,
+                v - OSCILLATION_FRACTION,
+                f"{sum(reb)} of {len(reb)} righted trials rebound",
+                False,
+            )
+        )
     else:
-        rows.append(ObservationCheck("oscillation", text, crit, None, "-", None, None,
-                                     "no righted trial with motion data", False))
-    fail = [mo.theta_body_final for mo in ms.motions
-            if mo.outcome == "failure" and mo.theta_body_final is not None]
+        rows.append(
+            ObservationCheck(
+                "oscillation",
+                text,
+                crit,
+                None,
+                "-",
+                None,
+                None,
+                "no righted trial with motion data",
+                False,
+            )
+        )
+    fail = [
+        mo.theta_body_final
+        for mo in ms.motions
+        if mo.outcome == "failure" and mo.theta_body_final is not None
+    ]
     text = "failed trials settled nearly vertical (theta_body about 0; the study's description)"
-    crit = (f"|mean final theta_body of failed trials| <= {FAILURE_VERTICAL / DEG:g} deg "
-            "(reported only: a rigid model with a front hinge rests pitched about as far as "
-            "the wings)")
+    crit = (
+        f"|mean final theta_body of failed trials| <= {FAILURE_VERTICAL / DEG:g} deg "
+        "(reported only: a rigid model with a front hinge rests pitched about as far as "
+        "the wings)"
+    )
     if fail:
         v = float(np.mean(fail))
-        rows.append(ObservationCheck(
-            "failure_posture", text, crit, v, "rad", abs(v) <= FAILURE_VERTICAL,
-            FAILURE_VERTICAL - abs(v),
-            f"mean over {len(fail)} failed trials, range {min(fail) / DEG:.1f} to "
-            f"{max(fail) / DEG:.1f} {deg}", False))
+        rows.append(
+            ObservationCheck(
+                "failure_posture",
+                text,
+                crit,
+                v,
+                "rad",
+                abs(v) <= FAILURE_VERTICAL,
+                FAILURE_VERTICAL - abs(v),
+                f"mean over {len(fail)} failed trials, range {min(fail) / DEG:.1f} to "
+                f"{max(fail) / DEG:.1f} {deg}",
+                False,
+            )
+        )
     else:
-        rows.append(ObservationCheck("failure_posture", text, crit, None, "rad", None, None,
-                                     "no failed trial with motion data", False))
+        rows.append(
+            ObservationCheck(
+                "failure_posture",
+                text,
+                crit,
+                None,
+                "rad",
+                None,
+                None,
+                "no failed trial with motion data",
+                False,
+            )
+        )
     text = "trials were highly repeatable: SD of t_right < 0.1 s"
     if ms.sd.size:
         v = float(ms.sd.max())
         n_bad = int(np.sum(ms.sd >= SD_LIMIT))
-        rows.append(ObservationCheck("sd", text, "largest SD of t_right over the cells < 0.1 s",
-                                     v, "s", v < SD_LIMIT, SD_LIMIT - v,
-                                     f"{ms.sd.size} cells with >= 2 righted trials; {n_bad} at "
-                                     "or above 0.1 s", True))
+        rows.append(
+            ObservationCheck(
+                "sd",
+                text,
+                "largest SD of t_right over the cells < 0.1 s",
+                v,
+                "s",
+                v < SD_LIMIT,
+                SD_LIMIT - v,
+                f"{ms.sd.size} cells with >= 2 righted trials; {n_bad} at or above 0.1 s",
+                True,
+            )
+        )
     else:
-        rows.append(ObservationCheck("sd", text, "needs >= 2 righted trials in a cell", None,
-                                     "s", None, None, "no cell with two righted trials", True))
+        rows.append(
+            ObservationCheck(
+                "sd",
+                text,
+                "needs >= 2 righted trials in a cell",
+                None,
+                "s",
+                None,
+                None,
+                "no cell with two righted trials",
+                True,
+            )
+        )
     for key, text, attr, tol, unit, crit in (
-            ("servo_angle", "the wings reached their commanded angles", "angle_error",
-             SERVO_ANGLE_TOLERANCE, "rad",
-             f"worst final |wing angle - commanded| <= {SERVO_ANGLE_TOLERANCE / DEG:g} deg"),
-            ("servo_speed", "the wings reached their commanded speeds", "speed_error",
-             SERVO_SPEED_TOLERANCE, "-",
-             f"worst |achieved / commanded opening speed - 1| <= {SERVO_SPEED_TOLERANCE:g}"),
-            ("servo_torque", "the servos were strong enough", "saturation",
-             SERVO_SATURATION_TOLERANCE, "-",
-             f"worst share of the opening at the torque limit <= "
-             f"{SERVO_SATURATION_TOLERANCE:g}")):
+        (
+            "servo_angle",
+            "the wings reached their commanded angles",
+            "angle_error",
+            SERVO_ANGLE_TOLERANCE,
+            "rad",
+            f"worst final |wing angle - commanded| <= {SERVO_ANGLE_TOLERANCE / DEG:g} deg",
+        ),
+        (
+            "servo_speed",
+            "the wings reached their commanded speeds",
+            "speed_error",
+            SERVO_SPEED_TOLERANCE,
+            "-",
+            f"worst |achieved / commanded opening speed - 1| <= {SERVO_SPEED_TOLERANCE:g}",
+        ),
+        (
+            "servo_torque",
+            "the servos were strong enough",
+            "saturation",
+            SERVO_SATURATION_TOLERANCE,
+            "-",
+            f"worst share of the opening at the torque limit <= {SERVO_SATURATION_TOLERANCE:g}",
+        ),
+    ):
         v = _worst(ms.motions, attr)
         n = sum(getattr(mo, attr) is not None for mo in ms.motions)
-        rows.append(ObservationCheck(key, text, crit, v, unit, None if v is None else v <= tol,
-                                     None if v is None else tol - v,
-                                     f"worst of {n} trials" if n else "no motion data", True))
+        rows.append(
+            ObservationCheck(
+                key,
+                text,
+                crit,
+                v,
+                unit,
+                None if v is None else v <= tol,
+                None if v is None else tol - v,
+                f"worst of {n} trials" if n else "no motion data",
+                True,
+            )
+        )
     return rows
 
 
@@ -854,9 +1283,13 @@ class Evaluation:
 
     def to_dict(self) -> dict[str, object]:
         """JSON-ready: the misfit, penalties, observation table and the per-cell summary."""
-        return {"misfit": self.misfit, "penalties": dict(self.penalties),
-                "observations": [c.to_dict() for c in self.observations()],
-                "summary": self.summary.to_dict(), "wall_time_s": self.wall_time}
+        return {
+            "misfit": self.misfit,
+            "penalties": dict(self.penalties),
+            "observations": [c.to_dict() for c in self.observations()],
+            "summary": self.summary.to_dict(),
+            "wall_time_s": self.wall_time,
+        }
 
 
 def evaluate(
@@ -876,17 +1309,31 @@ def evaluate(
     batched rollout. The result depends only on the arguments, not on ``n_threads``.
     """
     t0 = time.perf_counter()
-    config = experiments.symmetric(m, trials_per_cell=trials_per_cell, root_seed=root_seed,
-                                   theta_wing=theta_wing, omega_wing=omega_wing,
-                                   variation=variation)
+    config = experiments.symmetric(
+        m,
+        trials_per_cell=trials_per_cell,
+        root_seed=root_seed,
+        theta_wing=theta_wing,
+        omega_wing=omega_wing,
+        variation=variation,
+    )
     planned = config.trials()
     results = run_trials(m, [p.spec for p in planned], n_threads=n_threads)
-    rows = [trial_row(p, config.experiment, m.name, r.metrics, mujoco.__version__, r.model_hash,
-                      t_end=float(r.series.t[-1]), at_rest=r.at_rest)
-            for p, r in zip(planned, results, strict=True)]
+    rows = [
+        trial_row(
+            p,
+            config.experiment,
+            m.name,
+            r.metrics,
+            mujoco.__version__,
+            r.model_hash,
+            t_end=float(r.series.t[-1]),
+            at_rest=r.at_rest,
+        )
+        for p, r in zip(planned, results, strict=True)
+    ]
     summary = summarise(rows_to_table(rows), config)
-    motions = tuple(trial_motion(r, m, p.cell.index)
-                    for p, r in zip(planned, results, strict=True))
+    motions = tuple(trial_motion(r, m, p.cell.index) for p, r in zip(planned, results, strict=True))
     pen = penalties(summary, motions)
     misfit = float(sum(w * pen[k] for k, w in weights.items()))
     return Evaluation(summary, motions, pen, misfit, time.perf_counter() - t0)
@@ -915,8 +1362,9 @@ def global_design(n: int, seed: int) -> np.ndarray:
     return np.vstack(pts)
 
 
-def local_design(centre: Sequence[float], half_width: float, n: int, seed: int, stage: int
-                 ) -> np.ndarray:
+def local_design(
+    centre: Sequence[float], half_width: float, n: int, seed: int, stage: int
+) -> np.ndarray:
     """``n`` scrambled Sobol points in the box of ``half_width`` (scaled units) around
     ``centre``, the box shifted to lie inside [0, 1]^d (seeded by ``seed`` and ``stage``).
 
@@ -983,17 +1431,22 @@ class CalibrationResult:
     def to_dict(self) -> dict[str, object]:
         """The ``calibration.json`` document (SI values with their units; tables in degrees)."""
         fitted = {
-            p.name: {"value": float(v), "unit": p.unit, "start": p.start,
-                     "bounds": [p.lo, p.hi], "target": f"{p.target}.{p.field}"}
-            for p, v in zip(PARAMETERS, self.x, strict=True)}
+            p.name: {
+                "value": float(v),
+                "unit": p.unit,
+                "start": p.start,
+                "bounds": [p.lo, p.hi],
+                "target": f"{p.target}.{p.field}",
+            }
+            for p, v in zip(PARAMETERS, self.x, strict=True)
+        }
         best = min(range(len(self.history)), key=lambda i: self.history[i].criterion)
         obs = (self.check or self.fit).observations()
         doc: dict[str, object] = {
             "preset": self.morphology.name,
             "fitted": fitted,
             "objective": {
-                "formula": "J = sum_k w_k p_k + lambda * mean((u - u0)^2); see "
-                           "selfright.calibrate",
+                "formula": "J = sum_k w_k p_k + lambda * mean((u - u0)^2); see selfright.calibrate",
                 "weights": dict(WEIGHTS),
                 "prior_weight": PRIOR_WEIGHT,
                 "criterion": self.criterion,
@@ -1006,14 +1459,16 @@ class CalibrationResult:
                 "check_penalties": None if self.check is None else dict(self.check.penalties),
             },
             "observations": [c.to_dict() for c in obs],
-            "observations_of": ("check: the fitted model on the protocol's trials "
-                                f"({self.check_trials} per cell, root seed 0)"
-                                if self.check is not None else
-                                "fit: the best evaluation of the search"),
+            "observations_of": (
+                "check: the fitted model on the protocol's trials "
+                f"({self.check_trials} per cell, root seed 0)"
+                if self.check is not None
+                else "fit: the best evaluation of the search"
+            ),
             "fit_observations": [c.to_dict() for c in self.fit.observations()],
             "design": {
                 "method": "starting point + scrambled Sobol design over the bounds, then "
-                          "scrambled Sobol designs in shrinking boxes around the best point",
+                "scrambled Sobol designs in shrinking boxes around the best point",
                 "budget": self.budget,
                 "stages": list(self.stages),
                 "local_half_widths": list(LOCAL_HALF_WIDTHS[: len(self.stages) - 1]),
@@ -1023,14 +1478,23 @@ class CalibrationResult:
                 "theta_wing_deg": [experiments.grid_deg(t) for t in self.theta_wing],
                 "omega_wing_deg_s": [experiments.grid_deg(w) for w in self.omega_wing],
                 "best_index": best,
-                "points": [{"stage": h.stage, "x": dict(zip((p.name for p in PARAMETERS),
-                                                             h.x, strict=True)),
-                            "misfit": h.misfit, "criterion": h.criterion}
-                           for h in self.history],
+                "points": [
+                    {
+                        "stage": h.stage,
+                        "x": dict(zip((p.name for p in PARAMETERS), h.x, strict=True)),
+                        "misfit": h.misfit,
+                        "criterion": h.criterion,
+                    }
+                    for h in self.history
+                ],
             },
-            "check": None if self.check is None else {
-                "trials_per_cell": self.check_trials, "root_seed": 0,
-                "summary": self.check.summary.to_dict()},
+            "check": None
+            if self.check is None
+            else {
+                "trials_per_cell": self.check_trials,
+                "root_seed": 0,
+                "summary": self.check.summary.to_dict(),
+            },
             "fit_summary": self.fit.summary.to_dict(),
             "wall_time_s": self.wall_time,
             "mujoco_version": self.mujoco_version,
@@ -1095,9 +1559,15 @@ def calibrate(
 
     def run(u: np.ndarray) -> Evaluation:
         m, var = apply(from_scaled(u), base)
-        return evaluate(m, var, trials_per_cell=trials_per_cell, root_seed=root,
-                        theta_wing=grid.theta_wing, omega_wing=grid.omega_wing,
-                        n_threads=n_threads)
+        return evaluate(
+            m,
+            var,
+            trials_per_cell=trials_per_cell,
+            root_seed=root,
+            theta_wing=grid.theta_wing,
+            omega_wing=grid.omega_wing,
+            n_threads=n_threads,
+        )
 
     def points() -> Iterator[tuple[int, np.ndarray]]:
         for u in global_design(sizes[0], seed):
@@ -1107,25 +1577,50 @@ def calibrate(
             for u in local_design(best.u, h, n, seed, stage):
                 yield stage, u
 
-    for stage, u in progress_bars.track(points(), f"calibrate {base.name}", total=budget,
-                                        enabled=progress):
+    for stage, u in progress_bars.track(
+        points(), f"calibrate {base.name}", total=budget, enabled=progress
+    ):
         ev = run(u)
         x = from_scaled(u)
-        history.append(DesignPoint(stage, tuple(map(float, u)), tuple(map(float, x)),
-                                   ev.misfit, ev.misfit + PRIOR_WEIGHT * prior(u)))
+        history.append(
+            DesignPoint(
+                stage,
+                tuple(map(float, u)),
+                tuple(map(float, x)),
+                ev.misfit,
+                ev.misfit + PRIOR_WEIGHT * prior(u),
+            )
+        )
         evaluations.append(ev)
     best = min(range(len(history)), key=lambda i: history[i].criterion)
     m_fit, var_fit = apply(history[best].x, base)
     check = None
     if check_trials is not None:
-        check = evaluate(m_fit, var_fit, trials_per_cell=check_trials, root_seed=0,
-                         theta_wing=grid.theta_wing, omega_wing=grid.omega_wing,
-                         n_threads=n_threads)
+        check = evaluate(
+            m_fit,
+            var_fit,
+            trials_per_cell=check_trials,
+            root_seed=0,
+            theta_wing=grid.theta_wing,
+            omega_wing=grid.omega_wing,
+            n_threads=n_threads,
+        )
     return CalibrationResult(
-        morphology=m_fit, variation=var_fit, x=history[best].x, fit=evaluations[best],
-        start=evaluations[0], criterion=history[best].criterion, check=check,
-        history=tuple(history), budget=budget, seed=seed, trials_per_cell=trials_per_cell,
-        root_seed=root, check_trials=check_trials, theta_wing=grid.theta_wing,
-        omega_wing=grid.omega_wing, stages=tuple(sizes),
-        wall_time=time.perf_counter() - t_start)
-
+        morphology=m_fit,
+        variation=var_fit,
+        x=history[best].x,
+        fit=evaluations[best],
+        start=evaluations[0],
+        criterion=history[best].criterion,
+        check=check,
+        history=tuple(history),
+        budget=budget,
+        seed=seed,
+        trials_per_cell=trials_per_cell,
+        root_seed=root,
+        check_trials=check_trials,
+        theta_wing=grid.theta_wing,
+        omega_wing=grid.omega_wing,
+        stages=tuple(sizes),
+        wall_time=time.perf_counter() - t_start,
+    )

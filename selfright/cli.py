@@ -89,8 +89,9 @@ def emit_json(obj: Any) -> None:
     sys.stdout.write(json.dumps(_jsonable(obj), indent=2, allow_nan=False) + "\n")
 
 
-def load_morphology(preset: str | None, morphology: Path | None, default: str | None = None
-                    ) -> Morphology:
+def load_morphology(
+    preset: str | None, morphology: Path | None, default: str | None = None
+) -> Morphology:
     """The morphology named by ``--preset`` or read from ``--morphology`` (SPEC 9)."""
     if preset is not None and morphology is not None:
         raise InputError("give either --preset or --morphology, not both")
@@ -170,8 +171,9 @@ def _field_of(toml_key: str) -> str:
 
 @app.command()
 def reproduce(
-    quick: Annotated[bool, typer.Option("--quick", help="Reduced run for CI (about a minute).")
-                     ] = False,
+    quick: Annotated[
+        bool, typer.Option("--quick", help="Reduced run for CI (about a minute).")
+    ] = False,
     out: Annotated[Path, typer.Option("--out", help="Output folder.")] = Path("selfright-report"),
     json_out: JsonFlag = False,
 ) -> None:
@@ -192,37 +194,60 @@ def _grid_flag(flag: str, text: str, hi: float | None, unit: str) -> tuple[float
     try:
         values = [float(v) for v in text.split(",")] if text.strip() else []
     except ValueError:
-        raise InputError(f"{flag} must be comma-separated numbers in {unit}, got {text!r}"
-                         ) from None
+        raise InputError(
+            f"{flag} must be comma-separated numbers in {unit}, got {text!r}"
+        ) from None
     return tuple(x * DEG for x in check_grid(flag, values, 0.0, hi, unit))
 
 
 @app.command()
 def sweep(
     experiment: Annotated[str, typer.Argument(help="Experiment: symmetric or asymmetric.")],
-    out: Annotated[Path, typer.Option(
-        "--out", help="Sweep folder; a folder holding this sweep is resumed.")],
+    out: Annotated[
+        Path, typer.Option("--out", help="Sweep folder; a folder holding this sweep is resumed.")
+    ],
     preset: PresetOpt = None,
     morphology: MorphologyOpt = None,
-    trials: Annotated[int | None, typer.Option(
-        "--trials", help="Trials per cell (default: the protocol's, SPEC 8).")] = None,
+    trials: Annotated[
+        int | None,
+        typer.Option("--trials", help="Trials per cell (default: the protocol's, SPEC 8)."),
+    ] = None,
     seed: Annotated[int, typer.Option("--seed", help="Root seed of the trials' seeds.")] = 0,
-    workers: Annotated[int | None, typer.Option(
-        "--workers", help="Threads of the local runner (default: the CPU count).")] = None,
-    scheduler: Annotated[str | None, typer.Option(
-        "--scheduler", help="Run on the Dask scheduler at tcp://HOST:PORT.")] = None,
-    dask_local: Annotated[int | None, typer.Option(
-        "--dask-local", help="Run on a local Dask cluster of N worker processes.")] = None,
-    theta_deg: Annotated[str | None, typer.Option(
-        "--theta-deg", help="Wing openings (deg, comma-separated): theta_wing (symmetric) or "
-        "theta_L and theta_R (asymmetric). Default: the protocol's grid.")] = None,
-    omega_deg_s: Annotated[str | None, typer.Option(
-        "--omega-deg-s", help="Opening speeds (deg/s, comma-separated), symmetric only.")] = None,
-    hold_s: Annotated[float | None, typer.Option(
-        "--hold-s", help="Simulated time after the opening ends, at most (s; default 1.5).")
-        ] = None,
-    no_variation: Annotated[bool, typer.Option(
-        "--no-variation", help="Zero trial-to-trial variation.")] = False,
+    workers: Annotated[
+        int | None,
+        typer.Option("--workers", help="Threads of the local runner (default: the CPU count)."),
+    ] = None,
+    scheduler: Annotated[
+        str | None,
+        typer.Option("--scheduler", help="Run on the Dask scheduler at tcp://HOST:PORT."),
+    ] = None,
+    dask_local: Annotated[
+        int | None,
+        typer.Option("--dask-local", help="Run on a local Dask cluster of N worker processes."),
+    ] = None,
+    theta_deg: Annotated[
+        str | None,
+        typer.Option(
+            "--theta-deg",
+            help="Wing openings (deg, comma-separated): theta_wing (symmetric) or "
+            "theta_L and theta_R (asymmetric). Default: the protocol's grid.",
+        ),
+    ] = None,
+    omega_deg_s: Annotated[
+        str | None,
+        typer.Option(
+            "--omega-deg-s", help="Opening speeds (deg/s, comma-separated), symmetric only."
+        ),
+    ] = None,
+    hold_s: Annotated[
+        float | None,
+        typer.Option(
+            "--hold-s", help="Simulated time after the opening ends, at most (s; default 1.5)."
+        ),
+    ] = None,
+    no_variation: Annotated[
+        bool, typer.Option("--no-variation", help="Zero trial-to-trial variation.")
+    ] = False,
     json_out: JsonFlag = False,
 ) -> None:
     """Run or resume an experiment sweep into a results folder (SPEC 8)."""
@@ -245,24 +270,30 @@ def sweep(
         options["hold"] = hold_s
     if no_variation:
         options["variation"] = Variation.none()
-    thetas = None if theta_deg is None else _grid_flag("--theta-deg", theta_deg, theta_max_deg,
-                                                       "deg")
+    thetas = (
+        None if theta_deg is None else _grid_flag("--theta-deg", theta_deg, theta_max_deg, "deg")
+    )
     if experiment == "symmetric":
         options["theta_wing"] = thetas
-        options["omega_wing"] = (None if omega_deg_s is None
-                                 else _grid_flag("--omega-deg-s", omega_deg_s, None, "deg/s"))
+        options["omega_wing"] = (
+            None if omega_deg_s is None else _grid_flag("--omega-deg-s", omega_deg_s, None, "deg/s")
+        )
     else:
         if omega_deg_s is not None:
-            raise InputError("--omega-deg-s applies to the symmetric experiment only; the "
-                             "asymmetric protocol opens the larger wing at 125 deg/s")
+            raise InputError(
+                "--omega-deg-s applies to the symmetric experiment only; the "
+                "asymmetric protocol opens the larger wing at 125 deg/s"
+            )
         options["theta_left"] = options["theta_right"] = thetas
     config = experiments.get(experiment, m, **options)
     if scheduler is not None and dask_local is not None:
         raise InputError("give either --scheduler or --dask-local, not both")
     dask = scheduler is not None or dask_local is not None
     if dask and workers is not None:
-        raise InputError("--workers sets the local runner's threads; Dask runs one thread per "
-                         "worker, so do not give it with --scheduler or --dask-local")
+        raise InputError(
+            "--workers sets the local runner's threads; Dask runs one thread per "
+            "worker, so do not give it with --scheduler or --dask-local"
+        )
     if dask_local is not None:
         check_positive_int("--dask-local", dask_local, lo=1)
     if dask:
@@ -273,61 +304,100 @@ def sweep(
     try:
         result = runners.run_sweep(config, out, runner=runner, progress=not json_out)
     except KeyboardInterrupt:
-        typer.echo(f"interrupted; finished trials are kept in {out}: run the same command "
-                   "again to resume", err=True)
+        typer.echo(
+            f"interrupted; finished trials are kept in {out}: run the same command again to resume",
+            err=True,
+        )
         raise typer.Exit(130) from None
     if json_out:
         doc = result.summary.to_dict()
-        doc["run"] = {"out": str(result.directory), "n_computed": result.n_computed,
-                      "n_reused": result.n_reused, "wall_time_s": result.wall_time}
+        doc["run"] = {
+            "out": str(result.directory),
+            "n_computed": result.n_computed,
+            "n_reused": result.n_reused,
+            "wall_time_s": result.wall_time,
+        }
         emit_json(doc)
     else:
-        typer.echo(f"wrote {out / 'trials.parquet'} and {out / 'summary.json'} "
-                   f"({result.n_computed} trials run, {result.n_reused} reused, "
-                   f"{result.wall_time:.1f} s)")
+        typer.echo(
+            f"wrote {out / 'trials.parquet'} and {out / 'summary.json'} "
+            f"({result.n_computed} trials run, {result.n_reused} reused, "
+            f"{result.wall_time:.1f} s)"
+        )
 
 
 @app.command()
 def analyze(
-    markers: Annotated[Path, typer.Option(
-        "--markers", help="DLTdv-style xyzpts.csv: pt1_X,pt1_Y,pt1_Z,... one row per frame.")],
-    marker_def: Annotated[Path, typer.Option(
-        "--marker-def", help="Marker definition JSON: each marker's position in the body "
-        "frame.")],
+    markers: Annotated[
+        Path,
+        typer.Option(
+            "--markers", help="DLTdv-style xyzpts.csv: pt1_X,pt1_Y,pt1_Z,... one row per frame."
+        ),
+    ],
+    marker_def: Annotated[
+        Path,
+        typer.Option(
+            "--marker-def", help="Marker definition JSON: each marker's position in the body frame."
+        ),
+    ],
     fps: Annotated[float, typer.Option("--fps", help="Frame rate of the CSV (frames/s).")],
-    t_open_start_s: Annotated[float | None, typer.Option(
-        "--t-open-start-s", help="Start of wing opening (s from the first frame; default 0).")
+    t_open_start_s: Annotated[
+        float | None,
+        typer.Option(
+            "--t-open-start-s", help="Start of wing opening (s from the first frame; default 0)."
+        ),
     ] = None,
-    t_open_end_s: Annotated[float | None, typer.Option(
-        "--t-open-end-s", help="End of wing opening (s from the first frame; default: the "
-        "start).")] = None,
-    omega_window_s: Annotated[float, typer.Option(
-        "--omega-window-s", help="Half-width (s) of a least-squares fit for omega_body at "
-        "vertical, against marker noise; 0 for finite differences.")] = 0.0,
+    t_open_end_s: Annotated[
+        float | None,
+        typer.Option(
+            "--t-open-end-s",
+            help="End of wing opening (s from the first frame; default: the start).",
+        ),
+    ] = None,
+    omega_window_s: Annotated[
+        float,
+        typer.Option(
+            "--omega-window-s",
+            help="Half-width (s) of a least-squares fit for omega_body at "
+            "vertical, against marker noise; 0 for finite differences.",
+        ),
+    ] = 0.0,
     json_out: JsonFlag = False,
 ) -> None:
     """Analyse a tracked trial: rigid fit of the markers, outcome and metrics (SPEC 7)."""
     from selfright.tracking import read_tracking
     from selfright.trial import analyse
 
-    tracked = read_tracking(markers, marker_def, fps, t_open_start=t_open_start_s,
-                            t_open_end=t_open_end_s)
+    tracked = read_tracking(
+        markers, marker_def, fps, t_open_start=t_open_start_s, t_open_end=t_open_end_s
+    )
     metrics = analyse(tracked.series, omega_window=omega_window_s)
     if json_out:
         emit_json(metrics.to_json())
         return
     unfitted = tracked.unfitted_frames
     rms = tracked.fit.rms_residual[tracked.fit.fitted]
-    rows = [(key, "-" if value is None else f"{value:.4g}" if isinstance(value, float)
-             else str(value)) for key, value in metrics.to_json().items()]
-    rows.append(("frames fitted", f"{int(tracked.fit.fitted.sum())} of {len(tracked.fit.fitted)}"
-                 f" ({len(tracked.interpolated_frames)} interpolated, "
-                 f"{len(tracked.dropped_frames)} dropped)"))
+    rows = [
+        (key, "-" if value is None else f"{value:.4g}" if isinstance(value, float) else str(value))
+        for key, value in metrics.to_json().items()
+    ]
+    rows.append(
+        (
+            "frames fitted",
+            f"{int(tracked.fit.fitted.sum())} of {len(tracked.fit.fitted)}"
+            f" ({len(tracked.interpolated_frames)} interpolated, "
+            f"{len(tracked.dropped_frames)} dropped)",
+        )
+    )
     if unfitted:
         shown = ", ".join(str(f) for f in unfitted[:10]) + (", ..." if len(unfitted) > 10 else "")
         rows.append(("unfitted frames", shown))
-    rows.append(("RMS residual (mm)",
-                 f"median {1e3 * float(np.median(rms)):.3g}, max {1e3 * float(np.max(rms)):.3g}"))
+    rows.append(
+        (
+            "RMS residual (mm)",
+            f"median {1e3 * float(np.median(rms)):.3g}, max {1e3 * float(np.max(rms)):.3g}",
+        )
+    )
     width = max(len(k) for k, _ in rows)
     for key, text in rows:
         typer.echo(f"{key:<{width}}  {text}")
@@ -352,29 +422,51 @@ def _staged(path: Path) -> Path:
 def simulate(
     preset: PresetOpt = None,
     morphology: MorphologyOpt = None,
-    theta_wing_deg: Annotated[float | None, typer.Option(
-        "--theta-wing-deg", help="Symmetric opening of both wings (deg).")] = None,
-    omega_wing_deg_s: Annotated[float | None, typer.Option(
-        "--omega-wing-deg-s", help="Average opening speed (deg/s); with --theta-left-deg and "
-        "--theta-right-deg, the speed of the larger opening (default 125).")] = None,
-    theta_left_deg: Annotated[float | None, typer.Option(
-        "--theta-left-deg", help="Asymmetric opening: left wing (deg).")] = None,
-    theta_right_deg: Annotated[float | None, typer.Option(
-        "--theta-right-deg", help="Asymmetric opening: right wing (deg).")] = None,
+    theta_wing_deg: Annotated[
+        float | None,
+        typer.Option("--theta-wing-deg", help="Symmetric opening of both wings (deg)."),
+    ] = None,
+    omega_wing_deg_s: Annotated[
+        float | None,
+        typer.Option(
+            "--omega-wing-deg-s",
+            help="Average opening speed (deg/s); with --theta-left-deg and "
+            "--theta-right-deg, the speed of the larger opening (default 125).",
+        ),
+    ] = None,
+    theta_left_deg: Annotated[
+        float | None, typer.Option("--theta-left-deg", help="Asymmetric opening: left wing (deg).")
+    ] = None,
+    theta_right_deg: Annotated[
+        float | None,
+        typer.Option("--theta-right-deg", help="Asymmetric opening: right wing (deg)."),
+    ] = None,
     seed: Annotated[int, typer.Option("--seed", help="Seed of the trial's variation.")] = 0,
-    no_variation: Annotated[bool, typer.Option(
-        "--no-variation", help="Zero trial-to-trial variation.")] = False,
-    duration_s: Annotated[float, typer.Option(
-        "--duration-s", help="Simulated time after the opening starts, at most (s).")] = 3.0,
-    video: Annotated[Path | None, typer.Option(
-        "--video", help="Write an MP4 video of the trial.")] = None,
-    png: Annotated[Path | None, typer.Option(
-        "--png", help="Write a PNG of the final frame.")] = None,
-    markers_csv: Annotated[Path | None, typer.Option(
-        "--markers-csv", help="Write virtual body markers (xyzpts CSV at 100 frames/s) and "
-        "<stem>.markers.json beside it, for `selfright analyze`.")] = None,
-    marker_noise_mm: Annotated[float, typer.Option(
-        "--marker-noise-mm", help="Gaussian noise on each marker coordinate (mm).")] = 0.0,
+    no_variation: Annotated[
+        bool, typer.Option("--no-variation", help="Zero trial-to-trial variation.")
+    ] = False,
+    duration_s: Annotated[
+        float,
+        typer.Option("--duration-s", help="Simulated time after the opening starts, at most (s)."),
+    ] = 3.0,
+    video: Annotated[
+        Path | None, typer.Option("--video", help="Write an MP4 video of the trial.")
+    ] = None,
+    png: Annotated[
+        Path | None, typer.Option("--png", help="Write a PNG of the final frame.")
+    ] = None,
+    markers_csv: Annotated[
+        Path | None,
+        typer.Option(
+            "--markers-csv",
+            help="Write virtual body markers (xyzpts CSV at 100 frames/s) and "
+            "<stem>.markers.json beside it, for `selfright analyze`.",
+        ),
+    ] = None,
+    marker_noise_mm: Annotated[
+        float,
+        typer.Option("--marker-noise-mm", help="Gaussian noise on each marker coordinate (mm)."),
+    ] = 0.0,
     json_out: JsonFlag = False,
 ) -> None:
     """Simulate one self-righting trial in MuJoCo (SPEC 6); print its metrics (SPEC 7)."""
@@ -386,14 +478,17 @@ def simulate(
     max_deg = math.degrees(m.theta_wing_max)
     symmetric = theta_wing_deg is not None
     if symmetric == (theta_left_deg is not None or theta_right_deg is not None):
-        raise InputError("give either --theta-wing-deg with --omega-wing-deg-s (symmetric) or "
-                         "--theta-left-deg with --theta-right-deg (asymmetric)")
+        raise InputError(
+            "give either --theta-wing-deg with --omega-wing-deg-s (symmetric) or "
+            "--theta-left-deg with --theta-right-deg (asymmetric)"
+        )
     if symmetric:
         if omega_wing_deg_s is None:
             raise InputError("--omega-wing-deg-s is required with --theta-wing-deg")
         th = check_range("--theta-wing-deg", theta_wing_deg, 0.0, max_deg, unit="deg")
-        w = check_range("--omega-wing-deg-s", omega_wing_deg_s, 0.0, 5000.0, lo_open=True,
-                        unit="deg/s")
+        w = check_range(
+            "--omega-wing-deg-s", omega_wing_deg_s, 0.0, 5000.0, lo_open=True, unit="deg/s"
+        )
         thetas, omegas = (math.radians(th),) * 2, (math.radians(w),) * 2
     else:
         if theta_left_deg is None or theta_right_deg is None:
@@ -402,8 +497,13 @@ def simulate(
         tr = check_range("--theta-right-deg", theta_right_deg, 0.0, max_deg, unit="deg")
         if tl == 0.0 and tr == 0.0:
             raise InputError("--theta-left-deg and --theta-right-deg must not both be 0 deg")
-        w = 125.0 if omega_wing_deg_s is None else check_range(
-            "--omega-wing-deg-s", omega_wing_deg_s, 0.0, 5000.0, lo_open=True, unit="deg/s")
+        w = (
+            125.0
+            if omega_wing_deg_s is None
+            else check_range(
+                "--omega-wing-deg-s", omega_wing_deg_s, 0.0, 5000.0, lo_open=True, unit="deg/s"
+            )
+        )
         thetas = (math.radians(tl), math.radians(tr))
         omegas = command.asymmetric_speeds(*thetas, omega_max=math.radians(w))
     check_positive_int("--seed", seed, lo=0)
@@ -413,8 +513,15 @@ def simulate(
     png = _output_file("--png", png, ".png")
     markers_csv = _output_file("--markers-csv", markers_csv, ".csv")
 
-    spec = TrialSpec(thetas[0], thetas[1], omegas[0], omegas[1], seed,
-                     Variation.none() if no_variation else Variation(), duration_s)
+    spec = TrialSpec(
+        thetas[0],
+        thetas[1],
+        omegas[0],
+        omegas[1],
+        seed,
+        Variation.none() if no_variation else Variation(),
+        duration_s,
+    )
     result = run_trials(m, [spec])[0]
 
     staged: list[tuple[Path, Path]] = []
@@ -460,9 +567,11 @@ def simulate(
     written = [p for p in (video, png, markers_csv) if p is not None]
     if markers_csv is not None:
         written.append(marker_definition_path(markers_csv))
-        typer.echo(f"analyse the markers with: selfright analyze --markers {markers_csv} "
-                   f"--marker-def {marker_definition_path(markers_csv)} --fps {vt.fps:g} "
-                   f"--t-open-start-s {vt.t_open_start:.6g} --t-open-end-s {vt.t_open_end:.6g}")
+        typer.echo(
+            f"analyse the markers with: selfright analyze --markers {markers_csv} "
+            f"--marker-def {marker_definition_path(markers_csv)} --fps {vt.fps:g} "
+            f"--t-open-start-s {vt.t_open_start:.6g} --t-open-end-s {vt.t_open_end:.6g}"
+        )
     for p in written:
         typer.echo(f"wrote {p}")
 
@@ -487,23 +596,38 @@ def export_mjcf(
 def fall(
     preset: PresetOpt = None,
     morphology: MorphologyOpt = None,
-    theta0_deg: Annotated[float, typer.Option(
-        "--theta0-deg", help="Initial body angle from vertical toward upright (deg), in [0, 90]."
-    )] = 0.0,
-    omega0_rad_s: Annotated[float, typer.Option(
-        "--omega0-rad-s", help="Initial pitch rate (rad/s), in [-1000, 1000]; negative turns "
-        "back toward vertical."
-    )] = 1.0,
-    method: Annotated[str, typer.Option(
-        "--method", help="Integrator: euler (the study's), accurate (adaptive RK with an event) "
-        "or exact (quadrature)."
-    )] = "exact",
-    dt_s: Annotated[float, typer.Option("--dt-s", help="Euler time step (s), in (0, 0.1].")
-                    ] = 1e-4,
-    t_fall_s: Annotated[float | None, typer.Option(
-        "--t-fall-s", help="Solve the inverse instead: the omega0 (>= 0) that gives this "
-        "measured t_fall (s), from --theta0-deg."
-    )] = None,
+    theta0_deg: Annotated[
+        float,
+        typer.Option(
+            "--theta0-deg",
+            help="Initial body angle from vertical toward upright (deg), in [0, 90].",
+        ),
+    ] = 0.0,
+    omega0_rad_s: Annotated[
+        float,
+        typer.Option(
+            "--omega0-rad-s",
+            help="Initial pitch rate (rad/s), in [-1000, 1000]; negative turns "
+            "back toward vertical.",
+        ),
+    ] = 1.0,
+    method: Annotated[
+        str,
+        typer.Option(
+            "--method",
+            help="Integrator: euler (the study's), accurate (adaptive RK with an event) "
+            "or exact (quadrature).",
+        ),
+    ] = "exact",
+    dt_s: Annotated[float, typer.Option("--dt-s", help="Euler time step (s), in (0, 0.1].")] = 1e-4,
+    t_fall_s: Annotated[
+        float | None,
+        typer.Option(
+            "--t-fall-s",
+            help="Solve the inverse instead: the omega0 (>= 0) that gives this "
+            "measured t_fall (s), from --theta0-deg.",
+        ),
+    ] = None,
     json_out: JsonFlag = False,
 ) -> None:
     """Falling time of the reduced-order falling model, or its inverse (SPEC 4)."""
@@ -519,24 +643,41 @@ def fall(
     if t_fall_s is not None:
         t_fall = check_range("--t-fall-s", t_fall_s, 0.0, None, lo_open=True, unit="s")
         w = falling.omega0_for_fall_time(model, t_fall, theta0)
-        doc: dict[str, Any] = {"morphology": m.name, "method": "exact", "inverse": True,
-                               "theta0_deg": theta0_deg, "t_fall_s": t_fall,
-                               "omega0_rad_s": w, "k_per_s2": model.k}
+        doc: dict[str, Any] = {
+            "morphology": m.name,
+            "method": "exact",
+            "inverse": True,
+            "theta0_deg": theta0_deg,
+            "t_fall_s": t_fall,
+            "omega0_rad_s": w,
+            "k_per_s2": model.k,
+        }
     else:
         res = falling.fall_time(model, theta0, omega0, method, dt)
-        doc = {"morphology": m.name, "method": method, "theta0_deg": theta0_deg,
-               "omega0_rad_s": omega0, "t_fall_s": res.t_fall if res.falls else None,
-               "falls": res.falls, "explanation": res.explanation, "k_per_s2": model.k,
-               "dt_s": dt if method == "euler" else None}
+        doc = {
+            "morphology": m.name,
+            "method": method,
+            "theta0_deg": theta0_deg,
+            "omega0_rad_s": omega0,
+            "t_fall_s": res.t_fall if res.falls else None,
+            "falls": res.falls,
+            "explanation": res.explanation,
+            "k_per_s2": model.k,
+            "dt_s": dt if method == "euler" else None,
+        }
     if json_out:
         emit_json(doc)
         return
     if doc.get("inverse"):
-        typer.echo(f"omega0 = {doc['omega0_rad_s']:.6g} rad/s gives t_fall = {t_fall:g} s "
-                   f"from theta0 = {theta0_deg:g} deg ({m.name})")
+        typer.echo(
+            f"omega0 = {doc['omega0_rad_s']:.6g} rad/s gives t_fall = {t_fall:g} s "
+            f"from theta0 = {theta0_deg:g} deg ({m.name})"
+        )
     elif doc["falls"]:
-        typer.echo(f"t_fall = {doc['t_fall_s']:.6g} s ({method}, {m.name}, theta0 = "
-                   f"{theta0_deg:g} deg, omega0 = {omega0:g} rad/s)")
+        typer.echo(
+            f"t_fall = {doc['t_fall_s']:.6g} s ({method}, {m.name}, theta0 = "
+            f"{theta0_deg:g} deg, omega0 = {omega0:g} rad/s)"
+        )
     else:
         typer.echo(f"never falls: {doc['explanation']}")
 
@@ -545,10 +686,16 @@ def fall(
 def opening_power(
     preset: PresetOpt = None,
     morphology: MorphologyOpt = None,
-    theta_wing_deg: Annotated[float, typer.Option(
-        "--theta-wing-deg", help="Opening of both wings (deg), in (0, theta_wing_max].")] = 60.0,
-    omega_wing_deg_s: Annotated[float, typer.Option(
-        "--omega-wing-deg-s", help="Commanded (average) opening speed (deg/s), > 0.")] = 125.0,
+    theta_wing_deg: Annotated[
+        float,
+        typer.Option(
+            "--theta-wing-deg", help="Opening of both wings (deg), in (0, theta_wing_max]."
+        ),
+    ] = 60.0,
+    omega_wing_deg_s: Annotated[
+        float,
+        typer.Option("--omega-wing-deg-s", help="Commanded (average) opening speed (deg/s), > 0."),
+    ] = 125.0,
     json_out: JsonFlag = False,
 ) -> None:
     """Mechanical power a symmetric opening needs, from inertia and kinematics (SPEC 4)."""
@@ -556,81 +703,135 @@ def opening_power(
     from selfright.errors import check_range
 
     m = load_morphology(preset, morphology)
-    theta = check_range("--theta-wing-deg", theta_wing_deg, 0.0,
-                        math.degrees(m.theta_wing_max), lo_open=True, unit="deg")
-    omega = check_range("--omega-wing-deg-s", omega_wing_deg_s, 0.0, None, lo_open=True,
-                        unit="deg/s")
+    theta = check_range(
+        "--theta-wing-deg",
+        theta_wing_deg,
+        0.0,
+        math.degrees(m.theta_wing_max),
+        lo_open=True,
+        unit="deg",
+    )
+    omega = check_range(
+        "--omega-wing-deg-s", omega_wing_deg_s, 0.0, None, lo_open=True, unit="deg/s"
+    )
     p = falling.opening_power(m, math.radians(theta), math.radians(omega))
-    doc = {"morphology": m.name, "theta_wing_deg": theta, "omega_wing_deg_s": omega,
-           "duration_s": p.duration, "t_accel_s": p.t_accel, "omega_peak_deg_s":
-           math.degrees(p.omega_peak), "kinetic_energy_J": p.kinetic_energy,
-           "lift_work_J": p.lift_work, "kinetic_power_W": p.kinetic_power,
-           "lift_power_W": p.lift_power, "mean_power_W": p.mean_power,
-           "peak_power_W": p.peak_power}
+    doc = {
+        "morphology": m.name,
+        "theta_wing_deg": theta,
+        "omega_wing_deg_s": omega,
+        "duration_s": p.duration,
+        "t_accel_s": p.t_accel,
+        "omega_peak_deg_s": math.degrees(p.omega_peak),
+        "kinetic_energy_J": p.kinetic_energy,
+        "lift_work_J": p.lift_work,
+        "kinetic_power_W": p.kinetic_power,
+        "lift_power_W": p.lift_power,
+        "mean_power_W": p.mean_power,
+        "peak_power_W": p.peak_power,
+    }
     if json_out:
         emit_json(doc)
         return
     width = max(len(k) for k in doc)
     for key, value in doc.items():
-        typer.echo(f"{key:<{width}}  {value:.4g}" if isinstance(value, float)
-                   else f"{key:<{width}}  {value}")
+        typer.echo(
+            f"{key:<{width}}  {value:.4g}"
+            if isinstance(value, float)
+            else f"{key:<{width}}  {value}"
+        )
 
 
 @app.command()
 def heading(
-    beta_deg: Annotated[list[float], typer.Option(
-        "--beta-deg", help="Heading change (deg), in [0, 360]; repeat the flag for several.")],
-    a_cm: Annotated[float, typer.Option(
-        "--a-cm", help="Fore-aft semi-axis (cm), > 0 (the study's value).")] = 18.0,
-    b_cm: Annotated[float, typer.Option(
-        "--b-cm", help="Lateral semi-axis (cm), > 0 (the study's value).")] = 13.0,
-    c_cm: Annotated[float, typer.Option(
-        "--c-cm", help="Dorso-ventral semi-axis (cm), > 0 (the study's value).")] = 3.0,
+    beta_deg: Annotated[
+        list[float],
+        typer.Option(
+            "--beta-deg", help="Heading change (deg), in [0, 360]; repeat the flag for several."
+        ),
+    ],
+    a_cm: Annotated[
+        float, typer.Option("--a-cm", help="Fore-aft semi-axis (cm), > 0 (the study's value).")
+    ] = 18.0,
+    b_cm: Annotated[
+        float, typer.Option("--b-cm", help="Lateral semi-axis (cm), > 0 (the study's value).")
+    ] = 13.0,
+    c_cm: Annotated[
+        float, typer.Option("--c-cm", help="Dorso-ventral semi-axis (cm), > 0 (the study's value).")
+    ] = 3.0,
     json_out: JsonFlag = False,
 ) -> None:
     """Barrier dz(beta) of the ellipsoid heading model (SPEC 5a, Fig. 11b)."""
     from selfright import landscape as ls_model
     from selfright.errors import check_range
 
-    a, b, c = (check_range(flag, v, 0.0, None, lo_open=True, unit="cm") / 100.0
-               for flag, v in (("--a-cm", a_cm), ("--b-cm", b_cm), ("--c-cm", c_cm)))
+    a, b, c = (
+        check_range(flag, v, 0.0, None, lo_open=True, unit="cm") / 100.0
+        for flag, v in (("--a-cm", a_cm), ("--b-cm", b_cm), ("--c-cm", c_cm))
+    )
     betas = [check_range("--beta-deg", x, 0.0, 360.0, unit="deg") for x in beta_deg]
     res = ls_model.heading_barrier(a, b, c, np.radians(betas))
-    rows = [{"beta_deg": bd, "dz_m": float(dz), "dz_closed_form_m": float(cf), "a_m": a,
-             "b_m": b, "c_m": c}
-            for bd, dz, cf in zip(betas, res.dz, res.dz_closed_form, strict=True)]
+    rows = [
+        {
+            "beta_deg": bd,
+            "dz_m": float(dz),
+            "dz_closed_form_m": float(cf),
+            "a_m": a,
+            "b_m": b,
+            "c_m": c,
+        }
+        for bd, dz, cf in zip(betas, res.dz, res.dz_closed_form, strict=True)
+    ]
     if json_out:
         emit_json(rows[0] if len(rows) == 1 else rows)
         return
     for row in rows:
-        typer.echo(f"beta = {row['beta_deg']:g} deg: dz = {row['dz_m'] * 100:.4g} cm "
-                   f"(closed form {row['dz_closed_form_m'] * 100:.4g} cm)")
+        typer.echo(
+            f"beta = {row['beta_deg']:g} deg: dz = {row['dz_m'] * 100:.4g} cm "
+            f"(closed form {row['dz_closed_form_m'] * 100:.4g} cm)"
+        )
 
 
 @app.command()
 def landscape(
     preset: PresetOpt = None,
     morphology: MorphologyOpt = None,
-    theta_left_deg: Annotated[float | None, typer.Option(
-        "--theta-left-deg", help="Left wing opening (deg), in [0, theta_wing_max]; default 0."
-    )] = None,
-    theta_right_deg: Annotated[float | None, typer.Option(
-        "--theta-right-deg", help="Right wing opening (deg), in [0, theta_wing_max]; default 0."
-    )] = None,
-    ellipsoid_cm: Annotated[tuple[float, float, float] | None, typer.Option(
-        "--ellipsoid-cm", help="Use an ellipsoid with semi-axes A B C (cm) instead of a robot."
-    )] = None,
-    roll_per_pitch: Annotated[float | None, typer.Option(
-        "--roll-per-pitch", help="Override the wings' roll/pitch coupling, in [-2, 2] "
-        "(0: pitch only)."
-    )] = None,
-    resolution_deg: Annotated[float, typer.Option(
-        "--resolution-deg", help="Pitch/roll grid step (deg), dividing 90.")] = 1.0,
-    min_depth_mm: Annotated[float, typer.Option(
-        "--min-depth-mm", help="Merge basins shallower than this (mm) into their neighbour.")
+    theta_left_deg: Annotated[
+        float | None,
+        typer.Option(
+            "--theta-left-deg", help="Left wing opening (deg), in [0, theta_wing_max]; default 0."
+        ),
+    ] = None,
+    theta_right_deg: Annotated[
+        float | None,
+        typer.Option(
+            "--theta-right-deg", help="Right wing opening (deg), in [0, theta_wing_max]; default 0."
+        ),
+    ] = None,
+    ellipsoid_cm: Annotated[
+        tuple[float, float, float] | None,
+        typer.Option(
+            "--ellipsoid-cm", help="Use an ellipsoid with semi-axes A B C (cm) instead of a robot."
+        ),
+    ] = None,
+    roll_per_pitch: Annotated[
+        float | None,
+        typer.Option(
+            "--roll-per-pitch",
+            help="Override the wings' roll/pitch coupling, in [-2, 2] (0: pitch only).",
+        ),
+    ] = None,
+    resolution_deg: Annotated[
+        float, typer.Option("--resolution-deg", help="Pitch/roll grid step (deg), dividing 90.")
+    ] = 1.0,
+    min_depth_mm: Annotated[
+        float,
+        typer.Option(
+            "--min-depth-mm", help="Merge basins shallower than this (mm) into their neighbour."
+        ),
     ] = 0.01,
-    plot_dir: Annotated[Path | None, typer.Option(
-        "--plot-dir", help="Write the heat map (PNG) into this folder.")] = None,
+    plot_dir: Annotated[
+        Path | None, typer.Option("--plot-dir", help="Write the heat map (PNG) into this folder.")
+    ] = None,
     json_out: JsonFlag = False,
 ) -> None:
     """Pitch-roll potential-energy landscape and its barrier to upright (SPEC 5b)."""
@@ -638,35 +839,43 @@ def landscape(
     from selfright import landscape as ls_model
     from selfright.errors import check_range
 
-    res_deg = check_range("--resolution-deg", resolution_deg, 0.0, 30.0, lo_open=True,
-                          unit="deg")
+    res_deg = check_range("--resolution-deg", resolution_deg, 0.0, 30.0, lo_open=True, unit="deg")
     if abs(90.0 / res_deg - round(90.0 / res_deg)) > 1e-6:
         raise InputError(f"--resolution-deg must divide 90 (e.g. 1, 2, 3, 5), got {res_deg:g}")
     depth = check_range("--min-depth-mm", min_depth_mm, 0.0, None, unit="mm") / 1e3
     if plot_dir is not None and plot_dir.exists() and not plot_dir.is_dir():
         raise InputError(f"--plot-dir must be a folder, got the file {str(plot_dir)!r}")
     if ellipsoid_cm is not None:
-        if any(x is not None for x in (preset, morphology, theta_left_deg, theta_right_deg,
-                                       roll_per_pitch)):
-            raise InputError("give either --ellipsoid-cm or a robot (--preset/--morphology "
-                             "with --theta-left-deg/--theta-right-deg), not both")
-        a, b, c = (check_range("--ellipsoid-cm", v, 0.0, None, lo_open=True, unit="cm") / 100.0
-                   for v in ellipsoid_cm)
+        if any(
+            x is not None
+            for x in (preset, morphology, theta_left_deg, theta_right_deg, roll_per_pitch)
+        ):
+            raise InputError(
+                "give either --ellipsoid-cm or a robot (--preset/--morphology "
+                "with --theta-left-deg/--theta-right-deg), not both"
+            )
+        a, b, c = (
+            check_range("--ellipsoid-cm", v, 0.0, None, lo_open=True, unit="cm") / 100.0
+            for v in ellipsoid_cm
+        )
         shape = ls_model.ellipsoid_shape(a, b, c)
         stem = f"landscape_ellipsoid_{a * 100:g}_{b * 100:g}_{c * 100:g}cm"
         source: dict[str, Any] = {"ellipsoid_semi_axes_m": [a, b, c]}
     else:
         m = load_morphology(preset, morphology)
         if roll_per_pitch is not None:
-            m = m.replace(roll_per_pitch=check_range("--roll-per-pitch", roll_per_pitch, -2.0,
-                                                     2.0))
+            m = m.replace(roll_per_pitch=check_range("--roll-per-pitch", roll_per_pitch, -2.0, 2.0))
         limit = math.degrees(m.theta_wing_max)
         tl = check_range("--theta-left-deg", theta_left_deg or 0.0, 0.0, limit, unit="deg")
         tr = check_range("--theta-right-deg", theta_right_deg or 0.0, 0.0, limit, unit="deg")
         shape = ls_model.robot_shape(m, math.radians(tl), math.radians(tr))
         stem = f"landscape_{m.name}_L{tl:g}_R{tr:g}_k{m.roll_per_pitch:g}"
-        source = {"morphology": m.name, "theta_left_deg": tl, "theta_right_deg": tr,
-                  "roll_per_pitch": m.roll_per_pitch}
+        source = {
+            "morphology": m.name,
+            "theta_left_deg": tl,
+            "theta_right_deg": tr,
+            "roll_per_pitch": m.roll_per_pitch,
+        }
     ls = ls_model.energy_landscape(shape, math.radians(res_deg), min_depth=depth)
     doc: dict[str, Any] = {
         **source,
@@ -698,8 +907,9 @@ def landscape(
         typer.echo(f"{key:<{width}}  {text}")
 
 
-def _planar_grid_flags(n_arc: int, step_deg: float, dz_limit_deg: float
-                       ) -> tuple[int, float, float]:
+def _planar_grid_flags(
+    n_arc: int, step_deg: float, dz_limit_deg: float
+) -> tuple[int, float, float]:
     """The planar analysis' grid flags, checked: (n_arc, step rad, dz_limit rad)."""
     from selfright.errors import check_positive_int, check_range
 
@@ -729,16 +939,23 @@ _DZ_LIMIT_HELP = "dz_min is the minimum of dz over 0 to this wing angle (deg), i
 def statics(
     preset: PresetOpt = None,
     morphology: MorphologyOpt = None,
-    eps: Annotated[float | None, typer.Option(
-        "--eps", help="Override the shell height / L, in (0, 2].")] = None,
-    mu: Annotated[float | None, typer.Option(
-        "--mu", help="Override the wing mass ratio, in [0, 1).")] = None,
+    eps: Annotated[
+        float | None, typer.Option("--eps", help="Override the shell height / L, in (0, 2].")
+    ] = None,
+    mu: Annotated[
+        float | None, typer.Option("--mu", help="Override the wing mass ratio, in [0, 1).")
+    ] = None,
     n_arc: Annotated[int, typer.Option("--n-arc", help=_N_ARC_HELP)] = 160,
     step_deg: Annotated[float, typer.Option("--step-deg", help=_STEP_HELP)] = 0.25,
     dz_limit_deg: Annotated[float, typer.Option("--dz-limit-deg", help=_DZ_LIMIT_HELP)] = 75.0,
-    plot_dir: Annotated[Path | None, typer.Option(
-        "--plot-dir", help="Write the side views, the stable-state map (Fig. 8f) and the "
-        "CoM-height curves (Fig. 8g) as PNG into this folder.")] = None,
+    plot_dir: Annotated[
+        Path | None,
+        typer.Option(
+            "--plot-dir",
+            help="Write the side views, the stable-state map (Fig. 8f) and the "
+            "CoM-height curves (Fig. 8g) as PNG into this folder.",
+        ),
+    ] = None,
     json_out: JsonFlag = False,
 ) -> None:
     """Planar quasi-static analysis: theta_req, dz_min and dz_shell (SPEC 3)."""
@@ -759,8 +976,11 @@ def statics(
         "preset": m.name,
         "eps": m.eps,
         "mu": m.mu,
-        "theta_req_deg": (None if res.theta_req is None  # grid angles: drop rounding noise
-                          else round(math.degrees(res.theta_req), 9)),
+        "theta_req_deg": (
+            None
+            if res.theta_req is None  # grid angles: drop rounding noise
+            else round(math.degrees(res.theta_req), 9)
+        ),
         "dz_min_m": res.dz_min,
         "dz_shell_m": res.dz_shell,
         "dz_min_over_L": res.dz_min_over_L,
@@ -773,7 +993,8 @@ def statics(
         stem = _file_stem(m.name)
         figs = {
             f"{stem}_side_view.png": figures.side_view(
-                planar.side_views(m, np.radians(angles), n_arc=n), title=m.name),
+                planar.side_views(m, np.radians(angles), n_arc=n), title=m.name
+            ),
             f"{stem}_stable_states.png": figures.stable_state_map(res),
             f"{stem}_com_heights.png": figures.com_height_curves(res),
         }
@@ -785,8 +1006,10 @@ def statics(
     tr = doc["theta_req_deg"]
     typer.echo(f"{m.name}: eps = {m.eps:g}, mu = {m.mu:g}")
     typer.echo("  theta_req = " + ("never (up to 180 deg)" if tr is None else f"{tr:.2f} deg"))
-    typer.echo(f"  dz_min    = {res.dz_min * 100:.4g} cm ({res.dz_min_over_L:.4g} L), "
-               f"0 to {dz_limit_deg:g} deg")
+    typer.echo(
+        f"  dz_min    = {res.dz_min * 100:.4g} cm ({res.dz_min_over_L:.4g} L), "
+        f"0 to {dz_limit_deg:g} deg"
+    )
     typer.echo(f"  dz_shell  = {res.dz_shell * 100:.4g} cm ({res.dz_shell_over_L:.4g} L)")
 
 
@@ -797,14 +1020,16 @@ def statics_sweep(
     eps_min: Annotated[float, typer.Option("--eps-min", help="Smallest eps, in (0, 2].")] = 0.02,
     eps_max: Annotated[float, typer.Option("--eps-max", help="Largest eps, in (0, 2].")] = 0.30,
     eps_step: Annotated[float, typer.Option("--eps-step", help="eps step, > 0.")] = 0.01,
-    mu: Annotated[str, typer.Option(
-        "--mu", help="Comma-separated wing mass ratios, each in [0, 1).")
+    mu: Annotated[
+        str, typer.Option("--mu", help="Comma-separated wing mass ratios, each in [0, 1).")
     ] = "0.05,0.1,0.2,0.3,0.4,0.5",
     n_arc: Annotated[int, typer.Option("--n-arc", help=_N_ARC_HELP)] = 160,
     step_deg: Annotated[float, typer.Option("--step-deg", help=_STEP_HELP)] = 0.25,
     dz_limit_deg: Annotated[float, typer.Option("--dz-limit-deg", help=_DZ_LIMIT_HELP)] = 75.0,
-    plot_dir: Annotated[Path | None, typer.Option(
-        "--plot-dir", help="Write the sweep figure (Fig. 9) as PNG into this folder.")] = None,
+    plot_dir: Annotated[
+        Path | None,
+        typer.Option("--plot-dir", help="Write the sweep figure (Fig. 9) as PNG into this folder."),
+    ] = None,
     json_out: JsonFlag = False,
 ) -> None:
     """theta_req, dz_min and dz_shell over eps and mu (SPEC 3.7, Fig. 9).
@@ -829,45 +1054,73 @@ def statics_sweep(
         check_range("--mu", v, 0.0, 1.0, hi_open=True)
     n, wing_step, limit = _planar_grid_flags(n_arc, step_deg, dz_limit_deg)
     _plot_folder(plot_dir)
-    sweep = planar.sweep_eps_mu(m, eps_values, mu_values, n_arc=n, step=wing_step,
-                                dz_limit=limit, progress=not json_out)
-    rows = [{"eps": r["eps"], "mu": r["mu"],
-             "theta_req_deg": (None if r["theta_req"] is None
-                               else round(math.degrees(r["theta_req"]), 9)),
-             "dz_min_m": r["dz_min"], "dz_shell_m": r["dz_shell"]} for r in sweep.rows()]
+    sweep = planar.sweep_eps_mu(
+        m, eps_values, mu_values, n_arc=n, step=wing_step, dz_limit=limit, progress=not json_out
+    )
+    rows = [
+        {
+            "eps": r["eps"],
+            "mu": r["mu"],
+            "theta_req_deg": (
+                None if r["theta_req"] is None else round(math.degrees(r["theta_req"]), 9)
+            ),
+            "dz_min_m": r["dz_min"],
+            "dz_shell_m": r["dz_shell"],
+        }
+        for r in sweep.rows()
+    ]
     if plot_dir is not None:
         marks = {m.name: m}
         if m.name == "study-planar-robot":  # the cockroach is the same normalised shape
             marks["cockroach"] = preset_registry.get("cockroach")
-        figures.save(figures.morphology_sweep(sweep, marks),
-                     plot_dir / f"{_file_stem(m.name)}_fig9_sweep.png")
+        figures.save(
+            figures.morphology_sweep(sweep, marks),
+            plot_dir / f"{_file_stem(m.name)}_fig9_sweep.png",
+        )
     if json_out:
         emit_json(rows)
         return
     typer.echo(f"{'eps':>6} {'mu':>5} {'theta_req (deg)':>16} {'dz_min/L':>9} {'dz_shell/L':>10}")
     for r in rows:
         tr = "never" if r["theta_req_deg"] is None else f"{r['theta_req_deg']:.2f}"
-        typer.echo(f"{r['eps']:6.3g} {r['mu']:5.3g} {tr:>16} {r['dz_min_m'] / m.L:9.4f} "
-                   f"{r['dz_shell_m'] / m.L:10.4f}")
+        typer.echo(
+            f"{r['eps']:6.3g} {r['mu']:5.3g} {tr:>16} {r['dz_min_m'] / m.L:9.4f} "
+            f"{r['dz_shell_m'] / m.L:10.4f}"
+        )
 
 
 @app.command()
 def calibrate(
-    budget: Annotated[int | None, typer.Option(
-        "--budget", help="Evaluations of the symmetric protocol, the starting point included "
-        "(default 192; 4 with --quick).")] = None,
-    seed: Annotated[int, typer.Option("--seed", help="Seed of the designs and the fit's "
-                                      "trials.")] = 0,
-    trials: Annotated[int | None, typer.Option(
-        "--trials", help="Trials per cell of each evaluation (default 2; 1 with --quick).")
-        ] = None,
-    out: Annotated[Path, typer.Option(
-        "--out", help="Folder for calibration.json (created if needed).")] = Path("."),
-    workers: Annotated[int | None, typer.Option(
-        "--workers", help="Threads of the batched rollout (default: the CPU count).")] = None,
-    quick: Annotated[bool, typer.Option(
-        "--quick", help="A reduced run (3 x 2 grid, 4 evaluations) that tests the pipeline.")
-        ] = False,
+    budget: Annotated[
+        int | None,
+        typer.Option(
+            "--budget",
+            help="Evaluations of the symmetric protocol, the starting point included "
+            "(default 192; 4 with --quick).",
+        ),
+    ] = None,
+    seed: Annotated[
+        int, typer.Option("--seed", help="Seed of the designs and the fit's trials.")
+    ] = 0,
+    trials: Annotated[
+        int | None,
+        typer.Option(
+            "--trials", help="Trials per cell of each evaluation (default 2; 1 with --quick)."
+        ),
+    ] = None,
+    out: Annotated[
+        Path, typer.Option("--out", help="Folder for calibration.json (created if needed).")
+    ] = Path("."),
+    workers: Annotated[
+        int | None,
+        typer.Option("--workers", help="Threads of the batched rollout (default: the CPU count)."),
+    ] = None,
+    quick: Annotated[
+        bool,
+        typer.Option(
+            "--quick", help="A reduced run (3 x 2 grid, 4 evaluations) that tests the pipeline."
+        ),
+    ] = False,
     json_out: JsonFlag = False,
 ) -> None:
     """Fit robot-83g's unknown parameters to the physical robot's observations (SPEC 8)."""
@@ -876,8 +1129,11 @@ def calibrate(
     from selfright import calibrate as calibration
     from selfright.errors import check_positive_int
 
-    settings: dict[str, Any] = dict(calibration.QUICK) if quick else {
-        "budget": calibration.DEFAULT_BUDGET, "trials_per_cell": calibration.FIT_TRIALS}
+    settings: dict[str, Any] = (
+        dict(calibration.QUICK)
+        if quick
+        else {"budget": calibration.DEFAULT_BUDGET, "trials_per_cell": calibration.FIT_TRIALS}
+    )
     if budget is not None:
         settings["budget"] = check_positive_int("--budget", budget, lo=1)
     if trials is not None:
@@ -897,9 +1153,11 @@ def calibrate(
         return
     checks = (result.check or result.fit).observations()
     typer.echo(calibration.format_table(checks))
-    typer.echo(f"criterion {result.criterion:.4g} (misfit {result.fit.misfit:.4g}; at the "
-               f"start {result.start.misfit:.4g}); wrote {out / 'calibration.json'} "
-               f"({result.wall_time:.1f} s)")
+    typer.echo(
+        f"criterion {result.criterion:.4g} (misfit {result.fit.misfit:.4g}; at the "
+        f"start {result.start.misfit:.4g}); wrote {out / 'calibration.json'} "
+        f"({result.wall_time:.1f} s)"
+    )
 
 
 def main() -> None:

@@ -63,8 +63,13 @@ HOLD = 1.5
 once at rest (SPEC 6); 1.5 s covers the fall and the rocking after impact (assumed)."""
 
 
-RESULT_MODULES = ("selfright.morphology", "selfright.trial", "selfright.sim.model",
-                  "selfright.sim.command", "selfright.sim.rollout")
+RESULT_MODULES = (
+    "selfright.morphology",
+    "selfright.trial",
+    "selfright.sim.model",
+    "selfright.sim.command",
+    "selfright.sim.rollout",
+)
 """The modules whose code computes a trial's result."""
 
 
@@ -141,8 +146,10 @@ class ExperimentConfig:
             for i in range(self.trials_per_cell):
                 key = trial_key(self.experiment, self.preset, cell.keys, i)
                 seed = trial_seed(key, self.root_seed)
-                opening = max(actuation_time(cell.theta_left, cell.omega_left),
-                              actuation_time(cell.theta_right, cell.omega_right))
+                opening = max(
+                    actuation_time(cell.theta_left, cell.omega_left),
+                    actuation_time(cell.theta_right, cell.omega_right),
+                )
                 spec = TrialSpec(
                     theta_left=cell.theta_left,
                     theta_right=cell.theta_right,
@@ -171,8 +178,11 @@ class ExperimentConfig:
         check_positive_int("root_seed", self.root_seed, lo=0)
         if not isinstance(self.variation, Variation):
             raise InputError("variation must be a selfright.sim.rollout.Variation")
-        if (isinstance(self.hold, bool) or not isinstance(self.hold, numbers.Real)
-                or not 0.0 < self.hold <= 60.0):
+        if (
+            isinstance(self.hold, bool)
+            or not isinstance(self.hold, numbers.Real)
+            or not 0.0 < self.hold <= 60.0
+        ):
             raise InputError(f"hold must be a number in (0, 60] s, got {self.hold!r}")
 
 
@@ -196,19 +206,30 @@ class SymmetricConfig(ExperimentConfig):
 
     def __post_init__(self) -> None:
         self._check_common()
-        object.__setattr__(self, "theta_wing", check_grid(
-            "theta_wing", self.theta_wing, 0.0, self.morphology.theta_wing_max, "rad"))
-        object.__setattr__(self, "omega_wing", check_grid(
-            "omega_wing", self.omega_wing, 0.0, None, "rad/s"))
+        object.__setattr__(
+            self,
+            "theta_wing",
+            check_grid("theta_wing", self.theta_wing, 0.0, self.morphology.theta_wing_max, "rad"),
+        )
+        object.__setattr__(
+            self, "omega_wing", check_grid("omega_wing", self.omega_wing, 0.0, None, "rad/s")
+        )
 
     def cells(self) -> tuple[Cell, ...]:
         """The cells, theta_wing outer and omega_wing inner."""
         out = []
         for theta in self.theta_wing:
             for omega in self.omega_wing:
-                out.append(Cell(index=len(out), theta_left=theta, theta_right=theta,
-                                omega_left=omega, omega_right=omega,
-                                keys=(("theta_wing", theta), ("omega_wing", omega))))
+                out.append(
+                    Cell(
+                        index=len(out),
+                        theta_left=theta,
+                        theta_right=theta,
+                        omega_left=omega,
+                        omega_right=omega,
+                        keys=(("theta_wing", theta), ("omega_wing", omega)),
+                    )
+                )
         return tuple(out)
 
 
@@ -235,8 +256,11 @@ class AsymmetricConfig(ExperimentConfig):
     def __post_init__(self) -> None:
         self._check_common()
         for name in ("theta_left", "theta_right"):
-            object.__setattr__(self, name, check_grid(
-                name, getattr(self, name), 0.0, self.morphology.theta_wing_max, "rad"))
+            object.__setattr__(
+                self,
+                name,
+                check_grid(name, getattr(self, name), 0.0, self.morphology.theta_wing_max, "rad"),
+            )
 
     def cells(self) -> tuple[Cell, ...]:
         """The cells, theta_left outer and theta_right inner."""
@@ -244,9 +268,16 @@ class AsymmetricConfig(ExperimentConfig):
         for tl in self.theta_left:
             for tr in self.theta_right:
                 wl, wr = asymmetric_speeds(tl, tr)
-                out.append(Cell(index=len(out), theta_left=tl, theta_right=tr,
-                                omega_left=float(wl), omega_right=float(wr),
-                                keys=(("theta_left", tl), ("theta_right", tr))))
+                out.append(
+                    Cell(
+                        index=len(out),
+                        theta_left=tl,
+                        theta_right=tr,
+                        omega_left=float(wl),
+                        omega_right=float(wr),
+                        keys=(("theta_left", tl), ("theta_right", tr)),
+                    )
+                )
         return tuple(out)
 
 
@@ -289,9 +320,7 @@ def _key_value(x: float) -> str:
     return f"{x / DEG:.6f}"
 
 
-def trial_key(
-    experiment: str, preset: str, keys: Sequence[tuple[str, float]], trial: int
-) -> str:
+def trial_key(experiment: str, preset: str, keys: Sequence[tuple[str, float]], trial: int) -> str:
     """The canonical key of one trial, e.g. ``symmetric/robot-83g/theta_wing=40.000000/...``.
 
     Grid coordinates (rad, rad/s) appear in degrees with six decimals, so a value that went
@@ -319,8 +348,15 @@ def config_document(config: ExperimentConfig) -> dict[str, object]:
         "preset": config.preset,
         "morphology": to_toml_dict(config.morphology),
         "grid_deg": {k: [grid_deg(x) for x in v] for k, v in config.grid().items()},
-        "cells": [[grid_deg(c.theta_left), grid_deg(c.theta_right), grid_deg(c.omega_left),
-                   grid_deg(c.omega_right)] for c in config.cells()],
+        "cells": [
+            [
+                grid_deg(c.theta_left),
+                grid_deg(c.theta_right),
+                grid_deg(c.omega_left),
+                grid_deg(c.omega_right),
+            ]
+            for c in config.cells()
+        ],
         "trials_per_cell": config.trials_per_cell,
         "root_seed": config.root_seed,
         "variation": _plain(dataclasses.asdict(config.variation)),
@@ -372,8 +408,9 @@ def symmetric(
     Defaults: the study's grid, 3 trials per cell (1 for ``robot-100g``), root seed 0, the
     simulation's default variation, :data:`HOLD`. Grids are in rad and rad/s.
     """
-    trials = SYMMETRIC_TRIALS.get(morphology.name, 3) if trials_per_cell is None \
-        else trials_per_cell
+    trials = (
+        SYMMETRIC_TRIALS.get(morphology.name, 3) if trials_per_cell is None else trials_per_cell
+    )
     return SymmetricConfig(
         morphology=morphology,
         theta_wing=SYMMETRIC_THETA_WING if theta_wing is None else tuple(theta_wing),

@@ -141,8 +141,9 @@ def _check_state(theta0: float, omega0: float) -> tuple[float, float]:
     return theta0, omega0
 
 
-def _start(model: FallingModel, theta0: float, omega0: float, method: str,
-           dt: float | None = None) -> tuple[float, float, FallResult | None]:
+def _start(
+    model: FallingModel, theta0: float, omega0: float, method: str, dt: float | None = None
+) -> tuple[float, float, FallResult | None]:
     """Checked (theta0, omega0), and the result when no integration is needed: an infinite
     time with its explanation when the body never reaches 90 deg, 0 when it starts there."""
     theta0, omega0 = _check_state(theta0, omega0)

@@ -51,11 +51,12 @@ def side_view(views: list, title: str = "") -> Figure:
         One panel each, from :func:`selfright.planar.side_views`.
     """
     n = max(len(views), 1)
-    fig, axes = plt.subplots(1, n, figsize=(3.2 * n, 3.2), squeeze=False,
-                             constrained_layout=True)
+    fig, axes = plt.subplots(1, n, figsize=(3.2 * n, 3.2), squeeze=False, constrained_layout=True)
     for ax, v in zip(axes[0], views, strict=False):
-        for poly, colour, label in ((v.body, CONTACT_COLOURS["body"], "body"),
-                                    (v.wing, CONTACT_COLOURS["wing"], "wing")):
+        for poly, colour, label in (
+            (v.body, CONTACT_COLOURS["body"], "body"),
+            (v.wing, CONTACT_COLOURS["wing"], "wing"),
+        ):
             closed = np.vstack([poly, poly[:1]]) * 100.0
             ax.fill(closed[:, 0], closed[:, 1], color=colour, alpha=0.35, label=label)
             ax.plot(closed[:, 0], closed[:, 1], color=colour, lw=1.0)
@@ -95,13 +96,24 @@ def stable_state_map(result) -> Figure:
     tw = _deg(result.theta_wing)
     for code, name in enumerate(CONTACTS):
         sel = st.contact == code
-        ax.scatter(tw[st.wing_index[sel]], _deg(st.theta_body[sel]), s=2,
-                   color=CONTACT_COLOURS[name], label=name, rasterized=True)
+        ax.scatter(
+            tw[st.wing_index[sel]],
+            _deg(st.theta_body[sel]),
+            s=2,
+            color=CONTACT_COLOURS[name],
+            label=name,
+            rasterized=True,
+        )
     px, py = _path_line(tw, _deg(result.path.theta_body))
     ax.plot(px, py, "k-", lw=1.5, label="quasi-static path")
     if result.theta_req is not None:
-        ax.axvline(float(_deg(result.theta_req)), color="k", ls=":", lw=1.0,
-                   label=rf"$\theta_\mathrm{{req}}$ = {float(_deg(result.theta_req)):.2f} deg")
+        ax.axvline(
+            float(_deg(result.theta_req)),
+            color="k",
+            ls=":",
+            lw=1.0,
+            label=rf"$\theta_\mathrm{{req}}$ = {float(_deg(result.theta_req)):.2f} deg",
+        )
     ax.set_xlabel(r"$\theta_\mathrm{wing}$ (deg)")
     ax.set_ylabel(r"$\theta_\mathrm{body}$ (deg)")
     ax.set_xlim(tw[0], tw[-1])
@@ -128,11 +140,21 @@ def com_height_curves(result) -> Figure:
         (result.dz, "k--", r"$\Delta z = z_\mathrm{req} - z_\mathrm{overturn}$"),
     ):
         ax.plot(tw, np.asarray(values) * 100.0, style, lw=1.3, label=label)
-    ax.axvline(float(_deg(result.dz_limit)), color="0.6", ls=":", lw=1.0,
-               label=rf"$\Delta z_\mathrm{{min}}$ range end ({float(_deg(result.dz_limit)):g} deg)")
+    ax.axvline(
+        float(_deg(result.dz_limit)),
+        color="0.6",
+        ls=":",
+        lw=1.0,
+        label=rf"$\Delta z_\mathrm{{min}}$ range end ({float(_deg(result.dz_limit)):g} deg)",
+    )
     if result.theta_req is not None:
-        ax.axvline(float(_deg(result.theta_req)), color="k", ls=":", lw=1.0,
-                   label=rf"$\theta_\mathrm{{req}}$ = {float(_deg(result.theta_req)):.2f} deg")
+        ax.axvline(
+            float(_deg(result.theta_req)),
+            color="k",
+            ls=":",
+            lw=1.0,
+            label=rf"$\theta_\mathrm{{req}}$ = {float(_deg(result.theta_req)):.2f} deg",
+        )
     ax.set_xlabel(r"$\theta_\mathrm{wing}$ (deg)")
     ax.set_ylabel("CoM height (cm)")
     ax.set_xlim(tw[0], tw[-1])
@@ -164,25 +186,31 @@ def morphology_sweep(sweep, marks: dict | None = None) -> Figure:
         j = np.flatnonzero(np.isclose(sweep.mu, m.mu, rtol=0.0, atol=1e-9))
         if i.size and j.size:
             i, j = int(i[0]), int(j[0])
-            for ax, y in ((ax_a, _deg(sweep.theta_req[i, j])),
-                          (ax_b, sweep.dz_min_over_L[i, j])):
+            for ax, y in ((ax_a, _deg(sweep.theta_req[i, j])), (ax_b, sweep.dz_min_over_L[i, j])):
                 ax.plot(m.eps, y, "k*", ms=11)
-                ax.annotate(name, (m.eps, y), xytext=(5, 5), textcoords="offset points",
-                            fontsize=8)
+                ax.annotate(name, (m.eps, y), xytext=(5, 5), textcoords="offset points", fontsize=8)
         else:
             for ax in (ax_a, ax_b):
                 ax.axvline(m.eps, color="0.5", ls=":", lw=1.0)
-                ax.annotate(name, (m.eps, 0.98), xycoords=("data", "axes fraction"),
-                            rotation=90, va="top", fontsize=8)
+                ax.annotate(
+                    name,
+                    (m.eps, 0.98),
+                    xycoords=("data", "axes fraction"),
+                    rotation=90,
+                    va="top",
+                    fontsize=8,
+                )
     ax_a.set_xlabel(r"$\varepsilon$ (shell height / L)")
     ax_a.set_ylabel(r"$\theta_\mathrm{req}$ (deg)")
     ax_a.set_title(r"(a) wing opening needed to right quasi-statically")
     ax_a.legend(title=r"$\mu$", fontsize=7)
     ax_b.set_xlabel(r"$\varepsilon$ (shell height / L)")
     ax_b.set_ylabel(r"$\Delta z$ / L")
-    ax_b.set_title(rf"(b) $\Delta z_\mathrm{{min}}$ (solid, 0 to "
-                   rf"{float(_deg(sweep.dz_limit)):g} deg) and "
-                   r"$\Delta z_\mathrm{shell}$ (dashed)")
+    ax_b.set_title(
+        rf"(b) $\Delta z_\mathrm{{min}}$ (solid, 0 to "
+        rf"{float(_deg(sweep.dz_limit)):g} deg) and "
+        r"$\Delta z_\mathrm{shell}$ (dashed)"
+    )
     ax_b.set_ylim(bottom=0.0)
     ax_b.legend(title=r"$\mu$", fontsize=7)
     fig.suptitle(f"Morphology sweep of {sweep.name} (Fig. 9)")
@@ -203,8 +231,9 @@ def theta_body_series(series_list: list, labels: list[str]) -> Figure:
     from selfright.trial import theta_body
 
     if len(series_list) != len(labels):
-        raise InputError(f"labels must have one label per series ({len(series_list)}), got "
-                         f"{len(labels)}")
+        raise InputError(
+            f"labels must have one label per series ({len(series_list)}), got {len(labels)}"
+        )
     fig, ax = plt.subplots(figsize=(6.0, 4.0))
     for series, label in zip(series_list, labels, strict=True):
         if series.error is not None:
@@ -249,18 +278,40 @@ def _cell_edges(x: np.ndarray) -> np.ndarray:
     return np.concatenate([[2 * x[0] - mid[0]], mid, [2 * x[-1] - mid[-1]]])
 
 
-def _sweep_map(ax, summary: SweepSummary, z: np.ndarray, label: str, cmap: str, fmt: str,
-               vmin: float | None = None, vmax: float | None = None) -> None:
+def _sweep_map(
+    ax,
+    summary: SweepSummary,
+    z: np.ndarray,
+    label: str,
+    cmap: str,
+    fmt: str,
+    vmin: float | None = None,
+    vmax: float | None = None,
+) -> None:
     """Draw ``z`` (shape (n0, n1)) over the grid: second grid key on x, first on y."""
     k0, k1 = summary.grid_keys
     y, x = _deg(summary.axis(k0)), _deg(summary.axis(k1))
-    mesh = ax.pcolormesh(_cell_edges(x), _cell_edges(y), np.ma.masked_invalid(z), cmap=cmap,
-                         vmin=vmin, vmax=vmax, shading="flat")
+    mesh = ax.pcolormesh(
+        _cell_edges(x),
+        _cell_edges(y),
+        np.ma.masked_invalid(z),
+        cmap=cmap,
+        vmin=vmin,
+        vmax=vmax,
+        shading="flat",
+    )
     for i, yi in enumerate(y):
         for j, xj in enumerate(x):
             text = "-" if not np.isfinite(z[i, j]) else format(z[i, j], fmt)
-            ax.text(xj, yi, text, ha="center", va="center", fontsize=7,
-                    path_effects=[patheffects.withStroke(linewidth=2, foreground="white")])
+            ax.text(
+                xj,
+                yi,
+                text,
+                ha="center",
+                va="center",
+                fontsize=7,
+                path_effects=[patheffects.withStroke(linewidth=2, foreground="white")],
+            )
     ax.set_xticks(x)
     ax.set_yticks(y)
     ax.set_xlabel(_SWEEP_AXIS_LABELS.get(k1, k1))
@@ -276,8 +327,9 @@ def sweep_p_right_map(summary: SweepSummary) -> Figure:
     fig, ax = plt.subplots(figsize=(5.5, 4.2))
     _, _, z = summary.grid("p_right")
     _sweep_map(ax, summary, z, r"$P_\mathrm{right}$", "viridis", ".2f", 0.0, 1.0)
-    ax.set_title(f"{summary.preset}: {summary.experiment} sweep, "
-                 f"{summary.trials_per_cell} trials/cell")
+    ax.set_title(
+        f"{summary.preset}: {summary.experiment} sweep, {summary.trials_per_cell} trials/cell"
+    )
     return fig
 
 
@@ -321,8 +373,9 @@ def sweep_dz_map(summary: SweepSummary, dz: np.ndarray) -> Figure:
 
 def sweep_outcome_counts(summary: SweepSummary) -> Figure:
     """Number of trials of each outcome in each cell, one map per outcome (SPEC 8)."""
-    fig, axes = plt.subplots(1, len(SWEEP_OUTCOMES), figsize=(4.0 * len(SWEEP_OUTCOMES), 3.6),
-                             constrained_layout=True)
+    fig, axes = plt.subplots(
+        1, len(SWEEP_OUTCOMES), figsize=(4.0 * len(SWEEP_OUTCOMES), 3.6), constrained_layout=True
+    )
     for ax, outcome in zip(axes, SWEEP_OUTCOMES, strict=True):
         _, _, z = summary.grid(f"outcome:{outcome}")
         _sweep_map(ax, summary, z, "trials", "Blues", ".0f", 0.0, float(summary.trials_per_cell))
@@ -345,8 +398,12 @@ def sweep_rise_fall(summary: SweepSummary) -> Figure:
     w = _deg(omegas)
     fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharex=True)
     colours = plt.cm.viridis(np.linspace(0.0, 0.9, len(thetas)))
-    for ax, quantity, name in zip(axes, ("t_rise_mean", "t_fall_mean"),
-                                  (r"$t_\mathrm{rise}$", r"$t_\mathrm{fall}$"), strict=True):
+    for ax, quantity, name in zip(
+        axes,
+        ("t_rise_mean", "t_fall_mean"),
+        (r"$t_\mathrm{rise}$", r"$t_\mathrm{fall}$"),
+        strict=True,
+    ):
         _, _, z = summary.grid(quantity)
         for theta, row, colour in zip(_deg(thetas), z, colours, strict=True):
             ax.plot(w, row, "o-", color=colour, label=f"{theta:.0f} deg")
@@ -381,8 +438,11 @@ def fall_time_omega(curves: list[FallCurve]) -> Figure:
     theta0 = {round(float(_deg(c.theta0)), 6) for c in curves}
     ax.set_xlabel(r"$\omega_0$ (rad/s)")
     ax.set_ylabel(r"$t_\mathrm{fall}$ (s)")
-    ax.set_title(r"Falling time (Fig. 7b), $\theta_0$ = "
-                 + ", ".join(f"{t:g}" for t in sorted(theta0)) + " deg")
+    ax.set_title(
+        r"Falling time (Fig. 7b), $\theta_0$ = "
+        + ", ".join(f"{t:g}" for t in sorted(theta0))
+        + " deg"
+    )
     ax.set_ylim(bottom=0.0)
     ax.legend()
     return fig
@@ -412,8 +472,11 @@ def heading_barrier_curve(result: HeadingBarrier) -> Figure:
     ax.axhline((result.b - result.c) * 100.0, color="0.6", lw=0.8, ls="--")
     ax.set_xlabel(r"heading change $\beta$ (deg)")
     ax.set_ylabel(r"$\Delta z$ (cm)")
-    ax.set_title(f"Ellipsoid heading model (Fig. 11b): semi-axes {result.a * 100:g}, "
-                 f"{result.b * 100:g}, {result.c * 100:g} cm", fontsize=9)
+    ax.set_title(
+        f"Ellipsoid heading model (Fig. 11b): semi-axes {result.a * 100:g}, "
+        f"{result.b * 100:g}, {result.c * 100:g} cm",
+        fontsize=9,
+    )
     ax.legend()
     return fig
 
@@ -433,8 +496,9 @@ def _continuous_copy(p: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarr
 
     for k in range(1, p.size):
         cands = ((wrap(p[k]), wrap(r[k])), (wrap(180.0 - p[k]), wrap(r[k] + 180.0)))
-        out_p[k], out_r[k] = min(cands, key=lambda c: abs(wrap(c[0] - out_p[k - 1]))
-                                 + abs(wrap(c[1] - out_r[k - 1])))
+        out_p[k], out_r[k] = min(
+            cands, key=lambda c: abs(wrap(c[0] - out_p[k - 1])) + abs(wrap(c[1] - out_r[k - 1]))
+        )
     return out_p, out_r
 
 
@@ -447,8 +511,14 @@ def landscape_map(ls: Landscape) -> Figure:
     fig, ax = plt.subplots(figsize=(6.4, 5.0))
     res = float(_deg(ls.resolution))
     extent = (-180.0 - res / 2, 180.0 - res / 2, -180.0 - res / 2, 180.0 - res / 2)
-    im = ax.imshow(ls.z_com.T * 100.0, origin="lower", extent=extent, cmap="viridis",
-                   aspect="equal", interpolation="nearest")
+    im = ax.imshow(
+        ls.z_com.T * 100.0,
+        origin="lower",
+        extent=extent,
+        cmap="viridis",
+        aspect="equal",
+        interpolation="nearest",
+    )
     fig.colorbar(im, ax=ax, label=r"$z_\mathrm{CoM}$ (cm)")
 
     def both(p: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -460,16 +530,22 @@ def landscape_map(ls: Landscape) -> Figure:
     ax.plot(mp, mr, "w.", ms=4, label="minima")
     pp, pr = _broken(*_continuous_copy(_deg(ls.path[:, 0]), _deg(ls.path[:, 1])), 3.0 * res)
     ax.plot(pp, pr, "r-", lw=1.2, label="path")
-    for point, marker, name in ((ls.start, "wo", "start"), (ls.target, "ws", "upright"),
-                                (ls.saddle, "rX", "saddle")):
+    for point, marker, name in (
+        (ls.start, "wo", "start"),
+        (ls.target, "ws", "upright"),
+        (ls.saddle, "rX", "saddle"),
+    ):
         bp, br = both(_deg(point[:1]), _deg(point[1:2]))
         ax.plot(bp, br, marker, ms=7, mec="k", label=name)
     ax.set_xlim(extent[0], extent[1])
     ax.set_ylim(extent[2], extent[3])
     ax.set_xlabel("pitch (deg)")
     ax.set_ylabel("roll (deg)")
-    ax.set_title(f"{ls.label}\nbarrier {ls.barrier * 1e3:.3g} mm, heading change "
-                 f"{float(_deg(ls.heading_change)):.0f} deg", fontsize=9)
+    ax.set_title(
+        f"{ls.label}\nbarrier {ls.barrier * 1e3:.3g} mm, heading change "
+        f"{float(_deg(ls.heading_change)):.0f} deg",
+        fontsize=9,
+    )
     ax.legend(loc="upper right", fontsize=7, framealpha=0.8)
     return fig
 
@@ -487,15 +563,18 @@ def landscape_barrier_map(grid: BarrierGrid) -> Figure:
     fig, axes = plt.subplots(1, 2, figsize=(11.0, 4.4), constrained_layout=True)
     tl, tr = _deg(grid.theta_L), _deg(grid.theta_R)
     edges_l, edges_r = _centred_edges(tl), _centred_edges(tr)
-    panels = ((grid.barrier * 1e3, "barrier to upright (mm)", "magma_r"),
-              (_deg(grid.heading_change), "heading change along the path (deg)", "cividis"))
+    panels = (
+        (grid.barrier * 1e3, "barrier to upright (mm)", "magma_r"),
+        (_deg(grid.heading_change), "heading change along the path (deg)", "cividis"),
+    )
     for ax, (data, label, cmap) in zip(axes, panels, strict=True):
         mesh = ax.pcolormesh(edges_r, edges_l, data, cmap=cmap, shading="flat")
         fig.colorbar(mesh, ax=ax, label=label)
         ax.set_xlabel(r"$\theta_R$ (deg)")
         ax.set_ylabel(r"$\theta_L$ (deg)")
         ax.set_aspect("equal")
-    axes[0].set_title(f"{grid.label}: landscape barrier "
-                      f"({float(_deg(grid.resolution)):g} deg grid)")
+    axes[0].set_title(
+        f"{grid.label}: landscape barrier ({float(_deg(grid.resolution)):g} deg grid)"
+    )
     axes[1].set_title(f"{grid.label}: heading change")
     return fig

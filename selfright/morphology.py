@@ -195,8 +195,18 @@ _TOML_KEYS: dict[str, tuple[str, float]] = {
     "servo_damping": ("servo_damping_N_m_s_per_rad", 1.0),
     "servo_torque_max": ("servo_torque_max_N_m", 1.0),
 }
-_OPTIONAL = {"roll_per_pitch", "roll_axis_y", "com_body", "inertia_body", "L_pivot", "I_pitch",
-             "friction", "servo_kp", "servo_damping", "servo_torque_max"}
+_OPTIONAL = {
+    "roll_per_pitch",
+    "roll_axis_y",
+    "com_body",
+    "inertia_body",
+    "L_pivot",
+    "I_pitch",
+    "friction",
+    "servo_kp",
+    "servo_damping",
+    "servo_torque_max",
+}
 
 
 def to_toml_dict(m: Morphology) -> dict[str, object]:
@@ -228,8 +238,10 @@ def from_toml_dict(data: dict[str, object], source: str = "morphology file") -> 
     by_key = {key: (name, factor) for name, (key, factor) in _TOML_KEYS.items()}
     unknown = sorted(set(data) - set(by_key) - {"name"})
     if unknown:
-        raise InputError(f"{source}: unknown key {unknown[0]!r}; valid keys: name, "
-                         + ", ".join(k for k, _ in _TOML_KEYS.values()))
+        raise InputError(
+            f"{source}: unknown key {unknown[0]!r}; valid keys: name, "
+            + ", ".join(k for k, _ in _TOML_KEYS.values())
+        )
     kwargs: dict[str, object] = {"name": data.get("name", Path(source).stem or "custom")}
     for name, (key, factor) in _TOML_KEYS.items():
         if key not in data:
@@ -454,8 +466,9 @@ def wing_pose(m: Morphology, side: str, theta: float) -> tuple[np.ndarray, np.nd
     """
     if side not in ("left", "right"):
         raise InputError(f"side must be 'left' or 'right', got {side!r}")
-    theta = check_range(f"theta_{side[0].upper()}", theta, -1e-12, m.theta_wing_max + 1e-12,
-                        unit="rad")
+    theta = check_range(
+        f"theta_{side[0].upper()}", theta, -1e-12, m.theta_wing_max + 1e-12, unit="rad"
+    )
     sgn = 1.0 if side == "left" else -1.0
     H = np.array([m.x_hinge, 0.0, m.z_hinge])
     P = np.array([m.x_hinge, sgn * m.roll_axis_y, m.z_hinge])

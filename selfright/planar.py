@@ -277,10 +277,15 @@ class MorphologySweep:
         for i, e in enumerate(self.eps):
             for j, u in enumerate(self.mu):
                 tr = self.theta_req[i, j]
-                out.append({"eps": float(e), "mu": float(u),
-                            "theta_req": None if math.isnan(tr) else float(tr),
-                            "dz_min": float(self.dz_min[i, j]),
-                            "dz_shell": float(self.dz_shell[i, j])})
+                out.append(
+                    {
+                        "eps": float(e),
+                        "mu": float(u),
+                        "theta_req": None if math.isnan(tr) else float(tr),
+                        "dz_min": float(self.dz_min[i, j]),
+                        "dz_shell": float(self.dz_shell[i, j]),
+                    }
+                )
         return out
 
 
@@ -351,8 +356,15 @@ def analyse(
         Upper end (rad) of the range of dz_min, in [0, end].
     """
     n_arc = check_positive_int("n_arc", n_arc, lo=3, hi=100_000)
-    return analyse_section(sagittal_section(m, n_arc), theta_wing_grid(step, end), dz_limit,
-                           name=m.name, eps=m.eps, mu=m.mu, n_arc=n_arc)
+    return analyse_section(
+        sagittal_section(m, n_arc),
+        theta_wing_grid(step, end),
+        dz_limit,
+        name=m.name,
+        eps=m.eps,
+        mu=m.mu,
+        n_arc=n_arc,
+    )
 
 
 def analyse_section(
@@ -376,13 +388,22 @@ def analyse_section(
     masses = _Masses.stack([[section]])
     out = _solve(geom, masses, grid, dz_limit, keep_states=True)
     return PlanarResult(
-        name=name, L=float(section.L), eps=float(eps), mu=float(mu), theta_wing=grid,
-        states=out["states"][0], path=out["path"][0],
-        z_overturn=out["z_overturn"][0, 0], z_right=out["z_right"][0, 0],
-        z_req=out["z_req"][0, 0], dz=out["dz"][0, 0],
+        name=name,
+        L=float(section.L),
+        eps=float(eps),
+        mu=float(mu),
+        theta_wing=grid,
+        states=out["states"][0],
+        path=out["path"][0],
+        z_overturn=out["z_overturn"][0, 0],
+        z_right=out["z_right"][0, 0],
+        z_req=out["z_req"][0, 0],
+        dz=out["dz"][0, 0],
         theta_req=_optional(out["theta_req"][0, 0]),
-        dz_min=float(out["dz_min"][0, 0]), dz_shell=float(out["dz_shell"][0, 0]),
-        dz_limit=dz_limit, n_arc=int(n_arc if n_arc is not None else len(section.wing) - 1),
+        dz_min=float(out["dz_min"][0, 0]),
+        dz_shell=float(out["dz_shell"][0, 0]),
+        dz_limit=dz_limit,
+        n_arc=int(n_arc if n_arc is not None else len(section.wing) - 1),
     )
 
 
@@ -425,23 +446,45 @@ def sweep_eps_mu(
     for row in cells:
         base = sagittal_section(row[0], n_arc)
         # The outline and the wing CoM do not depend on mu: only the masses change.
-        sections.append([base] + [
-            dataclasses.replace(base, m_body=c.m_body, m_wings=2.0 * c.m_wing,
-                                com_body=c.body_com[[0, 2]])
-            for c in row[1:]])
-    out = _solve(_Geometry.stack([row[0] for row in sections]), _Masses.stack(sections),
-                 grid, dz_limit, keep_states=False, progress=progress)
+        sections.append(
+            [base]
+            + [
+                dataclasses.replace(
+                    base, m_body=c.m_body, m_wings=2.0 * c.m_wing, com_body=c.body_com[[0, 2]]
+                )
+                for c in row[1:]
+            ]
+        )
+    out = _solve(
+        _Geometry.stack([row[0] for row in sections]),
+        _Masses.stack(sections),
+        grid,
+        dz_limit,
+        keep_states=False,
+        progress=progress,
+    )
     theta_req, dz_min, dz_shell = out["theta_req"], out["dz_min"], out["dz_shell"]
-    return MorphologySweep(name=m.name, L=m.L, eps=eps, mu=mus, theta_req=theta_req,
-                           dz_min=dz_min, dz_shell=dz_shell, dz_limit=dz_limit)
+    return MorphologySweep(
+        name=m.name,
+        L=m.L,
+        eps=eps,
+        mu=mus,
+        theta_req=theta_req,
+        dz_min=dz_min,
+        dz_shell=dz_shell,
+        dz_limit=dz_limit,
+    )
 
 
 def side_views(
     m: Morphology | SagittalSection, theta_wing: object, n_arc: int = DEFAULT_N_ARC
 ) -> list[SideView]:
     """Body, wing, hull and CoM at the wing angles ``theta_wing`` (rad, any shape), for plots."""
-    section = _check_section(m) if isinstance(m, SagittalSection) else sagittal_section(
-        m, check_positive_int("n_arc", n_arc, lo=3, hi=100_000))
+    section = (
+        _check_section(m)
+        if isinstance(m, SagittalSection)
+        else sagittal_section(m, check_positive_int("n_arc", n_arc, lo=3, hi=100_000))
+    )
     angles = check_finite_array("theta_wing", theta_wing, unit="rad").ravel()
     for a in angles:
         check_range("theta_wing", a, 0.0, math.pi, unit="rad")
@@ -452,8 +495,15 @@ def side_views(
     views = []
     for k, a in enumerate(angles):
         pts = np.column_stack([x[0, k], z[0, k]])
-        views.append(SideView(theta_wing=float(a), body=pts[:4].copy(), wing=pts[4:].copy(),
-                              hull=pts[idx[k, :count[k]]], com=com[k].copy()))
+        views.append(
+            SideView(
+                theta_wing=float(a),
+                body=pts[:4].copy(),
+                wing=pts[4:].copy(),
+                hull=pts[idx[k, : count[k]]],
+                com=com[k].copy(),
+            )
+        )
     return views
 
 
@@ -547,8 +597,13 @@ def _check_grid(theta_wing: np.ndarray | None) -> np.ndarray:
 
 
 def _check_section(section: SagittalSection) -> SagittalSection:
-    for name, shape in (("body", (4, 2)), ("wing", None), ("hinge", (2,)), ("com_body", (2,)),
-                        ("com_wing", (2,))):
+    for name, shape in (
+        ("body", (4, 2)),
+        ("wing", None),
+        ("hinge", (2,)),
+        ("com_body", (2,)),
+        ("com_wing", (2,)),
+    ):
         arr = check_finite_array(f"section.{name}", getattr(section, name), unit="m")
         if shape is not None and arr.shape != shape:
             raise InputError(f"section.{name} must have shape {shape}, got {arr.shape}")
@@ -675,8 +730,9 @@ def _hull_batch(x: np.ndarray, z: np.ndarray, tol: np.ndarray) -> tuple[np.ndarr
     return _stack_scan(x, z, seq, tol, reset=N)
 
 
-def _hull_wing_body(geom: _Geometry, theta: np.ndarray, x: np.ndarray, z: np.ndarray
-                    ) -> tuple[np.ndarray, np.ndarray] | None:
+def _hull_wing_body(
+    geom: _Geometry, theta: np.ndarray, x: np.ndarray, z: np.ndarray
+) -> tuple[np.ndarray, np.ndarray] | None:
     """Hulls of body plus wing at every wing angle by Graham's scan, shapes as :func:`_hull_batch`.
 
     The wing outline is a strictly convex polygon, so its vertices are already in angular
@@ -689,15 +745,17 @@ def _hull_wing_body(geom: _Geometry, theta: np.ndarray, x: np.ndarray, z: np.nda
     """
     G, T, m = len(geom.hinge), len(theta), geom.wing.shape[1]
     w = geom.wing
-    area = 0.5 * np.sum(w[:, :, 0] * np.roll(w[:, :, 1], -1, 1)
-                        - np.roll(w[:, :, 0], -1, 1) * w[:, :, 1], axis=1)
+    area = 0.5 * np.sum(
+        w[:, :, 0] * np.roll(w[:, :, 1], -1, 1) - np.roll(w[:, :, 0], -1, 1) * w[:, :, 1], axis=1
+    )
     if not (np.all(area > 0) or np.all(area < 0)):
         return None
     ccw = np.arange(m) if area[0] > 0 else np.arange(m)[::-1]
     wc = w[:, ccw]  # (G, m, 2) counter-clockwise
     prv, nxt = np.roll(wc, 1, axis=1), np.roll(wc, -1, axis=1)
-    turn = ((wc[..., 0] - prv[..., 0]) * (nxt[..., 1] - prv[..., 1])
-            - (wc[..., 1] - prv[..., 1]) * (nxt[..., 0] - prv[..., 0]))
+    turn = (wc[..., 0] - prv[..., 0]) * (nxt[..., 1] - prv[..., 1]) - (wc[..., 1] - prv[..., 1]) * (
+        nxt[..., 0] - prv[..., 0]
+    )
     if np.any(turn <= (TOL_CROSS * geom.scale**2)[:, None]):
         return None
     far_w = np.hypot(*(wc - geom.hinge[:, None, :]).transpose(2, 0, 1))  # (G, m)
@@ -718,16 +776,21 @@ def _hull_wing_body(geom: _Geometry, theta: np.ndarray, x: np.ndarray, z: np.nda
     rx, rz = o0[:, 0, None] - hx, o0[:, 1, None] - hz
     ox, oz = hx + rx * c + rz * s, hz - rx * s + rz * c  # (G, T): O at each wing angle
     ang0 = ang[:, :1] - theta[None, :]  # angle of the start vertex about O, (G, T)
-    ac = np.mod(np.arctan2(geom.body[:, None, :, 1] - oz[..., None],
-                           geom.body[:, None, :, 0] - ox[..., None]) - ang0[..., None],
-                _TWO_PI)  # (G, T, 4)
+    ac = np.mod(
+        np.arctan2(
+            geom.body[:, None, :, 1] - oz[..., None], geom.body[:, None, :, 0] - ox[..., None]
+        )
+        - ang0[..., None],
+        _TWO_PI,
+    )  # (G, T, 4)
     rank = np.stack([np.searchsorted(rel[g], ac[g], side="right") for g in range(G)])
     B, L = G * T, m + 4
     ac, rank = ac.reshape(B, 4), rank.reshape(B, 4)
     corner_order = np.argsort(ac, axis=1, kind="stable")
     corner_pos = np.take_along_axis(rank, corner_order, 1) + np.arange(4)
-    hist = np.bincount((np.arange(B)[:, None] * (m + 1) + rank).ravel(),
-                       minlength=B * (m + 1)).reshape(B, m + 1)
+    hist = np.bincount(
+        (np.arange(B)[:, None] * (m + 1) + rank).ravel(), minlength=B * (m + 1)
+    ).reshape(B, m + 1)
     wing_pos = np.arange(m) + np.cumsum(hist, axis=1)[:, :m]
     rows = np.arange(B)[:, None]
     seq = np.empty((B, L + 1), dtype=np.intp)
@@ -737,8 +800,9 @@ def _hull_wing_body(geom: _Geometry, theta: np.ndarray, x: np.ndarray, z: np.nda
     return _stack_scan(x, z, seq, TOL_CROSS * np.repeat(geom.scale, T) ** 2)
 
 
-def _stack_scan(x: np.ndarray, z: np.ndarray, seq: np.ndarray, tol: np.ndarray,
-                reset: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+def _stack_scan(
+    x: np.ndarray, z: np.ndarray, seq: np.ndarray, tol: np.ndarray, reset: int | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     """The stack scan shared by the monotone chain and Graham's scan, vectorised over rows.
 
     Pushes the points ``seq[:, k]`` (indices into x, z; shape (B, K)) in turn, first popping
@@ -786,8 +850,9 @@ def _stack_scan(x: np.ndarray, z: np.ndarray, seq: np.ndarray, tol: np.ndarray,
             cand = cand[top[cand] >= floor[cand]]
             if not cand.size:
                 break
-            cr = ((ax[cand] - ox[cand]) * (pz[cand] - oz[cand])
-                  - (az[cand] - oz[cand]) * (px[cand] - ox[cand]))
+            cr = (ax[cand] - ox[cand]) * (pz[cand] - oz[cand]) - (az[cand] - oz[cand]) * (
+                px[cand] - ox[cand]
+            )
             cand = cand[cr <= tol[cand]]
         if cand.size:
             # A long cascade (a nearly straight outline can pop the whole stack): test
@@ -803,7 +868,7 @@ def _stack_scan(x: np.ndarray, z: np.ndarray, seq: np.ndarray, tol: np.ndarray,
                 io = np.take(stack, np.maximum(level - 2, 0) * B + cells) + cells * N
                 a_x, a_z = np.take(xf, ia), np.take(zf, ia)
                 o_x, o_z = np.take(xf, io), np.take(zf, io)
-                cr = ((a_x - o_x) * (pz[cells] - o_z) - (a_z - o_z) * (px[cells] - o_x))
+                cr = (a_x - o_x) * (pz[cells] - o_z) - (a_z - o_z) * (px[cells] - o_x)
                 pops = (cr <= tol[cells]) & (level >= floor[cells])
                 full = pops.all(axis=1)
                 top[cand] -= np.where(full, width, pops.argmin(axis=1))
@@ -825,8 +890,9 @@ def _stack_scan(x: np.ndarray, z: np.ndarray, seq: np.ndarray, tol: np.ndarray,
     return idx, count
 
 
-def _hull_edges(x: np.ndarray, z: np.ndarray, idx: np.ndarray, count: np.ndarray
-                ) -> dict[str, np.ndarray]:
+def _hull_edges(
+    x: np.ndarray, z: np.ndarray, idx: np.ndarray, count: np.ndarray
+) -> dict[str, np.ndarray]:
     """Every hull edge of B point sets, padded: arrays of shape (B, H_max).
 
     Keys: ``valid``; ``ia``, ``ib`` (point indices of the start and end, counter-clockwise);
@@ -842,8 +908,19 @@ def _hull_edges(x: np.ndarray, z: np.ndarray, idx: np.ndarray, count: np.ndarray
     e2 = ex * ex
     e2 += ez * ez
     e2[~valid] = 1.0
-    return {"valid": valid, "ia": idx, "ib": ib, "ax": ax, "az": az, "bx": bx, "bz": bz,
-            "ex": ex, "ez": ez, "e2": e2, "count": count}
+    return {
+        "valid": valid,
+        "ia": idx,
+        "ib": ib,
+        "ax": ax,
+        "az": az,
+        "bx": bx,
+        "bz": bz,
+        "ex": ex,
+        "ez": ez,
+        "e2": e2,
+        "count": count,
+    }
 
 
 def _following(a: np.ndarray, count: np.ndarray) -> np.ndarray:
@@ -855,8 +932,9 @@ def _following(a: np.ndarray, count: np.ndarray) -> np.ndarray:
     return out
 
 
-def _edge_frame(ax: np.ndarray, az: np.ndarray, bx: np.ndarray, bz: np.ndarray
-                ) -> tuple[np.ndarray, ...]:
+def _edge_frame(
+    ax: np.ndarray, az: np.ndarray, bx: np.ndarray, bz: np.ndarray
+) -> tuple[np.ndarray, ...]:
     """Edge vector, squared length, outward unit normal and resting theta_body (u = -n)."""
     ex, ez = bx - ax, bz - az
     e2 = ex * ex + ez * ez
@@ -935,9 +1013,19 @@ def _prepare(geom: _Geometry, masses: _Masses, theta: np.ndarray) -> dict[str, n
         d = nx[i] * (x[r, 4:] - ax[i]) + nz[i] * (z[r, 4:] - az[i])
         wing_on[i] = bool((np.abs(d) <= tol[i]).any())
     contact = np.where(body_on & wing_on, 2, np.where(body_on, 1, 0))
-    out = {"e_row": rows, "e_ax": ax, "e_az": az, "e_ex": ex, "e_ez": ez, "e_e2": e2,
-           "e_nx": nx, "e_nz": nz, "e_theta": th, "e_contact": contact,
-           "e_upright": on_body[0] & on_body[1]}
+    out = {
+        "e_row": rows,
+        "e_ax": ax,
+        "e_az": az,
+        "e_ex": ex,
+        "e_ez": ez,
+        "e_e2": e2,
+        "e_nx": nx,
+        "e_nz": nz,
+        "e_theta": th,
+        "e_contact": contact,
+        "e_upright": on_body[0] & on_body[1],
+    }
 
     # Kept vertices (the end of edge k), flat, with edges k and k + 1.
     flat = np.flatnonzero(valid & (s_lo < 1.0 + 1e-9) & (_following(s_hi, e["count"]) > -1e-9))
@@ -975,8 +1063,9 @@ def _concat(parts: list[dict[str, np.ndarray]], T: int, chunk: int) -> dict[str,
     return out
 
 
-def _pack(rows: np.ndarray, mask: np.ndarray, B: int, values: dict[str, np.ndarray]
-          ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+def _pack(
+    rows: np.ndarray, mask: np.ndarray, B: int, values: dict[str, np.ndarray]
+) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     """Pack flat entries (sorted by row) that ``mask`` (n, K) keeps into (K, B, S) arrays.
 
     Empty slots repeat the row's first entry, so that minima and maxima over a row need no
@@ -988,8 +1077,10 @@ def _pack(rows: np.ndarray, mask: np.ndarray, B: int, values: dict[str, np.ndarr
     ok = np.zeros((K, B, S), dtype=bool)
     packed = {key: np.zeros((K, B, S), dtype=v.dtype) for key, v in values.items()}
     # Every value with a 0 appended (index n), the source of the slots of empty rows.
-    padded = {key: np.concatenate([v, np.zeros((1,) + v.shape[1:], dtype=v.dtype)])
-              for key, v in values.items()}
+    padded = {
+        key: np.concatenate([v, np.zeros((1,) + v.shape[1:], dtype=v.dtype)])
+        for key, v in values.items()
+    }
     for k in range(K):
         sel = np.flatnonzero(mask[:, k])
         r = rows[sel]
@@ -1007,9 +1098,15 @@ def _pack(rows: np.ndarray, mask: np.ndarray, B: int, values: dict[str, np.ndarr
     return ok, packed
 
 
-def _solve(geom: _Geometry, masses: _Masses, theta: np.ndarray, dz_limit: float,
-           keep_states: bool, progress: bool = False, chunk: int = _GEOMETRY_CHUNK
-           ) -> dict[str, object]:
+def _solve(
+    geom: _Geometry,
+    masses: _Masses,
+    theta: np.ndarray,
+    dz_limit: float,
+    keep_states: bool,
+    progress: bool = False,
+    chunk: int = _GEOMETRY_CHUNK,
+) -> dict[str, object]:
     """Stable states, paths, curves and scalars of G geometries x K mass distributions.
 
     Returns arrays of shape (G, K, T) for the curves, (G, K) for the scalars and, with
@@ -1022,11 +1119,23 @@ def _solve(geom: _Geometry, masses: _Masses, theta: np.ndarray, dz_limit: float,
     parts = []
     for i in track(range(0, G, chunk), description="planar analysis", enabled=progress):
         sl = slice(i, i + chunk)
-        parts.append(_prepare(
-            _Geometry(body=geom.body[sl], wing=geom.wing[sl], hinge=geom.hinge[sl],
-                      scale=geom.scale[sl]),
-            _Masses(com_body=masses.com_body[sl], com_wing=masses.com_wing[sl],
-                    m_body=masses.m_body[sl], m_wings=masses.m_wings[sl]), theta))
+        parts.append(
+            _prepare(
+                _Geometry(
+                    body=geom.body[sl],
+                    wing=geom.wing[sl],
+                    hinge=geom.hinge[sl],
+                    scale=geom.scale[sl],
+                ),
+                _Masses(
+                    com_body=masses.com_body[sl],
+                    com_wing=masses.com_wing[sl],
+                    m_body=masses.m_body[sl],
+                    m_wings=masses.m_wings[sl],
+                ),
+                theta,
+            )
+        )
     p = _concat(parts, T, chunk)
     com = p["com"]  # (G, K, T, 2)
     B = G * T
@@ -1043,8 +1152,17 @@ def _solve(geom: _Geometry, masses: _Masses, theta: np.ndarray, dz_limit: float,
     s = ((cx - ax) * p["e_ex"][:, None] + (cz - az) * p["e_ez"][:, None]) / p["e_e2"][:, None]
     stable = (s > TOL_FOOT) & (s < 1.0 - TOL_FOOT)
     height = p["e_nx"][:, None] * (ax - cx) + p["e_nz"][:, None] * (az - cz)
-    ok_s, packed_s = _pack(rows, stable, B, {"theta": p["e_theta"], "height": height,
-                                             "contact": p["e_contact"], "upright": p["e_upright"]})
+    ok_s, packed_s = _pack(
+        rows,
+        stable,
+        B,
+        {
+            "theta": p["e_theta"],
+            "height": height,
+            "contact": p["e_contact"],
+            "upright": p["e_upright"],
+        },
+    )
     if not ok_s.any(axis=-1).all():
         raise InputError("the shape has a wing angle without any stable state (degenerate)")
     ok_s = by_config(ok_s)
@@ -1055,8 +1173,10 @@ def _solve(geom: _Geometry, masses: _Masses, theta: np.ndarray, dz_limit: float,
     # edge k lies before its end and the foot on edge k + 1 after its start.
     rows = p["p_row"]
     cx, cz = com_rows[rows, :, 0], com_rows[rows, :, 1]  # (n_vertices, K)
-    s_in = ((cx - p["p_ax"][:, None]) * p["p_ex"][:, None]
-            + (cz - p["p_az"][:, None]) * p["p_ez"][:, None]) / p["p_e2"][:, None]
+    s_in = (
+        (cx - p["p_ax"][:, None]) * p["p_ex"][:, None]
+        + (cz - p["p_az"][:, None]) * p["p_ez"][:, None]
+    ) / p["p_e2"][:, None]
     vx, vz = cx - p["p_x"][:, None], cz - p["p_z"][:, None]
     s_out = (vx * p["p_qex"][:, None] + vz * p["p_qez"][:, None]) / p["p_qe2"][:, None]
     is_peak = (s_in < 1.0) & (s_out > 0.0)
@@ -1096,8 +1216,9 @@ def _solve(geom: _Geometry, masses: _Masses, theta: np.ndarray, dz_limit: float,
         choice[t] = j
         prev = ths[configs, j]
     # Flat index of the chosen slot in the packed (K, B, S) arrays, shape (G, K, T).
-    slot = (np.arange(K * B).reshape(K, G, T) * S_s
-            + choice.reshape(T, K, G).transpose(1, 2, 0)).transpose(1, 0, 2)
+    slot = (
+        np.arange(K * B).reshape(K, G, T) * S_s + choice.reshape(T, K, G).transpose(1, 2, 0)
+    ).transpose(1, 0, 2)
 
     def chosen(a: np.ndarray) -> np.ndarray:
         return a.ravel()[slot]
@@ -1111,6 +1232,7 @@ def _solve(geom: _Geometry, masses: _Masses, theta: np.ndarray, dz_limit: float,
     # rolling nose-down); only local maxima of h can exceed the end values.
     span = np.mod(math.pi / 2.0 - p_theta, _TWO_PI)
     span[span > _TWO_PI - TOL_ANGLE] = 0.0
+
     def at_peaks(a: np.ndarray) -> np.ndarray:  # (G, K, T) -> the entries of pk
         return a.transpose(0, 2, 1).reshape(B * K)[rows[pk // K] * K + pk % K]
 
@@ -1131,8 +1253,12 @@ def _solve(geom: _Geometry, masses: _Masses, theta: np.ndarray, dz_limit: float,
     theta_req = np.where(righted.any(axis=-1), theta[first], np.nan)
     limited = theta <= dz_limit + TOL_ANGLE
     out: dict[str, object] = {
-        "z_overturn": z_over, "z_right": z_right, "z_req": z_req, "dz": dz,
-        "theta_req": theta_req, "dz_min": dz[..., limited].min(axis=-1),
+        "z_overturn": z_over,
+        "z_right": z_right,
+        "z_req": z_req,
+        "dz": dz,
+        "theta_req": theta_req,
+        "dz_min": dz[..., limited].min(axis=-1),
         "dz_shell": dz[..., 0],
     }
     if keep_states:
@@ -1143,13 +1269,22 @@ def _solve(geom: _Geometry, masses: _Masses, theta: np.ndarray, dz_limit: float,
                 wing_index = np.nonzero(sel)[0]
                 th = th_s[gi, k][sel]
                 order = np.lexsort((th, wing_index))
-                states.append(StableStates(
-                    wing_index=wing_index[order], theta_body=th[order],
-                    com_height=h_s[gi, k][sel][order],
-                    contact=ct_s[gi, k][sel][order].astype(int),
-                    upright=up_s[gi, k][sel][order].astype(bool)))
-                paths.append(QuasiStaticPath(
-                    theta_body=p_theta[gi, k], com_height=p_height[gi, k],
-                    contact=p_contact[gi, k].astype(int), upright=p_up[gi, k].astype(bool)))
+                states.append(
+                    StableStates(
+                        wing_index=wing_index[order],
+                        theta_body=th[order],
+                        com_height=h_s[gi, k][sel][order],
+                        contact=ct_s[gi, k][sel][order].astype(int),
+                        upright=up_s[gi, k][sel][order].astype(bool),
+                    )
+                )
+                paths.append(
+                    QuasiStaticPath(
+                        theta_body=p_theta[gi, k],
+                        com_height=p_height[gi, k],
+                        contact=p_contact[gi, k].astype(int),
+                        upright=p_up[gi, k].astype(bool),
+                    )
+                )
         out["states"], out["path"] = states, paths
     return out

@@ -47,9 +47,19 @@ def run_batch(
     The rows record the MuJoCo release and the model hash of the process that ran them.
     """
     results = run_trials(morphology, [t.spec for t in trials], n_threads=n_threads)
-    return [trial_row(t, experiment, morphology.name, r.metrics, mujoco.__version__, r.model_hash,
-                      t_end=float(r.series.t[-1]), at_rest=r.at_rest)
-            for t, r in zip(trials, results, strict=True)]
+    return [
+        trial_row(
+            t,
+            experiment,
+            morphology.name,
+            r.metrics,
+            mujoco.__version__,
+            r.model_hash,
+            t_end=float(r.series.t[-1]),
+            at_rest=r.at_rest,
+        )
+        for t, r in zip(trials, results, strict=True)
+    ]
 
 
 class Runner(Protocol):
@@ -109,8 +119,9 @@ def check_scheduler_address(address: object) -> str:
     text = str(address)
     match = _ADDRESS.match(text) if isinstance(address, str) else None
     if match is None or not 1 <= int(match.group("port")) <= 65535:
-        raise InputError(f"scheduler must be an address tcp://HOST:PORT with PORT in "
-                         f"[1, 65535], got {text!r}")
+        raise InputError(
+            f"scheduler must be an address tcp://HOST:PORT with PORT in [1, 65535], got {text!r}"
+        )
     return text
 
 
@@ -131,14 +142,17 @@ class DaskRunner:
         connect_timeout: float = 3.0,
     ):
         if (scheduler is None) == (local_workers is None):
-            raise InputError("give either scheduler (tcp://HOST:PORT) or local_workers, "
-                             "not both or neither")
+            raise InputError(
+                "give either scheduler (tcp://HOST:PORT) or local_workers, not both or neither"
+            )
         self.scheduler = None if scheduler is None else check_scheduler_address(scheduler)
-        self.local_workers = (None if local_workers is None
-                              else check_positive_int("dask_local", local_workers, lo=1))
+        self.local_workers = (
+            None if local_workers is None else check_positive_int("dask_local", local_workers, lo=1)
+        )
         self.batch = None if batch is None else check_positive_int("batch", batch, lo=1)
-        self.connect_timeout = check_range("connect_timeout", connect_timeout, 0.0, None,
-                                           lo_open=True, unit="s")
+        self.connect_timeout = check_range(
+            "connect_timeout", connect_timeout, 0.0, None, lo_open=True, unit="s"
+        )
         self._client = None
         self._cluster = None
 
@@ -149,16 +163,22 @@ class DaskRunner:
 
         if self.local_workers is not None:
             self._cluster = LocalCluster(
-                n_workers=self.local_workers, threads_per_worker=1, processes=True,
-                dashboard_address=None, silence_logs=logging.ERROR)
+                n_workers=self.local_workers,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=None,
+                silence_logs=logging.ERROR,
+            )
             self._client = Client(self._cluster)
         else:
             try:
                 self._client = Client(self.scheduler, timeout=f"{self.connect_timeout}s")
             except (OSError, TimeoutError) as exc:
-                raise InputError(f"scheduler {self.scheduler} is unreachable: no Dask scheduler "
-                                 f"answered within {self.connect_timeout:g} s "
-                                 f"({type(exc).__name__})") from None
+                raise InputError(
+                    f"scheduler {self.scheduler} is unreachable: no Dask scheduler "
+                    f"answered within {self.connect_timeout:g} s "
+                    f"({type(exc).__name__})"
+                ) from None
         try:
             self._check_workers()
         except BaseException:
@@ -173,11 +193,15 @@ class DaskRunner:
             raise InputError(f"{where} has no workers")
         for version, digest in found.values():
             if version != mujoco.__version__:
-                raise InputError(f"{where} workers run MuJoCo {version}, this sweep needs "
-                                 f"MuJoCo {mujoco.__version__}")
+                raise InputError(
+                    f"{where} workers run MuJoCo {version}, this sweep needs "
+                    f"MuJoCo {mujoco.__version__}"
+                )
             if digest != CODE_DIGEST:
-                raise InputError(f"{where} workers run other selfright simulation code than "
-                                 "this process (source digest differs); results would not mix")
+                raise InputError(
+                    f"{where} workers run other selfright simulation code than "
+                    "this process (source digest differs); results would not mix"
+                )
 
     def __exit__(self, *exc: object) -> None:
         if self._client is not None:
@@ -209,8 +233,9 @@ class DaskRunner:
         if self._client is None:
             raise RuntimeError("DaskRunner is not connected; use it in a with block")
         [m] = self._client.scatter([morphology], broadcast=True)
-        futures = [self._client.submit(run_batch, m, experiment, list(b), 1, pure=False)
-                   for b in batches]
+        futures = [
+            self._client.submit(run_batch, m, experiment, list(b), 1, pure=False) for b in batches
+        ]
         try:
             for fut in as_completed(futures):
                 yield fut.result()
@@ -230,8 +255,10 @@ def _check_provenance(rows: Sequence[Row], document: dict[str, object]) -> None:
     for key in ("mujoco_version", "model_hash"):
         found = {r[key] for r in rows} - {document[key]}
         if found:
-            raise RuntimeError(f"a worker computed trials with {key} {sorted(found)[0]}, "
-                               f"this sweep needs {document[key]}; they were not stored")
+            raise RuntimeError(
+                f"a worker computed trials with {key} {sorted(found)[0]}, "
+                f"this sweep needs {document[key]}; they were not stored"
+            )
 
 
 @dataclass(frozen=True)
@@ -281,17 +308,21 @@ def run_sweep(
         with runner:
             store.create()
             size = runner.batch_size(len(pending))
-            batches = [pending[i:i + size] for i in range(0, len(pending), size)]
+            batches = [pending[i : i + size] for i in range(0, len(pending), size)]
             rows_iter = runner.run(config.morphology, config.experiment, batches)
             desc = f"sweep {config.experiment} {config.preset}"
-            for rows in progress_bars.track(rows_iter, desc, total=len(batches),
-                                            enabled=progress):
+            for rows in progress_bars.track(rows_iter, desc, total=len(batches), enabled=progress):
                 _check_provenance(rows, document)
                 store.append(rows)
                 n_done += len(rows)
     table = store.consolidate(config)
     summary = summarise(table, config)
     store.write_summary(summary)
-    return SweepResult(summary=summary, table=table, directory=store.directory,
-                       n_computed=n_done, n_reused=len(planned) - len(pending),
-                       wall_time=time.perf_counter() - t0)
+    return SweepResult(
+        summary=summary,
+        table=table,
+        directory=store.directory,
+        n_computed=n_done,
+        n_reused=len(planned) - len(pending),
+        wall_time=time.perf_counter() - t0,
+    )

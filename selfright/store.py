@@ -58,33 +58,41 @@ METRIC_COLUMNS = (
     ("theta_body_start_deg", "theta_body_start", 1.0 / DEG),
 )
 
-SCHEMA = pa.schema([
-    ("experiment", pa.string()),
-    ("preset", pa.string()),
-    ("cell", pa.int32()),
-    ("trial", pa.int32()),
-    ("trial_key", pa.string()),
-    ("seed", pa.int64()),
-    ("theta_left_deg", pa.float64()),
-    ("theta_right_deg", pa.float64()),
-    ("omega_left_deg_s", pa.float64()),
-    ("omega_right_deg_s", pa.float64()),
-    ("outcome", pa.string()),
-    *((name, pa.float64()) for name, _, _ in METRIC_COLUMNS),
-    ("error", pa.string()),
-    ("t_end_s", pa.float64()),
-    ("at_rest", pa.bool_()),
-    ("mujoco_version", pa.string()),
-    ("model_hash", pa.string()),
-])
+SCHEMA = pa.schema(
+    [
+        ("experiment", pa.string()),
+        ("preset", pa.string()),
+        ("cell", pa.int32()),
+        ("trial", pa.int32()),
+        ("trial_key", pa.string()),
+        ("seed", pa.int64()),
+        ("theta_left_deg", pa.float64()),
+        ("theta_right_deg", pa.float64()),
+        ("omega_left_deg_s", pa.float64()),
+        ("omega_right_deg_s", pa.float64()),
+        ("outcome", pa.string()),
+        *((name, pa.float64()) for name, _, _ in METRIC_COLUMNS),
+        ("error", pa.string()),
+        ("t_end_s", pa.float64()),
+        ("at_rest", pa.bool_()),
+        ("mujoco_version", pa.string()),
+        ("model_hash", pa.string()),
+    ]
+)
 """Columns of ``trials.parquet`` and of every part file."""
 
 _PART = re.compile(r"^part-(\d{4,})\.parquet$")
 
 
 def trial_row(
-    planned: PlannedTrial, experiment: str, preset: str, metrics: object, mujoco_version: str,
-    model_hash: str, t_end: float | None = None, at_rest: bool | None = None,
+    planned: PlannedTrial,
+    experiment: str,
+    preset: str,
+    metrics: object,
+    mujoco_version: str,
+    model_hash: str,
+    t_end: float | None = None,
+    at_rest: bool | None = None,
 ) -> dict[str, object]:
     """One row of the table for a finished trial.
 
@@ -183,15 +191,19 @@ class ResultsStore:
                 held = json.loads(store.config_path.read_text())
                 held_fp, held_doc = held["fingerprint"], held["config"]
             except (OSError, ValueError, KeyError, TypeError):
-                raise InputError(f"out folder {d} holds an unreadable config.json; "
-                                 "use another folder") from None
+                raise InputError(
+                    f"out folder {d} holds an unreadable config.json; use another folder"
+                ) from None
             if held_fp != store.fingerprint:
-                raise InputError(f"out folder {d} holds results of a different sweep "
-                                 f"configuration (differs in: {_differences(held_doc, document)});"
-                                 " use another folder")
+                raise InputError(
+                    f"out folder {d} holds results of a different sweep "
+                    f"configuration (differs in: {_differences(held_doc, document)});"
+                    " use another folder"
+                )
         elif store.table_path.exists() or store.parts_dir.exists():
-            raise InputError(f"out folder {d} holds sweep results without a config.json; "
-                             "use another folder")
+            raise InputError(
+                f"out folder {d} holds sweep results without a config.json; use another folder"
+            )
         return store
 
     def create(self) -> None:
@@ -349,8 +361,10 @@ class SweepSummary:
                 raise InputError(f"unknown outcome {name!r}; valid: {', '.join(OUTCOME_KEYS)}")
             return np.array([c.outcomes.get(name, 0) for c in self.cells], dtype=float)
         if quantity not in _FLOAT_FIELDS and quantity != "n_trials":
-            raise InputError(f"unknown summary quantity {quantity!r}; valid: "
-                             f"{', '.join(('n_trials', *_FLOAT_FIELDS))}, outcome:NAME")
+            raise InputError(
+                f"unknown summary quantity {quantity!r}; valid: "
+                f"{', '.join(('n_trials', *_FLOAT_FIELDS))}, outcome:NAME"
+            )
         vals = [getattr(c, quantity) for c in self.cells]
         return np.array([np.nan if v is None else v for v in vals], dtype=float)
 
@@ -372,16 +386,18 @@ class SweepSummary:
         cells = []
         for c in self.cells:
             d: dict[str, object] = {json_key(k): grid_deg(v) for k, v in c.keys}
-            d.update({
-                "n_trials": c.n_trials,
-                "p_right": c.p_right,
-                "t_right_mean_s": c.t_right_mean,
-                "t_right_sd_s": c.t_right_sd,
-                "t_rise_mean_s": c.t_rise_mean,
-                "t_fall_mean_s": c.t_fall_mean,
-                "beta_mean_deg": None if c.beta_mean is None else c.beta_mean / DEG,
-                "outcomes": {k: int(c.outcomes.get(k, 0)) for k in OUTCOME_KEYS},
-            })
+            d.update(
+                {
+                    "n_trials": c.n_trials,
+                    "p_right": c.p_right,
+                    "t_right_mean_s": c.t_right_mean,
+                    "t_right_sd_s": c.t_right_sd,
+                    "t_rise_mean_s": c.t_rise_mean,
+                    "t_fall_mean_s": c.t_fall_mean,
+                    "beta_mean_deg": None if c.beta_mean is None else c.beta_mean / DEG,
+                    "outcomes": {k: int(c.outcomes.get(k, 0)) for k in OUTCOME_KEYS},
+                }
+            )
             cells.append(d)
         return {
             "experiment": self.experiment,
@@ -399,24 +415,29 @@ class SweepSummary:
         cells = []
         for d in doc["cells"]:  # type: ignore[union-attr]
             beta = d["beta_mean_deg"]
-            cells.append(CellSummary(
-                keys=tuple((n, d[j] * DEG) for n, j in zip(names, json_keys, strict=True)),
-                n_trials=int(d["n_trials"]),
-                p_right=d["p_right"],
-                t_right_mean=d["t_right_mean_s"],
-                t_right_sd=d["t_right_sd_s"],
-                t_rise_mean=d["t_rise_mean_s"],
-                t_fall_mean=d["t_fall_mean_s"],
-                beta_mean=None if beta is None else beta * DEG,
-                outcomes=dict(d["outcomes"]),
-            ))
-        return cls(experiment=str(doc["experiment"]), preset=str(doc["preset"]),
-                   trials_per_cell=int(doc["trials_per_cell"]),  # type: ignore[arg-type]
-                   grid_keys=names, cells=tuple(cells))  # type: ignore[arg-type]
+            cells.append(
+                CellSummary(
+                    keys=tuple((n, d[j] * DEG) for n, j in zip(names, json_keys, strict=True)),
+                    n_trials=int(d["n_trials"]),
+                    p_right=d["p_right"],
+                    t_right_mean=d["t_right_mean_s"],
+                    t_right_sd=d["t_right_sd_s"],
+                    t_rise_mean=d["t_rise_mean_s"],
+                    t_fall_mean=d["t_fall_mean_s"],
+                    beta_mean=None if beta is None else beta * DEG,
+                    outcomes=dict(d["outcomes"]),
+                )
+            )
+        return cls(
+            experiment=str(doc["experiment"]),
+            preset=str(doc["preset"]),
+            trials_per_cell=int(doc["trials_per_cell"]),  # type: ignore[arg-type]
+            grid_keys=names,
+            cells=tuple(cells),
+        )  # type: ignore[arg-type]
 
 
-_FLOAT_FIELDS = ("p_right", "t_right_mean", "t_right_sd", "t_rise_mean", "t_fall_mean",
-                 "beta_mean")
+_FLOAT_FIELDS = ("p_right", "t_right_mean", "t_right_sd", "t_rise_mean", "t_fall_mean", "beta_mean")
 
 
 def _mean(x: np.ndarray) -> float | None:
@@ -440,25 +461,32 @@ def summarise(table: pa.Table, config: ExperimentConfig) -> SweepSummary:
     t_fall, beta = col("t_fall_s"), col("beta_deg") * DEG
     unknown = set(outcome.tolist()) - set(OUTCOME_KEYS)
     if unknown:
-        raise InputError(f"outcome must be one of {', '.join(OUTCOME_KEYS)}, "
-                         f"got {sorted(unknown)[0]!r}")
+        raise InputError(
+            f"outcome must be one of {', '.join(OUTCOME_KEYS)}, got {sorted(unknown)[0]!r}"
+        )
     cells = []
     for c in config.cells():
         rows = cell == c.index
         ok = rows & (outcome != "error")
         tr = t_right[ok]
         tr = tr[np.isfinite(tr)]
-        cells.append(CellSummary(
-            keys=c.keys,
-            n_trials=int(rows.sum()),
-            p_right=_mean(p_right[ok]),
-            t_right_mean=_mean(tr),
-            t_right_sd=float(np.std(tr, ddof=1)) if tr.size >= 2 else None,
-            t_rise_mean=_mean(t_rise[ok]),
-            t_fall_mean=_mean(t_fall[ok]),
-            beta_mean=_mean(beta[ok]),
-            outcomes={k: int(np.sum(outcome[rows] == k)) for k in OUTCOME_KEYS},
-        ))
-    return SweepSummary(experiment=config.experiment, preset=config.preset,
-                        trials_per_cell=config.trials_per_cell, grid_keys=config.grid_keys,
-                        cells=tuple(cells))
+        cells.append(
+            CellSummary(
+                keys=c.keys,
+                n_trials=int(rows.sum()),
+                p_right=_mean(p_right[ok]),
+                t_right_mean=_mean(tr),
+                t_right_sd=float(np.std(tr, ddof=1)) if tr.size >= 2 else None,
+                t_rise_mean=_mean(t_rise[ok]),
+                t_fall_mean=_mean(t_fall[ok]),
+                beta_mean=_mean(beta[ok]),
+                outcomes={k: int(np.sum(outcome[rows] == k)) for k in OUTCOME_KEYS},
+            )
+        )
+    return SweepSummary(
+        experiment=config.experiment,
+        preset=config.preset,
+        trials_per_cell=config.trials_per_cell,
+        grid_keys=config.grid_keys,
+        cells=tuple(cells),
+    )

@@ -26,8 +26,9 @@ def monotone_chain(pts: list[tuple[float, float]], tol: float) -> list[int]:
     order = sorted(range(len(pts)), key=lambda i: (pts[i][0], pts[i][1], i))
 
     def cross(o: int, a: int, b: int) -> float:
-        return ((pts[a][0] - pts[o][0]) * (pts[b][1] - pts[o][1])
-                - (pts[a][1] - pts[o][1]) * (pts[b][0] - pts[o][0]))
+        return (pts[a][0] - pts[o][0]) * (pts[b][1] - pts[o][1]) - (pts[a][1] - pts[o][1]) * (
+            pts[b][0] - pts[o][0]
+        )
 
     lower: list[int] = []
     for i in order:
@@ -56,8 +57,10 @@ def outline_points(section, theta_wing: float) -> tuple[list, list, tuple[float,
     wx, wz = rot(float(section.com_wing[0]), float(section.com_wing[1]))
     mb, mw = float(section.m_body), float(section.m_wings)
     m = mb + mw
-    com = ((mb * float(section.com_body[0]) + mw * wx) / m,
-           (mb * float(section.com_body[1]) + mw * wz) / m)
+    com = (
+        (mb * float(section.com_body[0]) + mw * wx) / m,
+        (mb * float(section.com_body[1]) + mw * wz) / m,
+    )
     return body, wing, com
 
 
@@ -90,12 +93,14 @@ def stable_states(body: list, wing: list, com: tuple[float, float], scale: float
         body_on = any(on_line(p) for p in body)
         wing_on = any(on_line(p) for p in wing)
         contact = 2 if (body_on and wing_on) else (1 if body_on else 0)
-        out.append({
-            "theta": math.atan2(ex, ez),
-            "height": nx * (ax - com[0]) + nz * (az - com[1]),
-            "contact": contact,
-            "upright": on_line(body[0]) and on_line(body[1]),
-        })
+        out.append(
+            {
+                "theta": math.atan2(ex, ez),
+                "height": nx * (ax - com[0]) + nz * (az - com[1]),
+                "contact": contact,
+                "upright": on_line(body[0]) and on_line(body[1]),
+            }
+        )
     return out
 
 
@@ -104,9 +109,20 @@ def analyse(section, theta_wing: list[float], dz_limit: float) -> dict:
     scale = float(section.L)
     theta_prev = -math.pi / 2.0
     righted = False
-    out: dict[str, list] = {k: [] for k in (
-        "states", "theta_body", "com_height", "contact", "upright",
-        "z_overturn", "z_right", "z_req", "dz")}
+    out: dict[str, list] = {
+        k: []
+        for k in (
+            "states",
+            "theta_body",
+            "com_height",
+            "contact",
+            "upright",
+            "z_overturn",
+            "z_right",
+            "z_req",
+            "dz",
+        )
+    }
     for t in theta_wing:
         body, wing, com = outline_points(section, t)
         pts = body + wing
@@ -161,8 +177,7 @@ def analyse(section, theta_wing: list[float], dz_limit: float) -> dict:
         if up:
             theta_req = t
             break
-    limited = [dz for t, dz in zip(theta_wing, out["dz"], strict=True)
-               if t <= dz_limit + TOL_ANGLE]
+    limited = [dz for t, dz in zip(theta_wing, out["dz"], strict=True) if t <= dz_limit + TOL_ANGLE]
     out["theta_req"] = theta_req  # type: ignore[assignment]
     out["dz_min"] = min(limited)  # type: ignore[assignment]
     out["dz_shell"] = out["dz"][0]  # type: ignore[assignment]

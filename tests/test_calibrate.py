@@ -29,20 +29,26 @@ def _summary(p, t_right=None, t_rise=None, t_fall=None, sd=None, errors=None, n=
     """A symmetric summary on THETA x OMEGA from (3, 2) lists (None: undefined)."""
     grid = (len(THETA), len(OMEGA))
     blank = np.full(grid, None, dtype=object).tolist()
-    t_right, t_rise, t_fall, sd = (blank if v is None else v for v in (t_right, t_rise, t_fall,
-                                                                        sd))
+    t_right, t_rise, t_fall, sd = (blank if v is None else v for v in (t_right, t_rise, t_fall, sd))
     cells = []
     for i, th in enumerate(THETA):
         for j, om in enumerate(OMEGA):
             outcomes = dict.fromkeys(OUTCOME_KEYS, 0)
             outcomes["error"] = 0 if errors is None else errors[i][j]
-            cells.append(CellSummary(
-                keys=(("theta_wing", th * DEG), ("omega_wing", om * DEG)), n_trials=n,
-                p_right=p[i][j], t_right_mean=t_right[i][j], t_right_sd=sd[i][j],
-                t_rise_mean=t_rise[i][j], t_fall_mean=t_fall[i][j], beta_mean=None,
-                outcomes=outcomes))
-    return SweepSummary("symmetric", "robot-83g", n, ("theta_wing", "omega_wing"),
-                        tuple(cells))
+            cells.append(
+                CellSummary(
+                    keys=(("theta_wing", th * DEG), ("omega_wing", om * DEG)),
+                    n_trials=n,
+                    p_right=p[i][j],
+                    t_right_mean=t_right[i][j],
+                    t_right_sd=sd[i][j],
+                    t_rise_mean=t_rise[i][j],
+                    t_fall_mean=t_fall[i][j],
+                    beta_mean=None,
+                    outcomes=outcomes,
+                )
+            )
+    return SweepSummary("symmetric", "robot-83g", n, ("theta_wing", "omega_wing"), tuple(cells))
 
 
 # An ideal pattern: never at 40, always at 60, 50 deg rights at the fast speed only; times fall
@@ -54,14 +60,22 @@ RIGHT = [[None, None], [None, 50 / 125 + 0.30], [2.40, 50 / 125 + 0.25]]
 SD = [[None, None], [None, 0.02], [0.03, 0.01]]
 
 
-def _motion(cell=4, outcome="success", start=-80.0, end=90.0, angle=0.5, speed=0.01, sat=0.0,
-            rebounded=True):
-    return cal.TrialMotion(cell, outcome, start * DEG, end * DEG,
-                           rebounded if outcome == "success" else None, angle * DEG, speed, sat)
+def _motion(
+    cell=4, outcome="success", start=-80.0, end=90.0, angle=0.5, speed=0.01, sat=0.0, rebounded=True
+):
+    return cal.TrialMotion(
+        cell,
+        outcome,
+        start * DEG,
+        end * DEG,
+        rebounded if outcome == "success" else None,
+        angle * DEG,
+        speed,
+        sat,
+    )
 
 
-MOTIONS = (_motion(), _motion(start=-82.0), _motion(outcome="failure", end=-30.0,
-                                                    rebounded=None))
+MOTIONS = (_motion(), _motion(start=-82.0), _motion(outcome="failure", end=-30.0, rebounded=None))
 
 
 def test_the_ideal_pattern_has_zero_misfit_and_meets_every_weighted_observation():
@@ -72,7 +86,8 @@ def test_the_ideal_pattern_has_zero_misfit_and_meets_every_weighted_observation(
     assert cal.objective(s, MOTIONS) == 0.0
     rows = {r.key: r for r in cal.observations(s, MOTIONS)}
     assert all(r.met for r in rows.values() if r.weighted), [
-        r.key for r in rows.values() if r.weighted and not r.met]
+        r.key for r in rows.values() if r.weighted and not r.met
+    ]
     # Margins, by hand: first righting theta 50 deg (10 deg above 40); the highest failing
     # theta 50 deg (10 deg below 60); boundary 55 -> 45 deg, a shift of 10 deg (5 deg margin).
     assert rows["never"].value == pytest.approx(50 * DEG)
@@ -125,7 +140,8 @@ def test_penalties_of_violations_match_hand_computed_values():
     assert pen["servo_torque"] == pytest.approx(3.0)
     assert pen["errors"] == pytest.approx(1 / 18)
     assert cal.objective(s, motions) == pytest.approx(
-        sum(cal.WEIGHTS[k] * v for k, v in pen.items()))
+        sum(cal.WEIGHTS[k] * v for k, v in pen.items())
+    )
     assert cal.objective(s, motions, {"sd": 2.0}) == pytest.approx(1.0)
     far = (_motion(start=-89.0),)
     assert cal.penalties(s, far)["start"] == pytest.approx(0.8)  # (9 - 5) / 5
@@ -226,9 +242,9 @@ def test_trial_motion_detects_a_servo_too_weak_to_follow():
 
     base = presets.get("robot-83g")
     spec = TrialSpec(60 * DEG, 60 * DEG, 125 * DEG, 125 * DEG, 0, Variation.none(), duration=0.8)
-    strong, = run_trials(base, [spec])
+    (strong,) = run_trials(base, [spec])
     weak_m = base.replace(servo_torque_max=0.02)
-    weak, = run_trials(weak_m, [spec])
+    (weak,) = run_trials(weak_m, [spec])
     s = cal.trial_motion(strong, base, 0)
     w = cal.trial_motion(weak, weak_m, 0)
     assert s.speed_error < cal.SERVO_SPEED_TOLERANCE and s.saturation == 0.0
@@ -243,8 +259,15 @@ def test_trial_motion_detects_a_servo_too_weak_to_follow():
 @pytest.fixture(scope="module")
 def tiny():
     """A real calibration: 4 evaluations of a 2-cell grid, one trial per cell."""
-    return cal.calibrate(budget=4, seed=2, trials_per_cell=1, theta_wing=(40 * DEG, 70 * DEG),
-                         omega_wing=(125 * DEG,), check_trials=1, n_threads=2)
+    return cal.calibrate(
+        budget=4,
+        seed=2,
+        trials_per_cell=1,
+        theta_wing=(40 * DEG, 70 * DEG),
+        omega_wing=(125 * DEG,),
+        check_trials=1,
+        n_threads=2,
+    )
 
 
 def test_a_tiny_calibration_is_complete_bounded_and_consistent(tiny):
@@ -269,20 +292,30 @@ def test_a_tiny_calibration_is_complete_bounded_and_consistent(tiny):
 
 
 def test_the_tiny_calibration_is_deterministic(tiny):
-    again = cal.calibrate(budget=4, seed=2, trials_per_cell=1, theta_wing=(40 * DEG, 70 * DEG),
-                          omega_wing=(125 * DEG,), check_trials=None, n_threads=1)
+    again = cal.calibrate(
+        budget=4,
+        seed=2,
+        trials_per_cell=1,
+        theta_wing=(40 * DEG, 70 * DEG),
+        omega_wing=(125 * DEG,),
+        check_trials=None,
+        n_threads=1,
+    )
     assert [h.x for h in again.history] == [h.x for h in tiny.history]
     assert [h.misfit for h in again.history] == [h.misfit for h in tiny.history]
     assert again.check is None
 
 
-@pytest.mark.parametrize("args, flag", [
-    (["--budget", "0"], "--budget"),
-    (["--trials", "0"], "--trials"),
-    (["--seed", "-1"], "--seed"),
-    (["--workers", "0"], "--workers"),
-    (["--budget", "many"], "--budget"),
-])
+@pytest.mark.parametrize(
+    "args, flag",
+    [
+        (["--budget", "0"], "--budget"),
+        (["--trials", "0"], "--trials"),
+        (["--seed", "-1"], "--seed"),
+        (["--workers", "0"], "--workers"),
+        (["--budget", "many"], "--budget"),
+    ],
+)
 def test_cli_bad_input_exits_2_with_one_line(tmp_path, args, flag):
     out = tmp_path / "c"
     res = cli.invoke(app, ["calibrate", *args, "--out", str(out)])
@@ -300,9 +333,21 @@ def test_cli_refuses_a_file_as_out(tmp_path):
 
 
 def test_cli_bad_input_in_a_subprocess(tmp_path):
-    res = subprocess.run([sys.executable, "-m", "selfright", "calibrate", "--budget", "-3",
-                          "--out", str(tmp_path / "c")], capture_output=True, text=True,
-                         timeout=120)
+    res = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "selfright",
+            "calibrate",
+            "--budget",
+            "-3",
+            "--out",
+            str(tmp_path / "c"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert res.returncode == 2 and "Traceback" not in res.stderr
     assert res.stderr.strip().count("\n") == 0 and "--budget" in res.stderr
     assert not (tmp_path / "c").exists()
@@ -310,8 +355,10 @@ def test_cli_bad_input_in_a_subprocess(tmp_path):
 
 def test_cli_quick_json_is_the_file_it_writes(tmp_path):
     out = tmp_path / "c"
-    res = cli.invoke(app, ["calibrate", "--quick", "--budget", "2", "--workers", "2", "--out",
-                           str(out), "--json"])
+    res = cli.invoke(
+        app,
+        ["calibrate", "--quick", "--budget", "2", "--workers", "2", "--out", str(out), "--json"],
+    )
     assert res.exit_code == 0, res.stderr
     doc = json.loads(res.stdout)
     assert doc == json.loads((out / "calibration.json").read_text())

@@ -52,15 +52,23 @@ def test_unknown_preset_export_exits_2_without_a_file(tmp_path):
 
 
 def test_python_dash_m_works_like_the_command():
-    proc = subprocess.run([sys.executable, "-m", "selfright", "presets", "--json"],
-                          capture_output=True, text=True, check=False)
+    proc = subprocess.run(
+        [sys.executable, "-m", "selfright", "presets", "--json"],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
     assert proc.returncode == 0
     assert set(json.loads(proc.stdout)) == set(presets.PRESETS)
 
 
 def test_bad_input_at_the_cli_has_no_traceback():
-    proc = subprocess.run([sys.executable, "-m", "selfright", "presets", "--export", "nope"],
-                          capture_output=True, text=True, check=False)
+    proc = subprocess.run(
+        [sys.executable, "-m", "selfright", "presets", "--export", "nope"],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr
     assert proc.stderr.startswith("error: unknown preset")

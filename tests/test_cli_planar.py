@@ -17,8 +17,16 @@ from selfright.morphology import write_toml
 
 runner = CliRunner()
 DEG = math.pi / 180.0
-STATICS_KEYS = {"preset", "eps", "mu", "theta_req_deg", "dz_min_m", "dz_shell_m",
-                "dz_min_over_L", "dz_shell_over_L"}
+STATICS_KEYS = {
+    "preset",
+    "eps",
+    "mu",
+    "theta_req_deg",
+    "dz_min_m",
+    "dz_shell_m",
+    "dz_min_over_L",
+    "dz_shell_over_L",
+}
 FAST = ["--step-deg", "2", "--n-arc", "40"]
 
 
@@ -42,8 +50,19 @@ def test_statics_json_has_exactly_the_keys_and_the_library_values():
 
 
 def test_statics_overrides_and_null_theta_req():
-    doc = run_json(["statics", "--preset", "study-planar-robot", "--eps", "0.1", "--mu", "0.5",
-                    "--json", *FAST])
+    doc = run_json(
+        [
+            "statics",
+            "--preset",
+            "study-planar-robot",
+            "--eps",
+            "0.1",
+            "--mu",
+            "0.5",
+            "--json",
+            *FAST,
+        ]
+    )
     m = presets.get("study-planar-robot").replace(eps=0.1, mu=0.5)
     res = planar.analyse(m, n_arc=40, step=2 * DEG)
     assert (doc["eps"], doc["mu"]) == (0.1, 0.5)
@@ -61,25 +80,49 @@ def test_statics_reads_a_morphology_file(tmp_path):
 
 def test_statics_writes_its_plots(tmp_path):
     out = tmp_path / "plots"
-    res = runner.invoke(app, ["statics", "--preset", "cockroach", "--plot-dir", str(out),
-                              *FAST])
+    res = runner.invoke(app, ["statics", "--preset", "cockroach", "--plot-dir", str(out), *FAST])
     assert res.exit_code == 0, res.stderr
     assert "theta_req" in res.stdout
     names = sorted(p.name for p in out.iterdir())
-    assert names == ["cockroach_com_heights.png", "cockroach_side_view.png",
-                     "cockroach_stable_states.png"]
+    assert names == [
+        "cockroach_com_heights.png",
+        "cockroach_side_view.png",
+        "cockroach_stable_states.png",
+    ]
     assert all((out / n).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for n in names)
 
 
 def test_statics_sweep_json_and_plot(tmp_path):
     out = tmp_path / "plots"
-    rows = run_json(["statics-sweep", "--eps-min", "0.1", "--eps-max", "0.2", "--eps-step",
-                     "0.05", "--mu", "0.1,0.5", "--json", "--plot-dir", str(out), *FAST])
+    rows = run_json(
+        [
+            "statics-sweep",
+            "--eps-min",
+            "0.1",
+            "--eps-max",
+            "0.2",
+            "--eps-step",
+            "0.05",
+            "--mu",
+            "0.1,0.5",
+            "--json",
+            "--plot-dir",
+            str(out),
+            *FAST,
+        ]
+    )
     assert [(r["eps"], r["mu"]) for r in rows] == [
-        (0.1, 0.1), (0.1, 0.5), (0.15, 0.1), (0.15, 0.5), (0.2, 0.1), (0.2, 0.5)]
+        (0.1, 0.1),
+        (0.1, 0.5),
+        (0.15, 0.1),
+        (0.15, 0.5),
+        (0.2, 0.1),
+        (0.2, 0.5),
+    ]
     assert all(set(r) == {"eps", "mu", "theta_req_deg", "dz_min_m", "dz_shell_m"} for r in rows)
-    sweep = planar.sweep_eps_mu(presets.get("study-planar-robot"), [0.1, 0.15, 0.2], [0.1, 0.5],
-                                n_arc=40, step=2 * DEG)
+    sweep = planar.sweep_eps_mu(
+        presets.get("study-planar-robot"), [0.1, 0.15, 0.2], [0.1, 0.5], n_arc=40, step=2 * DEG
+    )
     got = np.array([np.nan if r["theta_req_deg"] is None else r["theta_req_deg"] for r in rows])
     np.testing.assert_allclose(got, np.degrees(sweep.theta_req).ravel(), atol=1e-9)
     np.testing.assert_allclose([r["dz_min_m"] for r in rows], sweep.dz_min.ravel(), atol=1e-15)
@@ -94,17 +137,24 @@ def test_statics_sweep_default_grid_has_29_eps_and_6_mu():
 
 
 def test_python_dash_m_statics():
-    proc = subprocess.run([sys.executable, "-m", "selfright", "statics", "--preset",
-                           "robot-83g", "--json", *FAST], capture_output=True, text=True,
-                          check=False)
+    proc = subprocess.run(
+        [sys.executable, "-m", "selfright", "statics", "--preset", "robot-83g", "--json", *FAST],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
     assert proc.returncode == 0, proc.stderr
     doc = json.loads(proc.stdout)
     assert set(doc) == STATICS_KEYS and doc["preset"] == "robot-83g"
 
 
 def test_python_dash_m_bad_input_exits_2_without_traceback():
-    proc = subprocess.run([sys.executable, "-m", "selfright", "statics-sweep", "--eps-step",
-                           "0", "--json"], capture_output=True, text=True, check=False)
+    proc = subprocess.run(
+        [sys.executable, "-m", "selfright", "statics-sweep", "--eps-step", "0", "--json"],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
     assert proc.returncode == 2
     assert proc.stdout == ""
     assert proc.stderr.strip().startswith("error: --eps-step")
@@ -151,9 +201,10 @@ SWEEP_BAD = [
 ]
 
 
-@pytest.mark.parametrize("command, args, message",
-                         [("statics", a, m) for a, m in STATICS_BAD]
-                         + [("statics-sweep", a, m) for a, m in SWEEP_BAD])
+@pytest.mark.parametrize(
+    "command, args, message",
+    [("statics", a, m) for a, m in STATICS_BAD] + [("statics-sweep", a, m) for a, m in SWEEP_BAD],
+)
 def test_bad_input_exits_2_with_one_line_and_no_files(tmp_path, command, args, message):
     out = tmp_path / "plots"
     res = runner.invoke(app, [command, *args, "--plot-dir", str(out), "--json"])

@@ -26,15 +26,30 @@ def _listing(path):
 
 def test_sweep_json_prints_the_summary_it_writes(tmp_path):
     out = tmp_path / "s"
-    res = runner.invoke(app, ["sweep", "symmetric", "--preset", "robot-83g", *SMALL,
-                              "--workers", "2", "--out", str(out), "--json"])
+    res = runner.invoke(
+        app,
+        [
+            "sweep",
+            "symmetric",
+            "--preset",
+            "robot-83g",
+            *SMALL,
+            "--workers",
+            "2",
+            "--out",
+            str(out),
+            "--json",
+        ],
+    )
     assert res.exit_code == 0, res.stderr
     doc = json.loads(res.stdout)
     run = doc.pop("run")
     assert (run["n_computed"], run["n_reused"]) == (4, 0)
     assert doc == json.loads((out / "summary.json").read_text())
     assert [(c["theta_wing_deg"], c["omega_wing_deg_s"]) for c in doc["cells"]] == [
-        (40.0, 125.0), (70.0, 125.0)]
+        (40.0, 125.0),
+        (70.0, 125.0),
+    ]
     assert all(c["n_trials"] == 2 for c in doc["cells"])
     table = pq.read_table(out / "trials.parquet")
     assert table.num_rows == 4
@@ -46,37 +61,58 @@ def test_sweep_json_prints_the_summary_it_writes(tmp_path):
 
 
 def test_sweep_without_json_reports_the_files(tmp_path):
-    res = runner.invoke(app, ["sweep", "asymmetric", "--theta-deg", "30,60", "--trials", "1",
-                              "--hold-s", "0.3", "--no-variation", "--out", str(tmp_path / "a")])
+    res = runner.invoke(
+        app,
+        [
+            "sweep",
+            "asymmetric",
+            "--theta-deg",
+            "30,60",
+            "--trials",
+            "1",
+            "--hold-s",
+            "0.3",
+            "--no-variation",
+            "--out",
+            str(tmp_path / "a"),
+        ],
+    )
     assert res.exit_code == 0, res.stderr
     assert "trials.parquet" in res.stdout and "4 trials run" in res.stdout
     summary = json.loads((tmp_path / "a" / "summary.json").read_text())
     assert summary["preset"] == "robot-100g"
     assert [(c["theta_left_deg"], c["theta_right_deg"]) for c in summary["cells"]] == [
-        (30.0, 30.0), (30.0, 60.0), (60.0, 30.0), (60.0, 60.0)]
+        (30.0, 30.0),
+        (30.0, 60.0),
+        (60.0, 30.0),
+        (60.0, 60.0),
+    ]
 
 
-@pytest.mark.parametrize("args, expected", [
-    (["flip"], "unknown experiment 'flip'"),
-    (["symmetric", "--trials", "0"], "--trials must be an integer >= 1"),
-    (["symmetric", "--trials", "many"], "--trials"),
-    (["symmetric", "--workers", "0"], "--workers must be an integer >= 1"),
-    (["symmetric", "--seed", "-1"], "--seed must be an integer >= 0"),
-    (["symmetric", "--hold-s", "0"], "--hold-s must be in (0, 60] s"),
-    (["symmetric", "--preset", "nope"], "unknown preset 'nope'"),
-    (["symmetric", "--scheduler", "localhost:8786"], "scheduler must be an address tcp://"),
-    (["symmetric", "--scheduler", "tcp://a:1", "--dask-local", "2"], "not both"),
-    (["symmetric", "--workers", "2", "--dask-local", "2"], "--workers sets the local runner"),
-    (["symmetric", "--dask-local", "0"], "--dask-local must be an integer >= 1"),
-    (["symmetric", "--theta-deg", ""], "--theta-deg grid must not be empty"),
-    (["symmetric", "--theta-deg", "40,,50"], "--theta-deg must be comma-separated numbers"),
-    (["symmetric", "--theta-deg", "forty"], "--theta-deg must be comma-separated numbers"),
-    (["symmetric", "--theta-deg", "40,80"], "--theta-deg grid values must be in (0, 75] deg"),
-    (["symmetric", "--theta-deg", "50,50"], "--theta-deg grid values must be distinct"),
-    (["symmetric", "--theta-deg", "nan"], "--theta-deg grid values must be finite"),
-    (["symmetric", "--omega-deg-s", "25,0"], "--omega-deg-s grid values must be > 0 deg/s"),
-    (["asymmetric", "--omega-deg-s", "25"], "--omega-deg-s applies to the symmetric"),
-])
+@pytest.mark.parametrize(
+    "args, expected",
+    [
+        (["flip"], "unknown experiment 'flip'"),
+        (["symmetric", "--trials", "0"], "--trials must be an integer >= 1"),
+        (["symmetric", "--trials", "many"], "--trials"),
+        (["symmetric", "--workers", "0"], "--workers must be an integer >= 1"),
+        (["symmetric", "--seed", "-1"], "--seed must be an integer >= 0"),
+        (["symmetric", "--hold-s", "0"], "--hold-s must be in (0, 60] s"),
+        (["symmetric", "--preset", "nope"], "unknown preset 'nope'"),
+        (["symmetric", "--scheduler", "localhost:8786"], "scheduler must be an address tcp://"),
+        (["symmetric", "--scheduler", "tcp://a:1", "--dask-local", "2"], "not both"),
+        (["symmetric", "--workers", "2", "--dask-local", "2"], "--workers sets the local runner"),
+        (["symmetric", "--dask-local", "0"], "--dask-local must be an integer >= 1"),
+        (["symmetric", "--theta-deg", ""], "--theta-deg grid must not be empty"),
+        (["symmetric", "--theta-deg", "40,,50"], "--theta-deg must be comma-separated numbers"),
+        (["symmetric", "--theta-deg", "forty"], "--theta-deg must be comma-separated numbers"),
+        (["symmetric", "--theta-deg", "40,80"], "--theta-deg grid values must be in (0, 75] deg"),
+        (["symmetric", "--theta-deg", "50,50"], "--theta-deg grid values must be distinct"),
+        (["symmetric", "--theta-deg", "nan"], "--theta-deg grid values must be finite"),
+        (["symmetric", "--omega-deg-s", "25,0"], "--omega-deg-s grid values must be > 0 deg/s"),
+        (["asymmetric", "--omega-deg-s", "25"], "--omega-deg-s applies to the symmetric"),
+    ],
+)
 def test_bad_input_exits_2_with_one_line_and_no_files(tmp_path, args, expected):
     out = tmp_path / "s"
     res = runner.invoke(app, ["sweep", *args, "--out", str(out)])
@@ -89,8 +125,18 @@ def test_bad_input_exits_2_with_one_line_and_no_files(tmp_path, args, expected):
 
 def test_unreachable_scheduler_exits_2_quickly(tmp_path):
     t0 = time.perf_counter()
-    res = runner.invoke(app, ["sweep", "symmetric", *SMALL, "--scheduler", "tcp://127.0.0.1:1",
-                              "--out", str(tmp_path / "s")])
+    res = runner.invoke(
+        app,
+        [
+            "sweep",
+            "symmetric",
+            *SMALL,
+            "--scheduler",
+            "tcp://127.0.0.1:1",
+            "--out",
+            str(tmp_path / "s"),
+        ],
+    )
     assert res.exit_code == 2
     assert "scheduler tcp://127.0.0.1:1 is unreachable" in res.stderr
     assert res.stderr.strip().count("\n") == 0
@@ -111,19 +157,38 @@ def test_out_that_is_a_file_or_another_sweep_is_refused(tmp_path):
     assert res.exit_code == 2
     assert "different sweep configuration (differs in: root_seed)" in res.stderr
     assert res.stderr.strip().count("\n") == 0
-    res = runner.invoke(app, ["sweep", "symmetric", *SMALL, "--preset", "robot-100g",
-                              "--out", str(out)])
+    res = runner.invoke(
+        app, ["sweep", "symmetric", *SMALL, "--preset", "robot-100g", "--out", str(out)]
+    )
     assert res.exit_code == 2 and "model_hash" in res.stderr and "morphology" in res.stderr
     assert {p: p.stat().st_mtime_ns for p in out.rglob("*")} == before
 
 
 def test_resume_after_sigkill_finishes_without_recomputing(tmp_path):
     # 16 trials on one thread, 8 per batch: two part files, about a second apart.
-    grid = ["--theta-deg", "40,50,60,70", "--omega-deg-s", "125", "--trials", "4",
-            "--hold-s", "0.3"]
+    grid = [
+        "--theta-deg",
+        "40,50,60,70",
+        "--omega-deg-s",
+        "125",
+        "--trials",
+        "4",
+        "--hold-s",
+        "0.3",
+    ]
     killed = tmp_path / "killed"
-    cmd = [sys.executable, "-m", "selfright", "sweep", "symmetric", *grid, "--workers", "1",
-           "--out", str(killed)]
+    cmd = [
+        sys.executable,
+        "-m",
+        "selfright",
+        "sweep",
+        "symmetric",
+        *grid,
+        "--workers",
+        "1",
+        "--out",
+        str(killed),
+    ]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         deadline = time.monotonic() + 120.0

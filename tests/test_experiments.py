@@ -45,19 +45,22 @@ def test_asymmetric_protocol_starts_and_stops_both_wings_together():
     assert sorted({round(c.theta_left / DEG, 9) for c in cells}) == list(range(25, 71, 5))
     for c in cells:
         assert max(c.omega_left, c.omega_right) == pytest.approx(125 * DEG, rel=1e-12)
-        assert c.theta_left / c.omega_left == pytest.approx(c.theta_right / c.omega_right,
-                                                            rel=1e-12)
+        assert c.theta_left / c.omega_left == pytest.approx(
+            c.theta_right / c.omega_right, rel=1e-12
+        )
         big = c.omega_left if c.theta_left >= c.theta_right else c.omega_right
         assert big == pytest.approx(OMEGA_ASYMMETRIC, rel=1e-12)
 
 
 def test_trial_duration_is_the_opening_plus_the_hold():
-    cfg = experiments.symmetric(M83, theta_wing=[70 * DEG], omega_wing=[25 * DEG], hold=0.75,
-                                trials_per_cell=1)
+    cfg = experiments.symmetric(
+        M83, theta_wing=[70 * DEG], omega_wing=[25 * DEG], hold=0.75, trials_per_cell=1
+    )
     [t] = cfg.trials()
     assert t.spec.duration == pytest.approx(70 / 25 + 0.75, rel=1e-12)
-    acfg = experiments.asymmetric(M100, theta_left=[25 * DEG], theta_right=[50 * DEG],
-                                  trials_per_cell=1, hold=1.0)
+    acfg = experiments.asymmetric(
+        M100, theta_left=[25 * DEG], theta_right=[50 * DEG], trials_per_cell=1, hold=1.0
+    )
     [a] = acfg.trials()
     assert a.spec.duration == pytest.approx(50 / 125 + 1.0, rel=1e-12)
 
@@ -65,13 +68,15 @@ def test_trial_duration_is_the_opening_plus_the_hold():
 def test_seed_golden_values():
     # Golden values: SHA-256 of the key string, first 8 bytes little-endian, shifted right by
     # one bit, computed once with hashlib when the derivation was written. Exact (integers).
-    k = experiments.trial_key("symmetric", "robot-83g",
-                              (("theta_wing", 40 * DEG), ("omega_wing", 25 * DEG)), 0)
+    k = experiments.trial_key(
+        "symmetric", "robot-83g", (("theta_wing", 40 * DEG), ("omega_wing", 25 * DEG)), 0
+    )
     assert k == "symmetric/robot-83g/theta_wing=40.000000/omega_wing=25.000000/trial=0"
     assert experiments.trial_seed(k, 0) == 9198060666365506911
     assert experiments.trial_seed(k, 1) == 5087153192533067528
-    k = experiments.trial_key("asymmetric", "robot-100g",
-                              (("theta_left", 25 * DEG), ("theta_right", 70 * DEG)), 9)
+    k = experiments.trial_key(
+        "asymmetric", "robot-100g", (("theta_left", 25 * DEG), ("theta_right", 70 * DEG)), 9
+    )
     assert experiments.trial_seed(k, 0) == 3628242207155992308
     assert experiments.trial_seed(k, 12345) == 2271787089285490314
     cfg = experiments.get("symmetric", M83)
@@ -79,13 +84,20 @@ def test_seed_golden_values():
 
 
 def test_seeds_are_stable_across_processes_and_hash_randomisation():
-    code = ("from selfright import experiments, presets;"
-            "c = experiments.get('asymmetric', presets.get('robot-100g'), root_seed=3);"
-            "print(sum(t.seed % 1000003 for t in c.trials()), c.trials()[123].seed)")
+    code = (
+        "from selfright import experiments, presets;"
+        "c = experiments.get('asymmetric', presets.get('robot-100g'), root_seed=3);"
+        "print(sum(t.seed % 1000003 for t in c.trials()), c.trials()[123].seed)"
+    )
     outs = set()
     for hash_seed in ("0", "4242"):
-        proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                              check=True, env={"PYTHONHASHSEED": hash_seed, "PATH": ""})
+        proc = subprocess.run(
+            [sys.executable, "-c", code],
+            capture_output=True,
+            text=True,
+            check=True,
+            env={"PYTHONHASHSEED": hash_seed, "PATH": ""},
+        )
         outs.add(proc.stdout.strip())
     here = experiments.get("asymmetric", M100, root_seed=3).trials()
     assert outs == {f"{sum(t.seed % 1000003 for t in here)} {here[123].seed}"}
@@ -148,14 +160,23 @@ def test_unknown_experiment_and_bad_counts_are_input_errors():
 
 
 _bad_value = st.one_of(
-    st.just(float("nan")), st.just(float("inf")), st.just(-1.0), st.just(0.0),
-    st.floats(min_value=2.0, max_value=1e6), st.text(max_size=3), st.none(), st.booleans(),
+    st.just(float("nan")),
+    st.just(float("inf")),
+    st.just(-1.0),
+    st.just(0.0),
+    st.floats(min_value=2.0, max_value=1e6),
+    st.text(max_size=3),
+    st.none(),
+    st.booleans(),
 )
 
 
 @settings(max_examples=60, deadline=None)
-@given(good=st.lists(st.floats(min_value=0.1, max_value=1.3), max_size=4, unique=True),
-       bad=_bad_value, where=st.integers(min_value=0, max_value=4))
+@given(
+    good=st.lists(st.floats(min_value=0.1, max_value=1.3), max_size=4, unique=True),
+    bad=_bad_value,
+    where=st.integers(min_value=0, max_value=4),
+)
 def test_malformed_grids_are_refused_with_one_line(good, bad, where):
     values = list(good)
     values.insert(min(where, len(values)), bad)
@@ -165,8 +186,14 @@ def test_malformed_grids_are_refused_with_one_line(good, bad, where):
     assert "\n" not in msg and msg.startswith("theta_wing grid")
 
 
-@given(values=st.lists(st.floats(min_value=1e-3, max_value=1.3), min_size=1, max_size=6,
-                       unique_by=lambda x: f"{x / DEG:.6f}"))
+@given(
+    values=st.lists(
+        st.floats(min_value=1e-3, max_value=1.3),
+        min_size=1,
+        max_size=6,
+        unique_by=lambda x: f"{x / DEG:.6f}",
+    )
+)
 def test_valid_grids_are_kept_in_order(values):
     assert experiments.check_grid("omega_wing", values, 0.0, None, "rad/s") == tuple(values)
 

@@ -171,8 +171,13 @@ def test_bad_field_is_a_one_line_error_naming_it(field, value):
 
 @settings(max_examples=60, deadline=None)
 @given(
-    field=st.sampled_from([f.name for f in dataclasses.fields(presets.get("robot-83g"))
-                           if f.name not in ("name", "com_body", "inertia_body")]),
+    field=st.sampled_from(
+        [
+            f.name
+            for f in dataclasses.fields(presets.get("robot-83g"))
+            if f.name not in ("name", "com_body", "inertia_body")
+        ]
+    ),
     value=st.sampled_from([math.nan, math.inf, -math.inf]),
 )
 def test_non_finite_values_are_rejected_everywhere(field, value):

@@ -29,8 +29,9 @@ def rotate(section: SagittalSection, p: np.ndarray, t: np.ndarray) -> np.ndarray
     """Point ``p`` of the wing at wing angles ``t``: shape (n_t, 2) (SPEC 3 rotation)."""
     hx, hz = section.hinge
     rx, rz = p[0] - hx, p[1] - hz
-    return np.stack([hx + rx * np.cos(t) + rz * np.sin(t), hz - rx * np.sin(t) + rz * np.cos(t)],
-                    axis=-1)
+    return np.stack(
+        [hx + rx * np.cos(t) + rz * np.sin(t), hz - rx * np.sin(t) + rz * np.cos(t)], axis=-1
+    )
 
 
 # ---------------------------------------------------------------------------------------------
@@ -45,8 +46,15 @@ def rectangle(wing: str, l: float = 0.10, h: float = 0.04) -> tuple[SagittalSect
         wing_pts = np.repeat(hinge[None, :], 4, axis=0)
     com_body = np.array([-0.06, 0.015])
     section = SagittalSection(
-        body=np.array([[-l, 0.0], [0.0, 0.0], [0.0, h], [-l, h]]), wing=wing_pts, hinge=hinge,
-        com_body=com_body, com_wing=hinge.copy(), m_body=1.0, m_wings=0.25, L=l)
+        body=np.array([[-l, 0.0], [0.0, 0.0], [0.0, h], [-l, h]]),
+        wing=wing_pts,
+        hinge=hinge,
+        com_body=com_body,
+        com_wing=hinge.copy(),
+        m_body=1.0,
+        m_wings=0.25,
+        L=l,
+    )
     return section, (1.0 * com_body + 0.25 * hinge) / 1.25
 
 
@@ -167,8 +175,9 @@ def test_analytic_z_right_and_z_req(name, results):
         if 2 in ConvexHull(np.vstack([s.body, wing[k]])).vertices:
             top_front[k] = math.hypot(com[k, 0], com[k, 1] - m.h_body)
     assert applies.sum() > 100
-    analytic = np.maximum.reduce([np.hypot(com[:, 0], com[:, 1]), np.hypot(*(com - tip).T),
-                                  top_front])
+    analytic = np.maximum.reduce(
+        [np.hypot(com[:, 0], com[:, 1]), np.hypot(*(com - tip).T), top_front]
+    )
     np.testing.assert_allclose(res.z_req[applies], analytic[applies], atol=1e-12, rtol=0)
 
 
@@ -277,8 +286,9 @@ def test_batched_hull_equals_scipy(pts):
     p = np.array(pts)
     assume(ConvexHull(p, qhull_options="QJ").volume > 1e-3)
     scale = float(np.ptp(p, axis=0).max())
-    idx, count = planar._hull_batch(p[None, :, 0], p[None, :, 1],
-                                    np.array([planar.TOL_CROSS * scale**2]))
+    idx, count = planar._hull_batch(
+        p[None, :, 0], p[None, :, 1], np.array([planar.TOL_CROSS * scale**2])
+    )
     mine = p[idx[0, : count[0]]]
     theirs = p[ConvexHull(p).vertices]
     # The same polygon, up to points that coincide or are collinear within the tolerances.
@@ -301,6 +311,7 @@ def test_graham_scan_on_the_wing_equals_the_monotone_chain(name):
     assert fast is not None
     slow = planar._hull_batch(x, z, tol)
     np.testing.assert_array_equal(fast[1], slow[1])
+
     def corners(h: tuple[np.ndarray, np.ndarray], k: int) -> set[tuple[float, float]]:
         return {(round(x[k, i], 12), round(z[k, i], 12)) for i in h[0][k, : h[1][k]]}
 
@@ -330,7 +341,8 @@ def test_side_views_enclose_every_point():
         h = v.hull
         e = np.roll(h, -1, axis=0) - h
         cross = e[None, :, 0] * (pts[:, None, 1] - h[None, :, 1]) - e[None, :, 1] * (
-            pts[:, None, 0] - h[None, :, 0])
+            pts[:, None, 0] - h[None, :, 0]
+        )
         assert np.all(cross >= -1e-12)
         assert v.body.shape == (4, 2) and v.wing.shape == (planar.DEFAULT_N_ARC + 1, 2)
 
@@ -347,8 +359,9 @@ def test_figures_show_the_results(results):
     fig = figures.com_height_curves(res)
     lines = {ln.get_label(): ln for ln in fig.axes[0].lines}
     np.testing.assert_allclose(lines[r"$z_\mathrm{right}$"].get_ydata(), res.z_right * 100)
-    sweep = planar.sweep_eps_mu(presets.get("study-planar-robot"), [0.08, 0.17], [0.05, 0.2],
-                                n_arc=40, step=2 * DEG)
+    sweep = planar.sweep_eps_mu(
+        presets.get("study-planar-robot"), [0.08, 0.17], [0.05, 0.2], n_arc=40, step=2 * DEG
+    )
     marks = {n: presets.get(n) for n in ("study-planar-robot", "cockroach")}
     fig = figures.morphology_sweep(sweep, marks)
     stars = [ln for ln in fig.axes[0].lines if ln.get_marker() == "*"]
@@ -360,11 +373,11 @@ def test_figures_show_the_results(results):
 
 
 def test_sweep_rows_are_eps_major_with_none_for_never():
-    sweep = planar.sweep_eps_mu(presets.get("study-planar-robot"), [0.1, 0.2], [0.1, 0.5],
-                                n_arc=40, step=3 * DEG)
+    sweep = planar.sweep_eps_mu(
+        presets.get("study-planar-robot"), [0.1, 0.2], [0.1, 0.5], n_arc=40, step=3 * DEG
+    )
     rows = sweep.rows()
-    assert [(r["eps"], r["mu"]) for r in rows] == [(0.1, 0.1), (0.1, 0.5), (0.2, 0.1),
-                                                   (0.2, 0.5)]
+    assert [(r["eps"], r["mu"]) for r in rows] == [(0.1, 0.1), (0.1, 0.5), (0.2, 0.1), (0.2, 0.5)]
     assert rows[1]["theta_req"] is None  # mu = 0.5 never rights within 180 deg
     assert rows[0]["theta_req"] == pytest.approx(sweep.theta_req[0, 0])
 
@@ -379,25 +392,43 @@ def one_line_error(fn, *args, match: str, **kwargs) -> None:
     assert "\n" not in str(info.value)
 
 
-@pytest.mark.parametrize("kwargs, match", [
-    ({"n_arc": 2}, "n_arc"), ({"n_arc": 1.5}, "n_arc"), ({"n_arc": "64"}, "n_arc"),
-    ({"step": 0.0}, "theta_wing_step"), ({"step": -1.0}, "theta_wing_step"),
-    ({"step": math.nan}, "theta_wing_step"), ({"end": 4.0}, "theta_wing_end"),
-    ({"end": math.inf}, "theta_wing_end"), ({"dz_limit": -0.1}, "dz_limit"),
-    ({"dz_limit": 3.5}, "dz_limit"), ({"dz_limit": math.nan}, "dz_limit"),
-])
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"n_arc": 2}, "n_arc"),
+        ({"n_arc": 1.5}, "n_arc"),
+        ({"n_arc": "64"}, "n_arc"),
+        ({"step": 0.0}, "theta_wing_step"),
+        ({"step": -1.0}, "theta_wing_step"),
+        ({"step": math.nan}, "theta_wing_step"),
+        ({"end": 4.0}, "theta_wing_end"),
+        ({"end": math.inf}, "theta_wing_end"),
+        ({"dz_limit": -0.1}, "dz_limit"),
+        ({"dz_limit": 3.5}, "dz_limit"),
+        ({"dz_limit": math.nan}, "dz_limit"),
+    ],
+)
 def test_analyse_rejects_bad_input(kwargs, match):
     one_line_error(planar.analyse, presets.get("cockroach"), match=match, **kwargs)
 
 
-@pytest.mark.parametrize("eps, mu, match", [
-    ([], None, "eps must not be empty"), ([0.1, math.nan], None, "eps"),
-    ([0.0, 0.1], None, "eps must be in"), ([-0.1], None, "eps must be in"),
-    ([0.2, 0.1], None, "strictly increasing"), ([[0.1, 0.2]], None, "1-D"),
-    (None, [], "mu must not be empty"), (None, [0.1, 1.0], "mu must be in"),
-    (None, [-0.01], "mu must be in"), (None, [0.1, 0.1], "distinct"),
-    (None, ["a"], "mu"), (None, [math.inf], "mu"),
-])
+@pytest.mark.parametrize(
+    "eps, mu, match",
+    [
+        ([], None, "eps must not be empty"),
+        ([0.1, math.nan], None, "eps"),
+        ([0.0, 0.1], None, "eps must be in"),
+        ([-0.1], None, "eps must be in"),
+        ([0.2, 0.1], None, "strictly increasing"),
+        ([[0.1, 0.2]], None, "1-D"),
+        (None, [], "mu must not be empty"),
+        (None, [0.1, 1.0], "mu must be in"),
+        (None, [-0.01], "mu must be in"),
+        (None, [0.1, 0.1], "distinct"),
+        (None, ["a"], "mu"),
+        (None, [math.inf], "mu"),
+    ],
+)
 def test_sweep_rejects_bad_grids(eps, mu, match):
     one_line_error(planar.sweep_eps_mu, presets.get("study-planar-robot"), eps, mu, match=match)
 
@@ -405,15 +436,20 @@ def test_sweep_rejects_bad_grids(eps, mu, match):
 @settings(max_examples=40, deadline=None)
 @given(st.one_of(st.floats(max_value=-1e-300), st.floats(min_value=1.0), st.just(math.nan)))
 def test_any_mu_outside_the_unit_interval_is_refused(mu):
-    one_line_error(planar.sweep_eps_mu, presets.get("study-planar-robot"), [0.1], [mu],
-                   match="mu")
+    one_line_error(planar.sweep_eps_mu, presets.get("study-planar-robot"), [0.1], [mu], match="mu")
 
 
-@pytest.mark.parametrize("args, match", [
-    ((0.0, 0.3, 0.01), "eps_min"), ((0.1, 0.05, 0.01), "eps_max must be >= eps_min"),
-    ((0.02, 0.3, 0.0), "eps_step"), ((0.02, 0.3, -0.01), "eps_step"),
-    ((math.nan, 0.3, 0.01), "eps_min"), ((0.02, 0.3, 1e-7), "at most 10000"),
-])
+@pytest.mark.parametrize(
+    "args, match",
+    [
+        ((0.0, 0.3, 0.01), "eps_min"),
+        ((0.1, 0.05, 0.01), "eps_max must be >= eps_min"),
+        ((0.02, 0.3, 0.0), "eps_step"),
+        ((0.02, 0.3, -0.01), "eps_step"),
+        ((math.nan, 0.3, 0.01), "eps_min"),
+        ((0.02, 0.3, 1e-7), "at most 10000"),
+    ],
+)
 def test_eps_grid_rejects_bad_input(args, match):
     one_line_error(planar.eps_grid, *args, match=match)
 
@@ -423,10 +459,16 @@ def test_eps_grid_values():
     assert len(g) == 29 and g[0] == 0.02 and g[-1] == 0.3 and 0.17 in g
 
 
-@pytest.mark.parametrize("grid, match", [
-    ([0.1, 0.2], "start at 0"), ([0.0, 0.2, 0.1], "increase strictly"),
-    ([0.0, 4.0], r"\[0, pi\]"), ([0.0, math.nan], "theta_wing"), ([], "theta_wing"),
-])
+@pytest.mark.parametrize(
+    "grid, match",
+    [
+        ([0.1, 0.2], "start at 0"),
+        ([0.0, 0.2, 0.1], "increase strictly"),
+        ([0.0, 4.0], r"\[0, pi\]"),
+        ([0.0, math.nan], "theta_wing"),
+        ([], "theta_wing"),
+    ],
+)
 def test_analyse_section_rejects_bad_grids(grid, match):
     section, _ = rectangle("square")
     one_line_error(planar.analyse_section, section, grid, match=match)
@@ -436,21 +478,24 @@ def test_analyse_section_rejects_bad_sections():
     import dataclasses
 
     section, _ = rectangle("square")
-    for change, match in (({"body": section.body[:3]}, "section.body must have shape"),
-                          ({"m_body": 0.0, "m_wings": 0.0}, "must be > 0 kg"),
-                          ({"m_wings": -1.0}, "section.m_wings"),
-                          ({"L": 0.0}, "section.L"),
-                          ({"com_body": np.array([math.nan, 0.0])}, "section.com_body")):
-        one_line_error(planar.analyse_section, dataclasses.replace(section, **change),
-                       match=match)
+    for change, match in (
+        ({"body": section.body[:3]}, "section.body must have shape"),
+        ({"m_body": 0.0, "m_wings": 0.0}, "must be > 0 kg"),
+        ({"m_wings": -1.0}, "section.m_wings"),
+        ({"L": 0.0}, "section.L"),
+        ({"com_body": np.array([math.nan, 0.0])}, "section.com_body"),
+    ):
+        one_line_error(planar.analyse_section, dataclasses.replace(section, **change), match=match)
 
 
 def test_shape_functions_reject_bad_input():
     one_line_error(planar.shape_stable_states, [[0, 0], [1, 0]], [0, 0], match="points")
-    one_line_error(planar.shape_stable_states, [[0, 0], [1, 0], [2, 0]], [0.5, 0],
-                   match="positive area")
+    one_line_error(
+        planar.shape_stable_states, [[0, 0], [1, 0], [2, 0]], [0.5, 0], match="positive area"
+    )
     one_line_error(planar.shape_stable_states, [[0, 0], [1, 0], [0, 1]], [0.1], match="com")
-    one_line_error(planar.com_height, [[0, 0], [1, 0], [0, math.nan]], [0.1, 0.1], 0.0,
-                   match="points")
+    one_line_error(
+        planar.com_height, [[0, 0], [1, 0], [0, math.nan]], [0.1, 0.1], 0.0, match="points"
+    )
     one_line_error(planar.side_views, presets.get("cockroach"), [0.0, 3.5], match="theta_wing")
     one_line_error(planar.side_views, presets.get("cockroach"), [], match="theta_wing")

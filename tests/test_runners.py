@@ -19,8 +19,9 @@ M83 = presets.get("robot-83g")
 
 def _config(**kw):
     kw.setdefault("trials_per_cell", 2)
-    return experiments.symmetric(M83, theta_wing=[40 * DEG, 55 * DEG, 70 * DEG],
-                                 omega_wing=[125 * DEG], hold=0.3, **kw)
+    return experiments.symmetric(
+        M83, theta_wing=[40 * DEG, 55 * DEG, 70 * DEG], omega_wing=[125 * DEG], hold=0.3, **kw
+    )
 
 
 @pytest.fixture(scope="module")
@@ -40,7 +41,8 @@ def test_the_reference_sweep_is_complete_and_sorted(reference):
     assert store.read_summary(reference.directory).to_dict() == reference.summary.to_dict()
     assert not (reference.directory / "parts").exists()
     assert set(t.column("mujoco_version").to_pylist()) == {
-        experiments.config_document(_config())["mujoco_version"]}
+        experiments.config_document(_config())["mujoco_version"]
+    }
 
 
 def test_rows_are_the_rollouts_metrics(reference):
@@ -56,9 +58,11 @@ def test_rows_are_the_rollouts_metrics(reference):
             assert row[column] == (None if v is None else v * factor)
 
 
-@pytest.mark.parametrize("runner", [runners.LocalRunner(workers=2),
-                                    runners.LocalRunner(workers=2, batch=4)],
-                         ids=["2-threads", "2-threads-batch-4"])
+@pytest.mark.parametrize(
+    "runner",
+    [runners.LocalRunner(workers=2), runners.LocalRunner(workers=2, batch=4)],
+    ids=["2-threads", "2-threads-batch-4"],
+)
 def test_local_table_does_not_depend_on_workers_or_batches(reference, runner, tmp_path):
     res = runners.run_sweep(_config(), tmp_path / "s", runner)
     assert res.table.equals(reference.table)
@@ -79,7 +83,8 @@ def test_dask_local_cluster_gives_the_local_table(reference, tmp_path):
     res = runners.run_sweep(_config(), tmp_path / "s", runners.DaskRunner(local_workers=2))
     assert res.table.equals(reference.table)
     assert (tmp_path / "s" / "summary.json").read_text() == (
-        reference.directory / "summary.json").read_text()
+        reference.directory / "summary.json"
+    ).read_text()
 
 
 class _StopsAfter:
@@ -125,15 +130,28 @@ def test_a_folder_of_another_sweep_is_refused_untouched(reference):
     with pytest.raises(InputError, match="differs in: root_seed"):
         runners.run_sweep(_config(root_seed=1), reference.directory)
     with pytest.raises(InputError, match="differs in: cells, grid_deg"):
-        runners.run_sweep(experiments.symmetric(M83, theta_wing=[40 * DEG], trials_per_cell=2,
-                                                omega_wing=[125 * DEG], hold=0.3),
-                          reference.directory)
+        runners.run_sweep(
+            experiments.symmetric(
+                M83, theta_wing=[40 * DEG], trials_per_cell=2, omega_wing=[125 * DEG], hold=0.3
+            ),
+            reference.directory,
+        )
     assert {p: p.stat().st_mtime_ns for p in reference.directory.rglob("*")} == before
 
 
-@pytest.mark.parametrize("address", ["127.0.0.1:8786", "tcp://host", "tcp://host:0",
-                                     "tcp://host:70000", "http://host:8786", "tcp://:8786",
-                                     "tcp://a b:1", ""])
+@pytest.mark.parametrize(
+    "address",
+    [
+        "127.0.0.1:8786",
+        "tcp://host",
+        "tcp://host:0",
+        "tcp://host:70000",
+        "http://host:8786",
+        "tcp://:8786",
+        "tcp://a b:1",
+        "",
+    ],
+)
 def test_malformed_scheduler_addresses_are_refused(address):
     with pytest.raises(InputError, match="scheduler must be an address tcp://HOST:PORT"):
         runners.DaskRunner(scheduler=address)
@@ -142,8 +160,11 @@ def test_malformed_scheduler_addresses_are_refused(address):
 def test_an_unreachable_scheduler_is_refused_quickly_and_writes_nothing(tmp_path):
     t0 = time.perf_counter()
     with pytest.raises(InputError, match="scheduler tcp://127.0.0.1:1 is unreachable"):
-        runners.run_sweep(_config(), tmp_path / "s",
-                          runners.DaskRunner(scheduler="tcp://127.0.0.1:1", connect_timeout=1.0))
+        runners.run_sweep(
+            _config(),
+            tmp_path / "s",
+            runners.DaskRunner(scheduler="tcp://127.0.0.1:1", connect_timeout=1.0),
+        )
     assert time.perf_counter() - t0 < 10.0
     assert not (tmp_path / "s").exists()
 

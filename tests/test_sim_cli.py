@@ -20,8 +20,9 @@ SHORT = ["--preset", "robot-83g", "--duration-s", "0.5", "--no-variation"]
 
 
 def test_simulate_json_has_exactly_the_metric_keys():
-    res = runner.invoke(app, ["simulate", *SHORT, "--theta-wing-deg", "60",
-                              "--omega-wing-deg-s", "125", "--json"])
+    res = runner.invoke(
+        app, ["simulate", *SHORT, "--theta-wing-deg", "60", "--omega-wing-deg-s", "125", "--json"]
+    )
     assert res.exit_code == 0, res.stderr
     doc = json.loads(res.stdout)
     assert tuple(doc) == trial.JSON_KEYS
@@ -29,8 +30,18 @@ def test_simulate_json_has_exactly_the_metric_keys():
 
 
 def test_simulate_asymmetric_and_seeded():
-    args = ["simulate", "--preset", "robot-83g", "--duration-s", "0.4", "--theta-left-deg",
-            "60", "--theta-right-deg", "30", "--json"]
+    args = [
+        "simulate",
+        "--preset",
+        "robot-83g",
+        "--duration-s",
+        "0.4",
+        "--theta-left-deg",
+        "60",
+        "--theta-right-deg",
+        "30",
+        "--json",
+    ]
     a = json.loads(runner.invoke(app, [*args, "--seed", "4"]).stdout)
     b = json.loads(runner.invoke(app, [*args, "--seed", "4"]).stdout)
     c = json.loads(runner.invoke(app, [*args, "--seed", "5"]).stdout)
@@ -39,18 +50,45 @@ def test_simulate_asymmetric_and_seeded():
 
 def test_simulate_markers_are_read_by_analyze(tmp_path):
     csv = tmp_path / "trial.csv"
-    res = runner.invoke(app, ["simulate", "--preset", "robot-83g", "--duration-s", "1.2",
-                              "--theta-wing-deg", "60", "--omega-wing-deg-s", "125",
-                              "--markers-csv", str(csv)])
+    res = runner.invoke(
+        app,
+        [
+            "simulate",
+            "--preset",
+            "robot-83g",
+            "--duration-s",
+            "1.2",
+            "--theta-wing-deg",
+            "60",
+            "--omega-wing-deg-s",
+            "125",
+            "--markers-csv",
+            str(csv),
+        ],
+    )
     assert res.exit_code == 0, res.stderr
     definition = tmp_path / "trial.markers.json"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["trial.csv", "trial.markers.json"]
     hint = next(line for line in res.stdout.splitlines() if "selfright analyze" in line)
     args = hint.split("selfright ", 1)[1].split()
     got = json.loads(runner.invoke(app, [*args, "--json"]).stdout)
-    sim = json.loads(runner.invoke(app, ["simulate", "--preset", "robot-83g", "--duration-s",
-                                         "1.2", "--theta-wing-deg", "60",
-                                         "--omega-wing-deg-s", "125", "--json"]).stdout)
+    sim = json.loads(
+        runner.invoke(
+            app,
+            [
+                "simulate",
+                "--preset",
+                "robot-83g",
+                "--duration-s",
+                "1.2",
+                "--theta-wing-deg",
+                "60",
+                "--omega-wing-deg-s",
+                "125",
+                "--json",
+            ],
+        ).stdout
+    )
     assert str(definition) in args
     assert got["outcome"] == sim["outcome"] == "success"
     assert got["t_right_s"] == pytest.approx(sim["t_right_s"], abs=3e-3)
@@ -63,37 +101,66 @@ def test_simulate_writes_video_and_png(tmp_path):
     if reason is not None:
         print(f"no OpenGL backend: {reason}")
         pytest.skip(reason)
-    res = runner.invoke(app, ["simulate", "--preset", "robot-83g", "--duration-s", "0.2",
-                              "--theta-wing-deg", "50",
-                              "--omega-wing-deg-s", "125", "--video", str(tmp_path / "v.mp4"),
-                              "--png", str(tmp_path / "f.png")])
+    res = runner.invoke(
+        app,
+        [
+            "simulate",
+            "--preset",
+            "robot-83g",
+            "--duration-s",
+            "0.2",
+            "--theta-wing-deg",
+            "50",
+            "--omega-wing-deg-s",
+            "125",
+            "--video",
+            str(tmp_path / "v.mp4"),
+            "--png",
+            str(tmp_path / "f.png"),
+        ],
+    )
     assert res.exit_code == 0, res.stderr
     assert sorted(p.name for p in tmp_path.iterdir()) == ["f.png", "v.mp4"]
     assert (tmp_path / "v.mp4").read_bytes()[4:8] == b"ftyp"
     assert (tmp_path / "f.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
-@pytest.mark.parametrize("args, flag", [
-    (["--theta-wing-deg", "80", "--omega-wing-deg-s", "50"], "--theta-wing-deg"),
-    (["--theta-wing-deg", "-5", "--omega-wing-deg-s", "50"], "--theta-wing-deg"),
-    (["--theta-wing-deg", "nan", "--omega-wing-deg-s", "50"], "--theta-wing-deg"),
-    (["--theta-wing-deg", "50", "--omega-wing-deg-s", "0"], "--omega-wing-deg-s"),
-    (["--theta-wing-deg", "50", "--omega-wing-deg-s", "-10"], "--omega-wing-deg-s"),
-    (["--theta-wing-deg", "50", "--omega-wing-deg-s", "inf"], "--omega-wing-deg-s"),
-    (["--theta-left-deg", "80", "--theta-right-deg", "20"], "--theta-left-deg"),
-    (["--theta-left-deg", "30", "--theta-right-deg", "nan"], "--theta-right-deg"),
-    (["--theta-wing-deg", "50", "--omega-wing-deg-s", "50", "--duration-s", "0"],
-     "--duration-s"),
-    (["--theta-wing-deg", "50", "--omega-wing-deg-s", "50", "--duration-s", "-1"],
-     "--duration-s"),
-    (["--theta-wing-deg", "50"], "--omega-wing-deg-s"),
-    (["--theta-wing-deg", "50", "--omega-wing-deg-s", "50", "--theta-left-deg", "40"],
-     "--theta-wing-deg"),
-    (["--theta-wing-deg", "50", "--omega-wing-deg-s", "50", "--seed", "-3"], "--seed"),
-])
+@pytest.mark.parametrize(
+    "args, flag",
+    [
+        (["--theta-wing-deg", "80", "--omega-wing-deg-s", "50"], "--theta-wing-deg"),
+        (["--theta-wing-deg", "-5", "--omega-wing-deg-s", "50"], "--theta-wing-deg"),
+        (["--theta-wing-deg", "nan", "--omega-wing-deg-s", "50"], "--theta-wing-deg"),
+        (["--theta-wing-deg", "50", "--omega-wing-deg-s", "0"], "--omega-wing-deg-s"),
+        (["--theta-wing-deg", "50", "--omega-wing-deg-s", "-10"], "--omega-wing-deg-s"),
+        (["--theta-wing-deg", "50", "--omega-wing-deg-s", "inf"], "--omega-wing-deg-s"),
+        (["--theta-left-deg", "80", "--theta-right-deg", "20"], "--theta-left-deg"),
+        (["--theta-left-deg", "30", "--theta-right-deg", "nan"], "--theta-right-deg"),
+        (
+            ["--theta-wing-deg", "50", "--omega-wing-deg-s", "50", "--duration-s", "0"],
+            "--duration-s",
+        ),
+        (
+            ["--theta-wing-deg", "50", "--omega-wing-deg-s", "50", "--duration-s", "-1"],
+            "--duration-s",
+        ),
+        (["--theta-wing-deg", "50"], "--omega-wing-deg-s"),
+        (
+            ["--theta-wing-deg", "50", "--omega-wing-deg-s", "50", "--theta-left-deg", "40"],
+            "--theta-wing-deg",
+        ),
+        (["--theta-wing-deg", "50", "--omega-wing-deg-s", "50", "--seed", "-3"], "--seed"),
+    ],
+)
 def test_simulate_bad_input_exits_2_without_files(tmp_path, args, flag):
-    outputs = ["--video", str(tmp_path / "v.mp4"), "--markers-csv", str(tmp_path / "m.csv"),
-               "--png", str(tmp_path / "f.png")]
+    outputs = [
+        "--video",
+        str(tmp_path / "v.mp4"),
+        "--markers-csv",
+        str(tmp_path / "m.csv"),
+        "--png",
+        str(tmp_path / "f.png"),
+    ]
     res = runner.invoke(app, ["simulate", "--preset", "robot-83g", *args, *outputs])
     assert res.exit_code == 2
     assert res.stderr.strip().count("\n") == 0 and res.stderr.startswith("error: ")
@@ -103,20 +170,52 @@ def test_simulate_bad_input_exits_2_without_files(tmp_path, args, flag):
 
 
 def test_unknown_preset_exits_2(tmp_path):
-    res = runner.invoke(app, ["simulate", "--preset", "nope", "--theta-wing-deg", "50",
-                              "--omega-wing-deg-s", "50", "--markers-csv",
-                              str(tmp_path / "m.csv")])
+    res = runner.invoke(
+        app,
+        [
+            "simulate",
+            "--preset",
+            "nope",
+            "--theta-wing-deg",
+            "50",
+            "--omega-wing-deg-s",
+            "50",
+            "--markers-csv",
+            str(tmp_path / "m.csv"),
+        ],
+    )
     assert res.exit_code == 2 and "unknown preset 'nope'" in res.stderr
     assert list(tmp_path.iterdir()) == []
 
 
 def test_bad_output_path_exits_2_before_simulating(tmp_path):
-    res = runner.invoke(app, ["simulate", *SHORT, "--theta-wing-deg", "50",
-                              "--omega-wing-deg-s", "50", "--video",
-                              str(tmp_path / "no" / "v.mp4")])
+    res = runner.invoke(
+        app,
+        [
+            "simulate",
+            *SHORT,
+            "--theta-wing-deg",
+            "50",
+            "--omega-wing-deg-s",
+            "50",
+            "--video",
+            str(tmp_path / "no" / "v.mp4"),
+        ],
+    )
     assert res.exit_code == 2 and "--video" in res.stderr
-    res = runner.invoke(app, ["simulate", *SHORT, "--theta-wing-deg", "50",
-                              "--omega-wing-deg-s", "50", "--video", str(tmp_path / "v.avi")])
+    res = runner.invoke(
+        app,
+        [
+            "simulate",
+            *SHORT,
+            "--theta-wing-deg",
+            "50",
+            "--omega-wing-deg-s",
+            "50",
+            "--video",
+            str(tmp_path / "v.avi"),
+        ],
+    )
     assert res.exit_code == 2 and ".mp4" in res.stderr
     assert list(tmp_path.iterdir()) == []
 
@@ -135,13 +234,42 @@ def test_export_mjcf_loads_in_mujoco(tmp_path):
 
 def test_python_dash_m_simulate():
     proc = subprocess.run(
-        [sys.executable, "-m", "selfright", "simulate", "--preset", "robot-83g",
-         "--theta-wing-deg", "55", "--omega-wing-deg-s", "125", "--duration-s", "0.3",
-         "--json"], capture_output=True, text=True, check=False)
+        [
+            sys.executable,
+            "-m",
+            "selfright",
+            "simulate",
+            "--preset",
+            "robot-83g",
+            "--theta-wing-deg",
+            "55",
+            "--omega-wing-deg-s",
+            "125",
+            "--duration-s",
+            "0.3",
+            "--json",
+        ],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
     assert proc.returncode == 0, proc.stderr
     assert tuple(json.loads(proc.stdout)) == trial.JSON_KEYS
     bad = subprocess.run(
-        [sys.executable, "-m", "selfright", "simulate", "--preset", "robot-83g",
-         "--theta-wing-deg", "90", "--omega-wing-deg-s", "125"],
-        capture_output=True, text=True, check=False)
+        [
+            sys.executable,
+            "-m",
+            "selfright",
+            "simulate",
+            "--preset",
+            "robot-83g",
+            "--theta-wing-deg",
+            "90",
+            "--omega-wing-deg-s",
+            "125",
+        ],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1

@@ -32,8 +32,9 @@ def test_trapezoid_reaches_target_at_average_speed_and_holds(theta, omega, f, t0
     assert np.all(np.diff(a) >= -1e-12)  # monotone opening
     assert np.all((a >= 0.0) & (a <= theta))
     # Average speed over the actuation time is the commanded speed (closed form theta / T).
-    assert (opening_angle(np.array([t0 + T]), theta, omega, t0, f)[0] - 0.0) / T == \
-        pytest.approx(omega, rel=1e-12)
+    assert (opening_angle(np.array([t0 + T]), theta, omega, t0, f)[0] - 0.0) / T == pytest.approx(
+        omega, rel=1e-12
+    )
 
 
 @settings(max_examples=60, deadline=None)
@@ -78,14 +79,17 @@ def test_asymmetric_rule(tl, tr):
     assert (wl == 0.0) == (tl == 0.0) and (wr == 0.0) == (tr == 0.0)
 
 
-@pytest.mark.parametrize("kwargs", [
-    {"theta": -0.1, "omega": 1.0},
-    {"theta": 1.0, "omega": 0.0},
-    {"theta": 1.0, "omega": -1.0},
-    {"theta": float("nan"), "omega": 1.0},
-    {"theta": 1.0, "omega": float("inf")},
-    {"theta": 1.0, "omega": 1.0, "ramp_fraction": 1.5},
-])
+@pytest.mark.parametrize(
+    "kwargs",
+    [
+        {"theta": -0.1, "omega": 1.0},
+        {"theta": 1.0, "omega": 0.0},
+        {"theta": 1.0, "omega": -1.0},
+        {"theta": float("nan"), "omega": 1.0},
+        {"theta": 1.0, "omega": float("inf")},
+        {"theta": 1.0, "omega": 1.0, "ramp_fraction": 1.5},
+    ],
+)
 def test_bad_profile_input(kwargs):
     with pytest.raises(InputError) as err:
         opening_angle(np.zeros(3), **kwargs)

@@ -30,8 +30,9 @@ def _round_trip(result, tmp_path, noise):
     vt = markers.virtual_tracking(ROBOT, result, noise_std=noise, seed=1)
     csv, definition = markers.write_virtual_tracking(vt, tmp_path / "trial.csv")
     assert definition == tmp_path / "trial.markers.json"
-    tracked = tracking.read_tracking(csv, definition, vt.fps, t_open_start=vt.t_open_start,
-                                     t_open_end=vt.t_open_end)
+    tracked = tracking.read_tracking(
+        csv, definition, vt.fps, t_open_start=vt.t_open_start, t_open_end=vt.t_open_end
+    )
     assert tracked.unfitted_frames == ()
     return trial.analyse(tracked.series), vt
 

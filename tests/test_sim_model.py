@@ -60,7 +60,7 @@ def test_wing_geometry_matches_morphology_wing_pose(name, fl, fr):
     for s, side in enumerate(SIDES):
         g = idx.geom_wing[s]
         a, n = model.mesh_vertadr[s], model.mesh_vertnum[s]
-        world = model.mesh_vert[a:a + n] @ data.geom_xmat[g].reshape(3, 3).T + data.geom_xpos[g]
+        world = model.mesh_vert[a : a + n] @ data.geom_xmat[g].reshape(3, 3).T + data.geom_xpos[g]
         R, t = wing_pose(m, side, th[s])
         expected = (wing_hull_points(m, side) @ R.T + t) @ Rb.T + pb
         # MuJoCo stores mesh vertices in single precision.
@@ -85,20 +85,21 @@ def test_explicit_inertias():
     idx = ModelIndex.of(model)
     assert model.body_mass[idx.body] == pytest.approx(m.m_body)
     assert np.allclose(model.body_ipos[idx.body], m.body_com)
-    assert np.allclose(np.sort(model.body_inertia[idx.body]), np.sort(m.body_inertia),
-                       rtol=1e-9)
+    assert np.allclose(np.sort(model.body_inertia[idx.body]), np.sort(m.body_inertia), rtol=1e-9)
     for s, side in enumerate(SIDES):
         props = wing_mass_properties(m, side)
         b = idx.wing[s]
         assert model.body_mass[b] == pytest.approx(props.mass)
         assert np.allclose(model.body_ipos[b], props.com, atol=1e-12)
         # Principal moments of the thin-shell tensor (MuJoCo diagonalises fullinertia).
-        assert np.allclose(np.sort(model.body_inertia[b]), np.linalg.eigvalsh(props.inertia),
-                           rtol=1e-6)
+        assert np.allclose(
+            np.sort(model.body_inertia[b]), np.linalg.eigvalsh(props.inertia), rtol=1e-6
+        )
     # A solid of the hull's volume at the wing's mass would differ: the shell puts its mass
     # on the surface, far from the hull's centroid.
-    assert not np.allclose(model.body_ipos[idx.wing[0]], model.geom_pos[idx.geom_wing[0]],
-                           atol=1e-3)
+    assert not np.allclose(
+        model.body_ipos[idx.wing[0]], model.geom_pos[idx.geom_wing[0]], atol=1e-3
+    )
 
 
 def test_servos_joints_and_contacts_follow_morphology():
@@ -161,8 +162,9 @@ def test_roll_sense_lifts_outer_rims():
     for s, side in enumerate(SIDES):
         g = idx.geom_wing[s]
         a, n = model.mesh_vertadr[s], model.mesh_vertnum[s]
-        rims[side] = model.mesh_vert[a:a + n] @ data.geom_xmat[g].reshape(3, 3).T \
-            + data.geom_xpos[g]
+        rims[side] = (
+            model.mesh_vert[a : a + n] @ data.geom_xmat[g].reshape(3, 3).T + data.geom_xpos[g]
+        )
     # Roll only (pitch held at 0) by a small angle about the hinge.
     for s in range(2):
         data.qpos[idx.qpos_roll[s]] = 0.2
@@ -170,15 +172,22 @@ def test_roll_sense_lifts_outer_rims():
     for s, side in enumerate(SIDES):
         g = idx.geom_wing[s]
         a, n = model.mesh_vertadr[s], model.mesh_vertnum[s]
-        moved = model.mesh_vert[a:a + n] @ data.geom_xmat[g].reshape(3, 3).T + data.geom_xpos[g]
+        moved = model.mesh_vert[a : a + n] @ data.geom_xmat[g].reshape(3, 3).T + data.geom_xpos[g]
         outer = np.argmax(np.abs(rims[side][:, 1]))
         assert moved[outer, 2] > rims[side][outer, 2] + 0.005
 
 
-@pytest.mark.parametrize("kwargs", [
-    {"timestep": 0.0}, {"timestep": float("nan")}, {"n_psi": 2}, {"n_phi": 1.5},
-    {"contact_solref": (0.0001, 1.0)}, {"iterations": 0},
-])
+@pytest.mark.parametrize(
+    "kwargs",
+    [
+        {"timestep": 0.0},
+        {"timestep": float("nan")},
+        {"n_psi": 2},
+        {"n_phi": 1.5},
+        {"contact_solref": (0.0001, 1.0)},
+        {"iterations": 0},
+    ],
+)
 def test_bad_options(kwargs):
     with pytest.raises(InputError):
         SimOptions(**kwargs)

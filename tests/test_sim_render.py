@@ -36,8 +36,7 @@ def trial_result():
 def test_rendered_frame_shows_the_robot(gl, trial_result):
     t = [0.0, 0.45]
     frames = render.render_frames(ROBOT, trial_result, t, width=160, height=120)
-    ids = render.render_frames(ROBOT, trial_result, t, width=160, height=120,
-                               segmentation=True)
+    ids = render.render_frames(ROBOT, trial_result, t, width=160, height=120, segmentation=True)
     model = build_model(ROBOT)
     idx = ModelIndex.of(model)
     robot = [idx.geom_body, *idx.geom_wing]
@@ -66,8 +65,9 @@ def test_png_and_strip(gl, trial_result, tmp_path):
 
 
 def test_mp4_video(gl, trial_result, tmp_path):
-    path = render.write_video(tmp_path / "trial.mp4", ROBOT, trial_result, fps=25,
-                              width=160, height=120)
+    path = render.write_video(
+        tmp_path / "trial.mp4", ROBOT, trial_result, fps=25, width=160, height=120
+    )
     data = path.read_bytes()
     assert data[4:8] == b"ftyp"  # an ISO media (MP4) file
     import imageio.v2 as iio

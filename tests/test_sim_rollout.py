@@ -28,9 +28,14 @@ def _spec(tl, tr, wl, wr, seed=0, variation=NONE, duration=0.8):
 
 def _same(a: R.TrialResult, b: R.TrialResult) -> bool:
     sa, sb = a.series, b.series
-    return (np.array_equal(sa.t, sb.t) and np.array_equal(sa.position, sb.position)
-            and np.array_equal(sa.quat, sb.quat) and np.array_equal(sa.power, sb.power)
-            and np.array_equal(a.qpos, b.qpos) and a.metrics == b.metrics)
+    return (
+        np.array_equal(sa.t, sb.t)
+        and np.array_equal(sa.position, sb.position)
+        and np.array_equal(sa.quat, sb.quat)
+        and np.array_equal(sa.power, sb.power)
+        and np.array_equal(a.qpos, b.qpos)
+        and a.metrics == b.metrics
+    )
 
 
 def test_same_seed_bit_identical_whatever_threads_and_batch():
@@ -44,8 +49,10 @@ def test_same_seed_bit_identical_whatever_threads_and_batch():
     assert _same(first[0], again[1]) and _same(first[0], alone[0])
     assert _same(first[2], again[0])
     # Different seeds do differ (the variation is real).
-    other = R.run_trials(ROBOT, [R.TrialSpec(a.theta_left, a.theta_right, a.omega_left,
-                                             a.omega_right, 99, v, a.duration)])[0]
+    other = R.run_trials(
+        ROBOT,
+        [R.TrialSpec(a.theta_left, a.theta_right, a.omega_left, a.omega_right, 99, v, a.duration)],
+    )[0]
     assert not np.array_equal(other.series.position, first[0].series.position)
 
 
@@ -70,7 +77,7 @@ def test_batched_rollout_equals_plain_step_loop():
     nq = plan.model.nq
     # Frames every 1/FRAME_RATE s, and the trial's last state.
     frames = states[::every] if n % every == 0 else np.vstack([states[::every], states[-1:]])
-    reference = frames[:, 1: 1 + nq]
+    reference = frames[:, 1 : 1 + nq]
     assert reference.shape == result.qpos.shape
     assert np.max(np.abs(reference - result.qpos)) <= 1e-12
     # The recordings taken inside the rollout (sensors) equal mj_forward at each frame.
@@ -85,8 +92,7 @@ def test_batched_rollout_equals_plain_step_loop():
         assert np.allclose(result.torque[k], data.actuator_force, rtol=0, atol=1e-12)
         touching = {int(g) for g in data.contact.geom.ravel()} if data.ncon else set()
         idx = ModelIndex.of(plan.model)
-        assert list(result.contact[k]) == [g in touching
-                                           for g in (idx.geom_body, *idx.geom_wing)]
+        assert list(result.contact[k]) == [g in touching for g in (idx.geom_body, *idx.geom_wing)]
 
 
 def test_swapping_wings_mirrors_the_trajectory():
@@ -102,8 +108,10 @@ def test_swapping_wings_mirrors_the_trajectory():
     # Until the first impact the mirror holds to round-off (the settled pose is symmetric to
     # 1e-7); impacts then amplify round-off differences of the contact order.
     assert err[rising].max() < 1e-5
-    assert np.abs(a.series.position[:n][rising] * [1, -1, 1]
-                  - b.series.position[:n][rising]).max() < 1e-6
+    assert (
+        np.abs(a.series.position[:n][rising] * [1, -1, 1] - b.series.position[:n][rising]).max()
+        < 1e-6
+    )
     assert a.metrics.outcome == b.metrics.outcome
     assert a.metrics.beta == pytest.approx(b.metrics.beta, abs=1 * DEG)
     roll_a = np.arcsin(Ra[:, 2, 1])
@@ -172,8 +180,11 @@ def test_recordings_are_consistent():
     idx = ModelIndex.of(model)
     omega = np.gradient(r.wing_angle[:, 0], s.t)
     # Servo torque follows the position law within its torque limit.
-    expected = np.clip(ROBOT.servo_kp * (r.wing_command - r.wing_angle), -ROBOT.servo_torque_max,
-                       ROBOT.servo_torque_max)
+    expected = np.clip(
+        ROBOT.servo_kp * (r.wing_command - r.wing_angle),
+        -ROBOT.servo_torque_max,
+        ROBOT.servo_torque_max,
+    )
     assert np.allclose(r.torque, expected, atol=1e-12)
     # Servo work: the time integral of the recorded power equals the sum of torque times the
     # wing's angle increments (trapezoid rules on the same frames).
@@ -217,8 +228,14 @@ def test_variation_draws_are_seeded_and_in_range(seed):
     assert all(0 <= d <= v.delay for d in a.delay)
     assert all(abs(s - 1) <= v.speed_scale for s in a.speed_scale)
     z = R.Variation.none().draw(seed)
-    assert (z.pitch, z.roll, z.yaw, z.friction_scale, z.delay, z.speed_scale) == \
-        (0.0, 0.0, 0.0, 1.0, (0.0, 0.0), (1.0, 1.0))
+    assert (z.pitch, z.roll, z.yaw, z.friction_scale, z.delay, z.speed_scale) == (
+        0.0,
+        0.0,
+        0.0,
+        1.0,
+        (0.0, 0.0),
+        (1.0, 1.0),
+    )
 
 
 def test_initial_pose_perturbation():
@@ -226,13 +243,19 @@ def test_initial_pose_perturbation():
     sample = v.draw(3)
     state = R.initial_state(ROBOT, sample)
     base = R.settle(ROBOT).state
-    rot = trial.PoseSeries(t=[0, 1], position=[base[1:4], state[1:4]],
-                           quat=[base[4:8], state[4:8]], t_open_start=0, t_open_end=0).rotation
+    rot = trial.PoseSeries(
+        t=[0, 1],
+        position=[base[1:4], state[1:4]],
+        quat=[base[4:8], state[4:8]],
+        t_open_start=0,
+        t_open_end=0,
+    ).rotation
     # The perturbation is a rotation by |pitch| about the body's y axis.
     rel = (rot[0].inv() * rot[1]).as_rotvec()
     assert np.allclose(rel, [0.0, sample.pitch, 0.0], atol=1e-12)
-    R_ = trial.PoseSeries(t=[0, 1], position=[state[1:4]] * 2, quat=[state[4:8]] * 2,
-                          t_open_start=0, t_open_end=0).rotation.as_matrix()[0]
+    R_ = trial.PoseSeries(
+        t=[0, 1], position=[state[1:4]] * 2, quat=[state[4:8]] * 2, t_open_start=0, t_open_end=0
+    ).rotation.as_matrix()[0]
     points = R._hull_points_closed(ROBOT, R.DEFAULT_OPTIONS)
     assert (points @ R_.T + state[1:4])[:, 2].min() == pytest.approx(R.settle(ROBOT).z_lowest)
 
@@ -265,20 +288,31 @@ def test_health_check_flags_divergence():
     assert "warning" in R._health(model, corners, stalled, 0.0, 0.001)
 
 
-@pytest.mark.parametrize("kwargs, name", [
-    ({"theta_left": -0.1}, "theta_left"),
-    ({"theta_right": float("nan")}, "theta_right"),
-    ({"omega_left": 0.0}, "omega_left"),
-    ({"omega_right": -1.0}, "omega_right"),
-    ({"duration": 0.0}, "duration"),
-    ({"duration": float("inf")}, "duration"),
-    ({"seed": -1}, "seed"),
-    ({"seed": 1.5}, "seed"),
-    ({"variation": None}, "variation"),
-])
+@pytest.mark.parametrize(
+    "kwargs, name",
+    [
+        ({"theta_left": -0.1}, "theta_left"),
+        ({"theta_right": float("nan")}, "theta_right"),
+        ({"omega_left": 0.0}, "omega_left"),
+        ({"omega_right": -1.0}, "omega_right"),
+        ({"duration": 0.0}, "duration"),
+        ({"duration": float("inf")}, "duration"),
+        ({"seed": -1}, "seed"),
+        ({"seed": 1.5}, "seed"),
+        ({"variation": None}, "variation"),
+    ],
+)
 def test_bad_trial_spec(kwargs, name):
-    args = {"theta_left": 1.0, "theta_right": 1.0, "omega_left": 1.0, "omega_right": 1.0,
-            "seed": 0, "variation": NONE, "duration": 1.0, **kwargs}
+    args = {
+        "theta_left": 1.0,
+        "theta_right": 1.0,
+        "omega_left": 1.0,
+        "omega_right": 1.0,
+        "seed": 0,
+        "variation": NONE,
+        "duration": 1.0,
+        **kwargs,
+    }
     with pytest.raises(InputError) as err:
         R.TrialSpec(**args)
     assert name in str(err.value) and "\n" not in str(err.value)

@@ -19,8 +19,9 @@ ROBOT = presets.get("robot-83g")
 
 
 def test_comparison_is_consistent_with_its_trials():
-    c = compare_slow_opening(ROBOT, omega=60 * DEG, resolution=5 * DEG, theta_min=40 * DEG,
-                             hold=1.0)
+    c = compare_slow_opening(
+        ROBOT, omega=60 * DEG, resolution=5 * DEG, theta_min=40 * DEG, hold=1.0
+    )
     assert c.theta_planar == planar.analyse(ROBOT).theta_req
     assert list(c.thetas) == sorted(c.thetas) and c.thetas[-1] == ROBOT.theta_wing_max
     outcome = dict(zip(c.thetas, c.outcomes, strict=True))
@@ -38,8 +39,9 @@ def test_slow_opening_with_and_without_roll():
     agrees. With roll the simulation rights below the joint limit, at an opening close to the
     wing angle at which the body tips over during a full slow opening."""
     with_roll = compare_slow_opening(ROBOT, resolution=1 * DEG, n_threads=2)
-    no_roll = compare_slow_opening(ROBOT.replace(roll_per_pitch=0.0), resolution=1 * DEG,
-                                   n_threads=2)
+    no_roll = compare_slow_opening(
+        ROBOT.replace(roll_per_pitch=0.0), resolution=1 * DEG, n_threads=2
+    )
     assert no_roll.theta_sim is None
     assert no_roll.theta_planar is None or no_roll.theta_planar > ROBOT.theta_wing_max
     assert with_roll.theta_sim is not None and with_roll.theta_sim < ROBOT.theta_wing_max
@@ -53,11 +55,16 @@ def test_symmetric_pattern_of_spec_8():
     >= 60 deg even at 25 deg/s, and the boundary moves to smaller openings as the speed grows."""
     thetas = list(range(40, 76, 5))
     omegas = (25, 125)
-    specs = [R.TrialSpec(t * DEG, t * DEG, w * DEG, w * DEG, 0, R.Variation.none(),
-                         t / w + 1.5) for w in omegas for t in thetas]
+    specs = [
+        R.TrialSpec(t * DEG, t * DEG, w * DEG, w * DEG, 0, R.Variation.none(), t / w + 1.5)
+        for w in omegas
+        for t in thetas
+    ]
     res = R.run_trials(ROBOT, specs, n_threads=2)
-    ok = {(s.theta_left, s.omega_left): r.metrics.outcome == "success"
-          for s, r in zip(specs, res, strict=True)}
+    ok = {
+        (s.theta_left, s.omega_left): r.metrics.outcome == "success"
+        for s, r in zip(specs, res, strict=True)
+    }
     for w in omegas:
         assert not ok[(40 * DEG, w * DEG)]
         assert all(ok[(t * DEG, w * DEG)] for t in thetas if t >= 60)

@@ -19,27 +19,45 @@ M83 = presets.get("robot-83g")
 
 
 def _config(thetas=(40, 60), trials=4, **kw):
-    return experiments.symmetric(M83, theta_wing=[t * DEG for t in thetas],
-                                 omega_wing=[25 * DEG], trials_per_cell=trials, **kw)
+    return experiments.symmetric(
+        M83,
+        theta_wing=[t * DEG for t in thetas],
+        omega_wing=[25 * DEG],
+        trials_per_cell=trials,
+        **kw,
+    )
 
 
 def _metrics(outcome, p=None, t_rise=None, t_fall=None, t_right=None, beta_deg=None):
-    return TrialMetrics(outcome, p, t_rise, t_fall, t_right,
-                        None if beta_deg is None else beta_deg * DEG, 2.0, 0.3,
-                        80 * DEG if outcome == "success" else -40 * DEG, 0.06,
-                        "diverged" if outcome == "error" else None)
+    return TrialMetrics(
+        outcome,
+        p,
+        t_rise,
+        t_fall,
+        t_right,
+        None if beta_deg is None else beta_deg * DEG,
+        2.0,
+        0.3,
+        80 * DEG if outcome == "success" else -40 * DEG,
+        0.06,
+        "diverged" if outcome == "error" else None,
+    )
 
 
 # Cell 0 (theta 40) and cell 1 (theta 60): four trials each.
 _CELL_METRICS = [
-    [_metrics("success", 1.0, 0.7, 0.3, 1.0, 170.0),
-     _metrics("success", 1.0, 0.8, 0.4, 1.2, 180.0),
-     _metrics("over_righting", 0.5, beta_deg=160.0),
-     _metrics("error")],
-    [_metrics("failure", 0.0),
-     _metrics("under_righting", 0.5),
-     _metrics("failure", 0.0),
-     _metrics("success", 1.0, 1.5, 0.5, 2.0, 90.0)],
+    [
+        _metrics("success", 1.0, 0.7, 0.3, 1.0, 170.0),
+        _metrics("success", 1.0, 0.8, 0.4, 1.2, 180.0),
+        _metrics("over_righting", 0.5, beta_deg=160.0),
+        _metrics("error"),
+    ],
+    [
+        _metrics("failure", 0.0),
+        _metrics("under_righting", 0.5),
+        _metrics("failure", 0.0),
+        _metrics("success", 1.0, 1.5, 0.5, 2.0, 90.0),
+    ],
 ]
 
 
@@ -83,14 +101,24 @@ def test_aggregation_arithmetic_by_hand():
     assert c0.t_rise_mean == pytest.approx(0.75, rel=1e-12)
     assert c0.t_fall_mean == pytest.approx(0.35, rel=1e-12)
     assert c0.beta_mean == pytest.approx(170.0 * DEG, rel=1e-12)  # (170 + 180 + 160) / 3
-    assert dict(c0.outcomes) == {"success": 2, "over_righting": 1, "under_righting": 0,
-                                 "failure": 0, "error": 1}
+    assert dict(c0.outcomes) == {
+        "success": 2,
+        "over_righting": 1,
+        "under_righting": 0,
+        "failure": 0,
+        "error": 1,
+    }
     # Cell 1: scores 0, 0.5, 0, 1: 1.5 / 4; one righted trial, so no SD.
     assert c1.p_right == pytest.approx(0.375, rel=1e-12)
     assert c1.t_right_mean == pytest.approx(2.0, rel=1e-12) and c1.t_right_sd is None
     assert c1.beta_mean == pytest.approx(90 * DEG, rel=1e-12)
-    assert dict(c1.outcomes) == {"success": 1, "over_righting": 0, "under_righting": 1,
-                                 "failure": 2, "error": 0}
+    assert dict(c1.outcomes) == {
+        "success": 1,
+        "over_righting": 0,
+        "under_righting": 1,
+        "failure": 2,
+        "error": 0,
+    }
 
 
 def test_cells_without_rows_or_without_righting_have_null_aggregates():
@@ -112,12 +140,24 @@ def test_summary_json_document_and_round_trip():
     doc = s.to_dict()
     assert {"experiment", "preset", "trials_per_cell", "cells"} <= set(doc)
     assert (doc["experiment"], doc["preset"], doc["trials_per_cell"]) == (
-        "symmetric", "robot-83g", 4)
+        "symmetric",
+        "robot-83g",
+        4,
+    )
     cell = doc["cells"][0]
     assert cell["theta_wing_deg"] == 40.0 and cell["omega_wing_deg_s"] == 25.0
-    assert set(cell) == {"theta_wing_deg", "omega_wing_deg_s", "n_trials", "p_right",
-                         "t_right_mean_s", "t_right_sd_s", "t_rise_mean_s", "t_fall_mean_s",
-                         "beta_mean_deg", "outcomes"}
+    assert set(cell) == {
+        "theta_wing_deg",
+        "omega_wing_deg_s",
+        "n_trials",
+        "p_right",
+        "t_right_mean_s",
+        "t_right_sd_s",
+        "t_rise_mean_s",
+        "t_fall_mean_s",
+        "beta_mean_deg",
+        "outcomes",
+    }
     assert cell["beta_mean_deg"] == pytest.approx(170.0, rel=1e-12)
     assert doc["cells"][1]["t_right_sd_s"] is None
     text = json.dumps(doc, allow_nan=False)
@@ -130,14 +170,17 @@ def test_summary_json_document_and_round_trip():
 
 
 def test_summary_grid_places_each_cell():
-    cfg = experiments.symmetric(M83, theta_wing=[60 * DEG, 40 * DEG],
-                                omega_wing=[125 * DEG, 25 * DEG, 50 * DEG], trials_per_cell=1)
+    cfg = experiments.symmetric(
+        M83,
+        theta_wing=[60 * DEG, 40 * DEG],
+        omega_wing=[125 * DEG, 25 * DEG, 50 * DEG],
+        trials_per_cell=1,
+    )
     rows = []
     for t in cfg.trials():
         # p_right encodes the cell: theta (deg) + omega (deg/s) / 1000.
         p = t.cell.theta_left / DEG + t.cell.omega_left / DEG / 1000
-        rows.append(store.trial_row(t, "symmetric", "robot-83g",
-                                    _metrics("failure", p), "v", "h"))
+        rows.append(store.trial_row(t, "symmetric", "robot-83g", _metrics("failure", p), "v", "h"))
     s = store.summarise(store.rows_to_table(rows), cfg)
     x0, x1, z = s.grid("p_right")
     np.testing.assert_allclose(x0 / DEG, [40, 60])
@@ -157,8 +200,10 @@ def test_parts_consolidate_to_one_sorted_row_per_trial(tmp_path):
     st.create()
     st.append(rows[5:])
     st.append(rows[:5][::-1])
-    assert sorted(p.name for p in st.parts_dir.iterdir()) == ["part-0000.parquet",
-                                                               "part-0001.parquet"]
+    assert sorted(p.name for p in st.parts_dir.iterdir()) == [
+        "part-0000.parquet",
+        "part-0001.parquet",
+    ]
     assert st.finished_keys() == {t.key for t in cfg.trials()}
     table = st.consolidate(cfg)
     assert table.equals(store.rows_to_table(rows))
@@ -243,8 +288,12 @@ def test_unknown_outcomes_in_a_table_are_refused():
 
 
 def _grid_summary():
-    cfg = experiments.symmetric(M83, theta_wing=[40 * DEG, 60 * DEG],
-                                omega_wing=[25 * DEG, 50 * DEG, 125 * DEG], trials_per_cell=1)
+    cfg = experiments.symmetric(
+        M83,
+        theta_wing=[40 * DEG, 60 * DEG],
+        omega_wing=[25 * DEG, 50 * DEG, 125 * DEG],
+        trials_per_cell=1,
+    )
     rows = []
     for t in cfg.trials():
         th, w = t.cell.theta_left / DEG, t.cell.omega_left / DEG
@@ -258,17 +307,23 @@ def test_sweep_maps_draw_the_summary_grid(tmp_path):
     from selfright import figures
 
     s = _grid_summary()
-    for fn, quantity, scale in ((figures.sweep_p_right_map, "p_right", 1.0),
-                                (figures.sweep_t_right_map, "t_right_mean", 1.0),
-                                (figures.sweep_beta_map, "beta_mean", 1 / DEG)):
+    for fn, quantity, scale in (
+        (figures.sweep_p_right_map, "p_right", 1.0),
+        (figures.sweep_t_right_map, "t_right_mean", 1.0),
+        (figures.sweep_beta_map, "beta_mean", 1 / DEG),
+    ):
         fig = fn(s)
         mesh = fig.axes[0].collections[0]
-        np.testing.assert_allclose(np.asarray(mesh.get_array()).reshape(2, 3),
-                                   s.grid(quantity)[2] * scale, rtol=1e-12)
+        np.testing.assert_allclose(
+            np.asarray(mesh.get_array()).reshape(2, 3), s.grid(quantity)[2] * scale, rtol=1e-12
+        )
         assert "deg/s" in fig.axes[0].get_xlabel() and "deg" in fig.axes[0].get_ylabel()
         figures.save(fig, tmp_path / f"{quantity}.png")
     assert sorted(p.name for p in tmp_path.iterdir()) == [
-        "beta_mean.png", "p_right.png", "t_right_mean.png"]
+        "beta_mean.png",
+        "p_right.png",
+        "t_right_mean.png",
+    ]
 
 
 def test_sweep_dz_map_plots_the_given_barrier_in_cm():
@@ -277,8 +332,9 @@ def test_sweep_dz_map_plots_the_given_barrier_in_cm():
     s = _grid_summary()
     dz = np.array([[0.01, 0.02, 0.03], [0.04, 0.05, 0.06]])
     fig = figures.sweep_dz_map(s, dz)
-    np.testing.assert_allclose(np.asarray(fig.axes[0].collections[0].get_array()).reshape(2, 3),
-                               dz * 100, rtol=1e-12)
+    np.testing.assert_allclose(
+        np.asarray(fig.axes[0].collections[0].get_array()).reshape(2, 3), dz * 100, rtol=1e-12
+    )
     with pytest.raises(InputError, match=r"dz must have the sweep grid's shape \(2, 3\)"):
         figures.sweep_dz_map(s, dz[:, :2])
 
@@ -290,9 +346,15 @@ def test_outcome_counts_and_rise_fall_figures():
     fig = figures.sweep_outcome_counts(s)
     panels = [ax for ax in fig.axes if ax.get_title()]
     assert [ax.get_title() for ax in panels] == [
-        "success", "over-righting", "under-righting", "failure", "error"]
+        "success",
+        "over-righting",
+        "under-righting",
+        "failure",
+        "error",
+    ]
     np.testing.assert_array_equal(
-        np.asarray(panels[0].collections[0].get_array()).reshape(2, 3), np.ones((2, 3)))
+        np.asarray(panels[0].collections[0].get_array()).reshape(2, 3), np.ones((2, 3))
+    )
     fig = figures.sweep_rise_fall(s)
     rise = fig.axes[0]
     ref = [ln for ln in rise.get_lines() if ln.get_linestyle() == "--"][0]
@@ -300,9 +362,9 @@ def test_outcome_counts_and_rise_fall_figures():
     np.testing.assert_allclose(y, 20.0 / x, rtol=1e-9)  # the fitted C is 20 deg
     curves = [ln for ln in rise.get_lines() if ln.get_linestyle() == "-"]
     assert len(curves) == 2
-    np.testing.assert_allclose(curves[0].get_ydata(), 20.0 / np.array([25, 50, 125]),
-                               rtol=1e-12)
-    cfg = experiments.asymmetric(presets.get("robot-100g"), theta_left=[30 * DEG],
-                                 theta_right=[30 * DEG], trials_per_cell=1)
+    np.testing.assert_allclose(curves[0].get_ydata(), 20.0 / np.array([25, 50, 125]), rtol=1e-12)
+    cfg = experiments.asymmetric(
+        presets.get("robot-100g"), theta_left=[30 * DEG], theta_right=[30 * DEG], trials_per_cell=1
+    )
     with pytest.raises(InputError, match="needs a symmetric sweep"):
         figures.sweep_rise_fall(store.summarise(store.rows_to_table([]), cfg))

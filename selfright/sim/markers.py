@@ -83,8 +83,9 @@ def virtual_tracking(
     body = tracking.body_markers(m)
     markers = tracking.virtual_markers(series, body, noise_std=noise_std, seed=seed)
     t0 = float(series.t[0])
-    return VirtualTracking(series, markers, tuple(body), body, fps,
-                           series.t_open_start - t0, series.t_open_end - t0)
+    return VirtualTracking(
+        series, markers, tuple(body), body, fps, series.t_open_start - t0, series.t_open_end - t0
+    )
 
 
 def marker_definition_path(csv_path: str | Path) -> Path:

@@ -117,8 +117,7 @@ def _vec(v: np.ndarray | tuple[float, ...]) -> str:
     return " ".join(_num(x) for x in np.asarray(v, dtype=float).ravel())
 
 
-def wing_hull_points(m: Morphology, side: str, options: SimOptions = DEFAULT_OPTIONS
-                     ) -> np.ndarray:
+def wing_hull_points(m: Morphology, side: str, options: SimOptions = DEFAULT_OPTIONS) -> np.ndarray:
     """The points of one wing whose convex hull is its collision geometry, in B at theta = 0.
 
     Returns
@@ -244,13 +243,20 @@ def _mjcf_cached(m: Morphology, o: SimOptions) -> str:
         '    <e_potential name="potential"/>',
         # Kinetic energy from each part's CoM velocity, angular velocity and principal axes
         # (kinetic_energy): the e_kinetic sensor lags one step behind the state while stepping.
-        *(line for b in ("body", "wing_left", "wing_right") for line in (
-            f'    <framelinvel name="v_{b}" objtype="body" objname="{b}"/>',
-            f'    <frameangvel name="w_{b}" objtype="body" objname="{b}"/>',
-            f'    <framequat name="q_{b}" objtype="body" objname="{b}"/>')),
+        *(
+            line
+            for b in ("body", "wing_left", "wing_right")
+            for line in (
+                f'    <framelinvel name="v_{b}" objtype="body" objname="{b}"/>',
+                f'    <frameangvel name="w_{b}" objtype="body" objname="{b}"/>',
+                f'    <framequat name="q_{b}" objtype="body" objname="{b}"/>',
+            )
+        ),
         *(f'    <actuatorfrc name="torque_{s}" actuator="servo_{s}"/>' for s in SIDES),
-        *(f'    <contact name="touch_{g}" geom1="{g}" geom2="ground" data="found" num="1"/>'
-          for g in ("body_box", "wing_left", "wing_right")),
+        *(
+            f'    <contact name="touch_{g}" geom1="{g}" geom2="ground" data="found" num="1"/>'
+            for g in ("body_box", "wing_left", "wing_right")
+        ),
         "  </sensor>",
         "</mujoco>",
         "",
@@ -297,8 +303,10 @@ def kinetic_energy(model: mujoco.MjModel, sensordata: np.ndarray) -> np.ndarray:
     with each part's CoM velocity v_b, angular velocity omega_b and principal axes R_b.
     """
     parts = np.asarray(sensordata)[:, SENSORS["parts"]].reshape(-1, 3, 10)
-    bodies = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, b)
-              for b in ("body", "wing_left", "wing_right")]
+    bodies = [
+        mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, b)
+        for b in ("body", "wing_left", "wing_right")
+    ]
     v, w, q = parts[..., 0:3], parts[..., 3:6], parts[..., 6:10]
     # Angular velocity in the principal frame: rotate by the conjugate quaternion.
     qw, qv = q[..., :1], q[..., 1:]

@@ -40,7 +40,8 @@ def check_gl() -> str | None:
     """Why offscreen rendering is impossible here, or None if a context can be created."""
     model = mujoco.MjModel.from_xml_string(
         '<mujoco><visual><global offwidth="16" offheight="16"/></visual>'
-        '<worldbody><geom type="sphere" size="1"/></worldbody></mujoco>')
+        '<worldbody><geom type="sphere" size="1"/></worldbody></mujoco>'
+    )
     try:
         renderer = mujoco.Renderer(model, 16, 16)
     except Exception as exc:  # noqa: BLE001 - any backend failure means "no GL here"
@@ -111,8 +112,9 @@ def render_frames(
     try:
         renderer = mujoco.Renderer(model, height, width)
     except Exception as exc:  # noqa: BLE001
-        raise RenderError(f"cannot create an OpenGL context (MUJOCO_GL={gl_backend()!r}): "
-                          f"{exc}") from exc
+        raise RenderError(
+            f"cannot create an OpenGL context (MUJOCO_GL={gl_backend()!r}): {exc}"
+        ) from exc
     if segmentation:
         renderer.enable_segmentation_rendering()
     frames = []
@@ -199,8 +201,15 @@ def write_video(
     path = _check_target(Path(path), ".mp4")
     frames = render_frames(m, result, video_times(result, fps, speed), width, height, options)
     with staged(path) as tmp:
-        writer = iio.get_writer(tmp, format="FFMPEG", mode="I", fps=fps, codec="libx264",
-                                pixelformat="yuv420p", macro_block_size=8)
+        writer = iio.get_writer(
+            tmp,
+            format="FFMPEG",
+            mode="I",
+            fps=fps,
+            codec="libx264",
+            pixelformat="yuv420p",
+            macro_block_size=8,
+        )
         try:
             for f in frames:
                 writer.append_data(f)

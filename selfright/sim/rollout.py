@@ -148,8 +148,10 @@ class Variation:
             yaw=float(self.yaw * u[2]),
             friction_scale=float(1.0 + self.friction_scale * u[3]),
             delay=(float(self.delay * 0.5 * (1 + u[4])), float(self.delay * 0.5 * (1 + u[5]))),
-            speed_scale=(float(1.0 + self.speed_scale * u[6]),
-                         float(1.0 + self.speed_scale * u[7])),
+            speed_scale=(
+                float(1.0 + self.speed_scale * u[6]),
+                float(1.0 + self.speed_scale * u[7]),
+            ),
         )
 
 
@@ -187,8 +189,10 @@ class TrialSpec:
     duration: float = 3.0
 
     def __post_init__(self) -> None:
-        for side, theta, omega in (("left", self.theta_left, self.omega_left),
-                                   ("right", self.theta_right, self.omega_right)):
+        for side, theta, omega in (
+            ("left", self.theta_left, self.omega_left),
+            ("right", self.theta_right, self.omega_right),
+        ):
             theta = check_range(f"theta_{side}", theta, 0.0, math.pi, unit="rad")
             check_range(f"omega_{side}", omega, 0.0, 100.0, lo_open=theta > 0.0, unit="rad/s")
         check_positive_int("seed", self.seed, lo=0)
@@ -203,8 +207,15 @@ class TrialSpec:
 
     def mirrored(self) -> TrialSpec:
         """The same trial with the left and right wings swapped."""
-        return TrialSpec(self.theta_right, self.theta_left, self.omega_right, self.omega_left,
-                         self.seed, self.variation, self.duration)
+        return TrialSpec(
+            self.theta_right,
+            self.theta_left,
+            self.omega_right,
+            self.omega_left,
+            self.seed,
+            self.variation,
+            self.duration,
+        )
 
 
 @dataclass(frozen=True)
@@ -350,9 +361,13 @@ def _settle_cached(m: Morphology, options: SimOptions) -> Settled:
         error = "the robot did not come to rest upside down"
     if error is not None:
         start.flags.writeable = False
-        return Settled(state=start, z_lowest=float("nan"), com_body=np.full(3, np.nan),
-                       error=f"settling failed: {error}")
-    data.qpos[:] = state[1: 1 + model.nq]
+        return Settled(
+            state=start,
+            z_lowest=float("nan"),
+            com_body=np.full(3, np.nan),
+            error=f"settling failed: {error}",
+        )
+    data.qpos[:] = state[1 : 1 + model.nq]
     data.qpos[0:2] = 0.0
     # Heading 0: the settled pose is symmetric in y, so only a round-off yaw is removed here.
     q = data.qpos[3:7].copy()
@@ -371,8 +386,9 @@ def _settle_cached(m: Morphology, options: SimOptions) -> Settled:
     return Settled(state=out_state, z_lowest=z_low, com_body=com)
 
 
-def initial_state(m: Morphology, sample: VariationSample,
-                  options: SimOptions = DEFAULT_OPTIONS) -> np.ndarray:
+def initial_state(
+    m: Morphology, sample: VariationSample, options: SimOptions = DEFAULT_OPTIONS
+) -> np.ndarray:
     """The trial's initial state: the settled pose perturbed by ``sample`` (SPEC 6).
 
     The pose is rotated about the CoM by ``pitch`` and ``roll`` about the body's y and x axes
@@ -437,12 +453,20 @@ class TrialPlan:
         """Servo commands (rad) at times ``t`` (s), shape (n, 2): (left, right)."""
         thetas = (self.spec.theta_left, self.spec.theta_right)
         return np.stack(
-            [opening_angle(t, th, w, ts, RAMP_FRACTION)
-             for th, w, ts in zip(thetas, self.omega, self.t_start, strict=True)], axis=1)
+            [
+                opening_angle(t, th, w, ts, RAMP_FRACTION)
+                for th, w, ts in zip(thetas, self.omega, self.t_start, strict=True)
+            ],
+            axis=1,
+        )
 
 
-def plan_trial(m: Morphology, spec: TrialSpec, options: SimOptions = DEFAULT_OPTIONS,
-               base: mujoco.MjModel | None = None) -> TrialPlan:
+def plan_trial(
+    m: Morphology,
+    spec: TrialSpec,
+    options: SimOptions = DEFAULT_OPTIONS,
+    base: mujoco.MjModel | None = None,
+) -> TrialPlan:
     """Draw a trial's variation and set up its model, initial state and commands (SPEC 6)."""
     spec.check_for(m)
     base = build_model(m, options) if base is None else base
@@ -461,16 +485,26 @@ def plan_trial(m: Morphology, spec: TrialSpec, options: SimOptions = DEFAULT_OPT
         t_open_end = max(t_start[i] + thetas[i] / omega[i] for i in opening)
     else:
         t_open_start = t_open_end = min(t_start)
-    return TrialPlan(spec, sample, model, initial_state(m, sample, options), t_start, omega,
-                     t_open_start, t_open_end, t_open_start + spec.duration)
+    return TrialPlan(
+        spec,
+        sample,
+        model,
+        initial_state(m, sample, options),
+        t_start,
+        omega,
+        t_open_start,
+        t_open_end,
+        t_open_start + spec.duration,
+    )
 
 
 # ---------------------------------------------------------------------------------------------
 # Batched execution
 
 
-def python_rollout(model: mujoco.MjModel, data: mujoco.MjData, state0: np.ndarray,
-                   control: np.ndarray) -> np.ndarray:
+def python_rollout(
+    model: mujoco.MjModel, data: mujoco.MjData, state0: np.ndarray, control: np.ndarray
+) -> np.ndarray:
     """Reference: the same open-loop rollout as ``mujoco.rollout`` with a plain ``mj_step`` loop.
 
     Parameters
@@ -494,13 +528,14 @@ def python_rollout(model: mujoco.MjModel, data: mujoco.MjData, state0: np.ndarra
     return out
 
 
-def _health(model: mujoco.MjModel, corners: np.ndarray, states: np.ndarray, t0: float,
-            dt: float) -> str | None:
+def _health(
+    model: mujoco.MjModel, corners: np.ndarray, states: np.ndarray, t0: float, dt: float
+) -> str | None:
     """The first health problem in a segment of states (nstep, nstate), or None."""
     nq, nv = model.nq, model.nv
     t = states[:, 0]
-    qpos = states[:, 1: 1 + nq]
-    qvel = states[:, 1 + nq: 1 + nq + nv]
+    qpos = states[:, 1 : 1 + nq]
+    qvel = states[:, 1 + nq : 1 + nq + nv]
     if not np.all(np.isfinite(states)):
         k = int(np.argmax(~np.all(np.isfinite(states), axis=1)))
         return f"simulation diverged: non-finite state at t = {t0 + (k + 1) * dt:.3f} s"
@@ -531,13 +566,18 @@ def _corner_heights(free: np.ndarray, corners: np.ndarray) -> np.ndarray:
     r20 = 2 * (x * z - w * y)
     r21 = 2 * (y * z + w * x)
     r22 = 1 - 2 * (x * x + y * y)
-    heights = free[..., 2:3] + r20[..., None] * corners[:, 0] + r21[..., None] * corners[:, 1] \
+    heights = (
+        free[..., 2:3]
+        + r20[..., None] * corners[:, 0]
+        + r21[..., None] * corners[:, 1]
         + r22[..., None] * corners[:, 2]
+    )
     return heights.min(axis=-1)
 
 
-def _healthy(model: mujoco.MjModel, corners: np.ndarray, out: np.ndarray, t0: float,
-             dt: float) -> np.ndarray:
+def _healthy(
+    model: mujoco.MjModel, corners: np.ndarray, out: np.ndarray, t0: float, dt: float
+) -> np.ndarray:
     """Quick screen of a batch's segment (nbatch, nstep, nstate): True where all is well.
 
     The same tests as :func:`_health` at once; a trial it flags is then examined alone.
@@ -547,7 +587,7 @@ def _healthy(model: mujoco.MjModel, corners: np.ndarray, out: np.ndarray, t0: fl
         ok = np.all(np.isfinite(out), axis=(1, 2))
         expected = t0 + dt * np.arange(1, out.shape[1] + 1)
         ok &= np.all(np.abs(out[:, :, 0] - expected) <= 0.5 * dt, axis=1)
-        ok &= np.all(np.abs(out[:, :, 1 + nq: 1 + nq + nv]) <= MAX_SPEED, axis=(1, 2))
+        ok &= np.all(np.abs(out[:, :, 1 + nq : 1 + nq + nv]) <= MAX_SPEED, axis=(1, 2))
         ok &= np.all(np.linalg.norm(out[:, :, 1:4], axis=2) <= MAX_DISTANCE, axis=1)
         ok &= np.all(_corner_heights(out[:, :, 1:8], corners) >= -MAX_PENETRATION, axis=1)
     return ok
@@ -555,17 +595,21 @@ def _healthy(model: mujoco.MjModel, corners: np.ndarray, out: np.ndarray, t0: fl
 
 def _at_rest(model: mujoco.MjModel, states: np.ndarray, window: int) -> bool:
     nq = model.nq
-    qvel = states[-window:, 1 + nq: 1 + nq + model.nv]
-    return bool(np.all(np.abs(qvel[:, 0:3]) < REST_SPEED[0])
-                and np.all(np.abs(qvel[:, 3:]) < REST_SPEED[1]))
+    qvel = states[-window:, 1 + nq : 1 + nq + model.nv]
+    return bool(
+        np.all(np.abs(qvel[:, 0:3]) < REST_SPEED[0]) and np.all(np.abs(qvel[:, 3:]) < REST_SPEED[1])
+    )
 
 
 def _diagnose_warning(model: mujoco.MjModel, state0: np.ndarray, control: np.ndarray) -> str:
     """Name the MuJoCo warnings of one segment by running it alone on one MjData."""
     data = mujoco.MjData(model)
     mujoco.rollout.rollout(model, data, state0[None], control[None])
-    names = [name for name, w in mujoco.mjtWarning.__members__.items()
-             if name != "mjNWARNING" and data.warning[int(w)].number > 0]
+    names = [
+        name
+        for name, w in mujoco.mjtWarning.__members__.items()
+        if name != "mjNWARNING" and data.warning[int(w)].number > 0
+    ]
     return ", ".join(names) if names else "unknown warning"
 
 
@@ -623,8 +667,10 @@ def run_trials(
     sensors: list[list[np.ndarray]] = [[] for _ in range(n)]
     current = [p.state0.copy() for p in plans]
     # Commands of every step, precomputed (padded to whole segments).
-    controls = [p.commands(np.arange(seg * math.ceil(lim / seg)) * dt)
-                for p, lim in zip(plans, limits, strict=True)]
+    controls = [
+        p.commands(np.arange(seg * math.ceil(lim / seg)) * dt)
+        for p, lim in zip(plans, limits, strict=True)
+    ]
     settled_error = settle(m, options).error
     errors: list[str | None] = [settled_error] * n
     rest = [False] * n
@@ -633,7 +679,7 @@ def run_trials(
     with mujoco.rollout.Rollout(nthread=n_threads if n_threads > 1 else 0) as pool:
         k0 = 0
         while active:
-            control = np.stack([controls[i][k0: k0 + seg] for i in active])
+            control = np.stack([controls[i][k0 : k0 + seg] for i in active])
             state0 = np.stack([current[i] for i in active])
             out, sens = pool.rollout([plans[i].model for i in active], datas, state0, control)
             healthy = _healthy(base, corners, out, k0 * dt, dt)
@@ -641,8 +687,7 @@ def run_trials(
             for j, i in enumerate(active):
                 take = min(seg, limits[i] - k0)
                 states = out[j, :take]
-                err = None if healthy[j] else _health(plans[i].model, corners, states, k0 * dt,
-                                                      dt)
+                err = None if healthy[j] else _health(plans[i].model, corners, states, k0 * dt, dt)
                 if err is not None and err.startswith("MuJoCo warning"):
                     err += f" ({_diagnose_warning(plans[i].model, state0[j], control[j])})"
                 # Keep the frames only: steps that are multiples of every.
@@ -654,8 +699,11 @@ def run_trials(
                 stop = err is not None or end >= limits[i]
                 if err is not None:
                     errors[i] = err
-                elif (end - window >= cmd_end[i] and take >= window
-                      and _at_rest(plans[i].model, states, window)):
+                elif (
+                    end - window >= cmd_end[i]
+                    and take >= window
+                    and _at_rest(plans[i].model, states, window)
+                ):
                     rest[i] = stop = True
                 if stop:
                     if end % every != 0:
@@ -667,8 +715,16 @@ def run_trials(
     results = []
     for i, p in enumerate(plans):
         states = np.vstack([p.state0[None]] + frames[i])
-        results.append(_record(p, states, np.vstack(sensors[i] + [_sensors(p, states[-1])]),
-                               errors[i], rest[i], mhash))
+        results.append(
+            _record(
+                p,
+                states,
+                np.vstack(sensors[i] + [_sensors(p, states[-1])]),
+                errors[i],
+                rest[i],
+                mhash,
+            )
+        )
     return results
 
 
@@ -682,8 +738,14 @@ def _sensors(plan: TrialPlan, state: np.ndarray) -> np.ndarray:
     return data.sensordata[None].copy()
 
 
-def _record(plan: TrialPlan, frames: np.ndarray, sensors: np.ndarray, error: str | None,
-            at_rest: bool, mhash: str) -> TrialResult:
+def _record(
+    plan: TrialPlan,
+    frames: np.ndarray,
+    sensors: np.ndarray,
+    error: str | None,
+    at_rest: bool,
+    mhash: str,
+) -> TrialResult:
     """A trial's recordings from its frame states (n, nstate) and sensors (n, nsensordata)."""
     model = plan.model
     idx = ModelIndex.of(model)
@@ -695,8 +757,8 @@ def _record(plan: TrialPlan, frames: np.ndarray, sensors: np.ndarray, error: str
     kinetic = kinetic_energy(model, sensors)
     torque = sensors[:, SENSORS["torque"]]
     contact = sensors[:, SENSORS["contact"]] > 0
-    qpos = frames[:, 1: 1 + nq]
-    qvel = frames[:, 1 + nq: 1 + nq + model.nv]
+    qpos = frames[:, 1 : 1 + nq]
+    qvel = frames[:, 1 + nq : 1 + nq + model.nv]
     wing = qpos[:, list(idx.qpos_pitch)]
     power = (torque * qvel[:, list(idx.dof_pitch)]).sum(axis=1)
     if error is None and not np.all(np.isfinite(np.c_[kinetic, potential, power])):

@@ -96,20 +96,17 @@ def compare_slow_opening(
 
     omega = check_range("omega", omega, 0.0, 5.0, lo_open=True, unit="rad/s")
     resolution = check_range("resolution", resolution, 0.1 * DEG, 5.0 * DEG, unit="rad")
-    theta_min = check_range("theta_min", theta_min, 0.0, m.theta_wing_max, lo_open=True,
-                            unit="rad")
+    theta_min = check_range("theta_min", theta_min, 0.0, m.theta_wing_max, lo_open=True, unit="rad")
     hold = check_range("hold", hold, 0.1, 60.0, unit="s")
     results: dict[float, TrialResult] = {}
 
     def run(targets: list[float]) -> None:
         todo = [t for t in targets if t not in results]
-        specs = [TrialSpec(t, t, omega, omega, 0, Variation.none(), t / omega + hold)
-                 for t in todo]
+        specs = [TrialSpec(t, t, omega, omega, 0, Variation.none(), t / omega + hold) for t in todo]
         for t, r in zip(todo, run_trials(m, specs, n_threads=n_threads), strict=True):
             results[t] = r
 
-    coarse = sorted({*np.arange(theta_min, m.theta_wing_max, 5.0 * DEG).tolist(),
-                     m.theta_wing_max})
+    coarse = sorted({*np.arange(theta_min, m.theta_wing_max, 5.0 * DEG).tolist(), m.theta_wing_max})
     run(coarse)
     rights = [results[t].metrics.outcome == "success" for t in coarse]
     theta_sim = None
@@ -126,8 +123,9 @@ def compare_slow_opening(
     top = results[m.theta_wing_max]
     theta_vertical = None
     if top.metrics.t_vertical is not None:
-        theta_vertical = float(np.interp(top.metrics.t_vertical, top.series.t,
-                                         top.wing_angle.mean(axis=1)))
+        theta_vertical = float(
+            np.interp(top.metrics.t_vertical, top.series.t, top.wing_angle.mean(axis=1))
+        )
     thetas = tuple(sorted(results))
     return SlowOpeningComparison(
         name=m.name,
