@@ -29,8 +29,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
 import landscape_reference as ref  # noqa: E402
 
 from selfright import presets  # noqa: E402
-from selfright.landscape import barrier_grid, energy_landscape, robot_shape  # noqa: E402
-from selfright.morphology import shape_points, total_com  # noqa: E402
+from selfright.geometry.morphology import shape_points, total_com  # noqa: E402
+from selfright.models.landscape import barrier_grid, energy_landscape, robot_shape  # noqa: E402
 
 DEG = math.pi / 180.0
 

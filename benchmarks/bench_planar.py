@@ -29,8 +29,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
 import planar_reference as reference  # noqa: E402
 
-from selfright import morphology, planar, presets  # noqa: E402
-from selfright.morphology import sagittal_section  # noqa: E402
+from selfright import presets  # noqa: E402
+from selfright.geometry import morphology  # noqa: E402
+from selfright.geometry.morphology import sagittal_section  # noqa: E402
+from selfright.models import planar  # noqa: E402
 
 
 def main() -> None:

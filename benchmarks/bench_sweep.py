@@ -33,8 +33,10 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from selfright import experiments, presets, runners
-from selfright.experiments import DEG
+from selfright import presets
+from selfright.experiments import protocols as experiments
+from selfright.experiments import runners
+from selfright.experiments.protocols import DEG
 from selfright.sim import rollout
 from selfright.sim.model import DEFAULT_OPTIONS, build_model
 

@@ -12,7 +12,7 @@ import os
 os.environ.setdefault("MUJOCO_GL", "osmesa")
 
 from selfright.errors import InputError  # noqa: E402
-from selfright.morphology import Morphology
+from selfright.geometry.morphology import Morphology
 from selfright.presets import PRESETS
 from selfright.presets import get as preset
 

@@ -13,12 +13,12 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from selfright import calibrate as cal
 from selfright import presets
-from selfright.cli import app
+from selfright.calibration import calibrate as cal
+from selfright.cli.app import app
 from selfright.errors import InputError
-from selfright.experiments import DEG
-from selfright.store import OUTCOME_KEYS, CellSummary, SweepSummary
+from selfright.experiments.protocols import DEG
+from selfright.experiments.store import OUTCOME_KEYS, CellSummary, SweepSummary
 
 THETA = (40.0, 50.0, 60.0)  # deg
 OMEGA = (25.0, 125.0)  # deg/s

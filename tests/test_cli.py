@@ -10,8 +10,8 @@ import pytest
 from typer.testing import CliRunner
 
 from selfright import presets
-from selfright.cli import app
-from selfright.morphology import read_toml
+from selfright.cli.app import app
+from selfright.geometry.morphology import read_toml
 
 runner = CliRunner()
 

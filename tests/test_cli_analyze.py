@@ -12,9 +12,9 @@ import pytest
 from scipy.spatial.transform import Rotation
 from typer.testing import CliRunner
 
-from selfright.cli import app
-from selfright.tracking import virtual_markers, write_marker_definition, write_xyzpts
-from selfright.trial import JSON_KEYS, PoseSeries, analyse
+from selfright.cli.app import app
+from selfright.trials.analysis import JSON_KEYS, PoseSeries, analyse
+from selfright.trials.tracking import virtual_markers, write_marker_definition, write_xyzpts
 
 runner = CliRunner()
 MARKERS = {

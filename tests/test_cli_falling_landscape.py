@@ -11,8 +11,8 @@ import pytest
 from typer.testing import CliRunner
 
 from selfright import presets
-from selfright.cli import app
-from selfright.falling import fall_time, falling_model
+from selfright.cli.app import app
+from selfright.models.falling import fall_time, falling_model
 
 runner = CliRunner()
 

@@ -11,9 +11,10 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from selfright import planar, presets
-from selfright.cli import app
-from selfright.morphology import write_toml
+from selfright import presets
+from selfright.cli.app import app
+from selfright.geometry.morphology import write_toml
+from selfright.models import planar
 
 runner = CliRunner()
 DEG = math.pi / 180.0

@@ -13,7 +13,7 @@ import pyarrow.parquet as pq
 import pytest
 from typer.testing import CliRunner
 
-from selfright.cli import app
+from selfright.cli.app import app
 
 runner = CliRunner()
 

@@ -11,10 +11,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from selfright import experiments, presets
+from selfright import presets
 from selfright.errors import InputError
-from selfright.experiments import DEG
-from selfright.sim.command import OMEGA_ASYMMETRIC
+from selfright.experiments import protocols as experiments
+from selfright.experiments.protocols import DEG
+from selfright.models.opening import OMEGA_ASYMMETRIC
 from selfright.sim.rollout import Variation
 
 M83 = presets.get("robot-83g")
@@ -85,7 +86,7 @@ def test_seed_golden_values():
 
 def test_seeds_are_stable_across_processes_and_hash_randomisation():
     code = (
-        "from selfright import experiments, presets;"
+        "from selfright import presets; from selfright.experiments import protocols as experiments;"
         "c = experiments.get('asymmetric', presets.get('robot-100g'), root_seed=3);"
         "print(sum(t.seed % 1000003 for t in c.trials()), c.trials()[123].seed)"
     )

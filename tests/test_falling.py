@@ -13,7 +13,8 @@ from scipy.special import ellipkinc
 
 from selfright import presets
 from selfright.errors import InputError
-from selfright.falling import (
+from selfright.geometry.morphology import wing_pose, wing_shell_mesh
+from selfright.models.falling import (
     FallingModel,
     fall_time,
     fall_time_curve,
@@ -24,7 +25,6 @@ from selfright.falling import (
     opening_power,
     wing_kinetic_energy,
 )
-from selfright.morphology import wing_pose, wing_shell_mesh
 
 DEG = math.pi / 180.0
 

@@ -12,7 +12,8 @@ from hypothesis import strategies as st
 
 from selfright import presets
 from selfright.errors import InputError
-from selfright.landscape import (
+from selfright.geometry.morphology import shape_points, total_com
+from selfright.models.landscape import (
     com_height,
     ellipsoid_shape,
     ellipsoid_support,
@@ -25,7 +26,6 @@ from selfright.landscape import (
     robot_shape,
     up_direction,
 )
-from selfright.morphology import shape_points, total_com
 
 DEG = math.pi / 180.0
 A, B, C = 0.18, 0.13, 0.03  # SPEC 5a's values, taken as semi-axes (m)

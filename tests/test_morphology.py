@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 
 from selfright import presets
 from selfright.errors import InputError
-from selfright.morphology import (
+from selfright.geometry.morphology import (
     from_toml_dict,
     read_toml,
     sagittal_section,

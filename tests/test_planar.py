@@ -12,9 +12,11 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 from scipy.spatial import ConvexHull
 
-from selfright import figures, planar, presets
+from selfright import presets
 from selfright.errors import InputError
-from selfright.morphology import SagittalSection, sagittal_section
+from selfright.geometry.morphology import SagittalSection, sagittal_section
+from selfright.models import planar
+from selfright.report import figures
 
 PRESETS = ("study-planar-robot", "cockroach", "robot-83g", "robot-100g")
 DEG = math.pi / 180.0

@@ -9,9 +9,11 @@ import time
 import pyarrow.parquet as pq
 import pytest
 
-from selfright import experiments, presets, runners, store
+from selfright import presets
 from selfright.errors import InputError
-from selfright.experiments import DEG
+from selfright.experiments import protocols as experiments
+from selfright.experiments import runners, store
+from selfright.experiments.protocols import DEG
 from selfright.sim.rollout import run_trials
 
 M83 = presets.get("robot-83g")

@@ -12,8 +12,8 @@ import mujoco  # noqa: E402
 import pytest  # noqa: E402
 from typer.testing import CliRunner  # noqa: E402
 
-from selfright import trial  # noqa: E402
-from selfright.cli import app  # noqa: E402
+from selfright.cli.app import app  # noqa: E402
+from selfright.trials import analysis as trial  # noqa: E402
 
 runner = CliRunner()
 SHORT = ["--preset", "robot-83g", "--duration-s", "0.5", "--no-variation"]

@@ -8,10 +8,12 @@ import math  # noqa: E402
 
 import pytest  # noqa: E402
 
-from selfright import presets, tracking, trial  # noqa: E402
+from selfright import presets  # noqa: E402
 from selfright.errors import InputError  # noqa: E402
 from selfright.sim import markers  # noqa: E402
 from selfright.sim import rollout as R  # noqa: E402
+from selfright.trials import analysis as trial  # noqa: E402
+from selfright.trials import tracking  # noqa: E402
 
 DEG = math.pi / 180.0
 ROBOT = presets.get("robot-83g")

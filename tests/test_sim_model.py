@@ -14,7 +14,7 @@ from hypothesis import strategies as st  # noqa: E402
 
 from selfright import presets  # noqa: E402
 from selfright.errors import InputError  # noqa: E402
-from selfright.morphology import total_com, wing_mass_properties, wing_pose  # noqa: E402
+from selfright.geometry.morphology import total_com, wing_mass_properties, wing_pose  # noqa: E402
 from selfright.sim.model import (  # noqa: E402
     SIDES,
     ModelIndex,

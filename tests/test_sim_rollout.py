@@ -12,10 +12,11 @@ import pytest  # noqa: E402
 from hypothesis import given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
-from selfright import presets, trial  # noqa: E402
+from selfright import presets  # noqa: E402
 from selfright.errors import InputError  # noqa: E402
 from selfright.sim import rollout as R  # noqa: E402
 from selfright.sim.model import ModelIndex, build_model  # noqa: E402
+from selfright.trials import analysis as trial  # noqa: E402
 
 DEG = math.pi / 180.0
 ROBOT = presets.get("robot-83g")

@@ -9,8 +9,9 @@ import math  # noqa: E402
 
 import pytest  # noqa: E402
 
-from selfright import planar, presets  # noqa: E402
+from selfright import presets  # noqa: E402
 from selfright.errors import InputError  # noqa: E402
+from selfright.models import planar  # noqa: E402
 from selfright.sim import rollout as R  # noqa: E402
 from selfright.sim.slow_opening import compare_slow_opening  # noqa: E402
 

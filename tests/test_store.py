@@ -10,10 +10,12 @@ import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
-from selfright import experiments, presets, store
+from selfright import presets
 from selfright.errors import InputError
-from selfright.experiments import DEG
-from selfright.trial import TrialMetrics
+from selfright.experiments import protocols as experiments
+from selfright.experiments import store
+from selfright.experiments.protocols import DEG
+from selfright.trials.analysis import TrialMetrics
 
 M83 = presets.get("robot-83g")
 
@@ -304,7 +306,7 @@ def _grid_summary():
 
 
 def test_sweep_maps_draw_the_summary_grid(tmp_path):
-    from selfright import figures
+    from selfright.report import figures
 
     s = _grid_summary()
     for fn, quantity, scale in (
@@ -327,7 +329,7 @@ def test_sweep_maps_draw_the_summary_grid(tmp_path):
 
 
 def test_sweep_dz_map_plots_the_given_barrier_in_cm():
-    from selfright import figures
+    from selfright.report import figures
 
     s = _grid_summary()
     dz = np.array([[0.01, 0.02, 0.03], [0.04, 0.05, 0.06]])
@@ -340,7 +342,7 @@ def test_sweep_dz_map_plots_the_given_barrier_in_cm():
 
 
 def test_outcome_counts_and_rise_fall_figures():
-    from selfright import figures
+    from selfright.report import figures
 
     s = _grid_summary()
     fig = figures.sweep_outcome_counts(s)

@@ -13,7 +13,8 @@ from scipy.spatial.transform import Rotation
 
 from selfright import presets
 from selfright.errors import InputError
-from selfright.tracking import (
+from selfright.trials.analysis import JSON_KEYS, PoseSeries, analyse, resample
+from selfright.trials.tracking import (
     body_markers,
     fit_rigid,
     pose_series_from_markers,
@@ -24,7 +25,6 @@ from selfright.tracking import (
     write_marker_definition,
     write_xyzpts,
 )
-from selfright.trial import JSON_KEYS, PoseSeries, analyse, resample
 
 DEG = math.pi / 180.0
 MARKERS = {  # m, in B: on the body box of a robot-83g-sized body, not coplanar

@@ -14,9 +14,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
-from selfright import figures
 from selfright.errors import InputError
-from selfright.trial import (
+from selfright.report import figures
+from selfright.trials.analysis import (
     JSON_KEYS,
     PoseSeries,
     Thresholds,

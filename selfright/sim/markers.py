@@ -16,10 +16,11 @@ from pathlib import Path
 
 import numpy as np
 
-from selfright import tracking, trial
 from selfright.errors import InputError, check_range
-from selfright.morphology import Morphology
+from selfright.geometry.morphology import Morphology
 from selfright.sim.rollout import TrialResult
+from selfright.trials import analysis as trial
+from selfright.trials import tracking
 
 CAMERA_FPS = 100.0
 """Frame rate of the virtual cameras (frames/s), the study's."""

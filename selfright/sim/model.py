@@ -50,7 +50,7 @@ import mujoco
 import numpy as np
 
 from selfright.errors import InputError, check_positive_int, check_range
-from selfright.morphology import (
+from selfright.geometry.morphology import (
     G,
     Morphology,
     wing_mass_properties,

@@ -19,7 +19,7 @@ import numpy as np
 
 from selfright.atomic import staged
 from selfright.errors import InputError, check_positive_int, check_range
-from selfright.morphology import Morphology
+from selfright.geometry.morphology import Morphology
 from selfright.sim.model import DEFAULT_OPTIONS, ModelIndex, SimOptions, build_model
 from selfright.sim.rollout import TrialResult
 

@@ -47,10 +47,9 @@ import mujoco
 import mujoco.rollout
 import numpy as np
 
-from selfright import trial
 from selfright.errors import InputError, check_positive_int, check_range
-from selfright.morphology import Morphology, body_box_corners
-from selfright.sim.command import RAMP_FRACTION, opening_angle
+from selfright.geometry.morphology import Morphology, body_box_corners
+from selfright.models.opening import RAMP_FRACTION, opening_angle
 from selfright.sim.model import (
     DEFAULT_OPTIONS,
     SENSORS,
@@ -61,6 +60,7 @@ from selfright.sim.model import (
     kinetic_energy,
     wing_hull_points,
 )
+from selfright.trials import analysis as trial
 
 DEG = math.pi / 180.0
 FULLPHYSICS = int(mujoco.mjtState.mjSTATE_FULLPHYSICS)

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from selfright.errors import check_range
-from selfright.morphology import Morphology
+from selfright.geometry.morphology import Morphology
 from selfright.sim.rollout import TrialResult, TrialSpec, Variation, run_trials
 
 DEG = math.pi / 180.0
@@ -92,7 +92,7 @@ def compare_slow_opening(
     n_threads : int
         Rollout threads.
     """
-    from selfright import planar
+    from selfright.models import planar
 
     omega = check_range("omega", omega, 0.0, 5.0, lo_open=True, unit="rad/s")
     resolution = check_range("resolution", resolution, 0.1 * DEG, 5.0 * DEG, unit="rad")

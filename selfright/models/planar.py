@@ -73,7 +73,7 @@ from selfright.errors import (
     check_positive_int,
     check_range,
 )
-from selfright.morphology import Morphology, SagittalSection, sagittal_section
+from selfright.geometry.morphology import Morphology, SagittalSection, sagittal_section
 
 DEG = math.pi / 180.0
 

@@ -96,15 +96,15 @@ import mujoco
 import numpy as np
 from scipy.stats import qmc
 
-from selfright import experiments
 from selfright import presets as preset_registry
 from selfright import progress as progress_bars
-from selfright import trial as trial_analysis
 from selfright.errors import InputError, check_positive_int
-from selfright.experiments import DEG
-from selfright.morphology import Morphology
+from selfright.experiments import protocols as experiments
+from selfright.experiments.protocols import DEG
+from selfright.experiments.store import SweepSummary, rows_to_table, summarise, trial_row
+from selfright.geometry.morphology import Morphology
 from selfright.sim.rollout import TrialResult, Variation, run_trials
-from selfright.store import SweepSummary, rows_to_table, summarise, trial_row
+from selfright.trials import analysis as trial_analysis
 
 PRESET = "robot-83g"
 """The preset that is calibrated (SPEC 8); ``robot-100g`` shares its fitted values."""

@@ -31,10 +31,15 @@ import pyarrow as pa
 
 from selfright import progress as progress_bars
 from selfright.errors import InputError, check_positive_int, check_range
-from selfright.experiments import CODE_DIGEST, ExperimentConfig, PlannedTrial, config_document
-from selfright.morphology import Morphology
+from selfright.experiments.protocols import (
+    CODE_DIGEST,
+    ExperimentConfig,
+    PlannedTrial,
+    config_document,
+)
+from selfright.experiments.store import ResultsStore, SweepSummary, summarise, trial_row
+from selfright.geometry.morphology import Morphology
 from selfright.sim.rollout import run_trials
-from selfright.store import ResultsStore, SweepSummary, summarise, trial_row
 
 Row = dict[str, object]
 
@@ -245,7 +250,7 @@ class DaskRunner:
 
 
 def _provenance() -> tuple[str, str]:
-    from selfright.experiments import CODE_DIGEST as digest
+    from selfright.experiments.protocols import CODE_DIGEST as digest
 
     return mujoco.__version__, digest
 

@@ -59,8 +59,8 @@ from scipy.spatial.transform import Rotation, Slerp
 
 from selfright.atomic import write_atomic
 from selfright.errors import InputError, check_choice, check_finite, check_range
-from selfright.morphology import Morphology
-from selfright.trial import PoseSeries
+from selfright.geometry.morphology import Morphology
+from selfright.trials.analysis import PoseSeries
 
 UNITS = {"m": 1.0, "cm": 0.01, "mm": 0.001}
 """Length units the marker definition accepts, in metres per unit."""

@@ -70,7 +70,9 @@ def _planar_section(out: Path, quick: bool) -> Section:
 
     import numpy as np
 
-    from selfright import figures, planar, presets
+    from selfright import presets
+    from selfright.models import planar
+    from selfright.report import figures
 
     section = Section(title="Planar quasi-static analysis (SPEC 3)")
     step = (1.0 if quick else 0.25) * math.pi / 180.0
@@ -233,7 +235,9 @@ def _falling_section(out: Path, quick: bool) -> Section:
 
     import numpy as np
 
-    from selfright import falling, figures, presets
+    from selfright import presets
+    from selfright.models import falling
+    from selfright.report import figures
 
     name = "robot-83g"
     m = presets.get(name)
@@ -303,7 +307,9 @@ def _landscape_section(out: Path, quick: bool) -> Section:
 
     import numpy as np
 
-    from selfright import figures, landscape, presets
+    from selfright import presets
+    from selfright.models import landscape
+    from selfright.report import figures
 
     section = Section(title="Energy landscapes in 3D (SPEC 5)")
     a, b, c = 0.18, 0.13, 0.03
@@ -430,7 +436,8 @@ def _simulation_section(out: Path, quick: bool) -> Section:
 
     import numpy as np
 
-    from selfright import figures, presets
+    from selfright import presets
+    from selfright.report import figures
     from selfright.sim import rollout
     from selfright.sim.slow_opening import compare_slow_opening
 
@@ -557,7 +564,7 @@ def _simulation_section(out: Path, quick: bool) -> Section:
         )
 
     settled = rollout.settle(m)
-    from selfright.trial import theta_body
+    from selfright.trials.analysis import theta_body
 
     theta0 = math.degrees(float(theta_body(settled.state[4:8][None])[0]))
     section.text = "\n".join(
@@ -675,7 +682,11 @@ def _sweep_section(out: Path, quick: bool) -> Section:
     import numpy as np
     import pyarrow.compute as pc
 
-    from selfright import experiments, figures, landscape, presets, runners
+    from selfright import presets
+    from selfright.experiments import protocols as experiments
+    from selfright.experiments import runners
+    from selfright.models import landscape
+    from selfright.report import figures
 
     section = Section(title="Experiments on the simulation (SPEC 8)")
     deg = math.pi / 180.0
@@ -795,7 +806,8 @@ def _sweep_section(out: Path, quick: bool) -> Section:
 
 def _calibration_text(quick: bool) -> str:
     """SPEC 8's observations of the robot, checked on the calibrated robot-83g."""
-    from selfright import calibrate, presets
+    from selfright import presets
+    from selfright.calibration import calibrate
     from selfright.sim.rollout import Variation
 
     m = presets.get("robot-83g")

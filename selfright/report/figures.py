@@ -89,7 +89,7 @@ def stable_state_map(result) -> Figure:
     ----------
     result : selfright.planar.PlanarResult
     """
-    from selfright.planar import CONTACTS
+    from selfright.models.planar import CONTACTS
 
     fig, ax = plt.subplots(figsize=(6.0, 4.5))
     st = result.states
@@ -228,7 +228,7 @@ def theta_body_series(series_list: list, labels: list[str]) -> Figure:
         One legend label per trial.
     """
     from selfright.errors import InputError
-    from selfright.trial import theta_body
+    from selfright.trials.analysis import theta_body
 
     if len(series_list) != len(labels):
         raise InputError(
@@ -258,7 +258,7 @@ from typing import TYPE_CHECKING  # noqa: E402
 from matplotlib import patheffects  # noqa: E402
 
 if TYPE_CHECKING:
-    from selfright.store import SweepSummary
+    from selfright.experiments.store import SweepSummary
 
 _SWEEP_AXIS_LABELS = {
     "theta_wing": r"$\theta_\mathrm{wing}$ (deg)",
@@ -424,8 +424,8 @@ def sweep_rise_fall(summary: SweepSummary) -> Figure:
 # Falling model (SPEC 4) and energy landscapes (SPEC 5)
 
 if TYPE_CHECKING:
-    from selfright.falling import FallCurve
-    from selfright.landscape import BarrierGrid, HeadingBarrier, Landscape
+    from selfright.models.falling import FallCurve
+    from selfright.models.landscape import BarrierGrid, HeadingBarrier, Landscape
 
 
 def fall_time_omega(curves: list[FallCurve]) -> Figure:

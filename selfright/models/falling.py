@@ -49,8 +49,8 @@ from selfright.errors import (
     check_positive_int,
     check_range,
 )
-from selfright.morphology import G, Morphology, wing_mass_properties, wing_pose
-from selfright.sim.command import RAMP_FRACTION, trapezoid_timing
+from selfright.geometry.morphology import G, Morphology, wing_mass_properties, wing_pose
+from selfright.models.opening import RAMP_FRACTION, trapezoid_timing
 
 METHODS = ("euler", "accurate", "exact")
 """The integrators of the falling model (SPEC 4)."""
@@ -581,7 +581,7 @@ def opening_power(
     * Dissipation (friction, servo losses) and the wings' weight moment about the hinge, which
       is part of the lift, are not counted separately.
     """
-    from selfright.landscape import overturned_track
+    from selfright.models.landscape import overturned_track
 
     theta_wing = check_range(
         "theta_wing", theta_wing, 0.0, m.theta_wing_max, lo_open=True, unit="rad"

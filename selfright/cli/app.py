@@ -19,7 +19,7 @@ from typer.core import TyperGroup
 from selfright import presets as preset_registry
 from selfright.atomic import write_atomic
 from selfright.errors import InputError
-from selfright.morphology import Morphology, read_toml, to_toml_dict
+from selfright.geometry.morphology import Morphology, read_toml, to_toml_dict
 
 # Typer carries its own copy of click; its usage errors (bad value, unknown option) derive
 # from the base class of the public ``typer.BadParameter``.
@@ -161,7 +161,7 @@ def presets(
 
 
 def _field_of(toml_key: str) -> str:
-    from selfright.morphology import _TOML_KEYS
+    from selfright.geometry.morphology import _TOML_KEYS
 
     for name, (key, _) in _TOML_KEYS.items():
         if key == toml_key:
@@ -178,7 +178,7 @@ def reproduce(
     json_out: JsonFlag = False,
 ) -> None:
     """Regenerate every figure and the report with its headline numbers (SPEC 9)."""
-    from selfright.report import reproduce as run_reproduce
+    from selfright.report.reproduce import reproduce as run_reproduce
 
     result = run_reproduce(out, quick=quick, progress=not json_out)
     if json_out:
@@ -189,7 +189,7 @@ def reproduce(
 
 def _grid_flag(flag: str, text: str, hi: float | None, unit: str) -> tuple[float, ...]:
     """A comma-separated grid flag in degrees, checked, as a tuple of radians (SPEC 9)."""
-    from selfright.experiments import DEG, check_grid
+    from selfright.experiments.protocols import DEG, check_grid
 
     try:
         values = [float(v) for v in text.split(",")] if text.strip() else []
@@ -253,8 +253,9 @@ def sweep(
     """Run or resume an experiment sweep into a results folder (SPEC 8)."""
     import os
 
-    from selfright import experiments, runners
     from selfright.errors import check_choice, check_positive_int, check_range
+    from selfright.experiments import protocols as experiments
+    from selfright.experiments import runners
     from selfright.sim.rollout import Variation
 
     check_choice("experiment", experiment, experiments.EXPERIMENTS)
@@ -365,8 +366,8 @@ def analyze(
     json_out: JsonFlag = False,
 ) -> None:
     """Analyse a tracked trial: rigid fit of the markers, outcome and metrics (SPEC 7)."""
-    from selfright.tracking import read_tracking
-    from selfright.trial import analyse
+    from selfright.trials.analysis import analyse
+    from selfright.trials.tracking import read_tracking
 
     tracked = read_tracking(
         markers, marker_def, fps, t_open_start=t_open_start_s, t_open_end=t_open_end_s
@@ -471,7 +472,7 @@ def simulate(
 ) -> None:
     """Simulate one self-righting trial in MuJoCo (SPEC 6); print its metrics (SPEC 7)."""
     from selfright.errors import check_positive_int, check_range
-    from selfright.sim import command
+    from selfright.models import opening
     from selfright.sim.rollout import TrialSpec, Variation, run_trials
 
     m = load_morphology(preset, morphology)
@@ -505,7 +506,7 @@ def simulate(
             )
         )
         thetas = (math.radians(tl), math.radians(tr))
-        omegas = command.asymmetric_speeds(*thetas, omega_max=math.radians(w))
+        omegas = opening.asymmetric_speeds(*thetas, omega_max=math.radians(w))
     check_positive_int("--seed", seed, lo=0)
     check_range("--duration-s", duration_s, 0.0, 600.0, lo_open=True, unit="s")
     noise = check_range("--marker-noise-mm", marker_noise_mm, 0.0, 100.0, unit="mm") * 1e-3
@@ -631,8 +632,8 @@ def fall(
     json_out: JsonFlag = False,
 ) -> None:
     """Falling time of the reduced-order falling model, or its inverse (SPEC 4)."""
-    from selfright import falling
     from selfright.errors import check_choice, check_range
+    from selfright.models import falling
 
     theta0 = math.radians(check_range("--theta0-deg", theta0_deg, 0.0, 90.0, unit="deg"))
     omega0 = check_range("--omega0-rad-s", omega0_rad_s, -1e3, 1e3, unit="rad/s")
@@ -699,8 +700,8 @@ def opening_power(
     json_out: JsonFlag = False,
 ) -> None:
     """Mechanical power a symmetric opening needs, from inertia and kinematics (SPEC 4)."""
-    from selfright import falling
     from selfright.errors import check_range
+    from selfright.models import falling
 
     m = load_morphology(preset, morphology)
     theta = check_range(
@@ -761,8 +762,8 @@ def heading(
     json_out: JsonFlag = False,
 ) -> None:
     """Barrier dz(beta) of the ellipsoid heading model (SPEC 5a, Fig. 11b)."""
-    from selfright import landscape as ls_model
     from selfright.errors import check_range
+    from selfright.models import landscape as ls_model
 
     a, b, c = (
         check_range(flag, v, 0.0, None, lo_open=True, unit="cm") / 100.0
@@ -835,9 +836,9 @@ def landscape(
     json_out: JsonFlag = False,
 ) -> None:
     """Pitch-roll potential-energy landscape and its barrier to upright (SPEC 5b)."""
-    from selfright import figures
-    from selfright import landscape as ls_model
     from selfright.errors import check_range
+    from selfright.models import landscape as ls_model
+    from selfright.report import figures
 
     res_deg = check_range("--resolution-deg", resolution_deg, 0.0, 30.0, lo_open=True, unit="deg")
     if abs(90.0 / res_deg - round(90.0 / res_deg)) > 1e-6:
@@ -959,8 +960,9 @@ def statics(
     json_out: JsonFlag = False,
 ) -> None:
     """Planar quasi-static analysis: theta_req, dz_min and dz_shell (SPEC 3)."""
-    from selfright import figures, planar
     from selfright.errors import check_range
+    from selfright.models import planar
+    from selfright.report import figures
 
     m = load_morphology(preset, morphology)
     n, step, limit = _planar_grid_flags(n_arc, step_deg, dz_limit_deg)
@@ -1036,8 +1038,9 @@ def statics_sweep(
 
     Varies eps and mu of study-planar-robot (or of --preset/--morphology), m_total fixed.
     """
-    from selfright import figures, planar
     from selfright.errors import check_range
+    from selfright.models import planar
+    from selfright.report import figures
 
     m = load_morphology(preset, morphology, default="study-planar-robot")
     lo = check_range("--eps-min", eps_min, 0.0, 2.0, lo_open=True)
@@ -1126,7 +1129,7 @@ def calibrate(
     """Fit robot-83g's unknown parameters to the physical robot's observations (SPEC 8)."""
     import os
 
-    from selfright import calibrate as calibration
+    from selfright.calibration import calibrate as calibration
     from selfright.errors import check_positive_int
 
     settings: dict[str, Any] = (

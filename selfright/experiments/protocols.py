@@ -39,8 +39,8 @@ from typing import ClassVar
 import mujoco
 
 from selfright.errors import InputError, check_choice, check_positive_int
-from selfright.morphology import Morphology, to_toml_dict
-from selfright.sim.command import actuation_time, asymmetric_speeds
+from selfright.geometry.morphology import Morphology, to_toml_dict
+from selfright.models.opening import actuation_time, asymmetric_speeds
 from selfright.sim.model import model_hash
 from selfright.sim.rollout import TrialSpec, Variation
 
@@ -64,10 +64,10 @@ once at rest (SPEC 6); 1.5 s covers the fall and the rocking after impact (assum
 
 
 RESULT_MODULES = (
-    "selfright.morphology",
-    "selfright.trial",
+    "selfright.geometry.morphology",
+    "selfright.trials.analysis",
     "selfright.sim.model",
-    "selfright.sim.command",
+    "selfright.models.opening",
     "selfright.sim.rollout",
 )
 """The modules whose code computes a trial's result."""

@@ -100,7 +100,7 @@ from scipy.optimize import minimize_scalar
 from scipy.spatial import ConvexHull, QhullError
 
 from selfright.errors import InputError, check_finite_array, check_positive_int, check_range
-from selfright.morphology import G, Morphology, shape_points, total_com
+from selfright.geometry.morphology import G, Morphology, shape_points, total_com
 
 DEG = math.pi / 180.0
 

@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from selfright.errors import InputError
-from selfright.sim.command import (
+from selfright.models.opening import (
     OMEGA_ASYMMETRIC,
     actuation_time,
     asymmetric_speeds,

@@ -15,7 +15,7 @@ import math
 from collections.abc import Callable
 
 from selfright.errors import check_choice
-from selfright.morphology import Morphology
+from selfright.geometry.morphology import Morphology
 
 Source = str  # "study" | "assumed" | "fitted"
 Entry = tuple[object, Source]

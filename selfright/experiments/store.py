@@ -36,7 +36,13 @@ import pyarrow.parquet as pq
 
 from selfright.atomic import staged, write_atomic
 from selfright.errors import InputError
-from selfright.experiments import DEG, ExperimentConfig, PlannedTrial, fingerprint, grid_deg
+from selfright.experiments.protocols import (
+    DEG,
+    ExperimentConfig,
+    PlannedTrial,
+    fingerprint,
+    grid_deg,
+)
 
 OUTCOMES = ("success", "over_righting", "under_righting", "failure")
 """The outcomes of a trial that did not fail to simulate (SPEC 7)."""

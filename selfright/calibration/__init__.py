@@ -1,0 +1,1 @@
+"""Calibration of a robot preset to the physical robot's observations."""

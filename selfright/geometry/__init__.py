@@ -1,0 +1,6 @@
+"""Geometry: the morphology, the one sampling of its shape, and every orientation convention.
+
+* :mod:`selfright.geometry.morphology`: the frozen :class:`Morphology`, its validation and files;
+* :mod:`selfright.geometry.shape`: body and wing shells, poses, thin-shell mass properties;
+* :mod:`selfright.geometry.orientation`: frames, angle conventions and the conversions.
+"""

@@ -1,0 +1,8 @@
+"""The reduced-order models, pure functions of a morphology.
+
+* :mod:`selfright.models.planar`: planar quasi-static analysis (the study's Sec. 4, Figs. 8-9);
+* :mod:`selfright.models.falling`: the falling pendulum and the opening power (Fig. 7);
+* :mod:`selfright.models.landscape`: pitch-roll potential-energy landscapes and barriers, and
+  the ellipsoid heading model (Fig. 11);
+* :mod:`selfright.models.opening`: the trapezoidal wing-opening command.
+"""

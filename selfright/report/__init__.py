@@ -1,0 +1,1 @@
+"""Figures (one function per figure, taking result objects) and ``selfright reproduce``."""
