@@ -26,11 +26,11 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
 
-import landscape_reference as ref  # noqa: E402
+import landscape_reference as ref
 
-from selfright import presets  # noqa: E402
-from selfright.geometry.morphology import shape_points, total_com  # noqa: E402
-from selfright.models.landscape import barrier_grid, energy_landscape, robot_shape  # noqa: E402
+from selfright import presets
+from selfright.geometry.shape import shape_points, total_com
+from selfright.models.landscape import barrier_grid, energy_landscape, robot_shape
 
 DEG = math.pi / 180.0
 

@@ -30,8 +30,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 import planar_reference as reference  # noqa: E402
 
 from selfright import presets  # noqa: E402
-from selfright.geometry import morphology  # noqa: E402
-from selfright.geometry.morphology import sagittal_section  # noqa: E402
+from selfright.geometry import shape  # noqa: E402
+from selfright.geometry.shape import sagittal_section  # noqa: E402
 from selfright.models import planar  # noqa: E402
 
 
@@ -56,7 +56,7 @@ def main() -> None:
 
     # The wing's thin-shell mass properties are cached by shape: clear the cache so that every
     # timed run pays for them.
-    clear = morphology._wing_mass_properties_cached.cache_clear
+    clear = shape._wing_mass_properties_cached.cache_clear
     fast_times, fast_cpu = [], []
     for _ in range(args.repeats):
         clear()

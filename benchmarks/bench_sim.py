@@ -2,7 +2,7 @@
 
 * ``one_trial_wall_s``: wall time of one trial that runs its full 3 s (60 deg at 25 deg/s,
   which is still moving at the time limit), settling cached beforehand.
-* ``batch``: 200 trials (a symmetric grid with the default variation) on 2 threads: wall time
+* ``batch``: 200 trials (a symmetric grid with robot-83g's variation) on 2 threads: wall time
   and trials/s.
 * ``per_step_ratio_batch_vs_raw``: the batch's thread-time per simulated step (wall time x
   threads / steps) over the time of one raw step: MuJoCo's C loop
@@ -12,8 +12,8 @@
 * ``per_step_ratio_batch_1thread_vs_raw``: the same for that subset run as a one-thread batch
   (no thread contention on a shared machine).
 * ``per_step_ratio_python_loop_vs_raw``: a plain Python loop of ``mj_step`` with the controls
-  set each step (:func:`selfright.sim.rollout.python_rollout`) over raw stepping, on the 3-s
-  trial; and the one-thread batch against that loop (the loop records nothing).
+  set each step (``python_rollout`` of ``tests/rollout_reference.py``) over raw stepping, on
+  the 3-s trial; and the one-thread batch against that loop (the loop records nothing).
 
 Usage: ``python benchmarks/bench_sim.py [--trials N] [--threads T]``.
 """
@@ -25,21 +25,26 @@ import json
 import math
 import os
 import platform
+import sys
 import time
+from pathlib import Path
 
-os.environ.setdefault("MUJOCO_GL", "osmesa")
+import mujoco
+import numpy as np
 
-import mujoco  # noqa: E402
-import numpy as np  # noqa: E402
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
-from selfright import presets  # noqa: E402
-from selfright.sim import rollout as R  # noqa: E402
-from selfright.sim.model import build_model  # noqa: E402
+from rollout_reference import python_rollout
+
+from selfright import presets
+from selfright.sim import rollout as R
+from selfright.sim.model import build_model
+from selfright.trials.spec import TrialResult, TrialSpec, Variation
 
 DEG = math.pi / 180.0
 
 
-def _steps(results: list[R.TrialResult]) -> int:
+def _steps(results: list[TrialResult]) -> int:
     return sum(int(round(r.series.t[-1] / 1e-3)) for r in results)
 
 
@@ -51,7 +56,7 @@ def main() -> None:
     m = presets.get("robot-83g")
     R.settle(m)  # cached: the benchmark times the trials, not the one-off settling
 
-    one = R.TrialSpec(60 * DEG, 60 * DEG, 25 * DEG, 25 * DEG, 0, R.Variation.none(), 3.0)
+    one = TrialSpec(60 * DEG, 60 * DEG, 25 * DEG, 25 * DEG, 0, Variation.none(), 3.0)
     t0 = time.perf_counter()
     single = R.run_trials(m, [one])[0]
     one_wall = time.perf_counter() - t0
@@ -60,7 +65,7 @@ def main() -> None:
     omegas = np.linspace(25, 125, 5) * DEG
     cells = [(th, w) for th in thetas for w in omegas]
     specs = [
-        R.TrialSpec(th, th, w, w, k, R.Variation(), th / w + 1.5)
+        TrialSpec(th, th, w, w, k, presets.variation("robot-83g"), th / w + 1.5)
         for k, (th, w) in enumerate(cells[i % len(cells)] for i in range(args.trials))
     ]
     t0 = time.perf_counter()
@@ -99,7 +104,7 @@ def main() -> None:
     data = mujoco.MjData(model)
     ctrl = plan.commands(np.arange(3000) * 1e-3)
     t0 = time.perf_counter()
-    R.python_rollout(model, data, plan.state0, ctrl)
+    python_rollout(model, data, plan.state0, ctrl)
     loop_step = (time.perf_counter() - t0) / 3000
     mujoco.mj_setState(model, data, plan.state0, R.FULLPHYSICS)
     t0 = time.perf_counter()

@@ -5,16 +5,10 @@ MuJoCo simulation (SPEC 6), trial analysis (SPEC 7) and experiments (SPEC 8) ove
 morphology description (SPEC 2).
 """
 
-import os
-
-# MuJoCo picks its OpenGL backend when it is first imported: default to offscreen Mesa
-# rendering (works without a display) before any module of the package imports mujoco.
-os.environ.setdefault("MUJOCO_GL", "osmesa")
-
-from selfright.errors import InputError  # noqa: E402
+from selfright.errors import InputError
 from selfright.geometry.morphology import Morphology
 from selfright.presets import PRESETS
 from selfright.presets import get as preset
 
 __all__ = ["InputError", "Morphology", "PRESETS", "preset"]
-__version__ = "0.1.0"
+__version__ = "0.1.0"  # the one version source: pyproject.toml reads it from here

@@ -8,6 +8,7 @@ import json
 import math
 import subprocess
 import sys
+import tomllib
 
 import numpy as np
 import pytest
@@ -238,7 +239,8 @@ def test_parameters_start_at_spec_2_and_round_trip():
 
 
 def test_trial_motion_detects_a_servo_too_weak_to_follow():
-    from selfright.sim.rollout import TrialSpec, Variation, run_trials
+    from selfright.sim.rollout import run_trials
+    from selfright.trials.spec import TrialSpec, Variation
 
     base = presets.get("robot-83g")
     spec = TrialSpec(60 * DEG, 60 * DEG, 125 * DEG, 125 * DEG, 0, Variation.none(), duration=0.8)
@@ -289,6 +291,20 @@ def test_a_tiny_calibration_is_complete_bounded_and_consistent(tiny):
     assert doc["fitted"]["x_hinge"]["unit"] == "m"
     assert doc["design"]["budget"] == 4 and len(doc["design"]["points"]) == 4
     assert doc["mujoco_version"] and doc["objective"]["criterion"] == tiny.criterion
+
+
+def test_the_tiny_calibration_writes_a_complete_preset(tiny, tmp_path):
+    p = tiny.to_preset()
+    assert p.morphology == tiny.morphology and p.variation == tiny.variation
+    assert p.mujoco_version == tiny.mujoco_version
+    fields = {q.field for q in cal.PARAMETERS if q.target == "morphology"}
+    fields = {"com_body" if f.startswith("com_body") else f for f in fields}
+    assert {k for k, v in p.provenance.items() if v == "fitted"} == fields
+    assert set(p.variation_provenance.values()) == {"fitted"}
+    presets.write(p, tmp_path / "fit.toml")
+    assert presets.read(tmp_path / "fit.toml") == p
+    doc = tomllib.loads((tmp_path / "fit.toml").read_text())
+    assert presets.from_toml_document(doc, complete=True) == p  # as complete as a packaged one
 
 
 def test_the_tiny_calibration_is_deterministic(tiny):
@@ -369,7 +385,16 @@ def test_cli_quick_json_is_the_file_it_writes(tmp_path):
         v = doc["fitted"][p.name]
         assert p.lo <= v["value"] <= p.hi and v["bounds"] == [p.lo, p.hi]
     assert not math.isnan(doc["objective"]["misfit"])
-    assert sorted(x.name for x in out.iterdir()) == ["calibration.json"]
+    assert sorted(x.name for x in out.iterdir()) == ["calibration.json", "robot-83g.toml"]
+    # The preset file: the fitted values of calibration.json, marked fitted, with the release.
+    import mujoco
+
+    fitted = presets.read(out / "robot-83g.toml")
+    assert fitted.mujoco_version == doc["mujoco_version"] == mujoco.__version__
+    assert fitted.variation.delay == doc["fitted"]["variation_delay"]["value"]
+    assert fitted.morphology.friction == doc["fitted"]["friction"]["value"]
+    assert fitted.provenance["friction"] == fitted.variation_provenance["delay"] == "fitted"
+    assert fitted.provenance["L"] == "study" and "budget 2 " in fitted.note
 
 
 def test_cli_text_output_prints_the_observation_table(tmp_path):

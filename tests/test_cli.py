@@ -11,7 +11,6 @@ from typer.testing import CliRunner
 
 from selfright import presets
 from selfright.cli.app import app
-from selfright.geometry.morphology import read_toml
 
 runner = CliRunner()
 
@@ -38,7 +37,12 @@ def test_presets_export_round_trip(tmp_path):
     out = tmp_path / "robot.toml"
     res = runner.invoke(app, ["presets", "--export", "robot-83g", "-o", str(out)])
     assert res.exit_code == 0
-    assert read_toml(out) == presets.get("robot-83g")
+    back = presets.read(out)  # what --morphology reads
+    assert back.morphology == presets.get("robot-83g")
+    assert back.variation == presets.variation("robot-83g")
+    assert back.provenance == presets.provenance("robot-83g")
+    assert back.mujoco_version == "4.0.0"
+    assert "[variation]" in out.read_text() and "[provenance]" in out.read_text()
 
 
 def test_unknown_preset_export_exits_2_without_a_file(tmp_path):

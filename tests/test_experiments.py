@@ -16,7 +16,7 @@ from selfright.errors import InputError
 from selfright.experiments import protocols as experiments
 from selfright.experiments.protocols import DEG
 from selfright.models.opening import OMEGA_ASYMMETRIC
-from selfright.sim.rollout import Variation
+from selfright.trials.spec import Variation
 
 M83 = presets.get("robot-83g")
 M100 = presets.get("robot-100g")

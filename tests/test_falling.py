@@ -13,7 +13,7 @@ from scipy.special import ellipkinc
 
 from selfright import presets
 from selfright.errors import InputError
-from selfright.geometry.morphology import wing_pose, wing_shell_mesh
+from selfright.geometry.shape import wing_pose, wing_shell_mesh
 from selfright.models.falling import (
     FallingModel,
     fall_time,

@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 
 from selfright import presets
 from selfright.errors import InputError
-from selfright.geometry.morphology import shape_points, total_com
+from selfright.geometry.shape import shape_points, total_com
 from selfright.models.landscape import (
     com_height,
     ellipsoid_shape,

@@ -12,17 +12,14 @@ from hypothesis import strategies as st
 
 from selfright import presets
 from selfright.errors import InputError
-from selfright.geometry.morphology import (
-    from_toml_dict,
-    read_toml,
+from selfright.geometry.morphology import from_toml_dict, read_toml, to_toml_dict, write_toml
+from selfright.geometry.shape import (
     sagittal_section,
     shape_points,
-    to_toml_dict,
     total_com,
     wing_mass_properties,
     wing_pose,
     wing_shell_mesh,
-    write_toml,
 )
 
 

@@ -14,7 +14,7 @@ from scipy.spatial import ConvexHull
 
 from selfright import presets
 from selfright.errors import InputError
-from selfright.geometry.morphology import SagittalSection, sagittal_section
+from selfright.geometry.shape import SagittalSection, sagittal_section
 from selfright.models import planar
 from selfright.report import figures
 

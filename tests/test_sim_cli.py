@@ -1,19 +1,15 @@
 """The simulation's CLI (SPEC 6, 9): simulate, export-mjcf, bad input."""
 
-import os
+import json
+import subprocess
+import sys
 
-os.environ.setdefault("MUJOCO_GL", "osmesa")
+import mujoco
+import pytest
+from typer.testing import CliRunner
 
-import json  # noqa: E402
-import subprocess  # noqa: E402
-import sys  # noqa: E402
-
-import mujoco  # noqa: E402
-import pytest  # noqa: E402
-from typer.testing import CliRunner  # noqa: E402
-
-from selfright.cli.app import app  # noqa: E402
-from selfright.trials import analysis as trial  # noqa: E402
+from selfright.cli.app import app
+from selfright.trials import analysis as trial
 
 runner = CliRunner()
 SHORT = ["--preset", "robot-83g", "--duration-s", "0.5", "--no-variation"]
@@ -94,13 +90,7 @@ def test_simulate_markers_are_read_by_analyze(tmp_path):
     assert got["t_right_s"] == pytest.approx(sim["t_right_s"], abs=3e-3)
 
 
-def test_simulate_writes_video_and_png(tmp_path):
-    from selfright.sim.render import check_gl
-
-    reason = check_gl()
-    if reason is not None:
-        print(f"no OpenGL backend: {reason}")
-        pytest.skip(reason)
+def test_simulate_writes_video_and_png(tmp_path, gl_backend):
     res = runner.invoke(
         app,
         [

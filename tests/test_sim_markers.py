@@ -1,19 +1,16 @@
 """Virtual tracking round trip (SPEC 7): simulate, write markers, read back, fit, analyse."""
 
-import os
+import math
 
-os.environ.setdefault("MUJOCO_GL", "osmesa")
+import pytest
 
-import math  # noqa: E402
-
-import pytest  # noqa: E402
-
-from selfright import presets  # noqa: E402
-from selfright.errors import InputError  # noqa: E402
-from selfright.sim import markers  # noqa: E402
-from selfright.sim import rollout as R  # noqa: E402
-from selfright.trials import analysis as trial  # noqa: E402
-from selfright.trials import tracking  # noqa: E402
+from selfright import presets
+from selfright.errors import InputError
+from selfright.sim import markers
+from selfright.sim import rollout as R
+from selfright.trials import analysis as trial
+from selfright.trials import tracking
+from selfright.trials.spec import TrialSpec, Variation
 
 DEG = math.pi / 180.0
 ROBOT = presets.get("robot-83g")
@@ -22,7 +19,9 @@ ROBOT = presets.get("robot-83g")
 @pytest.fixture(scope="module")
 def result():
     # Asymmetric, with variation: a heading change that is not exactly 180 deg.
-    spec = R.TrialSpec(60 * DEG, 45 * DEG, 125 * DEG, 125 * 45 / 60 * DEG, 3, R.Variation(), 1.5)
+    spec = TrialSpec(
+        60 * DEG, 45 * DEG, 125 * DEG, 125 * 45 / 60 * DEG, 3, presets.variation("robot-83g"), 1.5
+    )
     r = R.run_trials(ROBOT, [spec])[0]
     assert r.metrics.outcome == "success"
     return r
@@ -65,7 +64,7 @@ def test_marker_round_trip_with_noise(result, tmp_path):
 
 def test_no_markers_for_an_error_trial(tmp_path):
     stiff = ROBOT.replace(name="stiff", servo_kp=1e3, servo_torque_max=1e6)
-    spec = R.TrialSpec(1.0, 1.0, 1.0, 1.0, 0, R.Variation.none(), 0.3)
+    spec = TrialSpec(1.0, 1.0, 1.0, 1.0, 0, Variation.none(), 0.3)
     r = R.run_trials(stiff, [spec])[0]
     with pytest.raises(InputError, match="health error"):
         markers.virtual_tracking(stiff, r)

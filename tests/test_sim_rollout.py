@@ -1,33 +1,31 @@
 """Tests of the simulated trials (SPEC 6): determinism, symmetry, energy, batching, health."""
 
-import os
+import math
 
-os.environ.setdefault("MUJOCO_GL", "osmesa")
+import mujoco
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from rollout_reference import python_rollout
 
-import math  # noqa: E402
-
-import mujoco  # noqa: E402
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
-from hypothesis import given, settings  # noqa: E402
-from hypothesis import strategies as st  # noqa: E402
-
-from selfright import presets  # noqa: E402
-from selfright.errors import InputError  # noqa: E402
-from selfright.sim import rollout as R  # noqa: E402
-from selfright.sim.model import ModelIndex, build_model  # noqa: E402
-from selfright.trials import analysis as trial  # noqa: E402
+from selfright import presets
+from selfright.errors import InputError
+from selfright.sim import rollout as R
+from selfright.sim.model import ModelIndex, build_model
+from selfright.trials import analysis as trial
+from selfright.trials.spec import TrialResult, TrialSpec, Variation
 
 DEG = math.pi / 180.0
 ROBOT = presets.get("robot-83g")
-NONE = R.Variation.none()
+NONE = Variation.none()
 
 
 def _spec(tl, tr, wl, wr, seed=0, variation=NONE, duration=0.8):
-    return R.TrialSpec(tl * DEG, tr * DEG, wl * DEG, wr * DEG, seed, variation, duration)
+    return TrialSpec(tl * DEG, tr * DEG, wl * DEG, wr * DEG, seed, variation, duration)
 
 
-def _same(a: R.TrialResult, b: R.TrialResult) -> bool:
+def _same(a: TrialResult, b: TrialResult) -> bool:
     sa, sb = a.series, b.series
     return (
         np.array_equal(sa.t, sb.t)
@@ -40,7 +38,7 @@ def _same(a: R.TrialResult, b: R.TrialResult) -> bool:
 
 
 def test_same_seed_bit_identical_whatever_threads_and_batch():
-    v = R.Variation()
+    v = presets.variation("robot-83g")
     a = _spec(60, 55, 120, 110, seed=11, variation=v)
     b = _spec(50, 50, 80, 80, seed=12, variation=v)
     c = _spec(45, 65, 87, 125, seed=13, variation=v, duration=0.5)
@@ -52,14 +50,16 @@ def test_same_seed_bit_identical_whatever_threads_and_batch():
     # Different seeds do differ (the variation is real).
     other = R.run_trials(
         ROBOT,
-        [R.TrialSpec(a.theta_left, a.theta_right, a.omega_left, a.omega_right, 99, v, a.duration)],
+        [TrialSpec(a.theta_left, a.theta_right, a.omega_left, a.omega_right, 99, v, a.duration)],
     )[0]
     assert not np.array_equal(other.series.position, first[0].series.position)
 
 
 def test_batched_rollout_equals_plain_step_loop():
     """mujoco.rollout in run_trials against mj_step in Python, segment by segment, bit for bit."""
-    spec = _spec(60, 40, 125, 125 * 40 / 60, seed=5, variation=R.Variation(), duration=0.6)
+    spec = _spec(
+        60, 40, 125, 125 * 40 / 60, seed=5, variation=presets.variation("robot-83g"), duration=0.6
+    )
     result = R.run_trials(ROBOT, [spec], n_threads=2)[0]
     plan = R.plan_trial(ROBOT, spec)
     assert plan.model is not None and plan.sample.friction_scale != 1.0
@@ -70,7 +70,7 @@ def test_batched_rollout_equals_plain_step_loop():
     state, states = plan.state0.copy(), [plan.state0[None]]
     for k0 in range(0, n, seg):
         ctrl = plan.commands((k0 + np.arange(seg)) * dt)
-        out = R.python_rollout(plan.model, data, state, ctrl)
+        out = python_rollout(plan.model, data, state, ctrl)
         states.append(out[: min(seg, n - k0)])
         state = out[-1]
     states = np.vstack(states)
@@ -221,14 +221,14 @@ def test_settled_upside_down_on_the_shell():
 @settings(max_examples=30, deadline=None)
 @given(st.integers(0, 2**32))
 def test_variation_draws_are_seeded_and_in_range(seed):
-    v = R.Variation()
+    v = presets.variation("robot-83g")
     a, b = v.draw(seed), v.draw(seed)
     assert a == b
     assert abs(a.pitch) <= v.pitch and abs(a.roll) <= v.roll and abs(a.yaw) <= v.yaw
     assert abs(a.friction_scale - 1) <= v.friction_scale
     assert all(0 <= d <= v.delay for d in a.delay)
     assert all(abs(s - 1) <= v.speed_scale for s in a.speed_scale)
-    z = R.Variation.none().draw(seed)
+    z = Variation.none().draw(seed)
     assert (z.pitch, z.roll, z.yaw, z.friction_scale, z.delay, z.speed_scale) == (
         0.0,
         0.0,
@@ -240,7 +240,7 @@ def test_variation_draws_are_seeded_and_in_range(seed):
 
 
 def test_initial_pose_perturbation():
-    v = R.Variation(pitch=5 * DEG, roll=0.0, yaw=0.0, friction_scale=0, delay=0, speed_scale=0)
+    v = Variation(pitch=5 * DEG, roll=0.0, yaw=0.0, friction_scale=0, delay=0, speed_scale=0)
     sample = v.draw(3)
     state = R.initial_state(ROBOT, sample)
     base = R.settle(ROBOT).state
@@ -273,7 +273,7 @@ def test_health_check_flags_divergence():
     corners = R.body_box_corners(ROBOT)
     plan = R.plan_trial(ROBOT, _spec(50, 50, 50, 50))
     data = mujoco.MjData(model)
-    good = R.python_rollout(model, data, plan.state0, np.zeros((20, 2)))
+    good = python_rollout(model, data, plan.state0, np.zeros((20, 2)))
     assert R._health(model, corners, good, 0.0, 0.001) is None
     nan = good.copy()
     nan[7, 5] = np.nan
@@ -315,7 +315,7 @@ def test_bad_trial_spec(kwargs, name):
         **kwargs,
     }
     with pytest.raises(InputError) as err:
-        R.TrialSpec(**args)
+        TrialSpec(**args)
     assert name in str(err.value) and "\n" not in str(err.value)
 
 
@@ -327,5 +327,5 @@ def test_bad_run_input():
     with pytest.raises(InputError, match="frame_rate"):
         R.run_trials(ROBOT, [_spec(50, 50, 50, 50)], frame_rate=10.0)
     with pytest.raises(InputError, match="variation pitch"):
-        R.Variation(pitch=0.5)
+        Variation(0.5, 0.0, 0.0, 0.0, 0.0, 0.0)
     assert R.run_trials(ROBOT, []) == []

@@ -1,19 +1,16 @@
 """Slow openings in the simulation against the planar analysis (SPEC 3.8, 6), and the SPEC 8
 symmetric pattern. Model findings are checked against what the SPEC states, with its source."""
 
-import os
+import math
 
-os.environ.setdefault("MUJOCO_GL", "osmesa")
+import pytest
 
-import math  # noqa: E402
-
-import pytest  # noqa: E402
-
-from selfright import presets  # noqa: E402
-from selfright.errors import InputError  # noqa: E402
-from selfright.models import planar  # noqa: E402
-from selfright.sim import rollout as R  # noqa: E402
-from selfright.sim.slow_opening import compare_slow_opening  # noqa: E402
+from selfright import presets
+from selfright.errors import InputError
+from selfright.models import planar
+from selfright.sim import rollout as R
+from selfright.sim.slow_opening import compare_slow_opening
+from selfright.trials.spec import TrialSpec, Variation
 
 DEG = math.pi / 180.0
 ROBOT = presets.get("robot-83g")
@@ -57,7 +54,7 @@ def test_symmetric_pattern_of_spec_8():
     thetas = list(range(40, 76, 5))
     omegas = (25, 125)
     specs = [
-        R.TrialSpec(t * DEG, t * DEG, w * DEG, w * DEG, 0, R.Variation.none(), t / w + 1.5)
+        TrialSpec(t * DEG, t * DEG, w * DEG, w * DEG, 0, Variation.none(), t / w + 1.5)
         for w in omegas
         for t in thetas
     ]

@@ -103,8 +103,9 @@ from selfright.experiments import protocols as experiments
 from selfright.experiments.protocols import DEG
 from selfright.experiments.store import SweepSummary, rows_to_table, summarise, trial_row
 from selfright.geometry.morphology import Morphology
-from selfright.sim.rollout import TrialResult, Variation, run_trials
+from selfright.sim.rollout import run_trials
 from selfright.trials import analysis as trial_analysis
+from selfright.trials.spec import TrialResult, Variation
 
 PRESET = "robot-83g"
 """The preset that is calibrated (SPEC 8); ``robot-100g`` shares its fitted values."""
@@ -1501,6 +1502,38 @@ class CalibrationResult:
             "selfright_version": experiments._release(),
         }
         return doc
+
+    def to_preset(self) -> preset_registry.Preset:
+        """The fitted preset (docs/presets.md): the fitted values with provenance ``fitted``,
+        the others with that of the preset calibrated (none for another morphology), this
+        MuJoCo release, and a note on the objective, the design and the budget."""
+        base = preset_registry.load(PRESET) if self.morphology.name == PRESET else None
+        provenance = {} if base is None else dict(base.provenance)
+        var_provenance = {} if base is None else dict(base.variation_provenance)
+        for p in PARAMETERS:
+            if p.target == "variation":
+                var_provenance[p.field] = "fitted"
+            else:
+                provenance["com_body" if p.field.startswith("com_body") else p.field] = "fitted"
+        n_theta, n_omega = len(self.theta_wing), len(self.omega_wing)
+        note = (
+            f"Fitted by `selfright calibrate` to the physical robot's observations of the "
+            f"symmetric protocol (docs/calibration.md): J = sum_k w_k p_k + {PRIOR_WEIGHT:g} * "
+            f"mean((u - u0)^2), criterion {self.criterion:.6g} (misfit {self.fit.misfit:.6g}, "
+            f"at the start {self.start.misfit:.6g}); the starting point, a scrambled Sobol "
+            f"design and Sobol designs in shrinking boxes, budget {self.budget} evaluations of "
+            f"{n_theta} x {n_omega} cells x {self.trials_per_cell} trials (root seed "
+            f"{self.root_seed}), seed {self.seed}. The values marked study or assumed were "
+            "held fixed."
+        )
+        return preset_registry.Preset(
+            morphology=self.morphology,
+            variation=self.variation,
+            provenance=provenance,
+            variation_provenance=var_provenance,
+            mujoco_version=self.mujoco_version,
+            note=note,
+        )
 
 
 def calibrate(

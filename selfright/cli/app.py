@@ -19,7 +19,9 @@ from typer.core import TyperGroup
 from selfright import presets as preset_registry
 from selfright.atomic import write_atomic
 from selfright.errors import InputError
-from selfright.geometry.morphology import Morphology, read_toml, to_toml_dict
+from selfright.geometry.morphology import Morphology, to_toml_dict
+from selfright.geometry.shape import N_ARC
+from selfright.trials.spec import VARIATION_TOML_KEYS
 
 # Typer carries its own copy of click; its usage errors (bad value, unknown option) derive
 # from the base class of the public ``typer.BadParameter``.
@@ -89,27 +91,47 @@ def emit_json(obj: Any) -> None:
     sys.stdout.write(json.dumps(_jsonable(obj), indent=2, allow_nan=False) + "\n")
 
 
-def load_morphology(
+def load_preset(
     preset: str | None, morphology: Path | None, default: str | None = None
-) -> Morphology:
-    """The morphology named by ``--preset`` or read from ``--morphology`` (SPEC 9)."""
+) -> preset_registry.Preset:
+    """The preset named by ``--preset``, or the file ``--morphology`` (a morphology or preset
+    file; without a ``[variation]`` table it gets the assumed starting values, docs/presets.md)."""
     if preset is not None and morphology is not None:
         raise InputError("give either --preset or --morphology, not both")
     if morphology is not None:
-        return read_toml(morphology)
+        return preset_registry.read(morphology)
     name = preset if preset is not None else default
     if name is None:
         raise InputError(
             f"--preset or --morphology is required; presets: {', '.join(preset_registry.PRESETS)}"
         )
-    return preset_registry.get(name)
+    return preset_registry.load(name)
+
+
+def load_morphology(
+    preset: str | None, morphology: Path | None, default: str | None = None
+) -> Morphology:
+    """The morphology named by ``--preset`` or read from ``--morphology`` (SPEC 9)."""
+    return load_preset(preset, morphology, default).morphology
+
+
+def warn_mujoco_release(p: preset_registry.Preset) -> None:
+    """Say once on stderr if ``p`` was calibrated with another MuJoCo release than this one."""
+    message = preset_registry.mujoco_mismatch(p)
+    if message is not None:
+        typer.echo(f"warning: {message}", err=True)
 
 
 @app.command()
 def presets(
     json_out: JsonFlag = False,
     export: Annotated[
-        str | None, typer.Option("--export", help="Write this preset as a morphology TOML file.")
+        str | None,
+        typer.Option(
+            "--export",
+            help="Write this preset's file (TOML: morphology, variation, provenance), "
+            "which --morphology reads.",
+        ),
     ] = None,
     output: Annotated[
         Path | None, typer.Option("-o", "--output", help="File for --export (default: stdout).")
@@ -117,9 +139,7 @@ def presets(
 ) -> None:
     """List the presets with all their parameters and their provenance (SPEC 2)."""
     if export is not None:
-        import tomli_w
-
-        text = tomli_w.dumps(to_toml_dict(preset_registry.get(export)))
+        text = preset_registry.preset_text(export)
         if output is None:
             sys.stdout.write(text)
         else:
@@ -136,6 +156,12 @@ def presets(
         }
         rows[name]["m_body_kg"] = {"value": m.m_body, "source": "derived"}
         rows[name]["m_wing_kg"] = {"value": m.m_wing, "source": "derived"}
+        p = preset_registry.load(name)
+        for field, key in VARIATION_TOML_KEYS.items():
+            rows[name][f"variation.{key}"] = {
+                "value": getattr(p.variation, field),
+                "source": p.variation_provenance[field],
+            }
     if json_out:
         emit_json(rows)
         return
@@ -246,7 +272,12 @@ def sweep(
         ),
     ] = None,
     no_variation: Annotated[
-        bool, typer.Option("--no-variation", help="Zero trial-to-trial variation.")
+        bool,
+        typer.Option(
+            "--no-variation",
+            help="Zero trial-to-trial variation (default: the preset's own; for --morphology, "
+            "the file's [variation] table, else the assumed starting values).",
+        ),
     ] = False,
     json_out: JsonFlag = False,
 ) -> None:
@@ -256,10 +287,11 @@ def sweep(
     from selfright.errors import check_choice, check_positive_int, check_range
     from selfright.experiments import protocols as experiments
     from selfright.experiments import runners
-    from selfright.sim.rollout import Variation
+    from selfright.trials.spec import Variation
 
     check_choice("experiment", experiment, experiments.EXPERIMENTS)
-    m = load_morphology(preset, morphology, default=experiments.DEFAULT_PRESET[experiment])
+    chosen = load_preset(preset, morphology, default=experiments.DEFAULT_PRESET[experiment])
+    m = chosen.morphology
     if trials is not None:
         check_positive_int("--trials", trials, lo=1)
     check_positive_int("--seed", seed, lo=0)
@@ -269,8 +301,7 @@ def sweep(
     options: dict[str, Any] = {"trials_per_cell": trials, "root_seed": seed}
     if hold_s is not None:
         options["hold"] = hold_s
-    if no_variation:
-        options["variation"] = Variation.none()
+    options["variation"] = Variation.none() if no_variation else chosen.variation
     thetas = (
         None if theta_deg is None else _grid_flag("--theta-deg", theta_deg, theta_max_deg, "deg")
     )
@@ -302,6 +333,7 @@ def sweep(
     else:
         n = (os.cpu_count() or 1) if workers is None else workers
         runner = runners.LocalRunner(workers=check_positive_int("--workers", n, lo=1))
+    warn_mujoco_release(chosen)
     try:
         result = runners.run_sweep(config, out, runner=runner, progress=not json_out)
     except KeyboardInterrupt:
@@ -419,6 +451,52 @@ def _staged(path: Path) -> Path:
     return path.with_name(f".{path.stem}.staged{path.suffix}")
 
 
+def _write_markers(vt: Any, markers_csv: Path) -> None:
+    """Write a virtual tracking's CSV and its marker definition beside it, both or neither."""
+    from selfright.sim.markers import marker_definition_path, write_virtual_tracking
+
+    final_def = marker_definition_path(markers_csv)
+    staged = [(_staged(markers_csv), markers_csv), (_staged(final_def), final_def)]
+    try:
+        write_virtual_tracking(vt, staged[0][0], staged[1][0])
+        for tmp, final in staged:
+            tmp.replace(final)
+    finally:
+        for tmp, _ in staged:
+            tmp.unlink(missing_ok=True)
+
+
+def _write_renders(
+    m: Morphology, result: Any, video: Path | None, png: Path | None
+) -> tuple[str | None, str | None]:
+    """Write ``--video`` and ``--png``, both or neither.
+
+    Returns
+    -------
+    (str or None, str or None)
+        The OpenGL backend used (``gl_backend`` in the JSON) and None; or None and the
+        one-line reason why nothing could be rendered (the backends tried, the packages).
+    """
+    from selfright.sim import render
+
+    staged: list[tuple[Path, Path]] = []
+    try:
+        if video is not None:
+            staged.append((render.write_video(_staged(video), m, result), video))
+        if png is not None:
+            frame = render.render_frames(m, result, [float(result.series.t[-1])])[0]
+            staged.append((render.write_png(_staged(png), frame), png))
+        for tmp, final in staged:
+            tmp.replace(final)
+        staged = []
+        return render.gl_backend(), None
+    except render.RenderError as exc:
+        return None, str(exc)
+    finally:
+        for tmp, _ in staged:
+            tmp.unlink(missing_ok=True)
+
+
 @app.command()
 def simulate(
     preset: PresetOpt = None,
@@ -444,7 +522,12 @@ def simulate(
     ] = None,
     seed: Annotated[int, typer.Option("--seed", help="Seed of the trial's variation.")] = 0,
     no_variation: Annotated[
-        bool, typer.Option("--no-variation", help="Zero trial-to-trial variation.")
+        bool,
+        typer.Option(
+            "--no-variation",
+            help="Zero trial-to-trial variation (default: the preset's own; for --morphology, "
+            "the file's [variation] table, else the assumed starting values).",
+        ),
     ] = False,
     duration_s: Annotated[
         float,
@@ -470,12 +553,20 @@ def simulate(
     ] = 0.0,
     json_out: JsonFlag = False,
 ) -> None:
-    """Simulate one self-righting trial in MuJoCo (SPEC 6); print its metrics (SPEC 7)."""
+    """Simulate one self-righting trial in MuJoCo (SPEC 6); print its metrics (SPEC 7).
+
+    With ``--video`` or ``--png`` the output gains ``gl_backend``, the OpenGL backend used
+    (null if none works). Where none works, the metrics and ``--markers-csv`` are still
+    written, and the command then exits with code 2 and a one-line error naming the backends
+    tried and the packages to install.
+    """
     from selfright.errors import check_positive_int, check_range
     from selfright.models import opening
-    from selfright.sim.rollout import TrialSpec, Variation, run_trials
+    from selfright.sim.rollout import run_trials
+    from selfright.trials.spec import TrialSpec, Variation
 
-    m = load_morphology(preset, morphology)
+    chosen = load_preset(preset, morphology)
+    m = chosen.morphology
     max_deg = math.degrees(m.theta_wing_max)
     symmetric = theta_wing_deg is not None
     if symmetric == (theta_left_deg is not None or theta_right_deg is not None):
@@ -520,61 +611,43 @@ def simulate(
         omegas[0],
         omegas[1],
         seed,
-        Variation.none() if no_variation else Variation(),
+        Variation.none() if no_variation else chosen.variation,
         duration_s,
     )
+    warn_mujoco_release(chosen)
     result = run_trials(m, [spec])[0]
 
-    staged: list[tuple[Path, Path]] = []
-    try:
-        if markers_csv is not None:
-            from selfright.sim.markers import (
-                marker_definition_path,
-                virtual_tracking,
-                write_virtual_tracking,
-            )
+    # The markers are written first and the rendering last, so that a machine without a
+    # working OpenGL backend still gets the metrics and the markers (then exit code 2).
+    if markers_csv is not None:
+        from selfright.sim.markers import marker_definition_path, virtual_tracking
 
-            vt = virtual_tracking(m, result, noise_std=noise, seed=seed)
-            final_def = marker_definition_path(markers_csv)
-            write_virtual_tracking(vt, _staged(markers_csv), _staged(final_def))
-            staged += [(_staged(markers_csv), markers_csv), (_staged(final_def), final_def)]
-        if video is not None or png is not None:
-            from selfright.sim import render
-
-            try:
-                if video is not None:
-                    staged.append((render.write_video(_staged(video), m, result), video))
-                if png is not None:
-                    frame = render.render_frames(m, result, [float(result.series.t[-1])])[0]
-                    staged.append((render.write_png(_staged(png), frame), png))
-            except render.RenderError as exc:
-                typer.echo(f"error: {exc}", err=True)
-                raise typer.Exit(1) from None
-        for tmp, final in staged:
-            tmp.replace(final)
-        staged = []
-    finally:
-        for tmp, _ in staged:
-            tmp.unlink(missing_ok=True)
-
+        vt = virtual_tracking(m, result, noise_std=noise, seed=seed)
+        _write_markers(vt, markers_csv)
     doc = result.metrics.to_json()
+    render_error = None
+    if video is not None or png is not None:
+        doc["gl_backend"], render_error = _write_renders(m, result, video, png)
     if json_out:
         emit_json(doc)
-        return
-    width = max(len(k) for k in doc)
-    for key, value in doc.items():
-        text = "-" if value is None else f"{value:.4g}" if isinstance(value, float) else value
-        typer.echo(f"{key:<{width}}  {text}")
-    written = [p for p in (video, png, markers_csv) if p is not None]
-    if markers_csv is not None:
-        written.append(marker_definition_path(markers_csv))
-        typer.echo(
-            f"analyse the markers with: selfright analyze --markers {markers_csv} "
-            f"--marker-def {marker_definition_path(markers_csv)} --fps {vt.fps:g} "
-            f"--t-open-start-s {vt.t_open_start:.6g} --t-open-end-s {vt.t_open_end:.6g}"
-        )
-    for p in written:
-        typer.echo(f"wrote {p}")
+    else:
+        width = max(len(k) for k in doc)
+        for key, value in doc.items():
+            text = "-" if value is None else f"{value:.4g}" if isinstance(value, float) else value
+            typer.echo(f"{key:<{width}}  {text}")
+        written = [] if render_error is not None else [p for p in (video, png) if p is not None]
+        if markers_csv is not None:
+            written += [markers_csv, marker_definition_path(markers_csv)]
+            typer.echo(
+                f"analyse the markers with: selfright analyze --markers {markers_csv} "
+                f"--marker-def {marker_definition_path(markers_csv)} --fps {vt.fps:g} "
+                f"--t-open-start-s {vt.t_open_start:.6g} --t-open-end-s {vt.t_open_end:.6g}"
+            )
+        for p in written:
+            typer.echo(f"wrote {p}")
+    if render_error is not None:
+        typer.echo(f"error: {render_error}", err=True)
+        raise typer.Exit(2)
 
 
 @app.command("export-mjcf")
@@ -946,7 +1019,7 @@ def statics(
     mu: Annotated[
         float | None, typer.Option("--mu", help="Override the wing mass ratio, in [0, 1).")
     ] = None,
-    n_arc: Annotated[int, typer.Option("--n-arc", help=_N_ARC_HELP)] = 160,
+    n_arc: Annotated[int, typer.Option("--n-arc", help=_N_ARC_HELP)] = N_ARC,
     step_deg: Annotated[float, typer.Option("--step-deg", help=_STEP_HELP)] = 0.25,
     dz_limit_deg: Annotated[float, typer.Option("--dz-limit-deg", help=_DZ_LIMIT_HELP)] = 75.0,
     plot_dir: Annotated[
@@ -1025,7 +1098,7 @@ def statics_sweep(
     mu: Annotated[
         str, typer.Option("--mu", help="Comma-separated wing mass ratios, each in [0, 1).")
     ] = "0.05,0.1,0.2,0.3,0.4,0.5",
-    n_arc: Annotated[int, typer.Option("--n-arc", help=_N_ARC_HELP)] = 160,
+    n_arc: Annotated[int, typer.Option("--n-arc", help=_N_ARC_HELP)] = N_ARC,
     step_deg: Annotated[float, typer.Option("--step-deg", help=_STEP_HELP)] = 0.25,
     dz_limit_deg: Annotated[float, typer.Option("--dz-limit-deg", help=_DZ_LIMIT_HELP)] = 75.0,
     plot_dir: Annotated[
@@ -1112,8 +1185,21 @@ def calibrate(
         ),
     ] = None,
     out: Annotated[
-        Path, typer.Option("--out", help="Folder for calibration.json (created if needed).")
+        Path,
+        typer.Option(
+            "--out",
+            help="Folder for calibration.json and the fitted preset file <preset>.toml "
+            "(created if needed).",
+        ),
     ] = Path("."),
+    out_preset: Annotated[
+        Path | None,
+        typer.Option(
+            "--out-preset",
+            help="Write the fitted preset file (TOML, docs/presets.md) here instead "
+            "(default: <out>/<preset>.toml).",
+        ),
+    ] = None,
     workers: Annotated[
         int | None,
         typer.Option("--workers", help="Threads of the batched rollout (default: the CPU count)."),
@@ -1146,11 +1232,18 @@ def calibrate(
     n = check_positive_int("--workers", n, lo=1, hi=256)
     if out.exists() and not out.is_dir():
         raise InputError(f"--out must be a folder, but {out} is an existing file")
+    preset_file = _output_file("--out-preset", out_preset, ".toml")
+    preset_file = out / f"{calibration.PRESET}.toml" if preset_file is None else preset_file
     result = calibration.calibrate(seed=seed, n_threads=n, progress=not json_out, **settings)
     doc = result.to_dict()
     out.mkdir(parents=True, exist_ok=True)
     text = json.dumps(_jsonable(doc), indent=2, allow_nan=False) + "\n"
     write_atomic(out / "calibration.json", text)
+    header = [
+        f"{result.morphology.name} as fitted by `selfright calibrate` (seed {seed}); "
+        "calibration.json has the observations and the design."
+    ]
+    preset_registry.write(result.to_preset(), preset_file, header=header)
     if json_out:
         sys.stdout.write(text)
         return
@@ -1158,8 +1251,8 @@ def calibrate(
     typer.echo(calibration.format_table(checks))
     typer.echo(
         f"criterion {result.criterion:.4g} (misfit {result.fit.misfit:.4g}; at the "
-        f"start {result.start.misfit:.4g}); wrote {out / 'calibration.json'} "
-        f"({result.wall_time:.1f} s)"
+        f"start {result.start.misfit:.4g}); wrote {out / 'calibration.json'} and "
+        f"{preset_file} ({result.wall_time:.1f} s)"
     )
 
 

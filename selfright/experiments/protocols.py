@@ -32,17 +32,18 @@ import json
 import math
 import numbers
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import ClassVar
 
 import mujoco
 
+from selfright import presets
 from selfright.errors import InputError, check_choice, check_positive_int
 from selfright.geometry.morphology import Morphology, to_toml_dict
 from selfright.models.opening import actuation_time, asymmetric_speeds
 from selfright.sim.model import model_hash
-from selfright.sim.rollout import TrialSpec, Variation
+from selfright.trials.spec import TrialSpec, Variation
 
 DEG = math.pi / 180.0
 
@@ -69,6 +70,7 @@ RESULT_MODULES = (
     "selfright.sim.model",
     "selfright.models.opening",
     "selfright.sim.rollout",
+    "selfright.trials.spec",
 )
 """The modules whose code computes a trial's result."""
 
@@ -87,8 +89,8 @@ CODE_DIGEST = _source_digest()
 are never mixed with these (the fingerprint and the Dask workers' check carry it)."""
 
 
-def _default_variation() -> Variation:
-    return Variation()
+def _default_variation(morphology: Morphology) -> Variation:
+    return presets.default_variation(morphology)
 
 
 @dataclass(frozen=True)
@@ -174,10 +176,12 @@ class ExperimentConfig:
     def _check_common(self) -> None:
         if not isinstance(self.morphology, Morphology):
             raise InputError("morphology must be a selfright Morphology")
+        if self.variation is None:  # the preset's own (selfright.presets.default_variation)
+            object.__setattr__(self, "variation", _default_variation(self.morphology))
         check_positive_int("trials_per_cell", self.trials_per_cell, lo=1)
         check_positive_int("root_seed", self.root_seed, lo=0)
         if not isinstance(self.variation, Variation):
-            raise InputError("variation must be a selfright.sim.rollout.Variation")
+            raise InputError("variation must be a selfright.trials.spec.Variation")
         if (
             isinstance(self.hold, bool)
             or not isinstance(self.hold, numbers.Real)
@@ -201,7 +205,7 @@ class SymmetricConfig(ExperimentConfig):
     omega_wing: tuple[float, ...] = SYMMETRIC_OMEGA_WING  # rad/s
     trials_per_cell: int = 3  # -
     root_seed: int = 0  # -
-    variation: Variation = field(default_factory=_default_variation)
+    variation: Variation = None  # type: ignore[assignment]  # None: the preset's own
     hold: float = HOLD  # s, simulated time after the opening ends, at most
 
     def __post_init__(self) -> None:
@@ -217,7 +221,7 @@ class SymmetricConfig(ExperimentConfig):
 
     def cells(self) -> tuple[Cell, ...]:
         """The cells, theta_wing outer and omega_wing inner."""
-        out = []
+        out: list[Cell] = []
         for theta in self.theta_wing:
             for omega in self.omega_wing:
                 out.append(
@@ -250,7 +254,7 @@ class AsymmetricConfig(ExperimentConfig):
     theta_right: tuple[float, ...] = ASYMMETRIC_THETA  # rad
     trials_per_cell: int = ASYMMETRIC_TRIALS  # -
     root_seed: int = 0  # -
-    variation: Variation = field(default_factory=_default_variation)
+    variation: Variation = None  # type: ignore[assignment]  # None: the preset's own
     hold: float = HOLD  # s, simulated time after the opening ends, at most
 
     def __post_init__(self) -> None:
@@ -264,7 +268,7 @@ class AsymmetricConfig(ExperimentConfig):
 
     def cells(self) -> tuple[Cell, ...]:
         """The cells, theta_left outer and theta_right inner."""
-        out = []
+        out: list[Cell] = []
         for tl in self.theta_left:
             for tr in self.theta_right:
                 wl, wr = asymmetric_speeds(tl, tr)
@@ -406,7 +410,8 @@ def symmetric(
     """The symmetric protocol for ``morphology`` (SPEC 8).
 
     Defaults: the study's grid, 3 trials per cell (1 for ``robot-100g``), root seed 0, the
-    simulation's default variation, :data:`HOLD`. Grids are in rad and rad/s.
+    variation of the preset the morphology is named after
+    (:func:`selfright.presets.default_variation`), :data:`HOLD`. Grids are in rad and rad/s.
     """
     trials = (
         SYMMETRIC_TRIALS.get(morphology.name, 3) if trials_per_cell is None else trials_per_cell
@@ -417,7 +422,7 @@ def symmetric(
         omega_wing=SYMMETRIC_OMEGA_WING if omega_wing is None else tuple(omega_wing),
         trials_per_cell=trials,
         root_seed=root_seed,
-        variation=_default_variation() if variation is None else variation,
+        variation=_default_variation(morphology) if variation is None else variation,
         hold=hold,
     )
 
@@ -435,7 +440,8 @@ def asymmetric(
     """The asymmetric protocol for ``morphology`` (SPEC 8); the study used ``robot-100g``.
 
     Defaults: theta_L, theta_R in 25..70 deg, 10 trials per cell, root seed 0, the simulation's
-    default variation, :data:`HOLD`. Grids are in rad.
+    variation of the preset the morphology is named after
+    (:func:`selfright.presets.default_variation`), :data:`HOLD`. Grids are in rad.
     """
     return AsymmetricConfig(
         morphology=morphology,
@@ -443,7 +449,7 @@ def asymmetric(
         theta_right=ASYMMETRIC_THETA if theta_right is None else tuple(theta_right),
         trials_per_cell=ASYMMETRIC_TRIALS if trials_per_cell is None else trials_per_cell,
         root_seed=root_seed,
-        variation=_default_variation() if variation is None else variation,
+        variation=_default_variation(morphology) if variation is None else variation,
         hold=hold,
     )
 

@@ -164,7 +164,12 @@ class DaskRunner:
     def __enter__(self) -> DaskRunner:
         import logging
 
-        from distributed import Client, LocalCluster
+        try:
+            from distributed import Client, LocalCluster
+        except ModuleNotFoundError:
+            raise InputError(
+                "Dask sweeps need the 'dask' extra: pip install 'selfright[dask]'"
+            ) from None
 
         if self.local_workers is not None:
             self._cluster = LocalCluster(

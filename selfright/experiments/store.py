@@ -29,6 +29,7 @@ import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pyarrow as pa
@@ -243,7 +244,7 @@ class ResultsStore:
     def append(self, rows: Sequence[Mapping[str, object]]) -> Path:
         """Persist finished trials as the next part file (whole or not at all)."""
         parts = self._part_files()
-        index = 1 + max((int(_PART.match(p.name).group(1)) for p in parts), default=-1)
+        index = 1 + max((int(p.stem.removeprefix("part-")) for p in parts), default=-1)
         path = self.parts_dir / f"part-{index:04d}.parquet"
         with staged(path) as tmp:
             pq.write_table(rows_to_table(rows), tmp)
@@ -258,7 +259,7 @@ class ResultsStore:
         tables = self._tables()
         table = pa.concat_tables(tables) if tables else rows_to_table([])
         keys = table.column("trial_key").to_pylist()
-        first = {}
+        first: dict[str, int] = {}
         for i, k in enumerate(keys):
             first.setdefault(k, i)
         table = table.take(sorted(first.values()))
@@ -414,12 +415,12 @@ class SweepSummary:
         }
 
     @classmethod
-    def from_dict(cls, doc: Mapping[str, object]) -> SweepSummary:
-        """Inverse of :meth:`to_dict`."""
-        json_keys = list(doc["grid_keys"])  # type: ignore[call-overload]
+    def from_dict(cls, doc: Mapping[str, Any]) -> SweepSummary:
+        """Inverse of :meth:`to_dict` (``doc`` as parsed from JSON)."""
+        json_keys = list(doc["grid_keys"])
         names = tuple(k.rsplit("_deg", 1)[0] for k in json_keys)
         cells = []
-        for d in doc["cells"]:  # type: ignore[union-attr]
+        for d in doc["cells"]:
             beta = d["beta_mean_deg"]
             cells.append(
                 CellSummary(
@@ -437,10 +438,10 @@ class SweepSummary:
         return cls(
             experiment=str(doc["experiment"]),
             preset=str(doc["preset"]),
-            trials_per_cell=int(doc["trials_per_cell"]),  # type: ignore[arg-type]
+            trials_per_cell=int(doc["trials_per_cell"]),
             grid_keys=names,
             cells=tuple(cells),
-        )  # type: ignore[arg-type]
+        )
 
 
 _FLOAT_FIELDS = ("p_right", "t_right_mean", "t_right_sd", "t_rise_mean", "t_fall_mean", "beta_mean")

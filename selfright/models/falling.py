@@ -7,8 +7,10 @@ pivot at the front edge of the wings,
 
     \\dot\\omega = k \\sin\\theta, \\qquad k = \\frac{m g L_{pivot}}{I_{pitch} + m L_{pivot}^2},
 
-with theta measured from vertical (0) toward upright (90 deg). The falling time t_fall runs from
-(theta0, omega0) to theta = 90 deg. Energy conservation gives
+with theta measured from vertical (0) toward upright (90 deg): the planar theta_body itself on
+[0, 90] deg (:func:`selfright.geometry.orientation.falling_angle_from_theta_body`, and
+docs/conventions.md). The falling time t_fall runs from (theta0, omega0) to theta = 90 deg.
+Energy conservation gives
 ``omega^2 = omega0^2 + 2 k (cos theta0 - cos theta)``, hence the exact quadrature
 
 .. math::
@@ -49,7 +51,8 @@ from selfright.errors import (
     check_positive_int,
     check_range,
 )
-from selfright.geometry.morphology import G, Morphology, wing_mass_properties, wing_pose
+from selfright.geometry.morphology import G, Morphology
+from selfright.geometry.shape import wing_mass_properties, wing_pose
 from selfright.models.opening import RAMP_FRACTION, trapezoid_timing
 
 METHODS = ("euler", "accurate", "exact")
@@ -570,13 +573,13 @@ def opening_power(
       the two ramps together ``ramp_fraction * T``, cruise speed
       ``omega_peak = omega / (1 - ramp_fraction / 2)``, so the average speed is ``omega``.
     * Inertia: each wing is the morphology's thin shell (its mass properties from
-      :func:`~selfright.morphology.wing_mass_properties`), turning about its fixed pivot with the
+      :func:`~selfright.geometry.shape.wing_mass_properties`), turning about its fixed pivot with the
       coupled roll; the body is held still, so the reaction on the body and the body's own
       motion are ignored. The kinetic energy at the end of the acceleration ramp
       (:func:`wing_kinetic_energy`) is supplied during the ramp (``t_accel = ramp_fraction T / 2``).
     * Lift: the robot starts upside down and its resting state is followed quasi-statically as
       the wings open (:func:`selfright.landscape.overturned_track` at ``n_steps`` + 1 wing
-      angles, CoM from :func:`~selfright.morphology.total_com`). Every rise of the resting CoM
+      angles, CoM from :func:`~selfright.geometry.shape.total_com`). Every rise of the resting CoM
       is work the servos do; drops (falling to another resting state) return nothing.
     * Dissipation (friction, servo losses) and the wings' weight moment about the hinge, which
       is part of the lift, are not counted separately.

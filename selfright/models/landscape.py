@@ -100,7 +100,16 @@ from scipy.optimize import minimize_scalar
 from scipy.spatial import ConvexHull, QhullError
 
 from selfright.errors import InputError, check_finite_array, check_positive_int, check_range
-from selfright.geometry.morphology import G, Morphology, shape_points, total_com
+from selfright.geometry.morphology import G, Morphology
+from selfright.geometry.orientation import (
+    UPSIDE_DOWN,
+    heading,
+    pitch_roll_matrix,
+    rodrigues,
+    up_direction,
+    wrap_angle,
+)
+from selfright.geometry.shape import N_PHI, N_PSI, shape_points, total_com
 
 DEG = math.pi / 180.0
 
@@ -153,11 +162,7 @@ def heading_rotation(beta: float, t: np.ndarray) -> np.ndarray:
     """
     t = np.atleast_1d(np.asarray(t, dtype=float))
     u = np.array([math.cos(beta / 2.0), math.sin(beta / 2.0), 0.0])
-    K = np.array([[0.0, -u[2], u[1]], [u[2], 0.0, -u[0]], [-u[1], u[0], 0.0]])
-    s, cs = np.sin(t)[:, None, None], np.cos(t)[:, None, None]
-    Ru = np.eye(3) + s * K + (1.0 - cs) * (K @ K)
-    R0 = np.diag([1.0, -1.0, -1.0])
-    return Ru @ R0
+    return rodrigues(u, np.sin(t), np.cos(t)) @ UPSIDE_DOWN
 
 
 def _check_semi_axes(a: float, b: float, c: float) -> tuple[float, float, float]:
@@ -302,13 +307,14 @@ def point_shape(
 
 
 def robot_shape(
-    m: Morphology, theta_L: float, theta_R: float, n_psi: int = 24, n_phi: int = 12
+    m: Morphology, theta_L: float, theta_R: float, n_psi: int = N_PSI, n_phi: int = N_PHI
 ) -> Shape:
     """The robot at wing angles ``theta_L``, ``theta_R`` (rad) as a :class:`Shape` (SPEC 5b).
 
-    The points are :func:`~selfright.morphology.shape_points` (body box and both wing shells,
-    ``n_psi`` x ``n_phi`` samples each), the CoM :func:`~selfright.morphology.total_com`.
-    Wing angles must lie in [0, theta_wing_max].
+    The points are :func:`~selfright.geometry.shape.shape_points` (body box and both wing
+    shells, ``n_psi`` x ``n_phi`` samples each; by default the simulation's own sampling, so
+    that the landscape's hull is the simulated robot's collision hull), the CoM
+    :func:`~selfright.geometry.shape.total_com`. Wing angles must lie in [0, theta_wing_max].
     """
     for name, th in (("theta_L", theta_L), ("theta_R", theta_R)):
         check_range(name, th, 0.0, m.theta_wing_max, unit="rad")
@@ -349,16 +355,6 @@ def ellipsoid_shape(
 
 # ---------------------------------------------------------------------------------------------
 # 5b: the landscape
-
-
-def up_direction(pitch: np.ndarray, roll: np.ndarray) -> np.ndarray:
-    """World-up direction in the body frame, ``n = (-sin p, cos p sin r, cos p cos r)``.
-
-    ``pitch`` and ``roll`` (rad) broadcast together; the result has their shape + (3,).
-    """
-    p, r = np.broadcast_arrays(np.asarray(pitch, dtype=float), np.asarray(roll, dtype=float))
-    cp = np.cos(p)
-    return np.stack([-np.sin(p), cp * np.sin(r), cp * np.cos(r)], axis=-1)
 
 
 def com_height(shape: Shape, pitch: np.ndarray, roll: np.ndarray) -> np.ndarray:
@@ -662,33 +658,19 @@ def _descent_line(step: np.ndarray, cell: int) -> list[int]:
 
 def _heading_change(up: np.ndarray, start_pitch: float, start_roll: float) -> float:
     """Heading change (rad, [0, pi]) along up directions ``up`` (shape (q, 3)), no spin."""
-    cp, sp, cr, sr = (
-        math.cos(start_pitch),
-        math.sin(start_pitch),
-        math.cos(start_roll),
-        math.sin(start_roll),
-    )
-    Ry = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])
-    Rx = np.array([[1.0, 0.0, 0.0], [0.0, cr, -sr], [0.0, sr, cr]])
-    R = Ry @ Rx
-    h0 = math.atan2(R[1, 0], R[0, 0])
+    R = pitch_roll_matrix(start_pitch, start_roll)
+    h0 = float(heading(R, undefined_below=0.0))
     if len(up) > 1:
         a, b = up[:-1], up[1:]
         axis = np.cross(b, a)  # the rotation taking b to a, about a horizontal axis
         s = np.linalg.norm(axis, axis=1)
         c = np.einsum("ij,ij->i", a, b)
         keep = s > 1e-15
-        k = axis[keep] / s[keep, None]
-        s, c = s[keep], c[keep]
-        K = np.zeros((k.shape[0], 3, 3))
-        K[:, 0, 1], K[:, 0, 2], K[:, 1, 2] = -k[:, 2], k[:, 1], -k[:, 0]
-        K[:, 1, 0], K[:, 2, 0], K[:, 2, 1] = k[:, 2], -k[:, 1], k[:, 0]
-        Q = np.eye(3) + s[:, None, None] * K + (1.0 - c)[:, None, None] * (K @ K)
+        Q = rodrigues(axis[keep] / s[keep, None], s[keep], c[keep])
         for q in Q:
             R = R @ q
-    h1 = math.atan2(R[1, 0], R[0, 0])
-    d = (h1 - h0 + math.pi) % (2.0 * math.pi) - math.pi
-    return abs(d)
+    h1 = float(heading(R, undefined_below=0.0))
+    return abs(wrap_angle(h1 - h0))
 
 
 @lru_cache(maxsize=8)

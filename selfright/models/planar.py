@@ -1,6 +1,6 @@
 """Planar quasi-static analysis of self-righting (SPEC 3, Kessens' framework).
 
-The robot is its sagittal section (:func:`selfright.morphology.sagittal_section`): the body
+The robot is its sagittal section (:func:`selfright.geometry.shape.sagittal_section`): the body
 rectangle and both wings as one rigid truncated half-ellipse that rotates about the hinge by
 theta_wing. Relative to the hinge a wing point moves as
 
@@ -64,6 +64,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
+from typing import NotRequired, TypedDict
 
 import numpy as np
 
@@ -73,14 +74,14 @@ from selfright.errors import (
     check_positive_int,
     check_range,
 )
-from selfright.geometry.morphology import Morphology, SagittalSection, sagittal_section
+from selfright.geometry.morphology import Morphology
+from selfright.geometry.orientation import sagittal_up, theta_body_from_sagittal_up
+from selfright.geometry.shape import N_ARC, SagittalSection, sagittal_section
 
 DEG = math.pi / 180.0
 
-DEFAULT_N_ARC = 160
-"""Arc samples of the wing outline. theta_req moves by at most one 0.25 deg grid step when it
-doubles, over every cell of the Fig. 9 sweep and every preset (tested); at 128 some cells move
-by 0.5 deg."""
+DEFAULT_N_ARC = N_ARC
+"""Arc samples of the wing outline (:data:`selfright.geometry.shape.N_ARC`, 160)."""
 DEFAULT_STEP = 0.25 * DEG
 """Wing-angle step of the analysis (rad)."""
 DEFAULT_END = 180.0 * DEG
@@ -530,7 +531,7 @@ def com_height(points: object, com: object, theta_body: object) -> np.ndarray:
         raise InputError("com must have 2 components (x, z) in m")
     th = check_finite_array("theta_body", theta_body, unit="rad")
     v = c - p
-    u = np.stack([-np.cos(th), np.sin(th)], axis=-1)
+    u = sagittal_up(th)
     return (u @ v.T).max(axis=-1)
 
 
@@ -940,7 +941,8 @@ def _edge_frame(
     e2 = ex * ex + ez * ez
     e2 = np.where(e2 > 0.0, e2, 1.0)
     el = np.sqrt(e2)
-    return ex, ez, e2, ez / el, -ex / el, np.arctan2(ex, ez)
+    # u = -n is along (-ez, ex); its theta_body is atan2(ex, ez) (the double negation is exact).
+    return ex, ez, e2, ez / el, -ex / el, theta_body_from_sagittal_up(-ez, ex)
 
 
 def _com_segment(com: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -1098,6 +1100,20 @@ def _pack(
     return ok, packed
 
 
+class _Solution(TypedDict):
+    """What :func:`_solve` returns: curves (G, K, T), scalars (G, K), states and paths."""
+
+    z_overturn: np.ndarray
+    z_right: np.ndarray
+    z_req: np.ndarray
+    dz: np.ndarray
+    theta_req: np.ndarray
+    dz_min: np.ndarray
+    dz_shell: np.ndarray
+    states: NotRequired[list[StableStates]]
+    path: NotRequired[list[QuasiStaticPath]]
+
+
 def _solve(
     geom: _Geometry,
     masses: _Masses,
@@ -1106,7 +1122,7 @@ def _solve(
     keep_states: bool,
     progress: bool = False,
     chunk: int = _GEOMETRY_CHUNK,
-) -> dict[str, object]:
+) -> _Solution:
     """Stable states, paths, curves and scalars of G geometries x K mass distributions.
 
     Returns arrays of shape (G, K, T) for the curves, (G, K) for the scalars and, with
@@ -1184,7 +1200,8 @@ def _solve(
     pk = np.flatnonzero(is_peak)  # into the (n_vertices, K) arrays, flat
     pk_vx, pk_vz = vx.ravel()[pk], vz.ravel()[pk]
     pk_theta = np.zeros(vx.shape)
-    pk_theta.ravel()[pk] = pk_theta_sel = np.arctan2(pk_vz, -pk_vx)  # balance angle
+    # The balance angle: theta_body with the world-up direction along v = c - p.
+    pk_theta.ravel()[pk] = pk_theta_sel = theta_body_from_sagittal_up(pk_vx, pk_vz)
     _, packed = _pack(rows, is_peak, B, {"theta": pk_theta})
     th_p = by_config(packed["theta"])
 
@@ -1239,7 +1256,7 @@ def _solve(
     inside = np.mod(pk_theta_sel - at_peaks(p_theta), _TWO_PI) <= at_peaks(span)
     value = np.full(vx.shape, -np.inf)
     value.ravel()[pk[inside]] = np.hypot(pk_vx[inside], pk_vz[inside])
-    peak = np.full((B, K), -np.inf)
+    peak: np.ndarray = np.full((B, K), -np.inf)
     if rows.size:
         starts = np.flatnonzero(np.r_[True, rows[1:] != rows[:-1]])
         peak[rows[starts]] = np.maximum.reduceat(value, starts, axis=0)
@@ -1252,7 +1269,7 @@ def _solve(
     first = np.argmax(righted, axis=-1)
     theta_req = np.where(righted.any(axis=-1), theta[first], np.nan)
     limited = theta <= dz_limit + TOL_ANGLE
-    out: dict[str, object] = {
+    out: _Solution = {
         "z_overturn": z_over,
         "z_right": z_right,
         "z_req": z_req,

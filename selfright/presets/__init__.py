@@ -1,147 +1,404 @@
-"""The preset registry (SPEC 2): every default of the toolkit is defined here, once.
+"""The preset registry: named robots and animals, each one TOML file in this package.
 
-Each value is stored with its provenance:
+A preset file ``selfright/presets/<name>.toml`` (docs/presets.md) is a morphology file
+(docs/morphology.md: the morphology at the top level, the unit in every key name) with three
+tables more:
 
-* ``study``: given by Li, Kessens, Fearing & Full (2017);
-* ``assumed``: chosen here where the study is silent (SPEC 2's starting values included);
-* ``fitted``: calibrated to the physical robot's observed behaviour (SPEC 8).
+* ``[variation]``: the robot's trial-to-trial variation (docs/simulation.md), SI units in the
+  key names (:data:`selfright.trials.spec.VARIATION_TOML_KEYS`);
+* ``[calibration]``: for a preset with fitted values, ``mujoco_version``, the MuJoCo release it
+  was calibrated with, and ``note``, what the fit was made on;
+* ``[provenance]`` and ``[provenance.variation]``: where each value comes from, by key:
 
-Values are SI (m, kg, rad); comments give the unit.
+  - ``study``: given by Li, Kessens, Fearing & Full (2017);
+  - ``assumed``: chosen where the study is silent (the starting values of the calibration
+    included);
+  - ``fitted``: calibrated to the physical robot's observations (``selfright calibrate``).
+
+  A key that the morphology leaves out (``inertia_body_kg_m2``, for example) has a provenance
+  too: it is that of the default used in its place.
+
+:func:`read` reads such a file, or a plain morphology file: without a ``[variation]`` table it
+takes the assumed starting values :data:`ASSUMED_VARIATION`. :func:`to_toml` writes one;
+``selfright calibrate`` writes its result this way.
 """
 
 from __future__ import annotations
 
-import math
-from collections.abc import Callable
+import json
+import textwrap
+import tomllib
+import warnings
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field, fields
+from functools import cache
+from importlib import resources
+from pathlib import Path
 
-from selfright.errors import check_choice
-from selfright.geometry.morphology import Morphology
+from selfright.errors import InputError, check_choice
+from selfright.geometry.morphology import _TOML_KEYS, Morphology, from_toml_dict, to_toml_dict
+from selfright.trials.spec import (
+    DEG,
+    VARIATION_TOML_KEYS,
+    Variation,
+    variation_from_toml_dict,
+    variation_to_toml_dict,
+)
 
 Source = str  # "study" | "assumed" | "fitted"
-Entry = tuple[object, Source]
 
-DEG = math.pi / 180.0
+SOURCES: tuple[Source, ...] = ("study", "assumed", "fitted")
+"""The provenances a value can have (module docstring)."""
 
-_ROBOT_83G: dict[str, Entry] = {
-    "name": ("robot-83g", "study"),
-    "m_total": (0.083, "study"),  # kg, total mass
-    "mu": (0.020 / 0.083, "study"),  # -, 20 g of wings out of 83 g (mu = 0.24)
-    "l_body": (0.080, "assumed"),  # m, body box fits inside the shell
-    "w_body": (0.045, "assumed"),  # m
-    "h_body": (0.025, "assumed"),  # m
-    "L": (0.18, "study"),  # m, shell ellipsoid length
-    "W": (0.13, "study"),  # m, shell ellipsoid width
-    "eps": (0.17, "study"),  # -, shell height about 3 cm / L
-    "D": (0.13, "study"),  # m, rear vertex 13 cm behind the front
-    "z_rim": (0.0, "assumed"),  # m
-    # Fitted (SPEC 8) to the physical robot's observations of the symmetric protocol (P_right
-    # never at <= 40 deg and always at >= 60 deg, the speed-dependent boundary, the trends of
-    # t_right, t_rise and t_fall, start and end postures, SD of t_right < 0.1 s, servo
-    # tracking) by `selfright calibrate` (selfright.calibrate: weighted per-observation
-    # penalties plus a pull toward SPEC 2's starting values; starting point + scrambled Sobol
-    # design + shrinking-box Sobol refinement, budget 192 evaluations of 35 cells x 2 trials,
-    # seed 0). SPEC 2's starting values: x_hinge 0.5 cm, z_hinge 2.5 cm, roll_per_pitch 1,
-    # roll_axis_y 0, com_body (-3.5, 0, 1.25) cm, friction 0.8, servo 2 N m/rad, 0.02 N m s/rad,
-    # 0.25 N m.
-    "x_hinge": (0.0068187774657271815, "fitted"),  # m, 0.68 cm ahead of the body's front face
-    "z_hinge": (0.02888725813217461, "fitted"),  # m, 0.39 cm above the body's top
-    "theta_wing_max": (75.0 * DEG, "study"),  # rad
-    "roll_per_pitch": (0.9283849293738603, "fitted"),  # -, roll slightly less than pitch
-    "roll_axis_y": (0.017507953617721797, "fitted"),  # m, roll pivots near the body's side
-    # m; 2 cm behind the box centre: the start posture near -80 deg pulls it back.
-    "com_body": ((-0.05999392256978899, 0.0, 0.0082212663278915), "fitted"),
-    "inertia_body": (None, "assumed"),  # kg m^2, None: uniform box
-    "L_pivot": (0.08, "study"),  # m, measured on the robot
-    "I_pitch": (1.1e-4, "study"),  # kg m^2, measured on the robot
-    "friction": (0.6497467220574618, "fitted"),  # -, sliding friction on rigid flat ground
-    "servo_kp": (1.8764085505157713, "fitted"),  # N m/rad, small hobby servo
-    "servo_damping": (0.02780026159137488, "fitted"),  # N m s/rad
-    "servo_torque_max": (0.30746301561594014, "fitted"),  # N m, about 3.1 kg cm
-}
+NAMES: tuple[str, ...] = ("robot-83g", "robot-100g", "study-planar-robot", "cockroach")
+"""The presets, in the order the CLI lists them; each is the file ``<name>.toml`` here."""
 
-# Shares robot-83g's table, its fitted values included (SPEC 2): only the added mass differs.
-_ROBOT_100G: dict[str, Entry] = {
-    **_ROBOT_83G,
-    "name": ("robot-100g", "study"),
-    "m_total": (0.100, "study"),  # kg, 17 g added to the body at its CoM
-    "mu": (0.020 / 0.100, "study"),  # -, mu = 0.20
-}
+ASSUMED_VARIATION = Variation(
+    pitch=2.0 * DEG,  # rad
+    roll=2.0 * DEG,  # rad
+    yaw=5.0 * DEG,  # rad
+    friction_scale=0.1,  # -
+    delay=0.02,  # s
+    speed_scale=0.05,  # -
+)
+"""The assumed starting values of the trial-to-trial variation (docs/simulation.md): 2, 2 and
+5 deg of initial pitch, roll and yaw, 10 % friction, a servo delay of up to 0.02 s and 5 % servo
+speed. A morphology file without a ``[variation]`` table gets them; the presets without fitted
+values (``study-planar-robot``, ``cockroach``) state them in their files."""
 
-_STUDY_PLANAR_ROBOT: dict[str, Entry] = {
-    "name": ("study-planar-robot", "study"),
-    "m_total": (0.100, "study"),  # kg
-    "mu": (0.20, "study"),  # -
-    "l_body": (0.10, "assumed"),  # m, body rectangle 10 x 2.5 cm
-    "w_body": (0.045, "assumed"),  # m, only used in 3D
-    "h_body": (0.025, "assumed"),  # m
-    "L": (0.18, "study"),  # m
-    "W": (0.13, "assumed"),  # m, as the robot; only the thin-shell CoM depends on it
-    "eps": (0.17, "study"),  # -
-    "D": (0.13, "study"),  # m
-    "z_rim": (0.0, "assumed"),  # m
-    "x_hinge": (0.0, "assumed"),  # m, mid-height of the body's front face
-    "z_hinge": (0.0125, "assumed"),  # m
-    "theta_wing_max": (180.0 * DEG, "assumed"),  # rad, the planar analysis explores all openings
-    "roll_per_pitch": (0.0, "assumed"),  # -, no roll
-    "roll_axis_y": (0.0, "assumed"),  # m
-    "com_body": (None, "assumed"),  # m, None: rectangle centre
-    "inertia_body": (None, "assumed"),  # kg m^2, None: uniform box
-    "L_pivot": (0.08, "study"),  # m, the robot's measured value
-    "I_pitch": (1.1e-4, "study"),  # kg m^2, the robot's measured value
-    "friction": (0.8, "assumed"),  # -
-    "servo_kp": (2.0, "assumed"),  # N m/rad
-    "servo_damping": (0.02, "assumed"),  # N m s/rad
-    "servo_torque_max": (0.25, "assumed"),  # N m
-}
-
-# The discoid cockroach: the study's normalised idealisation (same proportions as
-# study-planar-robot) at an assumed animal size of L = 5 cm and 2.6 g.
-_S = 0.05 / 0.18
-_COCKROACH: dict[str, Entry] = {
-    **_STUDY_PLANAR_ROBOT,
-    "name": ("cockroach", "study"),
-    "m_total": (0.0026, "assumed"),  # kg, adult Blaberus discoidalis
-    "mu": (0.05, "study"),  # -
-    "l_body": (0.10 * _S, "assumed"),  # m
-    "w_body": (0.045 * _S, "assumed"),  # m
-    "h_body": (0.025 * _S, "assumed"),  # m
-    "L": (0.05, "assumed"),  # m
-    "W": (0.13 * _S, "assumed"),  # m
-    "eps": (0.08, "study"),  # -
-    "D": (0.13 * _S, "assumed"),  # m
-    "z_hinge": (0.0125 * _S, "assumed"),  # m
-    "theta_wing_max": (90.0 * DEG, "study"),  # rad, maximum wing opening about 90 deg
-    "L_pivot": (None, "assumed"),  # m, not measured for the animal
-    "I_pitch": (None, "assumed"),  # kg m^2, not measured for the animal
-}
-
-_TABLES: dict[str, dict[str, Entry]] = {
-    "robot-83g": _ROBOT_83G,
-    "robot-100g": _ROBOT_100G,
-    "study-planar-robot": _STUDY_PLANAR_ROBOT,
-    "cockroach": _COCKROACH,
-}
+_MORPHOLOGY_KEYS = {"name": "name", **{key: name for name, (key, _) in _TOML_KEYS.items()}}
+_VARIATION_FIELDS = {key: name for name, key in VARIATION_TOML_KEYS.items()}
+_CALIBRATION_KEYS = ("mujoco_version", "note")
 
 
-def _constructor(table: dict[str, Entry]) -> Callable[[], Morphology]:
-    def build() -> Morphology:
-        return Morphology(**{k: v for k, (v, _) in table.items()})  # type: ignore[arg-type]
+@dataclass(frozen=True)
+class Preset:
+    """A preset, or a morphology file, as read (module docstring).
 
-    build.__doc__ = f"The ``{table['name'][0]}`` preset (SPEC 2)."
-    return build
+    Attributes
+    ----------
+    morphology : Morphology
+        SI values.
+    variation : Variation
+        The trial-to-trial variation (SI), :data:`ASSUMED_VARIATION` where the file gives none.
+    provenance : mapping of str to str
+        Source (:data:`SOURCES`) of each :class:`Morphology` field, by field name; a file may
+        leave some out.
+    variation_provenance : mapping of str to str
+        Source of each :class:`~selfright.trials.spec.Variation` field, by field name.
+    mujoco_version : str or None
+        The MuJoCo release the fitted values were calibrated with; None if nothing is fitted.
+    note : str
+        What the calibration was made on ("" if nothing is fitted).
+    """
+
+    morphology: Morphology
+    variation: Variation
+    provenance: Mapping[str, Source] = field(default_factory=dict, hash=False)
+    variation_provenance: Mapping[str, Source] = field(default_factory=dict, hash=False)
+    mujoco_version: str | None = None
+    note: str = ""
+
+    @property
+    def name(self) -> str:
+        """The morphology's name."""
+        return self.morphology.name
 
 
-PRESETS: dict[str, Callable[[], Morphology]] = {k: _constructor(t) for k, t in _TABLES.items()}
-"""Named constructors of the presets, the CLI's ``--preset`` choices."""
+# ---------------------------------------------------------------------------------------------
+# Reading
+
+
+def _table(doc: dict[str, object], key: str, source: str) -> dict[str, object] | None:
+    value = doc.pop(key, None)
+    if value is not None and not isinstance(value, dict):
+        raise InputError(f"{source}: {key} must be a table ([{key}])")
+    return value
+
+
+def _sources(
+    table: Mapping[str, object], names: Mapping[str, str], where: str, source: str
+) -> dict[str, Source]:
+    out = {}
+    for key, src in table.items():
+        if key not in names:
+            raise InputError(
+                f"{source}: unknown key {key!r} in [{where}]; valid keys: " + ", ".join(names)
+            )
+        if src not in SOURCES:
+            raise InputError(
+                f"{source}: [{where}] {key} must be one of {', '.join(SOURCES)}, got {src!r}"
+            )
+        out[names[key]] = str(src)
+    return out
+
+
+def _calibration(table: Mapping[str, object] | None, source: str) -> tuple[str | None, str]:
+    table = {} if table is None else table
+    for key, value in table.items():
+        if key not in _CALIBRATION_KEYS:
+            raise InputError(
+                f"{source}: unknown key {key!r} in [calibration]; valid keys: "
+                + ", ".join(_CALIBRATION_KEYS)
+            )
+        if not isinstance(value, str) or not value:
+            raise InputError(f"{source}: [calibration] {key} must be a non-empty string")
+    version = table.get("mujoco_version")
+    return (None if version is None else str(version)), str(table.get("note", ""))
+
+
+def _check_complete(p: Preset, variation_keys: set[str], source: str) -> None:
+    """A packaged preset gives its whole variation and every value's provenance."""
+    morph_key = {name: key for key, name in _MORPHOLOGY_KEYS.items()}
+    missing = [f"variation.{k}" for f, k in VARIATION_TOML_KEYS.items() if f not in variation_keys]
+    missing += [
+        f"provenance.{morph_key[f.name]}" for f in fields(Morphology) if f.name not in p.provenance
+    ]
+    missing += [
+        f"provenance.variation.{k}"
+        for f, k in VARIATION_TOML_KEYS.items()
+        if f not in p.variation_provenance
+    ]
+    if missing:
+        raise InputError(f"{source}: a preset file must give {missing[0]}")
+    fitted = "fitted" in (*p.provenance.values(), *p.variation_provenance.values())
+    if fitted and p.mujoco_version is None:
+        raise InputError(f"{source}: fitted values need [calibration] mujoco_version")
+
+
+def from_toml_document(
+    doc: Mapping[str, object], source: str = "morphology file", *, complete: bool = False
+) -> Preset:
+    """Build and validate a preset from a parsed preset or morphology file.
+
+    Parameters
+    ----------
+    doc : mapping
+        The file's TOML document (module docstring).
+    source : str
+        Names the file in error messages.
+    complete : bool
+        Require what a packaged preset gives: the whole ``[variation]`` table, the provenance of
+        every value, and ``[calibration] mujoco_version`` if any value is fitted.
+
+    Raises
+    ------
+    InputError
+        On an unknown key or table, a value out of range, or a missing value.
+    """
+    rest = dict(doc)
+    var_table = _table(rest, "variation", source)
+    calibration = _table(rest, "calibration", source)
+    prov_table = dict(_table(rest, "provenance", source) or {})  # the caller's doc is kept
+    var_prov_table = _table(prov_table, "variation", "[provenance] of " + source) or {}
+    morphology = from_toml_dict(rest, source=source)
+    variation = variation_from_toml_dict(var_table or {}, ASSUMED_VARIATION, source=source)
+    var_prov = _sources(var_prov_table, _VARIATION_FIELDS, "provenance.variation", source)
+    given = {_VARIATION_FIELDS[k] for k in var_table or {}}
+    if not complete:  # values the file leaves out are the assumed starting values
+        for name in VARIATION_TOML_KEYS:
+            if name not in given:
+                var_prov.setdefault(name, "assumed")
+    version, note = _calibration(calibration, source)
+    preset = Preset(
+        morphology=morphology,
+        variation=variation,
+        provenance=_sources(prov_table, _MORPHOLOGY_KEYS, "provenance", source),
+        variation_provenance=var_prov,
+        mujoco_version=version,
+        note=note,
+    )
+    if complete:
+        _check_complete(preset, given, source)
+    return preset
+
+
+def read(path: str | Path) -> Preset:
+    """Read and validate a preset file or a morphology file (module docstring)."""
+    p = Path(path)
+    try:
+        doc = tomllib.loads(p.read_text())
+    except FileNotFoundError:
+        raise InputError(f"morphology file {str(p)!r} does not exist") from None
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise InputError(f"morphology file {str(p)!r} is not valid TOML: {exc}") from None
+    return from_toml_document(doc, source=str(p))
+
+
+def preset_text(name: str) -> str:
+    """The text of the packaged file of preset ``name``, comments included."""
+    check_choice("preset", name, NAMES)
+    return resources.files(__name__).joinpath(f"{name}.toml").read_text(encoding="utf-8")
+
+
+@cache
+def load(name: str) -> Preset:
+    """The packaged preset ``name``; raises :class:`~selfright.errors.InputError` if unknown."""
+    doc = tomllib.loads(preset_text(name))
+    preset = from_toml_document(doc, source=f"preset file {name}.toml", complete=True)
+    if preset.name != name:
+        raise InputError(f"preset file {name}.toml: name must be {name!r}, got {preset.name!r}")
+    return preset
 
 
 def get(name: str) -> Morphology:
-    """The preset called ``name``; raises :class:`~selfright.errors.InputError` if unknown."""
-    check_choice("preset", name, PRESETS)
-    return PRESETS[name]()
+    """The morphology of preset ``name``; raises :class:`~selfright.errors.InputError` if
+    unknown."""
+    return load(name).morphology
+
+
+def variation(name: str) -> Variation:
+    """The trial-to-trial variation of preset ``name`` (docs/simulation.md)."""
+    return load(name).variation
 
 
 def provenance(name: str) -> dict[str, Source]:
-    """Where each field of preset ``name`` comes from: "study", "assumed" or "fitted"."""
-    check_choice("preset", name, PRESETS)
-    return {k: src for k, (_, src) in _TABLES[name].items()}
+    """Where each field of preset ``name``'s morphology comes from: "study", "assumed" or
+    "fitted"."""
+    return dict(load(name).provenance)
+
+
+def default_variation(m: Morphology) -> Variation:
+    """The variation of the preset that ``m`` is named after (variants made with
+    :meth:`Morphology.replace` keep it), else :data:`ASSUMED_VARIATION`."""
+    return variation(m.name) if m.name in NAMES else ASSUMED_VARIATION
+
+
+def _constructor(name: str) -> Callable[[], Morphology]:
+    def build() -> Morphology:
+        return get(name)
+
+    build.__doc__ = f"The ``{name}`` preset (``selfright/presets/{name}.toml``)."
+    return build
+
+
+PRESETS: dict[str, Callable[[], Morphology]] = {name: _constructor(name) for name in NAMES}
+"""Named constructors of the presets, the CLI's ``--preset`` choices."""
+
+
+# ---------------------------------------------------------------------------------------------
+# Writing
+
+
+def _toml_value(value: object) -> str:
+    if isinstance(value, str):
+        return json.dumps(value, ensure_ascii=False).replace("\x7f", "\\u007f")
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    return repr(float(value))  # type: ignore[arg-type]
+
+
+def _toml_lines(table: Mapping[str, object], comments: Mapping[str, str], prefix: str) -> list[str]:
+    out = []
+    for key, value in table.items():
+        comment = comments.get(prefix + key)
+        line = f"{key} = {_toml_value(value)}"
+        out.append(line if comment is None else f"{line}  # {comment}")
+    return out
+
+
+def _note_lines(note: str) -> list[str]:
+    """``note = ...``, wrapped as a multi-line string that reads back to ``note`` exactly."""
+    lines = textwrap.wrap(note, 92, break_long_words=False, break_on_hyphens=False)
+    if len(lines) < 2 or note != " ".join(note.split()) or " ".join(lines) != note:
+        return [f"note = {_toml_value(note)}"]
+    body = [_toml_value(line)[1:-1] for line in lines]
+    return ['note = """\\', *(f"{b} \\" for b in body[:-1]), f'{body[-1]}"""']
+
+
+def to_toml(
+    preset: Preset, comments: Mapping[str, str] | None = None, header: Sequence[str] = ()
+) -> str:
+    """The text of ``preset``'s file, which :func:`read` reads back to ``preset`` exactly.
+
+    Floats are written with ``repr``, so they read back bit for bit.
+
+    Parameters
+    ----------
+    preset : Preset
+    comments : mapping of str to str, optional
+        A comment for the line of a key: ``"m_total_kg"`` at the top level,
+        ``"variation.pitch_rad"``, ``"provenance.mu"`` or ``"provenance.variation.yaw_rad"``.
+    header : sequence of str
+        Comment lines at the top of the file.
+    """
+    notes = dict(comments or {})
+    morph_key = {name: key for key, name in _MORPHOLOGY_KEYS.items()}
+    out = [f"# {h}".rstrip() for h in header]
+    out += [""] if out else []
+    out += _toml_lines(to_toml_dict(preset.morphology), notes, "")
+    out += ["", "[variation]", "# Half-widths of uniform distributions (docs/simulation.md)."]
+    out += _toml_lines(variation_to_toml_dict(preset.variation), notes, "variation.")
+    if preset.mujoco_version is not None or preset.note:
+        out += ["", "[calibration]"]
+        if preset.mujoco_version is not None:
+            out.append(f"mujoco_version = {_toml_value(preset.mujoco_version)}")
+        if preset.note:
+            out += _note_lines(preset.note)
+    out += ["", "[provenance]", f"# One of: {', '.join(SOURCES)} (docs/presets.md)."]
+    prov = {morph_key[f.name]: preset.provenance.get(f.name) for f in fields(Morphology)}
+    out += _toml_lines({k: v for k, v in prov.items() if v is not None}, notes, "provenance.")
+    out += ["", "[provenance.variation]"]
+    var_prov = {VARIATION_TOML_KEYS[f]: s for f, s in preset.variation_provenance.items()}
+    out += _toml_lines(
+        {k: var_prov[k] for k in VARIATION_TOML_KEYS.values() if k in var_prov},
+        notes,
+        "provenance.variation.",
+    )
+    return "\n".join(out) + "\n"
+
+
+def write(
+    preset: Preset,
+    path: str | Path,
+    comments: Mapping[str, str] | None = None,
+    header: Sequence[str] = (),
+) -> None:
+    """Write ``preset`` as a preset file (:func:`to_toml`), atomically."""
+    from selfright.atomic import write_atomic
+
+    write_atomic(Path(path), to_toml(preset, comments, header))
+
+
+# ---------------------------------------------------------------------------------------------
+# The MuJoCo release
+
+
+class MujocoVersionWarning(UserWarning):
+    """A preset's fitted values are used with another MuJoCo release than their calibration's."""
+
+
+_WARNED: set[tuple[str, str, str]] = set()
+
+
+def mujoco_mismatch(preset: Preset, running: str | None = None) -> str | None:
+    """Why ``preset`` may not reproduce its calibration on MuJoCo ``running`` (default: the
+    imported release), or None if it was calibrated on that release or has no fitted values."""
+    if preset.mujoco_version is None:
+        return None
+    if running is None:
+        import mujoco
+
+        running = mujoco.__version__
+    if running == preset.mujoco_version:
+        return None
+    return (
+        f"preset {preset.name!r} was calibrated with MuJoCo {preset.mujoco_version}, but this "
+        f"run uses MuJoCo {running}: its fitted values may not reproduce the calibration "
+        "(the results record the release)"
+    )
+
+
+def warn_mujoco_mismatch(preset: Preset, running: str | None = None) -> str | None:
+    """:func:`mujoco_mismatch`, issued once per process and release pair as a
+    :class:`MujocoVersionWarning`; returns the message (None if the releases agree)."""
+    if running is None:
+        import mujoco
+
+        running = mujoco.__version__
+    message = mujoco_mismatch(preset, running)
+    key = (preset.name, str(preset.mujoco_version), running)
+    if message is not None and key not in _WARNED:
+        _WARNED.add(key)
+        warnings.warn(message, MujocoVersionWarning, stacklevel=2)
+    return message

@@ -15,9 +15,11 @@ matplotlib.use("Agg")
 
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+import numpy.typing as npt  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 from selfright.atomic import staged  # noqa: E402
+from selfright.geometry.orientation import pitch_roll_copy, wrap_angle  # noqa: E402
 
 CONTACT_COLOURS = {"wing": "tab:blue", "body": "tab:orange", "body+wing": "tab:green"}
 
@@ -34,7 +36,7 @@ def save(fig: Figure, path: str | Path, dpi: int = 120) -> Path:
     return path
 
 
-def _deg(x: np.ndarray) -> np.ndarray:
+def _deg(x: npt.ArrayLike) -> np.ndarray:
     return np.degrees(np.asarray(x, dtype=float))
 
 
@@ -182,10 +184,10 @@ def morphology_sweep(sweep, marks: dict | None = None) -> Figure:
         ax_b.plot(sweep.eps, sweep.dz_min_over_L[:, j], "-", color=colour, label=f"{mu:g}")
         ax_b.plot(sweep.eps, sweep.dz_shell_over_L[:, j], "--", color=colour)
     for name, m in (marks or {}).items():
-        i = np.flatnonzero(np.isclose(sweep.eps, m.eps, rtol=0.0, atol=1e-9))
-        j = np.flatnonzero(np.isclose(sweep.mu, m.mu, rtol=0.0, atol=1e-9))
-        if i.size and j.size:
-            i, j = int(i[0]), int(j[0])
+        at_eps = np.flatnonzero(np.isclose(sweep.eps, m.eps, rtol=0.0, atol=1e-9))
+        at_mu = np.flatnonzero(np.isclose(sweep.mu, m.mu, rtol=0.0, atol=1e-9))
+        if at_eps.size and at_mu.size:
+            i, j = int(at_eps[0]), int(at_mu[0])
             for ax, y in ((ax_a, _deg(sweep.theta_req[i, j])), (ax_b, sweep.dz_min_over_L[i, j])):
                 ax.plot(m.eps, y, "k*", ms=11)
                 ax.annotate(name, (m.eps, y), xytext=(5, 5), textcoords="offset points", fontsize=8)
@@ -492,10 +494,10 @@ def _continuous_copy(p: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarr
     out_p, out_r = p.copy(), r.copy()
 
     def wrap(x: float) -> float:
-        return (x + 180.0) % 360.0 - 180.0
+        return wrap_angle(x, 180.0)
 
     for k in range(1, p.size):
-        cands = ((wrap(p[k]), wrap(r[k])), (wrap(180.0 - p[k]), wrap(r[k] + 180.0)))
+        cands = ((wrap(p[k]), wrap(r[k])), pitch_roll_copy(float(p[k]), float(r[k]), 180.0))
         out_p[k], out_r[k] = min(
             cands, key=lambda c: abs(wrap(c[0] - out_p[k - 1])) + abs(wrap(c[1] - out_r[k - 1]))
         )
@@ -522,8 +524,7 @@ def landscape_map(ls: Landscape) -> Figure:
     fig.colorbar(im, ax=ax, label=r"$z_\mathrm{CoM}$ (cm)")
 
     def both(p: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        pc = (180.0 - p + 180.0) % 360.0 - 180.0
-        rc = (r + 180.0 + 180.0) % 360.0 - 180.0
+        pc, rc = pitch_roll_copy(p, r, 180.0)
         return np.concatenate([p, pc]), np.concatenate([r, rc])
 
     mp, mr = both(_deg(ls.minima[:, 0]), _deg(ls.minima[:, 1]))

@@ -15,6 +15,11 @@ import tempfile
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from selfright.geometry.morphology import Morphology
+    from selfright.trials.spec import TrialResult
 
 
 @dataclass(frozen=True)
@@ -440,15 +445,17 @@ def _simulation_section(out: Path, quick: bool) -> Section:
     from selfright.report import figures
     from selfright.sim import rollout
     from selfright.sim.slow_opening import compare_slow_opening
+    from selfright.trials.spec import TrialSpec, Variation
 
     name = "robot-83g"
     m = presets.get(name)
+    presets.warn_mujoco_mismatch(presets.load(name))
     deg = math.pi / 180.0
-    none = rollout.Variation.none()
+    none = Variation.none()
     section = Section(title="3D dynamic simulation (SPEC 6)")
 
-    def spec(theta: float, omega: float) -> rollout.TrialSpec:
-        return rollout.TrialSpec(
+    def spec(theta: float, omega: float) -> TrialSpec:
+        return TrialSpec(
             theta * deg, theta * deg, omega * deg, omega * deg, 0, none, theta / omega + 1.5
         )
 
@@ -500,24 +507,12 @@ def _simulation_section(out: Path, quick: bool) -> Section:
     )
     lag = float(np.max(right.wing_command[opening] - right.wing_angle[opening]))
     torque = float(np.max(np.abs(right.torque)))
-    from selfright.sim import render
-
+    strip = _frame_strip(out, m, right, f"{name}, 60 deg at 125 deg/s")
     strip_note = ""
-    try:
-        times = np.linspace(0.0, float(right.series.t[-1]), 6)
-        frames = render.render_frames(m, right, times, width=320, height=240)
-        render.write_png(out / "sim_frames.png", render.frame_strip(frames))
-        section.figures.append(
-            (
-                "sim_frames.png",
-                "Rendered frames of a righting trial, "
-                f"{name}, 60 deg at 125 deg/s, at t = "
-                + ", ".join(f"{t:.2f}" for t in times)
-                + " s",
-            )
-        )
-    except render.RenderError as exc:
-        strip_note = f" (No frame strip: {exc}.)"
+    if isinstance(strip, str):
+        strip_note = f"\n\n**No frame strip of this trial:** {strip}."
+    else:
+        section.figures.append(strip)
 
     # Very slow openings against the planar quasi-static analysis.
     res = 2.5 * deg if quick else 1.0 * deg
@@ -646,6 +641,34 @@ def _simulation_section(out: Path, quick: bool) -> Section:
 SECTIONS.append(("simulation", _simulation_section))
 
 
+def _frame_strip(out: Path, m: Morphology, trial: TrialResult, label: str) -> tuple[str, str] | str:
+    """Render six frames of ``trial`` into ``out/sim_frames.png``.
+
+    Returns
+    -------
+    (str, str) or str
+        The figure's (file name, caption), the caption naming the OpenGL backend; or, where
+        nothing can be rendered, the one-line reason, which the report prints instead.
+    """
+    import numpy as np
+
+    from selfright.sim import render
+
+    times = np.linspace(0.0, float(trial.series.t[-1]), 6)
+    try:
+        frames = render.render_frames(m, trial, times, width=320, height=240)
+        render.write_png(out / "sim_frames.png", render.frame_strip(frames))
+        backend = render.gl_backend()
+    except render.RenderError as exc:
+        return str(exc)
+    caption = (
+        f"Rendered frames of a righting trial, {label}, at t = "
+        + ", ".join(f"{t:.2f}" for t in times)
+        + f" s (OpenGL backend {backend})"
+    )
+    return "sim_frames.png", caption
+
+
 # ---------------------------------------------------------------------------------------------
 # Experiments (SPEC 8)
 
@@ -693,6 +716,7 @@ def _sweep_section(out: Path, quick: bool) -> Section:
     notes = []
     for experiment, name in SWEEP_RUNS:
         m = presets.get(name)
+        presets.warn_mujoco_mismatch(presets.load(name))
         options: dict[str, object] = {}
         if quick:
             options["trials_per_cell"] = 1
@@ -808,19 +832,19 @@ def _calibration_text(quick: bool) -> str:
     """SPEC 8's observations of the robot, checked on the calibrated robot-83g."""
     from selfright import presets
     from selfright.calibration import calibrate
-    from selfright.sim.rollout import Variation
 
     m = presets.get("robot-83g")
     trials = 1 if quick else 3
-    ev = calibrate.evaluate(m, Variation(), trials_per_cell=trials, root_seed=0, n_threads=2)
+    ev = calibrate.evaluate(
+        m, presets.variation("robot-83g"), trials_per_cell=trials, root_seed=0, n_threads=2
+    )
     fitted = [p.name for p in calibrate.PARAMETERS]
     return "\n".join(
         [
             "### Calibration of robot-83g (SPEC 8)",
             "",
-            f"The fitted parameters ({', '.join(fitted)}) are stored in `selfright/presets.py` and "
-            "in the defaults of `selfright.sim.rollout.Variation`, each marked `fitted`; they were "
-            "fitted by `selfright calibrate` (budget 192, seed 0) on independent trials (root seed "
+            f"The fitted parameters ({', '.join(fitted)}) are stored in the preset file "
+            "`selfright/presets/robot-83g.toml`, each marked `fitted`; they were fitted by `selfright calibrate` (budget 192, seed 0) on independent trials (root seed "
             "1). robot-100g shares them. Every other value is a prediction. The table checks every "
             f"observation of the physical robot on the symmetric protocol ({trials} trial(s) per "
             "cell, root seed 0); a row that is not met is a disagreement of the model with the "

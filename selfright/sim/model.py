@@ -1,69 +1,81 @@
-"""The MuJoCo model of the winged robot, generated as MJCF from a morphology (SPEC 6).
+"""The MuJoCo model of the winged robot, built with ``mujoco.MjSpec`` from a morphology.
 
-The model is written as MJCF text (meshes inline, no side files) so that the exact model of
-every result can be stored, hashed (:func:`model_hash`) and opened in MuJoCo's viewer
-(``selfright export-mjcf``).
+:func:`model_spec` builds the model in MuJoCo's model-editing API, :func:`build_model` compiles
+it, :func:`to_mjcf` writes it as one MJCF document (meshes inline, no side files; what
+``selfright export-mjcf`` writes and MuJoCo's viewer opens) and :func:`model_hash` identifies it
+in the results store (docs/simulation.md).
 
-Structure, in the body frame B of SPEC 1 (x anterior, y left, z dorsal, origin at the
-anterior-ventral edge of the body box):
+Structure, in the body frame B of docs/conventions.md (x anterior, y left, z dorsal, origin at
+the anterior-ventral edge of the body box):
 
 * ``body``: the body box with a free joint; mass ``m_body`` at ``m.body_com`` with the
   principal inertia ``m.body_inertia`` (axes along B).
-* ``wing_left`` and ``wing_right``: each a mesh geom built from the points of its half-shell
-  (:func:`selfright.morphology.wing_shell_mesh`); MuJoCo collides and draws the convex hull of
-  those points. Each wing body has its origin at B's origin and two hinges applied in order,
-  which is MuJoCo's joint composition: first the pitch hinge about +y through
-  H = (x_hinge, 0, z_hinge) (outer), then the roll hinge about +x (left) or -x (right) through
-  P = (x_hinge, +-roll_axis_y, z_hinge), carried by the pitch (inner). This is the transform of
-  :func:`selfright.morphology.wing_pose`. The roll follows the pitch through an equality
-  constraint ``roll = roll_per_pitch * pitch``, so one servo drives both, as the robot's
-  linkage did. Mass properties are the thin-shell ones of
-  :func:`selfright.morphology.wing_mass_properties`, set explicitly (``inertiafromgeom`` is off:
-  MuJoCo never infers inertia from a mesh here).
+* ``wing_left`` and ``wing_right``: each a mesh geom whose vertices are its half-shell's
+  samples (:func:`selfright.geometry.shape.wing_shell_mesh`, the points the landscape uses);
+  MuJoCo collides and draws their convex hull. Each wing body has its origin at B's origin and
+  two hinges applied in order, which is MuJoCo's joint composition: first the pitch hinge about
+  +y through H = (x_hinge, 0, z_hinge) (outer), then the roll hinge about +x (left) or -x
+  (right) through P = (x_hinge, +-roll_axis_y, z_hinge), carried by the pitch (inner). This is
+  the transform of :func:`selfright.geometry.shape.wing_pose`. The roll follows the pitch
+  through an equality constraint ``roll = roll_per_pitch * pitch``, so one servo drives both,
+  as the robot's linkage did. Mass properties are the thin-shell ones of
+  :func:`selfright.geometry.shape.wing_mass_properties`, set explicitly (``inertiafromgeom`` is
+  off: MuJoCo never infers inertia from a mesh here).
 * Servos: a position actuator on each pitch hinge with ``kp = servo_kp``, force limited to
   ``+-servo_torque_max``, joint damping ``servo_damping`` on the pitch hinge, joint range
   ``[0, theta_wing_max]``.
-* Contacts: only robot-ground pairs. Robot geoms have ``contype=2, conaffinity=1``, the ground
-  ``contype=1, conaffinity=2``, so wings never touch the body or each other.
+* Contacts: only robot-ground pairs, by contact bits rather than exclusions. Robot geoms have
+  ``contype=2, conaffinity=1``, the ground ``contype=1, conaffinity=2``, so wings never touch
+  the body or each other.
 * Ground: the plane Z = 0; every geom has sliding friction ``m.friction`` (MuJoCo takes the
   larger of the two geoms' coefficients), ``condim=3``.
-* Sensors (:data:`SENSORS`): the whole-robot CoM, potential energy, each part's velocities
-  and principal axes (for the kinetic energy, :func:`kinetic_energy`), servo torques and the
-  ground contacts of the body and of each wing, recorded inside the batched rollout.
+* Sensors, read by name (:class:`SensorLayout`): the whole-robot CoM ``com``, the potential
+  energy ``potential``, each part's CoM velocity ``v_<part>``, angular velocity ``w_<part>``
+  and principal axes ``q_<part>`` (for the kinetic energy, :func:`kinetic_energy`), the servo
+  torques ``torque_<side>`` and the ground contacts ``touch_<geom>`` of the body and of each
+  wing, recorded inside the batched rollout.
 
 Solver settings (:class:`SimOptions`): time step 1 ms, the ``implicitfast`` integrator (joint
 damping and actuator velocity terms implicit), the Newton solver with an elliptic friction
 cone, at most 100 iterations to a tolerance of 1e-10, contact ``solref = (0.005, 1)`` (a stiff,
 critically damped contact for the rigid ground of the study) and the equality constraints of
 the roll coupling at ``solref = (0.004, 1)``. Energy computation is enabled, so that
-``mjData.energy`` holds the potential and kinetic energy (SPEC 6).
+``mjData.energy`` holds the potential and kinetic energy.
 """
 
 from __future__ import annotations
 
 import copy
+import ctypes
 import hashlib
+import warnings
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from functools import lru_cache
+from pathlib import Path
 
 import mujoco
 import numpy as np
 
 from selfright.errors import InputError, check_positive_int, check_range
-from selfright.geometry.morphology import (
-    G,
-    Morphology,
-    wing_mass_properties,
-    wing_shell_mesh,
-)
+from selfright.geometry.morphology import G, Morphology
+from selfright.geometry.shape import N_PHI, N_PSI, wing_mass_properties, wing_shell_mesh
 
 SIDES = ("left", "right")
 """Wing order of the model: actuators, pitch joints and controls are (left, right)."""
+PARTS = ("body", "wing_left", "wing_right")
+"""The model's rigid bodies, in the order of their kinetic-energy sensors."""
+CONTACT_GEOMS = ("body_box", "wing_left", "wing_right")
+"""The robot's geoms, in the order of their ground-contact sensors ``touch_<geom>``."""
+
+_ROBOT_CONTACT = (2, 1)  # (contype, conaffinity) of robot geoms: they touch the ground only
+_GROUND_CONTACT = (1, 2)  # (contype, conaffinity) of the ground
 
 
 @dataclass(frozen=True)
 class SimOptions:
-    """Numerical settings of the model (SPEC 6). Defaults are the toolkit's choice.
+    """Numerical settings of the model (docs/simulation.md). Defaults are the toolkit's choice.
 
     Attributes
     ----------
@@ -71,8 +83,10 @@ class SimOptions:
         Integration step (s).
     n_psi, n_phi : int
         Samples of each wing's half-shell along it and around it; the collision hull is the
-        convex hull of these ``n_psi * n_phi`` points. The speed effect of SPEC 8 is sensitive
-        to this resolution.
+        convex hull of these ``n_psi * n_phi`` points. The defaults are the one shell sampling
+        of :mod:`selfright.geometry.shape` (:data:`~selfright.geometry.shape.N_PSI` x
+        :data:`~selfright.geometry.shape.N_PHI`), which the landscape uses too. The speed
+        effect of the study (Li et al. 2017, Figs. 4-5) is sensitive to this resolution.
     contact_solref : tuple of float
         MuJoCo contact ``solref`` (time constant in s, damping ratio).
     coupling_solref : tuple of float
@@ -84,8 +98,8 @@ class SimOptions:
     """
 
     timestep: float = 0.001
-    n_psi: int = 32
-    n_phi: int = 12
+    n_psi: int = N_PSI
+    n_phi: int = N_PHI
     contact_solref: tuple[float, float] = (0.005, 1.0)
     coupling_solref: tuple[float, float] = (0.004, 1.0)
     iterations: int = 100
@@ -108,37 +122,275 @@ class SimOptions:
 DEFAULT_OPTIONS = SimOptions()
 
 
-def _num(x: float) -> str:
-    """A float as the shortest text that reads back exactly (stable for hashing)."""
-    return repr(float(x))
-
-
-def _vec(v: np.ndarray | tuple[float, ...]) -> str:
-    return " ".join(_num(x) for x in np.asarray(v, dtype=float).ravel())
-
-
 def wing_hull_points(m: Morphology, side: str, options: SimOptions = DEFAULT_OPTIONS) -> np.ndarray:
     """The points of one wing whose convex hull is its collision geometry, in B at theta = 0.
 
     Returns
     -------
     ndarray, shape (n_psi * n_phi, 3)
-        Metres.
+        Metres; the vertices of :func:`selfright.geometry.shape.wing_shell_mesh`.
     """
     verts, _ = wing_shell_mesh(m, side, options.n_psi, options.n_phi)
     return verts
 
 
+# ---------------------------------------------------------------------------------------------
+# The model, element by element
+
+
+def model_spec(m: Morphology, options: SimOptions = DEFAULT_OPTIONS) -> mujoco.MjSpec:
+    """The model of ``m`` as a fresh, uncompiled ``mujoco.MjSpec`` (structure: module docstring).
+
+    The spec is the caller's to modify; :func:`build_model` compiles an unmodified one.
+    """
+    spec = mujoco.MjSpec()
+    spec.modelname = f"selfright {m.name}"
+    _set_compiler_and_options(spec, options)
+    _set_visual(spec, m)
+    _add_assets(spec, m, options)
+    _set_geom_defaults(spec, m, options)
+    body = _add_world(spec, m)
+    for side in SIDES:
+        _add_wing(body, m, side)
+    _add_coupling(spec, m, options)
+    _add_servos(spec, m)
+    _add_sensors(spec)
+    return spec
+
+
+def _set_compiler_and_options(spec: mujoco.MjSpec, o: SimOptions) -> None:
+    spec.compiler.degree = False
+    spec.compiler.inertiafromgeom = mujoco.mjtInertiaFromGeom.mjINERTIAFROMGEOM_FALSE
+    spec.compiler.autolimits = True
+    opt = spec.option
+    opt.timestep = o.timestep
+    opt.gravity = [0.0, 0.0, -G]
+    opt.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    opt.solver = mujoco.mjtSolver.mjSOL_NEWTON
+    opt.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+    opt.iterations = o.iterations
+    opt.ls_iterations = 50
+    opt.tolerance = o.tolerance
+    opt.enableflags |= int(mujoco.mjtEnableBit.mjENBL_ENERGY)
+
+
+def _extent(m: Morphology) -> float:
+    """Size of the scene (m): the ground's half-size and the viewer's zoom."""
+    return max(m.L, m.W, m.l_body) * 4.0
+
+
+def _set_visual(spec: mujoco.MjSpec, m: Morphology) -> None:
+    spec.stat.extent = _extent(m)
+    spec.stat.center = [0.0, 0.0, 0.03]
+    spec.visual.global_.offwidth = 1280
+    spec.visual.global_.offheight = 960
+    spec.visual.quality.shadowsize = 2048
+    spec.visual.headlight.ambient = [0.35, 0.35, 0.35]
+    spec.visual.headlight.diffuse = [0.45, 0.45, 0.45]
+    spec.visual.headlight.specular = [0.1, 0.1, 0.1]
+
+
+def _add_assets(spec: mujoco.MjSpec, m: Morphology, o: SimOptions) -> None:
+    """Sky and ground textures, the ground material and each wing's shell mesh."""
+    spec.add_texture(
+        name="sky",
+        type=mujoco.mjtTexture.mjTEXTURE_SKYBOX,
+        builtin=mujoco.mjtBuiltin.mjBUILTIN_GRADIENT,
+        rgb1=[0.75, 0.82, 0.92],
+        rgb2=[0.98, 0.98, 0.98],
+        width=64,
+        height=64,
+    )
+    spec.add_texture(
+        name="grid",
+        type=mujoco.mjtTexture.mjTEXTURE_2D,
+        builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER,
+        rgb1=[0.9, 0.9, 0.86],
+        rgb2=[0.75, 0.75, 0.72],
+        width=256,
+        height=256,
+    )
+    ground = spec.add_material(name="ground", texrepeat=[20.0, 20.0], reflectance=0.05)
+    ground.textures[int(mujoco.mjtTextureRole.mjTEXROLE_RGB)] = "grid"
+    for side in SIDES:
+        spec.add_mesh(name=f"shell_{side}", uservert=wing_hull_points(m, side, o).ravel())
+
+
+def _set_geom_defaults(spec: mujoco.MjSpec, m: Morphology, o: SimOptions) -> None:
+    """Every geom: ``condim = 3``, the morphology's friction and the contact ``solref``."""
+    geom = spec.default.geom
+    geom.condim = 3
+    geom.friction = [m.friction, 0.005, 0.0001]
+    geom.solref = list(o.contact_solref)
+
+
+def _add_world(spec: mujoco.MjSpec, m: Morphology) -> mujoco.MjsBody:
+    """Light, ground and the free body box (placed 3 box heights up); returns the body."""
+    lb, wb, hb = m.l_body, m.w_body, m.h_body
+    world = spec.worldbody
+    world.add_light(
+        name="sun",
+        pos=[0.0, 0.0, 1.5],
+        dir=[0.0, 0.0, -1.0],
+        type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL,
+        diffuse=[0.8, 0.8, 0.8],
+    )
+    world.add_geom(
+        name="ground",
+        type=mujoco.mjtGeom.mjGEOM_PLANE,
+        size=[0.0, 0.0, _extent(m)],
+        material="ground",
+        contype=_GROUND_CONTACT[0],
+        conaffinity=_GROUND_CONTACT[1],
+    )
+    body = world.add_body(name="body", pos=[0.0, 0.0, 3 * hb])
+    body.add_freejoint(name="root")
+    body.explicitinertial = True
+    body.ipos = m.body_com
+    body.mass = m.m_body
+    body.inertia = m.body_inertia
+    body.add_geom(
+        name="body_box",
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=[lb / 2, wb / 2, hb / 2],
+        pos=[-lb / 2, 0.0, hb / 2],
+        contype=_ROBOT_CONTACT[0],
+        conaffinity=_ROBOT_CONTACT[1],
+        rgba=[0.25, 0.25, 0.3, 1.0],
+    )
+    # A marker of B's nose for rendering only (no mass, no contacts).
+    body.add_site(
+        name="nose", pos=[0.0, 0.0, hb / 2], size=[hb / 5, 0.005, 0.005], rgba=[0.9, 0.2, 0.1, 1.0]
+    )
+    return body
+
+
+_WING_RGBA = {"left": [0.85, 0.55, 0.15, 0.9], "right": [0.2, 0.5, 0.85, 0.9]}
+
+
+def _add_wing(body: mujoco.MjsBody, m: Morphology, side: str) -> None:
+    """One wing: thin-shell inertia, pitch then roll hinge, the shell mesh geom."""
+    sgn = 1.0 if side == "left" else -1.0
+    props = wing_mass_properties(m, side)
+    inertia = props.inertia
+    wing = body.add_body(name=f"wing_{side}")
+    wing.explicitinertial = True
+    wing.ipos = props.com
+    wing.mass = props.mass
+    wing.fullinertia = [
+        inertia[0, 0],
+        inertia[1, 1],
+        inertia[2, 2],
+        inertia[0, 1],
+        inertia[0, 2],
+        inertia[1, 2],
+    ]
+    wing.add_joint(
+        name=f"pitch_{side}",
+        type=mujoco.mjtJoint.mjJNT_HINGE,
+        pos=[m.x_hinge, 0.0, m.z_hinge],
+        axis=[0.0, 1.0, 0.0],
+        range=[0.0, m.theta_wing_max],
+        damping=m.servo_damping,
+    )
+    wing.add_joint(
+        name=f"roll_{side}",
+        type=mujoco.mjtJoint.mjJNT_HINGE,
+        pos=[m.x_hinge, sgn * m.roll_axis_y, m.z_hinge],
+        axis=[sgn, 0.0, 0.0],
+    )
+    wing.add_geom(
+        name=f"wing_{side}",
+        type=mujoco.mjtGeom.mjGEOM_MESH,
+        meshname=f"shell_{side}",
+        contype=_ROBOT_CONTACT[0],
+        conaffinity=_ROBOT_CONTACT[1],
+        rgba=_WING_RGBA[side],
+    )
+
+
+def _add_coupling(spec: mujoco.MjSpec, m: Morphology, o: SimOptions) -> None:
+    """The equality ``roll = roll_per_pitch * pitch`` of each wing."""
+    for side in SIDES:
+        eq = spec.add_equality(
+            name=f"coupling_{side}",
+            type=mujoco.mjtEq.mjEQ_JOINT,
+            name1=f"roll_{side}",
+            name2=f"pitch_{side}",
+            solref=list(o.coupling_solref),
+        )
+        eq.data[0:5] = [0.0, m.roll_per_pitch, 0.0, 0.0, 0.0]
+
+
+def _add_servos(spec: mujoco.MjSpec, m: Morphology) -> None:
+    """A position servo on each pitch hinge."""
+    for side in SIDES:
+        servo = spec.add_actuator(
+            name=f"servo_{side}",
+            trntype=mujoco.mjtTrn.mjTRN_JOINT,
+            target=f"pitch_{side}",
+            forcerange=[-m.servo_torque_max, m.servo_torque_max],
+            ctrlrange=[0.0, m.theta_wing_max],
+        )
+        servo.set_to_position(kp=m.servo_kp)
+
+
+def _add_sensors(spec: mujoco.MjSpec) -> None:
+    """The named sensors of the module docstring, recorded at every step of the rollout."""
+    S, O = mujoco.mjtSensor, mujoco.mjtObj
+    spec.add_sensor(name="com", type=S.mjSENS_SUBTREECOM, objtype=O.mjOBJ_BODY, objname="body")
+    spec.add_sensor(name="potential", type=S.mjSENS_E_POTENTIAL)
+    # Kinetic energy from each part's CoM velocity, angular velocity and principal axes
+    # (kinetic_energy): the e_kinetic sensor lags one step behind the state while stepping.
+    for part in PARTS:
+        for prefix, kind in (("v", S.mjSENS_FRAMELINVEL), ("w", S.mjSENS_FRAMEANGVEL)):
+            spec.add_sensor(name=f"{prefix}_{part}", type=kind, objtype=O.mjOBJ_BODY, objname=part)
+        spec.add_sensor(
+            name=f"q_{part}", type=S.mjSENS_FRAMEQUAT, objtype=O.mjOBJ_BODY, objname=part
+        )
+    for side in SIDES:
+        spec.add_sensor(
+            name=f"torque_{side}",
+            type=S.mjSENS_ACTUATORFRC,
+            objtype=O.mjOBJ_ACTUATOR,
+            objname=f"servo_{side}",
+        )
+    for geom in CONTACT_GEOMS:
+        # intprm: what to record (bit 0: whether a contact was found), how to reduce (none),
+        # how many contacts (1).
+        spec.add_sensor(
+            name=f"touch_{geom}",
+            type=S.mjSENS_CONTACT,
+            objtype=O.mjOBJ_GEOM,
+            objname=geom,
+            reftype=O.mjOBJ_GEOM,
+            refname="ground",
+            intprm=[1, 0, 1],
+        )
+
+
+# ---------------------------------------------------------------------------------------------
+# Compiled model, MJCF text and hash
+
+
+def build_model(m: Morphology, options: SimOptions = DEFAULT_OPTIONS) -> mujoco.MjModel:
+    """Compile the MuJoCo model of ``m`` from :func:`model_spec`.
+
+    Returns a fresh copy each time (compiled models are cached), so callers may modify it.
+    """
+    return copy.copy(_compiled(m, options))
+
+
+@lru_cache(maxsize=32)
+def _compiled(m: Morphology, options: SimOptions) -> mujoco.MjModel:
+    return model_spec(m, options).compile()
+
+
 def to_mjcf(m: Morphology, options: SimOptions = DEFAULT_OPTIONS) -> str:
-    """MJCF text of the model of ``m`` (SPEC 6), meshes inline.
+    """MJCF text of the model of ``m``: ``MjSpec.to_xml`` of :func:`model_spec`, meshes inline.
 
-    The text is a pure function of ``m`` and ``options`` (floats written with ``repr``), so
-    :func:`model_hash` identifies the model.
-
-    Parameters
-    ----------
-    m : Morphology
-    options : SimOptions
+    Numbers are written with 17 significant digits, so the text compiles to the same model as
+    :func:`build_model`, bit for bit (MuJoCo's writer rounds to 6 digits by default).
 
     Returns
     -------
@@ -149,149 +401,107 @@ def to_mjcf(m: Morphology, options: SimOptions = DEFAULT_OPTIONS) -> str:
 
 
 @lru_cache(maxsize=128)
-def _mjcf_cached(m: Morphology, o: SimOptions) -> str:
-    mu = _num(m.friction)
-    friction = f"{mu} 0.005 0.0001"
-    lb, wb, hb = m.l_body, m.w_body, m.h_body
-    H = np.array([m.x_hinge, 0.0, m.z_hinge])
-    c_solref = _vec(o.contact_solref)
-    extent = max(m.L, m.W, lb) * 4.0
-    lines = [
-        f'<mujoco model="selfright {m.name}">',
-        '  <compiler angle="radian" inertiafromgeom="false" autolimits="true"/>',
-        f'  <option timestep="{_num(o.timestep)}" gravity="0 0 {_num(-G)}" '
-        f'integrator="implicitfast" solver="Newton" cone="elliptic" '
-        f'iterations="{o.iterations}" ls_iterations="50" tolerance="{_num(o.tolerance)}">',
-        '    <flag energy="enable"/>',
-        "  </option>",
-        f'  <statistic extent="{_num(extent)}" center="0 0 0.03"/>',
-        '  <visual><global offwidth="1280" offheight="960"/><quality shadowsize="2048"/>'
-        '<headlight ambient="0.35 0.35 0.35" diffuse="0.45 0.45 0.45" specular="0.1 0.1 0.1"/>'
-        "</visual>",
-        "  <asset>",
-        '    <texture name="sky" type="skybox" builtin="gradient" rgb1="0.75 0.82 0.92" '
-        'rgb2="0.98 0.98 0.98" width="64" height="64"/>',
-        '    <texture name="grid" type="2d" builtin="checker" rgb1="0.9 0.9 0.86" '
-        'rgb2="0.75 0.75 0.72" width="256" height="256"/>',
-        '    <material name="ground" texture="grid" texrepeat="20 20" reflectance="0.05"/>',
-    ]
-    for side in SIDES:
-        points = _vec(wing_hull_points(m, side, o))
-        lines.append(f'    <mesh name="shell_{side}" vertex="{points}"/>')
-    lines += [
-        "  </asset>",
-        "  <default>",
-        f'    <geom condim="3" friction="{friction}" solref="{c_solref}"/>',
-        "  </default>",
-        "  <worldbody>",
-        '    <light name="sun" pos="0 0 1.5" dir="0 0 -1" directional="true" '
-        'diffuse="0.8 0.8 0.8"/>',
-        f'    <geom name="ground" type="plane" size="0 0 {_num(extent)}" material="ground" '
-        'contype="1" conaffinity="2"/>',
-        f'    <body name="body" pos="0 0 {_num(3 * hb)}">',
-        '      <freejoint name="root"/>',
-        f'      <inertial pos="{_vec(m.body_com)}" mass="{_num(m.m_body)}" '
-        f'diaginertia="{_vec(m.body_inertia)}"/>',
-        f'      <geom name="body_box" type="box" size="{_vec((lb / 2, wb / 2, hb / 2))}" '
-        f'pos="{_vec((-lb / 2, 0.0, hb / 2))}" contype="2" conaffinity="1" '
-        'rgba="0.25 0.25 0.3 1"/>',
-        # Markers of B's axes for rendering only (no mass, no contacts).
-        f'      <site name="nose" pos="0 0 {_num(hb / 2)}" size="{_num(hb / 5)}" '
-        'rgba="0.9 0.2 0.1 1"/>',
-    ]
-    rgba = {"left": "0.85 0.55 0.15 0.9", "right": "0.2 0.5 0.85 0.9"}
-    for side in SIDES:
-        sgn = 1.0 if side == "left" else -1.0
-        props = wing_mass_properties(m, side)
-        I = props.inertia
-        P = np.array([m.x_hinge, sgn * m.roll_axis_y, m.z_hinge])
-        full = (I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2])
-        lines += [
-            f'      <body name="wing_{side}">',
-            f'        <inertial pos="{_vec(props.com)}" mass="{_num(props.mass)}" '
-            f'fullinertia="{_vec(full)}"/>',
-            f'        <joint name="pitch_{side}" type="hinge" pos="{_vec(H)}" axis="0 1 0" '
-            f'range="0 {_num(m.theta_wing_max)}" damping="{_num(m.servo_damping)}"/>',
-            f'        <joint name="roll_{side}" type="hinge" pos="{_vec(P)}" '
-            f'axis="{_vec((sgn, 0.0, 0.0))}"/>',
-            f'        <geom name="wing_{side}" type="mesh" mesh="shell_{side}" contype="2" '
-            f'conaffinity="1" rgba="{rgba[side]}"/>',
-            "      </body>",
-        ]
-    lines += [
-        "    </body>",
-        "  </worldbody>",
-        "  <equality>",
-    ]
-    for side in SIDES:
-        lines.append(
-            f'    <joint name="coupling_{side}" joint1="roll_{side}" joint2="pitch_{side}" '
-            f'polycoef="0 {_num(m.roll_per_pitch)} 0 0 0" solref="{_vec(o.coupling_solref)}"/>'
-        )
-    lines += ["  </equality>", "  <actuator>"]
-    for side in SIDES:
-        lines.append(
-            f'    <position name="servo_{side}" joint="pitch_{side}" kp="{_num(m.servo_kp)}" '
-            f'forcerange="{_num(-m.servo_torque_max)} {_num(m.servo_torque_max)}" '
-            f'ctrlrange="0 {_num(m.theta_wing_max)}"/>'
-        )
-    # Recorded at every step inside the batched rollout (see SENSORS for the layout).
-    lines += [
-        "  </actuator>",
-        "  <sensor>",
-        '    <subtreecom name="com" body="body"/>',
-        '    <e_potential name="potential"/>',
-        # Kinetic energy from each part's CoM velocity, angular velocity and principal axes
-        # (kinetic_energy): the e_kinetic sensor lags one step behind the state while stepping.
-        *(
-            line
-            for b in ("body", "wing_left", "wing_right")
-            for line in (
-                f'    <framelinvel name="v_{b}" objtype="body" objname="{b}"/>',
-                f'    <frameangvel name="w_{b}" objtype="body" objname="{b}"/>',
-                f'    <framequat name="q_{b}" objtype="body" objname="{b}"/>',
-            )
-        ),
-        *(f'    <actuatorfrc name="torque_{s}" actuator="servo_{s}"/>' for s in SIDES),
-        *(
-            f'    <contact name="touch_{g}" geom1="{g}" geom2="ground" data="found" num="1"/>'
-            for g in ("body_box", "wing_left", "wing_right")
-        ),
-        "  </sensor>",
-        "</mujoco>",
-        "",
-    ]
-    return "\n".join(lines)
+def _mjcf_cached(m: Morphology, options: SimOptions) -> str:
+    spec = model_spec(m, options)
+    # Write the model as built, not the compiler's results: a compiled mesh frame written back
+    # as the geom's pose would be applied a second time when the text is compiled.
+    spec.compiler.savecompiled = False
+    with _full_precision_xml():
+        return spec.to_xml()
 
 
-def build_model(m: Morphology, options: SimOptions = DEFAULT_OPTIONS) -> mujoco.MjModel:
-    """Compile the MuJoCo model of ``m`` (SPEC 6) from :func:`to_mjcf`.
+@contextmanager
+def _full_precision_xml() -> Iterator[None]:
+    """Raise the precision of MuJoCo's XML writer to 17 digits (round trip) in this thread.
 
-    Returns a fresh copy each time (compiled models are cached), so callers may modify it.
+    MuJoCo exports the setting only as ``_mjPRIVATE__set_xml_precision`` of its library (a
+    thread-local value); where the library or the symbol is missing, the text keeps MuJoCo's
+    default of 6 digits and a warning says so.
     """
-    return copy.copy(_compiled(m, options))
+    library = _mujoco_library()
+    if library is None:
+        warnings.warn(
+            f"MuJoCo {mujoco.__version__}: cannot raise the MJCF writer's precision; "
+            "numbers in the MJCF text are rounded to 6 digits",
+            RuntimeWarning,
+            stacklevel=3,
+        )
+        yield
+        return
+    before = library._mjPRIVATE__get_xml_precision()
+    library._mjPRIVATE__set_xml_precision(17)
+    try:
+        yield
+    finally:
+        library._mjPRIVATE__set_xml_precision(before)
 
 
-@lru_cache(maxsize=32)
-def _compiled(m: Morphology, options: SimOptions) -> mujoco.MjModel:
-    return mujoco.MjModel.from_xml_string(to_mjcf(m, options))
+@lru_cache(maxsize=1)
+def _mujoco_library() -> ctypes.CDLL | None:
+    """MuJoCo's shared library, already loaded by ``mujoco``, with its XML precision setting."""
+    folder = Path(mujoco.__file__).parent
+    for pattern in ("libmujoco.so*", "libmujoco*.dylib", "mujoco.dll"):
+        for path in sorted(folder.glob(pattern)):
+            try:
+                library = ctypes.CDLL(str(path))
+                library._mjPRIVATE__get_xml_precision.restype = ctypes.c_int
+                library._mjPRIVATE__set_xml_precision.argtypes = [ctypes.c_int]
+                library._mjPRIVATE__set_xml_precision.restype = None
+            except (OSError, AttributeError):
+                continue
+            return library
+    return None
 
 
 def model_hash(m: Morphology, options: SimOptions = DEFAULT_OPTIONS) -> str:
-    """SHA-256 (hex) of the MJCF text of ``m``: identifies the model in the results store."""
+    """SHA-256 (hex) of :func:`to_mjcf`: identifies the model in the results store.
+
+    The text is the full-precision MJCF of the model, so two models with the same hash compile
+    to the same MuJoCo model; it is a function of ``m``, ``options`` and MuJoCo's XML writer
+    (the store records the MuJoCo version beside it).
+    """
     return hashlib.sha256(to_mjcf(m, options).encode()).hexdigest()
 
 
-SENSORS = {
-    "com": slice(0, 3),  # m, whole-robot CoM in W
-    "potential": slice(3, 4),  # J, gravitational potential energy (Z = 0 reference)
-    # For (body, left wing, right wing): CoM velocity in W (m/s), angular velocity in W
-    # (rad/s) and the orientation of the principal axes (quaternion), 10 values each.
-    "parts": slice(4, 34),
-    "torque": slice(34, 36),  # N m, servo torques (left, right)
-    "contact": slice(36, 39),  # -, ground contacts found: (body, left wing, right wing)
-}
-"""Layout of ``mjData.sensordata`` of the model."""
+# ---------------------------------------------------------------------------------------------
+# Reading the model: sensors by name, ids and addresses
+
+
+@dataclass(frozen=True)
+class SensorLayout:
+    """Where each named sensor lies in ``mjData.sensordata`` of a compiled model.
+
+    Attributes
+    ----------
+    columns : dict of str to slice
+        Sensor name to its columns, from the model's ``sensor_adr`` and ``sensor_dim``.
+    """
+
+    columns: dict[str, slice]
+
+    @classmethod
+    def of(cls, model: mujoco.MjModel) -> SensorLayout:
+        columns = {}
+        for i in range(model.nsensor):
+            sensor = model.sensor(i)
+            adr, dim = int(sensor.adr[0]), int(sensor.dim[0])
+            columns[sensor.name] = slice(adr, adr + dim)
+        return cls(columns)
+
+    def read(self, sensordata: np.ndarray, *names: str) -> np.ndarray:
+        """The named sensors' values, side by side, from ``sensordata`` (n, nsensordata).
+
+        Returns
+        -------
+        ndarray, shape (n, sum of the sensors' dimensions)
+        """
+        unknown = [name for name in names if name not in self.columns]
+        if unknown:
+            raise KeyError(f"no sensor named {unknown[0]!r}; sensors: {', '.join(self.columns)}")
+        data = np.asarray(sensordata)
+        if len(names) == 1:
+            return data[:, self.columns[names[0]]]
+        return np.concatenate([data[:, self.columns[name]] for name in names], axis=1)
 
 
 def kinetic_energy(model: mujoco.MjModel, sensordata: np.ndarray) -> np.ndarray:
@@ -300,13 +510,12 @@ def kinetic_energy(model: mujoco.MjModel, sensordata: np.ndarray) -> np.ndarray:
     .. math:: T = \\sum_b \\tfrac{1}{2} m_b |v_b|^2
               + \\tfrac{1}{2} (R_b^T\\omega_b)^T I_b (R_b^T\\omega_b)
 
-    with each part's CoM velocity v_b, angular velocity omega_b and principal axes R_b.
+    with each part's CoM velocity v_b, angular velocity omega_b and principal axes R_b
+    (sensors ``v_<part>``, ``w_<part>``, ``q_<part>``).
     """
-    parts = np.asarray(sensordata)[:, SENSORS["parts"]].reshape(-1, 3, 10)
-    bodies = [
-        mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, b)
-        for b in ("body", "wing_left", "wing_right")
-    ]
+    layout = SensorLayout.of(model)
+    parts = np.stack([layout.read(sensordata, f"v_{b}", f"w_{b}", f"q_{b}") for b in PARTS], 1)
+    bodies = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, b) for b in PARTS]
     v, w, q = parts[..., 0:3], parts[..., 3:6], parts[..., 6:10]
     # Angular velocity in the principal frame: rotate by the conjugate quaternion.
     qw, qv = q[..., :1], q[..., 1:]
@@ -341,13 +550,17 @@ class ModelIndex:
         def bid(name: str) -> int:
             return mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name)
 
+        def per_side(address: np.ndarray, joint: str) -> tuple[int, int]:
+            left, right = (int(address[jid(f"{joint}_{s}")]) for s in SIDES)
+            return left, right
+
         return cls(
             body=bid("body"),
             wing=(bid("wing_left"), bid("wing_right")),
             geom_body=gid("body_box"),
             geom_wing=(gid("wing_left"), gid("wing_right")),
             geom_ground=gid("ground"),
-            qpos_pitch=tuple(int(model.jnt_qposadr[jid(f"pitch_{s}")]) for s in SIDES),
-            qpos_roll=tuple(int(model.jnt_qposadr[jid(f"roll_{s}")]) for s in SIDES),
-            dof_pitch=tuple(int(model.jnt_dofadr[jid(f"pitch_{s}")]) for s in SIDES),
+            qpos_pitch=per_side(model.jnt_qposadr, "pitch"),
+            qpos_roll=per_side(model.jnt_qposadr, "roll"),
+            dof_pitch=per_side(model.jnt_dofadr, "pitch"),
         )

@@ -1,18 +1,44 @@
-"""Offscreen rendering of simulated trials: PNG frames, frame strips and MP4 videos (SPEC 6).
+"""Offscreen rendering of simulated trials: PNG frames, frame strips and MP4 videos.
 
-Rendering uses MuJoCo's OpenGL renderer without a display, through the backend named by
-``MUJOCO_GL`` (``osmesa`` by default, set by :mod:`selfright.sim`; ``egl`` on a GPU). Videos
-are real H.264 MP4 files written by imageio-ffmpeg. Every file is written to a temporary name
-in its folder and renamed when complete, so a failure leaves no partial file.
+Rendering uses MuJoCo's OpenGL renderer without a display (docs/simulation.md). Videos are
+real H.264 MP4 files written by imageio-ffmpeg. Every file is written to a temporary name in
+its folder and renamed when complete, so a failure leaves no partial file.
+
+Choosing the OpenGL backend
+---------------------------
+MuJoCo's Python bindings read ``MUJOCO_GL`` once, when ``mujoco`` is imported (its
+``rendering.classic.gl_context`` module binds ``GLContext`` to the EGL, OSMesa or GLFW class
+then), and ``mujoco.Renderer`` creates a context of that class. The EGL and OSMesa modules
+also fix PyOpenGL's platform for the whole process, so a backend that fails to load cannot be
+followed by another one in the same process. Hence:
+
+* ``MUJOCO_GL`` set by the user is used as it is, never probed or replaced; if it cannot
+  create a context, :class:`RenderError` says that the value came from the environment.
+* ``MUJOCO_GL`` unset: on the first render, each backend of :data:`GL_BACKENDS` (EGL, then
+  OSMesa; GLFW too when ``DISPLAY`` or ``WAYLAND_DISPLAY`` names a display) is probed in a
+  short child process that renders one 16 x 16 frame. A child process also survives a driver
+  that crashes instead of raising. The first backend that works is written to
+  ``MUJOCO_GL`` (so child processes inherit it) and MuJoCo's context module is re-read from
+  it, before any context is created in this process. The choice is cached for the process.
+* If no backend works, :class:`RenderError` gives one line: each backend tried with its
+  short failure reason, and the Debian packages that provide them.
+
+:func:`gl_backend` names the backend in use; callers record it beside what they render.
 
 The camera follows the robot's CoM from the front-left, looking slightly down.
 """
 
 from __future__ import annotations
 
+import importlib
 import os
-from collections.abc import Sequence
+import subprocess
+import sys
+import threading
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
+from types import ModuleType
 
 import mujoco
 import numpy as np
@@ -21,31 +47,252 @@ from selfright.atomic import staged
 from selfright.errors import InputError, check_positive_int, check_range
 from selfright.geometry.morphology import Morphology
 from selfright.sim.model import DEFAULT_OPTIONS, ModelIndex, SimOptions, build_model
-from selfright.sim.rollout import TrialResult
+from selfright.trials.spec import TrialResult
 
 WIDTH, HEIGHT = 480, 360
 """Default image size (pixels)."""
 
+GL_BACKENDS = ("egl", "osmesa")
+"""Offscreen backends tried, in order, when ``MUJOCO_GL`` is unset (GLFW follows them when a
+display exists)."""
+
+GL_PACKAGES = {"egl": ("libegl1", "libgl1-mesa-dri"), "osmesa": ("libosmesa6",)}
+"""Debian packages that provide each backend."""
+
+_DISPLAY_BACKEND = "glfw"
+_PROBE_TIMEOUT_S = 60.0
+_REASON_CHARS = 140
+_TINY_MODEL = (
+    '<mujoco><visual><global offwidth="16" offheight="16"/></visual>'
+    '<worldbody><geom type="sphere" size="1"/></worldbody></mujoco>'
+)
+# Runs in a child process with MUJOCO_GL set: exit 0 if one frame renders, else print why.
+_PROBE_CODE = """
+import sys
+try:
+    import mujoco
+    model = mujoco.MjModel.from_xml_string(sys.argv[1])
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    renderer = mujoco.Renderer(model, 16, 16)
+    renderer.update_scene(data)
+    renderer.render()
+    renderer.close()
+except BaseException as exc:
+    print(f"{type(exc).__name__}: {exc}")
+    sys.exit(1)
+"""
+
 
 class RenderError(RuntimeError):
-    """No OpenGL context could be created for offscreen rendering."""
+    """No OpenGL context could be created for offscreen rendering (one-line message)."""
+
+
+@dataclass(frozen=True)
+class _Choice:
+    """The backend this process renders with, or why there is none."""
+
+    backend: str | None
+    origin: str  # "set in the environment" or "chosen by selfright"
+    error: str | None = None
+
+
+_choice: _Choice | None = None
+_choice_lock = threading.Lock()
+
+
+def _short_reason(text: str) -> str:
+    """The first line of a failure, without MuJoCo's wrapper prefix, cut to one short line."""
+    lines = [line.strip() for line in text.strip().splitlines() if line.strip()]
+    reason = " ".join(lines[0].split()) if lines else "failed without a message"
+    reason = reason.replace("Ensure that 'glfw' and 'pyopengl' are installed.", "").strip()
+    head, sep, tail = reason.partition("Failed to import OpenGL backend")
+    if sep:
+        reason = head + tail.split("): ", 1)[-1]
+    if len(reason) > _REASON_CHARS:
+        reason = reason[: _REASON_CHARS - 3].rstrip() + "..."
+    return reason
+
+
+def _install_hint(backends: Sequence[str]) -> str:
+    parts = [
+        f"{' and '.join(GL_PACKAGES[b])} ({'EGL' if b == 'egl' else 'OSMesa'})"
+        for b in backends
+        if b in GL_PACKAGES
+    ]
+    return "install the Debian packages " + " or ".join(parts) if parts else ""
+
+
+def probe_gl_backend(
+    backend: str, env: Mapping[str, str] | None = None, timeout_s: float = _PROBE_TIMEOUT_S
+) -> str | None:
+    """Why ``backend`` cannot render here (a short reason), or None if it can.
+
+    Renders one 16 x 16 frame in a child process with ``MUJOCO_GL=backend``.
+
+    Parameters
+    ----------
+    backend : str
+        A ``MUJOCO_GL`` value: ``"egl"``, ``"osmesa"`` or ``"glfw"``.
+    env : mapping, optional
+        Environment of the child process (default: this process's); ``MUJOCO_GL`` is replaced.
+    timeout_s : float
+        Time (s) after which the backend counts as failed.
+    """
+    child_env = dict(os.environ if env is None else env)
+    child_env["MUJOCO_GL"] = backend
+    try:
+        done = subprocess.run(
+            [sys.executable, "-c", _PROBE_CODE, _TINY_MODEL],
+            env=child_env,
+            capture_output=True,
+            text=True,
+            timeout=timeout_s,
+            check=False,
+        )
+    except subprocess.TimeoutExpired:
+        return f"no frame within {timeout_s:g} s"
+    except OSError as exc:
+        return _short_reason(f"{type(exc).__name__}: {exc}")
+    if done.returncode == 0:
+        return None
+    if done.returncode < 0:
+        return f"the probe crashed (signal {-done.returncode})"
+    if done.stdout.strip():
+        return _short_reason(done.stdout)
+    return _short_reason(done.stderr.strip().splitlines()[-1] if done.stderr.strip() else "")
+
+
+def select_gl_backend(
+    backends: Sequence[str] | None = None, env: Mapping[str, str] | None = None
+) -> str:
+    """The first backend of ``backends`` that renders here (probed in child processes).
+
+    Parameters
+    ----------
+    backends : sequence of str, optional
+        ``MUJOCO_GL`` values to try in order. Default: :data:`GL_BACKENDS`, then ``"glfw"``
+        if ``env`` names a display (``DISPLAY`` or ``WAYLAND_DISPLAY``).
+    env : mapping, optional
+        Environment of the probes (default: this process's).
+
+    Raises
+    ------
+    RenderError
+        If none works: one line with each backend's failure and the packages to install.
+    """
+    env = os.environ if env is None else env
+    if backends is None:
+        display = env.get("DISPLAY") or env.get("WAYLAND_DISPLAY")
+        backends = (*GL_BACKENDS, _DISPLAY_BACKEND) if display else GL_BACKENDS
+    failures = []
+    for backend in backends:
+        reason = probe_gl_backend(backend, env)
+        if reason is None:
+            return backend
+        failures.append(f"{backend}: {reason}")
+    hint = _install_hint(backends)
+    raise RenderError(
+        "no OpenGL backend for offscreen rendering (MUJOCO_GL unset; tried "
+        + "; ".join(failures)
+        + ")"
+        + (f"; {hint}" if hint else "")
+    )
+
+
+def _context_module() -> ModuleType:
+    """MuJoCo's module whose ``GLContext`` ``mujoco.Renderer`` instantiates."""
+    module: ModuleType = sys.modules[mujoco.Renderer.__module__].gl_context
+    return module
+
+
+def _bind(backend: str) -> None:
+    """Make ``mujoco.Renderer`` create ``backend`` contexts in this process.
+
+    MuJoCo binds its context class when ``mujoco`` is imported; with another class bound, the
+    context module is re-read with ``MUJOCO_GL=backend``. PyOpenGL's platform cannot change
+    once EGL or OSMesa has loaded, so switching away from those is refused.
+    """
+    module = _context_module()
+    bound = getattr(module, "GLContext", None)
+    bound_name = getattr(bound, "__module__", "").rpartition(".")[2]
+    if bound_name == backend:
+        return
+    if bound_name in GL_PACKAGES:
+        raise RenderError(
+            f"MuJoCo was imported with the {bound_name} backend and cannot switch to {backend} "
+            f"in this process; set MUJOCO_GL={backend} before importing mujoco"
+        )
+    os.environ["MUJOCO_GL"] = backend
+    importlib.reload(module)
+
+
+def _choose() -> _Choice:
+    user = os.environ.get("MUJOCO_GL", "").strip().lower()
+    if user:
+        origin = "set in the environment"
+        if user in ("disable", "disabled", "off", "false", "0"):
+            return _Choice(None, origin, f"MUJOCO_GL={user!r} ({origin}) disables rendering")
+        try:
+            if user in (*GL_BACKENDS, _DISPLAY_BACKEND):
+                _bind(user)
+        except RenderError as exc:
+            return _Choice(None, origin, str(exc))
+        return _Choice(user, origin)
+    origin = "chosen by selfright"
+    try:
+        backend = select_gl_backend()
+        os.environ["MUJOCO_GL"] = backend  # child processes inherit the working choice
+        _bind(backend)
+    except RenderError as exc:
+        return _Choice(None, origin, str(exc))
+    return _Choice(backend, origin)
 
 
 def gl_backend() -> str:
-    """The OpenGL backend MuJoCo uses in this process (the ``MUJOCO_GL`` value)."""
-    return os.environ.get("MUJOCO_GL", "")
+    """The OpenGL backend this process renders with (a ``MUJOCO_GL`` value, e.g. ``"egl"``).
+
+    Chosen on the first call, as the module docstring describes, and cached for the process.
+
+    Raises
+    ------
+    RenderError
+        If no backend works (the same one-line message on every call).
+    """
+    global _choice
+    with _choice_lock:
+        if _choice is None:
+            _choice = _choose()
+        choice = _choice
+    if choice.backend is None:
+        raise RenderError(choice.error)
+    return choice.backend
+
+
+def _renderer(model: mujoco.MjModel, height: int, width: int) -> mujoco.Renderer:
+    """A ``mujoco.Renderer`` on the chosen backend, or a one-line :class:`RenderError`."""
+    backend = gl_backend()
+    try:
+        return mujoco.Renderer(model, height, width)
+    except Exception as exc:  # noqa: BLE001 - any backend failure means "no GL here"
+        origin = _choice.origin if _choice is not None else "set in the environment"
+        advice = [_install_hint([backend])]
+        if origin == "set in the environment":
+            advice.append("or unset MUJOCO_GL to let selfright choose")
+        raise RenderError(
+            f"cannot create an OpenGL context with MUJOCO_GL={backend!r} ({origin}): "
+            + _short_reason(f"{type(exc).__name__}: {exc}")
+            + "".join(f"; {a}" for a in advice if a)
+        ) from exc
 
 
 def check_gl() -> str | None:
-    """Why offscreen rendering is impossible here, or None if a context can be created."""
-    model = mujoco.MjModel.from_xml_string(
-        '<mujoco><visual><global offwidth="16" offheight="16"/></visual>'
-        '<worldbody><geom type="sphere" size="1"/></worldbody></mujoco>'
-    )
+    """Why offscreen rendering is impossible here (one line), or None if a context works."""
+    model = mujoco.MjModel.from_xml_string(_TINY_MODEL)
     try:
-        renderer = mujoco.Renderer(model, 16, 16)
-    except Exception as exc:  # noqa: BLE001 - any backend failure means "no GL here"
-        return f"MUJOCO_GL={gl_backend()!r}: {type(exc).__name__}: {exc}"
+        renderer = _renderer(model, 16, 16)
+    except RenderError as exc:
+        return str(exc)
     renderer.close()
     return None
 
@@ -63,20 +310,20 @@ def _camera(model: mujoco.MjModel, lookat: np.ndarray, distance: float) -> mujoc
 def render_frames(
     m: Morphology,
     result: TrialResult,
-    times: Sequence[float] | None = None,
+    times: Sequence[float] | np.ndarray | None = None,
     width: int = WIDTH,
     height: int = HEIGHT,
     options: SimOptions = DEFAULT_OPTIONS,
     segmentation: bool = False,
 ) -> list[np.ndarray]:
-    """Render a trial's recorded poses (SPEC 6).
+    """Render a trial's recorded poses on the backend of :func:`gl_backend`.
 
     Parameters
     ----------
     m : Morphology
         The morphology the trial ran on.
     result : TrialResult
-    times : sequence of float, optional
+    times : sequence of float or ndarray of shape (n,), optional
         Times (s) to render; each picks the nearest recorded frame. Default: every frame.
     width, height : int
         Image size in pixels, at most 1280 x 960.
@@ -94,7 +341,8 @@ def render_frames(
     Raises
     ------
     RenderError
-        If no OpenGL context can be created.
+        If no OpenGL context can be created (one line: the backends tried, why each failed,
+        the packages to install).
     """
     width = check_positive_int("width", width, lo=16, hi=1280)
     height = check_positive_int("height", height, lo=16, hi=960)
@@ -109,12 +357,7 @@ def render_frames(
     model = build_model(m, options)
     data = mujoco.MjData(model)
     body = ModelIndex.of(model).body
-    try:
-        renderer = mujoco.Renderer(model, height, width)
-    except Exception as exc:  # noqa: BLE001
-        raise RenderError(
-            f"cannot create an OpenGL context (MUJOCO_GL={gl_backend()!r}): {exc}"
-        ) from exc
+    renderer = _renderer(model, height, width)
     if segmentation:
         renderer.enable_segmentation_rendering()
     frames = []
@@ -157,7 +400,12 @@ def _check_target(path: Path, suffix: str) -> Path:
 
 def write_png(path: str | Path, image: np.ndarray) -> Path:
     """Write an RGB image (h, w, 3) uint8 as PNG, atomically."""
-    import imageio.v3 as iio
+    try:
+        import imageio.v3 as iio
+    except ModuleNotFoundError:
+        raise RenderError(
+            "PNG frames need the 'video' extra: pip install 'selfright[video]'"
+        ) from None
 
     path = _check_target(Path(path), ".png")
     with staged(path) as tmp:
@@ -183,7 +431,7 @@ def write_video(
     height: int = HEIGHT,
     options: SimOptions = DEFAULT_OPTIONS,
 ) -> Path:
-    """Render a trial to an MP4 video (H.264, yuv420p), atomically (SPEC 6).
+    """Render a trial to an MP4 video (H.264, yuv420p), atomically.
 
     Parameters
     ----------
@@ -196,7 +444,13 @@ def write_video(
     width, height : int
         Pixels; even numbers are best for H.264 (odd ones are rounded up by the encoder).
     """
-    import imageio.v2 as iio
+    try:
+        import imageio.v2 as iio
+        import imageio_ffmpeg  # noqa: F401 - the encoder behind the FFMPEG writer
+    except ModuleNotFoundError:
+        raise RenderError(
+            "video output needs the 'video' extra: pip install 'selfright[video]'"
+        ) from None
 
     path = _check_target(Path(path), ".mp4")
     frames = render_frames(m, result, video_times(result, fps, speed), width, height, options)

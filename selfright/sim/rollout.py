@@ -9,10 +9,10 @@ A trial runs in three parts.
    contact alone hardly damps; 0.5 s without drag follow, so that the contacts settle under
    the trial's own dynamics. The robot must then be at rest (:data:`REST_SPEED`); its
    velocities are set to zero, its heading to 0 and its position to the origin.
-2. **Variation** (:class:`Variation`): the settled pose is rotated by small pitch, roll (about
-   the body axes) and yaw (about the vertical) angles about the CoM and lowered back onto the
-   ground; friction is scaled; each servo's start is delayed and its speed scaled. All draws
-   come from ``numpy.random.default_rng(seed)``.
+2. **Variation** (:class:`~selfright.trials.spec.Variation`): the settled pose is rotated by
+   small pitch, roll (about the body axes) and yaw (about the vertical) angles about the CoM and
+   lowered back onto the ground; friction is scaled; each servo's start is delayed and its speed
+   scaled. All draws come from ``numpy.random.default_rng(seed)``.
 3. **Opening**: the wings follow their trapezoidal commands
    (:func:`selfright.sim.command.opening_angle`), precomputed for every step, through
    MuJoCo's native batched rollout (``mujoco.rollout``), in segments of
@@ -27,12 +27,12 @@ Health: a trial whose state becomes non-finite, whose speeds or position diverge
 deeper than :data:`MAX_PENETRATION`), or during which MuJoCo raises a warning (the rollout
 stops stepping) gets an ``error`` string; it is neither a success nor a failure.
 
-Recordings (:class:`TrialResult`) are taken every ``1 / frame_rate`` s (200 frames/s by
+Recordings (:class:`~selfright.trials.spec.TrialResult`) are taken every ``1 / frame_rate`` s (200 frames/s by
 default, finer than the study's 100): time, body pose, wing angles and commands, the contact
 state, kinetic and potential energy, servo torques and actuator power
 (sum of actuator force times pitch velocity). All but the pose come from the model's sensors
-(:data:`selfright.sim.model.SENSORS`), which the rollout evaluates inside every step; the
-sensors of a step belong to the state it starts from.
+(read by name, :class:`selfright.sim.model.SensorLayout`), which the rollout evaluates inside
+every step; the sensors of a step belong to the state it starts from.
 """
 
 from __future__ import annotations
@@ -40,7 +40,7 @@ from __future__ import annotations
 import copy
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import lru_cache
 
 import mujoco
@@ -48,19 +48,22 @@ import mujoco.rollout
 import numpy as np
 
 from selfright.errors import InputError, check_positive_int, check_range
-from selfright.geometry.morphology import Morphology, body_box_corners
+from selfright.geometry import orientation
+from selfright.geometry.morphology import Morphology
+from selfright.geometry.shape import body_box_corners, shape_points
 from selfright.models.opening import RAMP_FRACTION, opening_angle
 from selfright.sim.model import (
+    CONTACT_GEOMS,
     DEFAULT_OPTIONS,
-    SENSORS,
     SIDES,
     ModelIndex,
+    SensorLayout,
     SimOptions,
     build_model,
     kinetic_energy,
-    wing_hull_points,
 )
 from selfright.trials import analysis as trial
+from selfright.trials.spec import TrialResult, TrialSpec, VariationSample
 
 DEG = math.pi / 180.0
 FULLPHYSICS = int(mujoco.mjtState.mjSTATE_FULLPHYSICS)
@@ -83,191 +86,6 @@ MAX_PENETRATION = 0.005
 """A body-box corner deeper than this below the ground (m) means the body fell through it."""
 FRAME_RATE = 200.0
 """Default recording rate (frames/s)."""
-
-
-# ---------------------------------------------------------------------------------------------
-# Trial-to-trial variation
-
-
-@dataclass(frozen=True)
-class Variation:
-    """Magnitudes of the trial-to-trial variation (SPEC 6). Each is the half-width of a uniform
-    distribution. The defaults are fitted (SPEC 8, :mod:`selfright.calibrate`, with robot-83g's
-    fitted morphology; ``selfright calibrate``, budget 192, seed 0); SPEC 6's assumed starting
-    values were 2, 2 and 5 deg, 0.1, 0.02 s and 0.05.
-
-    Attributes
-    ----------
-    pitch, roll : float
-        Initial body pitch (about y_B) and roll (about x_B) perturbation (rad); default
-        1.33 and 1.37 deg (fitted), valid [0, 10] deg.
-    yaw : float
-        Initial heading perturbation (rad); default 8.5 deg (fitted), valid [0, 180] deg.
-    friction_scale : float
-        Relative friction change: friction * U(1 - f, 1 + f); default 0.024 (fitted),
-        valid [0, 0.5].
-    delay : float
-        Servo start delay (s), drawn in U(0, delay) for each wing; default 0.035 s (fitted),
-        valid [0, 0.5] s.
-    speed_scale : float
-        Relative servo speed change: omega * U(1 - s, 1 + s) for each wing; default 0.022
-        (fitted), valid [0, 0.5].
-    """
-
-    pitch: float = 0.023258116432965638  # rad, fitted
-    roll: float = 0.023892515578388847  # rad, fitted
-    yaw: float = 0.14874487286582816  # rad, fitted
-    friction_scale: float = 0.023911360502243042  # -, fitted
-    delay: float = 0.034940506253391505  # s, fitted
-    speed_scale: float = 0.021827460257336496  # -, fitted
-
-    def __post_init__(self) -> None:
-        check_range("variation pitch", self.pitch, 0.0, 10.0 * DEG, unit="rad")
-        check_range("variation roll", self.roll, 0.0, 10.0 * DEG, unit="rad")
-        check_range("variation yaw", self.yaw, 0.0, math.pi, unit="rad")
-        check_range("variation friction_scale", self.friction_scale, 0.0, 0.5)
-        check_range("variation delay", self.delay, 0.0, 0.5, unit="s")
-        check_range("variation speed_scale", self.speed_scale, 0.0, 0.5)
-
-    @classmethod
-    def none(cls) -> Variation:
-        """No variation: every trial of a spec is the same."""
-        return cls(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-
-    def draw(self, seed: int) -> VariationSample:
-        """The variation of one trial, drawn from ``default_rng(seed)``.
-
-        The same number of values is drawn in the same order whatever the magnitudes, so a
-        seed means the same relative draw for any :class:`Variation`.
-        """
-        seed = check_positive_int("seed", seed, lo=0)
-        u = np.random.default_rng(seed).uniform(-1.0, 1.0, size=8)
-        return VariationSample(
-            pitch=float(self.pitch * u[0]),
-            roll=float(self.roll * u[1]),
-            yaw=float(self.yaw * u[2]),
-            friction_scale=float(1.0 + self.friction_scale * u[3]),
-            delay=(float(self.delay * 0.5 * (1 + u[4])), float(self.delay * 0.5 * (1 + u[5]))),
-            speed_scale=(
-                float(1.0 + self.speed_scale * u[6]),
-                float(1.0 + self.speed_scale * u[7]),
-            ),
-        )
-
-
-@dataclass(frozen=True)
-class VariationSample:
-    """One trial's drawn variation: angles (rad), factors (-), delays (s), per wing (L, R)."""
-
-    pitch: float
-    roll: float
-    yaw: float
-    friction_scale: float
-    delay: tuple[float, float]
-    speed_scale: tuple[float, float]
-
-
-# ---------------------------------------------------------------------------------------------
-# Trial specification and result
-
-
-@dataclass(frozen=True)
-class TrialSpec:
-    """One simulated trial (SPEC 6, 8). Angles in rad, speeds in rad/s, times in s.
-
-    ``omega`` must be > 0 for a wing that opens; a wing with ``theta = 0`` may have speed 0.
-    ``duration`` is the time simulated after the opening starts (at most; the trial stops
-    earlier once at rest).
-    """
-
-    theta_left: float
-    theta_right: float
-    omega_left: float
-    omega_right: float
-    seed: int
-    variation: Variation
-    duration: float = 3.0
-
-    def __post_init__(self) -> None:
-        for side, theta, omega in (
-            ("left", self.theta_left, self.omega_left),
-            ("right", self.theta_right, self.omega_right),
-        ):
-            theta = check_range(f"theta_{side}", theta, 0.0, math.pi, unit="rad")
-            check_range(f"omega_{side}", omega, 0.0, 100.0, lo_open=theta > 0.0, unit="rad/s")
-        check_positive_int("seed", self.seed, lo=0)
-        if not isinstance(self.variation, Variation):
-            raise InputError("variation must be a Variation")
-        check_range("duration", self.duration, 0.0, 600.0, lo_open=True, unit="s")
-
-    def check_for(self, m: Morphology) -> None:
-        """Check the wing angles against the joint limit of ``m`` (SPEC 9)."""
-        for side, theta in (("left", self.theta_left), ("right", self.theta_right)):
-            check_range(f"theta_{side}", theta, 0.0, m.theta_wing_max, unit="rad")
-
-    def mirrored(self) -> TrialSpec:
-        """The same trial with the left and right wings swapped."""
-        return TrialSpec(
-            self.theta_right,
-            self.theta_left,
-            self.omega_right,
-            self.omega_left,
-            self.seed,
-            self.variation,
-            self.duration,
-        )
-
-
-@dataclass(frozen=True)
-class TrialResult:
-    """A simulated trial (SPEC 6): its spec, pose series, metrics and extra recordings.
-
-    Attributes
-    ----------
-    spec : TrialSpec
-    series : trial.PoseSeries
-        Frames at ``t`` (n,): body origin position (n, 3) in W, quaternion (n, 4) wxyz, CoM
-        (n, 3), kinetic and potential energy (n,) in J, actuator power (n,) in W, the command
-        window and the health error.
-    metrics : trial.TrialMetrics
-        :func:`selfright.trial.analyse` of ``series``.
-    sample : VariationSample
-        The drawn variation.
-    wing_angle : ndarray, shape (n, 2)
-        Pitch of the (left, right) wing (rad).
-    wing_roll : ndarray, shape (n, 2)
-        Roll of the (left, right) wing (rad).
-    wing_command : ndarray, shape (n, 2)
-        Commanded pitch (rad).
-    torque : ndarray, shape (n, 2)
-        Servo torques (N m).
-    contact : ndarray of bool, shape (n, 3)
-        Ground contact of (body, left wing, right wing).
-    qpos : ndarray, shape (n, nq)
-        Full MuJoCo positions, for rendering.
-    at_rest : bool
-        Whether the trial ended at rest (else at the time limit or on an error).
-    model_hash : str
-        SHA-256 of the model's MJCF (without the trial's friction scale).
-    """
-
-    spec: TrialSpec
-    series: trial.PoseSeries
-    metrics: trial.TrialMetrics
-    sample: VariationSample
-    wing_angle: np.ndarray
-    wing_roll: np.ndarray
-    wing_command: np.ndarray
-    torque: np.ndarray
-    contact: np.ndarray
-    qpos: np.ndarray = field(repr=False)
-    at_rest: bool
-    model_hash: str
-
-    @property
-    def error(self) -> str | None:
-        """The health error, or None for a healthy trial."""
-        return self.series.error
 
 
 # ---------------------------------------------------------------------------------------------
@@ -298,25 +116,8 @@ class Settled:
 
 
 def _hull_points_closed(m: Morphology, options: SimOptions) -> np.ndarray:
-    return np.vstack([body_box_corners(m)] + [wing_hull_points(m, s, options) for s in SIDES])
-
-
-def _quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    out = np.empty(4)
-    mujoco.mju_mulQuat(out, a, b)
-    return out
-
-
-def _axis_quat(axis: tuple[float, float, float], angle: float) -> np.ndarray:
-    out = np.empty(4)
-    mujoco.mju_axisAngle2Quat(out, np.asarray(axis, dtype=float), angle)
-    return out
-
-
-def _quat_mat(q: np.ndarray) -> np.ndarray:
-    out = np.empty(9)
-    mujoco.mju_quat2Mat(out, q)
-    return out.reshape(3, 3)
+    """The collision hull's points with the wings closed, in B (m): the landscape's points."""
+    return shape_points(m, 0.0, 0.0, options.n_psi, options.n_phi)
 
 
 def settle(m: Morphology, options: SimOptions = DEFAULT_OPTIONS) -> Settled:
@@ -336,7 +137,7 @@ def _settle_cached(m: Morphology, options: SimOptions) -> Settled:
     points = _hull_points_closed(m, options)
     data.qpos[:] = model.qpos0
     data.qpos[0:3] = (0.0, 0.0, float(points[:, 2].max()) + 0.001)
-    data.qpos[3:7] = _axis_quat((1.0, 0.0, 0.0), math.pi)
+    data.qpos[3:7] = orientation.axis_angle_quat((1.0, 0.0, 0.0), math.pi)
     state = np.empty(mujoco.mj_stateSize(model, FULLPHYSICS))
     mujoco.mj_getState(model, data, state, FULLPHYSICS)
     start = state.copy()
@@ -371,9 +172,9 @@ def _settle_cached(m: Morphology, options: SimOptions) -> Settled:
     data.qpos[0:2] = 0.0
     # Heading 0: the settled pose is symmetric in y, so only a round-off yaw is removed here.
     q = data.qpos[3:7].copy()
-    fwd = _quat_mat(q)[:, 0]
-    yaw = math.atan2(fwd[1], fwd[0])
-    data.qpos[3:7] = _quat_mul(_axis_quat((0.0, 0.0, 1.0), -yaw), q)
+    yaw = float(orientation.heading(orientation.quat_to_matrix(q), undefined_below=0.0))
+    unyaw = orientation.axis_angle_quat((0.0, 0.0, 1.0), -yaw)
+    data.qpos[3:7] = orientation.quat_multiply(unyaw, q)
     data.qvel[:] = 0.0
     data.time = 0.0
     mujoco.mj_forward(model, data)
@@ -406,11 +207,11 @@ def initial_state(
     # State layout: time, then qpos, whose first 7 entries are the free joint (pos, quat).
     pos = state[1:4]
     q0 = state[4:8]
-    c = pos + _quat_mat(q0) @ s.com_body
-    q = _quat_mul(q0, _axis_quat((0.0, 1.0, 0.0), sample.pitch))
-    q = _quat_mul(q, _axis_quat((1.0, 0.0, 0.0), sample.roll))
-    q = _quat_mul(_axis_quat((0.0, 0.0, 1.0), sample.yaw), q)
-    R = _quat_mat(q)
+    c = pos + orientation.quat_to_matrix(q0) @ s.com_body
+    q = orientation.quat_multiply(q0, orientation.axis_angle_quat((0.0, 1.0, 0.0), sample.pitch))
+    q = orientation.quat_multiply(q, orientation.axis_angle_quat((1.0, 0.0, 0.0), sample.roll))
+    q = orientation.quat_multiply(orientation.axis_angle_quat((0.0, 0.0, 1.0), sample.yaw), q)
+    R = orientation.quat_to_matrix(q)
     pos = c - R @ s.com_body
     z_low = float((_hull_points_closed(m, options) @ R.T + pos)[:, 2].min())
     pos[2] += s.z_lowest - z_low
@@ -500,32 +301,6 @@ def plan_trial(
 
 # ---------------------------------------------------------------------------------------------
 # Batched execution
-
-
-def python_rollout(
-    model: mujoco.MjModel, data: mujoco.MjData, state0: np.ndarray, control: np.ndarray
-) -> np.ndarray:
-    """Reference: the same open-loop rollout as ``mujoco.rollout`` with a plain ``mj_step`` loop.
-
-    Parameters
-    ----------
-    state0 : ndarray, shape (nstate,)
-    control : ndarray, shape (nstep, nu)
-
-    Returns
-    -------
-    ndarray, shape (nstep, nstate)
-        The state after each step.
-    """
-    mujoco.mj_resetData(model, data)
-    mujoco.mj_setState(model, data, state0, FULLPHYSICS)
-    data.qacc_warmstart[:] = 0.0
-    out = np.empty((control.shape[0], state0.size))
-    for k in range(control.shape[0]):
-        data.ctrl[:] = control[k]
-        mujoco.mj_step(model, data)
-        mujoco.mj_getState(model, data, out[k], FULLPHYSICS)
-    return out
 
 
 def _health(
@@ -752,11 +527,12 @@ def _record(
     t = frames[:, 0].copy()
     ctrl = plan.commands(t)
     nq = model.nq
-    com = sensors[:, SENSORS["com"]]
-    potential = sensors[:, SENSORS["potential"]][:, 0]
+    layout = SensorLayout.of(model)
+    com = layout.read(sensors, "com")
+    potential = layout.read(sensors, "potential")[:, 0]
     kinetic = kinetic_energy(model, sensors)
-    torque = sensors[:, SENSORS["torque"]]
-    contact = sensors[:, SENSORS["contact"]] > 0
+    torque = layout.read(sensors, *(f"torque_{s}" for s in SIDES))
+    contact = layout.read(sensors, *(f"touch_{g}" for g in CONTACT_GEOMS)) > 0
     qpos = frames[:, 1 : 1 + nq]
     qvel = frames[:, 1 + nq : 1 + nq + model.nv]
     wing = qpos[:, list(idx.qpos_pitch)]

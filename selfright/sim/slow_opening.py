@@ -21,7 +21,8 @@ import numpy as np
 
 from selfright.errors import check_range
 from selfright.geometry.morphology import Morphology
-from selfright.sim.rollout import TrialResult, TrialSpec, Variation, run_trials
+from selfright.sim.rollout import run_trials
+from selfright.trials.spec import TrialResult, TrialSpec, Variation
 
 DEG = math.pi / 180.0
 

@@ -31,6 +31,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation, Slerp
 
 from selfright.errors import InputError, check_finite, check_range
+from selfright.geometry import orientation
 
 OUTCOMES = ("success", "over_righting", "under_righting", "failure", "error")
 """Every value :attr:`TrialMetrics.outcome` can take (SPEC 7)."""
@@ -130,7 +131,7 @@ class PoseSeries:
     @property
     def rotation(self) -> Rotation:
         """The orientations as one scipy :class:`~scipy.spatial.transform.Rotation` of length n."""
-        return Rotation.from_quat(self.quat, scalar_first=True)
+        return orientation.rotation_from_quat(self.quat)
 
 
 _HALF_PI = math.pi / 2.0
@@ -232,22 +233,23 @@ def _rotation(quat: object) -> Rotation:
         raise InputError(f"quat must have shape (n, 4) with n >= 1, got {np.shape(quat)}")
     if not np.all(np.isfinite(q)) or np.any(np.linalg.norm(q, axis=1) < 1e-12):
         raise InputError("quat must be finite with a non-zero norm in every row")
-    return Rotation.from_quat(q, scalar_first=True)
+    return orientation.rotation_from_quat(q)
 
 
 def _elevation(rot: Rotation, axis: int) -> np.ndarray:
-    """Elevation (rad) of body axis ``axis`` (0 x, 1 y, 2 z) above the ground plane, shape (n,).
+    """Elevation (rad) of body axis ``axis`` (0 x, 1 y, 2 z) above the ground, shape (n,).
 
-    Computed as ``atan2(a_Z, hypot(a_X, a_Y))``, which equals ``asin(a_Z)`` for a unit axis but
-    stays accurate near +-90 deg, where ``asin`` loses half the digits.
+    :func:`selfright.geometry.orientation.axis_elevation` of the rotations' matrices.
     """
-    m = rot.as_matrix().reshape(-1, 3, 3)
-    a = m[:, :, axis]
-    return np.arctan2(a[:, 2], np.hypot(a[:, 0], a[:, 1]))
+    return orientation.axis_elevation(rot.as_matrix().reshape(-1, 3, 3), axis)
 
 
 def theta_body(quat: object) -> np.ndarray:
     """Body pitch theta_body = asin(z_B . Z) (SPEC 1), in rad.
+
+    The elevation of the dorsal axis (:func:`selfright.geometry.orientation.axis_elevation`),
+    not the signed pitch :func:`selfright.geometry.orientation.theta_body`: it reads the same
+    for a nose-down and a nose-up tilt from upside down.
 
     Parameters
     ----------
@@ -263,10 +265,8 @@ def theta_body(quat: object) -> np.ndarray:
 
 
 def _heading_of(rot: Rotation) -> np.ndarray:
-    m = rot.as_matrix().reshape(-1, 3, 3)
-    x, y = m[:, 0, 0], m[:, 1, 0]
-    h = np.arctan2(y, x)
-    return np.where(np.hypot(x, y) < 1e-9, np.nan, h)
+    matrix = rot.as_matrix().reshape(-1, 3, 3)
+    return np.asarray(orientation.heading(matrix, undefined_below=1e-9))
 
 
 def heading(quat: object) -> np.ndarray:
@@ -547,7 +547,7 @@ def resample(series: PoseSeries, fps: float) -> PoseSeries:
             return np.interp(tn, t, y)
         return np.column_stack([np.interp(tn, t, y[:, j]) for j in range(y.shape[1])])
 
-    quat = Slerp(t, series.rotation)(tn).as_quat(scalar_first=True)
+    quat = orientation.quat_from_rotation(Slerp(t, series.rotation)(tn))
     return PoseSeries(
         t=tn,
         position=lin(series.position),

@@ -59,6 +59,7 @@ from scipy.spatial.transform import Rotation, Slerp
 
 from selfright.atomic import write_atomic
 from selfright.errors import InputError, check_choice, check_finite, check_range
+from selfright.geometry import orientation
 from selfright.geometry.morphology import Morphology
 from selfright.trials.analysis import PoseSeries
 
@@ -349,7 +350,7 @@ def fit_rigid(markers_world: object, markers_body: object) -> RigidFit:
             # A poorly defined rotation (observed points nearly on a line) shows in the residual.
             warnings.simplefilter("ignore", UserWarning)
             rot, _ = Rotation.align_vectors(w - cw, b - cb)
-        q = rot.as_quat(scalar_first=True)
+        q = orientation.quat_from_rotation(rot)
         if previous is not None and np.dot(q, previous) < 0.0:
             q = -q  # keep the quaternion sign continuous from frame to frame
         previous = q
@@ -426,8 +427,8 @@ def pose_series_from_markers(
     interpolated = tuple(int(f) for f in frames if f in unfitted)
     dropped = tuple(sorted(unfitted - set(interpolated)))
     t = t_all[frames]
-    rot = Slerp(t_all[good], Rotation.from_quat(fit.quat[good], scalar_first=True))(t)
-    quat = rot.as_quat(scalar_first=True)
+    rot = Slerp(t_all[good], orientation.rotation_from_quat(fit.quat[good]))(t)
+    quat = orientation.quat_from_rotation(rot)
     quat[np.isin(frames, good)] = fit.quat[frames[np.isin(frames, good)]]
     position = np.column_stack([np.interp(t, t_all[good], fit.position[good, j]) for j in range(3)])
     start = t_all[0] if t_open_start is None else check_finite("t_open_start", t_open_start, "s")

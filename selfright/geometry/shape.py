@@ -1,0 +1,357 @@
+"""The one shape of a morphology: body box, wing shells, their poses and mass (docs/morphology.md).
+
+Every model takes its geometry from this module, from one parametrisation of the shell and one
+sampling of it:
+
+* the landscape (:func:`shape_points`) and the simulation (its collision meshes,
+  :func:`wing_shell_mesh`) sample each wing's half-shell at :data:`N_PSI` x :data:`N_PHI`
+  points, so that the landscape's barrier belongs to the very polytope that MuJoCo collides;
+* the planar analysis (:func:`sagittal_section`) takes the dorsal ridge of the same shell
+  (phi = pi/2, y = 0), sampled finer in psi (:data:`N_ARC`);
+* the thin-shell mass properties (:func:`wing_mass_properties`) integrate over the same
+  parametrisation.
+
+Geometry conventions (docs/conventions.md), body frame B: x anterior, y left, z dorsal, origin at
+the anterior-ventral edge of the body box.
+
+* Body box: x in [-l_body, 0], y in [-w_body/2, w_body/2], z in [0, h_body].
+* Shell: the dorsal half (z >= z_rim) of an ellipsoid with semi-axes (a, b, c) = (L/2, W/2,
+  eps*L), centred at (x_c, 0, z_rim) with x_c = L/2 - D and truncated by the plane x = 0, so
+  that it covers x in [-D, 0]. The left wing is its y >= 0 half, the right wing its y <= 0
+  half:
+
+  .. math:: r(\\psi, \\phi) = (x_c + a\\cos\\psi,\\; \\pm b\\sin\\psi\\cos\\phi,\\;
+            z_{rim} + c\\sin\\psi\\sin\\phi),
+
+  with psi from the cut at x = 0 (psi_0) to the rear vertex (pi) and phi from the rim (0) to
+  the dorsal ridge on the sagittal plane (pi/2).
+* Wing joint: the wing pitches by theta about the lateral axis through the hinge
+  H = (x_hinge, 0, z_hinge) (a positive angle lifts the rear end dorsally), and rolls by
+  roll_per_pitch * theta about a fore-aft axis through P = (x_hinge, +-roll_axis_y, z_hinge)
+  that pitches with the wing (pitch is the outer joint, roll the inner one, as in the MuJoCo
+  model). Positive roll is right-handed about +x for the left wing and about -x for the right
+  wing, so that it lifts the outer rim. A wing point p at theta = 0 moves to
+
+  .. math:: p' = H + R_y(\\theta)\\,[P + R_{\\pm x}(k\\theta)(p - P) - H].
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+
+from selfright.errors import InputError, check_range
+from selfright.geometry.morphology import Morphology
+from selfright.geometry.orientation import rot_x, rot_y
+
+N_PSI = 32
+"""Samples of each wing shell along it (psi), for the landscape and the simulation alike.
+
+The simulation's contact dynamics, and so the calibrated model and the study's speed effect
+(Li et al. 2017, Figs. 4-5), depend on this resolution; the calibration used 32.
+"""
+N_PHI = 12
+"""Samples of each wing shell around it (phi, from the rim to the dorsal ridge)."""
+N_ARC = 160
+"""Samples of the sagittal section's arc (the shell's dorsal ridge, psi only).
+
+Finer than :data:`N_PSI`: the planar analysis rolls a 2D outline whose resting heights, and so
+theta_req, follow the chords of the sampled arc. At 160 samples theta_req moves by at most one
+0.25 deg grid step when the sampling doubles, over every cell of the Fig. 9 sweep and every
+preset (tested in the planar analysis' convergence tests); at 128 some cells move by 0.5 deg.
+A 2D sample costs little; the 3D hull keeps :data:`N_PSI`, which the simulation was calibrated
+with.
+"""
+
+_SIDES = ("left", "right")
+
+
+def _check_side(side: str) -> float:
+    """The sign of y of wing ``side``: +1 (left) or -1 (right)."""
+    if side not in _SIDES:
+        raise InputError(f"side must be 'left' or 'right', got {side!r}")
+    return 1.0 if side == "left" else -1.0
+
+
+# ---------------------------------------------------------------------------------------------
+# The shell's parametrisation and its sampling
+
+
+def _shell_axes(m: Morphology) -> tuple[float, float, float, float, float]:
+    """(a, b, c, x_c, z_rim) of the shell (m), from the geometry key of :func:`_geometry_key`."""
+    L, W, eps, D, z_rim = _geometry_key(m)
+    return L / 2.0, W / 2.0, eps * L, L / 2.0 - D, z_rim
+
+
+def _geometry_key(m: Morphology) -> tuple[float, ...]:
+    return (m.L, m.W, m.eps, m.D, m.z_rim)
+
+
+def _shell_points(
+    axes: tuple[float, float, float, float, float], P: np.ndarray, F: np.ndarray, sgn: float
+) -> np.ndarray:
+    """r(psi, phi) of the module docstring at parameter grids ``P``, ``F`` (rad), shape (..., 3)."""
+    a, b, c, xc, z_rim = axes
+    s = np.sin(P)
+    return np.stack([xc + a * np.cos(P), sgn * b * s * np.cos(F), z_rim + c * s * np.sin(F)], -1)
+
+
+def _arc_angles(m: Morphology) -> tuple[float, float]:
+    """Parametric angles psi (rad) of the shell's cut at x = 0 and of its rear vertex (pi)."""
+    a, _, _, xc, _ = _shell_axes(m)
+    cos0 = float(np.clip(-xc / a, -1.0, 1.0))  # x = xc + a cos(psi) = 0
+    return math.acos(cos0), math.pi
+
+
+def shell_surface(m: Morphology, side: str, psi: np.ndarray, phi: np.ndarray) -> np.ndarray:
+    """Points r(psi, phi) of one wing's half-shell at theta = 0, in B (m).
+
+    Parameters
+    ----------
+    side : {"left", "right"}
+    psi : ndarray, shape (n_psi,)
+        Angles along the shell (rad), in [psi_0, pi] (from the cut at x = 0 to the rear vertex).
+    phi : ndarray, shape (n_phi,)
+        Angles around it (rad), in [0, pi/2] (from the rim to the dorsal ridge).
+
+    Returns
+    -------
+    ndarray, shape (n_psi, n_phi, 3)
+    """
+    sgn = _check_side(side)
+    P, F = np.meshgrid(np.asarray(psi, dtype=float), np.asarray(phi, dtype=float), indexing="ij")
+    return _shell_points(_shell_axes(m), P, F, sgn)
+
+
+# ---------------------------------------------------------------------------------------------
+# Sagittal section (docs/planar.md)
+
+
+@dataclass(frozen=True)
+class SagittalSection:
+    """The planar idealisation of a morphology (docs/planar.md), in body (x, z) coordinates (m).
+
+    Attributes
+    ----------
+    body : ndarray, shape (4, 2)
+        Body rectangle corners, counter-clockwise from the rear-bottom corner.
+    wing : ndarray, shape (n_arc + 1, 2)
+        Wing outline at theta_wing = 0: the shell's dorsal ridge from the rear vertex (x = -D)
+        to the truncation at x = 0, then the truncation's rim point (0, z_rim), both wings
+        together.
+    hinge : ndarray, shape (2,)
+        Hinge point (x_hinge, z_hinge).
+    com_body, com_wing : ndarray, shape (2,)
+        CoMs of the body and of both wings together at theta_wing = 0.
+    m_body, m_wings : float
+        Masses (kg).
+    L : float
+        Shell length (m), for normalising.
+    """
+
+    body: np.ndarray
+    wing: np.ndarray
+    hinge: np.ndarray
+    com_body: np.ndarray
+    com_wing: np.ndarray
+    m_body: float
+    m_wings: float
+    L: float
+
+
+def sagittal_section(m: Morphology, n_arc: int = N_ARC) -> SagittalSection:
+    """The sagittal section of ``m`` (docs/planar.md), its arc sampled at ``n_arc`` points.
+
+    The arc is the dorsal ridge (phi = pi/2, on the sagittal plane) of the shell of
+    :func:`shell_surface`, sampled uniformly in psi from the rear vertex to the cut at x = 0
+    (finer than the 3D shell; see :data:`N_ARC`). The wings' CoM is that of the 3D thin shell
+    (both halves), projected on the sagittal plane, so that the planar and 3D models share one
+    mass distribution.
+    """
+    if n_arc < 3:
+        raise InputError(f"n_arc must be an integer >= 3, got {n_arc}")
+    psi0, psi1 = _arc_angles(m)
+    psi = np.linspace(psi1, psi0, n_arc)  # rear vertex first
+    ridge = shell_surface(m, "left", psi, np.array([math.pi / 2.0]))[:, 0]
+    a, _, _, xc, _ = _shell_axes(m)
+    wing = np.vstack([ridge[:, [0, 2]], [[min(0.0, xc + a), m.z_rim]]])
+    lb, hb = m.l_body, m.h_body
+    body = np.array([[-lb, 0.0], [0.0, 0.0], [0.0, hb], [-lb, hb]])
+    props = wing_mass_properties(m)
+    return SagittalSection(
+        body=body,
+        wing=wing,
+        hinge=np.array([m.x_hinge, m.z_hinge]),
+        com_body=m.body_com[[0, 2]],
+        com_wing=props.com[[0, 2]],
+        m_body=m.m_body,
+        m_wings=2.0 * m.m_wing,
+        L=m.L,
+    )
+
+
+# ---------------------------------------------------------------------------------------------
+# 3D wing shells, their thin-shell mass properties and their poses (docs/morphology.md)
+
+
+def wing_shell_mesh(
+    m: Morphology, side: str, n_psi: int = N_PSI, n_phi: int = N_PHI
+) -> tuple[np.ndarray, np.ndarray]:
+    """A triangulated surface of one wing's half-shell at theta = 0, in B (m).
+
+    Its vertices are the landscape's shell points (:func:`shape_points`) and the simulation's
+    collision mesh alike.
+
+    Parameters
+    ----------
+    side : {"left", "right"}
+    n_psi, n_phi : int
+        Samples along the shell (psi, from the cut at x = 0 to the rear vertex) and around it
+        (phi, from the rim to the dorsal ridge), each uniform and including both ends.
+
+    Returns
+    -------
+    vertices : ndarray, shape (n_psi * n_phi, 3)
+        Row ``i * n_phi + j`` is r(psi_i, phi_j).
+    triangles : ndarray of int, shape (2 * (n_psi - 1) * (n_phi - 1), 3)
+    """
+    _check_side(side)
+    psi0, psi1 = _arc_angles(m)
+    psi = np.linspace(psi0, psi1, n_psi)
+    phi = np.linspace(0.0, math.pi / 2.0, n_phi)
+    verts = shell_surface(m, side, psi, phi).reshape(-1, 3)
+    idx = np.arange(n_psi * n_phi).reshape(n_psi, n_phi)
+    v00, v01 = idx[:-1, :-1].ravel(), idx[:-1, 1:].ravel()
+    v10, v11 = idx[1:, :-1].ravel(), idx[1:, 1:].ravel()
+    tris = np.concatenate([np.stack([v00, v10, v11], 1), np.stack([v00, v11, v01], 1)])
+    return verts, tris
+
+
+@dataclass(frozen=True)
+class MassProperties:
+    """Mass, CoM (m, in B) and inertia tensor about the CoM (kg m^2, in B) of a rigid part."""
+
+    mass: float
+    com: np.ndarray
+    inertia: np.ndarray
+
+
+def wing_mass_properties(m: Morphology, side: str = "both") -> MassProperties:
+    """Thin-shell mass properties of one wing, or of both together, at theta = 0.
+
+    The wing's mass is spread uniformly over its surface area. The surface integrals of the
+    area, first and second moments are taken by 64 x 32 Gauss-Legendre quadrature over the
+    shell's smooth parametrisation r(psi, phi) (accurate to about 1e-10 relative).
+
+    .. math:: I = \\operatorname{tr}(S)\\,\\mathbb{1} - S, \\quad
+              S = \\frac{m}{A}\\int (r - \\bar r)(r - \\bar r)^T\\,dA
+    """
+    if side not in (*_SIDES, "both"):
+        raise InputError(f"side must be 'left', 'right' or 'both', got {side!r}")
+    return _wing_mass_properties_cached(_geometry_key(m), m.m_wing, side)
+
+
+@lru_cache(maxsize=4)
+def _gauss_legendre(n: int) -> tuple[np.ndarray, np.ndarray]:
+    return np.polynomial.legendre.leggauss(n)
+
+
+@lru_cache(maxsize=512)
+def _wing_mass_properties_cached(
+    key: tuple[float, ...], m_wing: float, side: str
+) -> MassProperties:
+    L, W, eps, D, z_rim = key
+    axes = (L / 2.0, W / 2.0, eps * L, L / 2.0 - D, z_rim)
+    a, b, c, xc, _ = axes
+    psi0 = math.acos(float(np.clip(-xc / a, -1.0, 1.0)))
+    u, wu = _gauss_legendre(64)
+    v, wv = _gauss_legendre(32)
+    psi = psi0 + (math.pi - psi0) * (u + 1.0) / 2.0
+    phi = (math.pi / 2.0) * (v + 1.0) / 2.0
+    P, F = np.meshgrid(psi, phi, indexing="ij")
+    weight = np.outer(wu, wv) * (math.pi - psi0) / 2.0 * (math.pi / 4.0)
+    sp, cp, sf, cf = np.sin(P), np.cos(P), np.sin(F), np.cos(F)
+    r_psi = np.stack([-a * sp, b * cp * cf, c * cp * sf], axis=-1)
+    r_phi = np.stack([np.zeros_like(P), -b * sp * sf, c * sp * cf], axis=-1)
+    dA = np.linalg.norm(np.cross(r_psi, r_phi), axis=-1) * weight  # same for both halves
+    pts = _shell_points(axes, P, F, 1.0).reshape(-1, 3)
+    dA = dA.ravel()
+    halves = {"left": (1.0,), "right": (-1.0,), "both": (1.0, -1.0)}[side]
+    area = dA.sum() * len(halves)
+    mass = m_wing * len(halves)
+    first = np.zeros(3)
+    second = np.zeros((3, 3))
+    for sgn in halves:
+        q = pts * np.array([1.0, sgn, 1.0])
+        first += (dA[:, None] * q).sum(0)
+        second += (dA[:, None] * q).T @ q
+    com = first / area
+    S_c = second / area * mass - mass * np.outer(com, com)  # sum m p p^T about the CoM
+    inertia = np.trace(S_c) * np.eye(3) - S_c
+    return MassProperties(mass=mass, com=com, inertia=inertia)
+
+
+def wing_pose(m: Morphology, side: str, theta: float) -> tuple[np.ndarray, np.ndarray]:
+    """Rigid transform of a wing opened by ``theta`` (rad): ``p' = R @ p + t``.
+
+    The transform of the module docstring: pitch about the hinge, then the coupled roll.
+
+    Returns
+    -------
+    R : ndarray, shape (3, 3)
+    t : ndarray, shape (3,)
+    """
+    sgn = _check_side(side)
+    theta = check_range(
+        f"theta_{side[0].upper()}", theta, -1e-12, m.theta_wing_max + 1e-12, unit="rad"
+    )
+    H = np.array([m.x_hinge, 0.0, m.z_hinge])
+    P = np.array([m.x_hinge, sgn * m.roll_axis_y, m.z_hinge])
+    Rp = rot_y(theta)
+    Rr = rot_x(sgn * m.roll_per_pitch * theta)
+    R = Rp @ Rr
+    t = H + Rp @ (P - Rr @ P - H)
+    return R, t
+
+
+def body_box_corners(m: Morphology) -> np.ndarray:
+    """The 8 corners of the body box in B (m), shape (8, 3)."""
+    xs = (-m.l_body, 0.0)
+    ys = (-m.w_body / 2.0, m.w_body / 2.0)
+    zs = (0.0, m.h_body)
+    return np.array([[x, y, z] for x in xs for y in ys for z in zs])
+
+
+def shape_points(
+    m: Morphology, theta_L: float, theta_R: float, n_psi: int = N_PSI, n_phi: int = N_PHI
+) -> np.ndarray:
+    """Points whose convex hull is the robot at wing angles (theta_L, theta_R), in B (m).
+
+    The same points as the simulation's collision geometry (its body box and its wing meshes,
+    :func:`wing_shell_mesh`) at these wing angles.
+
+    Returns
+    -------
+    ndarray, shape (8 + 2 * n_psi * n_phi, 3)
+        The body box corners, then the left and the right wing shells, each moved by
+        :func:`wing_pose`.
+    """
+    parts = [body_box_corners(m)]
+    for side, theta in (("left", theta_L), ("right", theta_R)):
+        v, _ = wing_shell_mesh(m, side, n_psi, n_phi)
+        R, t = wing_pose(m, side, theta)
+        parts.append(v @ R.T + t)
+    return np.vstack(parts)
+
+
+def total_com(m: Morphology, theta_L: float, theta_R: float) -> np.ndarray:
+    """CoM of the whole robot at wing angles (theta_L, theta_R), in B (m), shape (3,)."""
+    c = m.m_body * m.body_com
+    for side, theta in (("left", theta_L), ("right", theta_R)):
+        props = wing_mass_properties(m, side)
+        R, t = wing_pose(m, side, theta)
+        c = c + props.mass * (R @ props.com + t)
+    return c / m.m_total

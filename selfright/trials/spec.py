@@ -1,0 +1,247 @@
+"""The trial spec layer: what one trial asks for and what it gives back (docs/simulation.md).
+
+* :class:`Variation`: the magnitudes of a robot's trial-to-trial variation. It has no defaults:
+  each preset carries its own (:func:`selfright.presets.variation`), and a morphology file may
+  give one in its ``[variation]`` table (docs/simulation.md).
+* :class:`VariationSample`: one trial's draw from a :class:`Variation`.
+* :class:`TrialSpec`: one trial's wing commands, seed, variation and duration.
+* :class:`TrialResult`: a simulated trial's recordings and metrics.
+
+Values are SI (rad, rad/s, s); the TOML form of a :class:`Variation` has the unit in every key
+name (:data:`VARIATION_TOML_KEYS`), as morphology files do.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field, fields
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from selfright.errors import InputError, check_finite, check_positive_int, check_range
+from selfright.geometry.morphology import Morphology
+
+if TYPE_CHECKING:
+    from selfright.trials import analysis as trial
+
+DEG = math.pi / 180.0
+
+# ---------------------------------------------------------------------------------------------
+# Trial-to-trial variation
+
+
+@dataclass(frozen=True)
+class Variation:
+    """Magnitudes of the trial-to-trial variation (docs/simulation.md). Each is the half-width
+    of a uniform distribution; every field is required, and each preset gives its own values
+    (:func:`selfright.presets.variation`).
+
+    Attributes
+    ----------
+    pitch, roll : float
+        Initial body pitch (about y_B) and roll (about x_B) perturbation (rad), valid
+        [0, 10] deg.
+    yaw : float
+        Initial heading perturbation (rad), valid [0, 180] deg.
+    friction_scale : float
+        Relative friction change: friction * U(1 - f, 1 + f) (-), valid [0, 0.5].
+    delay : float
+        Servo start delay (s), drawn in U(0, delay) for each wing, valid [0, 0.5] s.
+    speed_scale : float
+        Relative servo speed change: omega * U(1 - s, 1 + s) for each wing (-), valid [0, 0.5].
+    """
+
+    pitch: float  # rad
+    roll: float  # rad
+    yaw: float  # rad
+    friction_scale: float  # -
+    delay: float  # s
+    speed_scale: float  # -
+
+    def __post_init__(self) -> None:
+        check_range("variation pitch", self.pitch, 0.0, 10.0 * DEG, unit="rad")
+        check_range("variation roll", self.roll, 0.0, 10.0 * DEG, unit="rad")
+        check_range("variation yaw", self.yaw, 0.0, math.pi, unit="rad")
+        check_range("variation friction_scale", self.friction_scale, 0.0, 0.5)
+        check_range("variation delay", self.delay, 0.0, 0.5, unit="s")
+        check_range("variation speed_scale", self.speed_scale, 0.0, 0.5)
+
+    @classmethod
+    def none(cls) -> Variation:
+        """No variation: every trial of a spec is the same."""
+        return cls(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+
+    def draw(self, seed: int) -> VariationSample:
+        """The variation of one trial, drawn from ``default_rng(seed)``.
+
+        The same number of values is drawn in the same order whatever the magnitudes, so a
+        seed means the same relative draw for any :class:`Variation`.
+        """
+        seed = check_positive_int("seed", seed, lo=0)
+        u = np.random.default_rng(seed).uniform(-1.0, 1.0, size=8)
+        return VariationSample(
+            pitch=float(self.pitch * u[0]),
+            roll=float(self.roll * u[1]),
+            yaw=float(self.yaw * u[2]),
+            friction_scale=float(1.0 + self.friction_scale * u[3]),
+            delay=(float(self.delay * 0.5 * (1 + u[4])), float(self.delay * 0.5 * (1 + u[5]))),
+            speed_scale=(
+                float(1.0 + self.speed_scale * u[6]),
+                float(1.0 + self.speed_scale * u[7]),
+            ),
+        )
+
+
+@dataclass(frozen=True)
+class VariationSample:
+    """One trial's drawn variation: angles (rad), factors (-), delays (s), per wing (L, R)."""
+
+    pitch: float
+    roll: float
+    yaw: float
+    friction_scale: float
+    delay: tuple[float, float]
+    speed_scale: tuple[float, float]
+
+
+VARIATION_TOML_KEYS: dict[str, str] = {
+    # field: key in a preset or morphology file's [variation] table, SI unit in the name
+    "pitch": "pitch_rad",
+    "roll": "roll_rad",
+    "yaw": "yaw_rad",
+    "friction_scale": "friction_scale",
+    "delay": "delay_s",
+    "speed_scale": "speed_scale",
+}
+"""The TOML key of each :class:`Variation` field (SI units, so no conversion factors)."""
+
+
+def variation_to_toml_dict(v: Variation) -> dict[str, float]:
+    """The variation as a TOML-ready ``[variation]`` table, units in the key names."""
+    return {VARIATION_TOML_KEYS[f.name]: float(getattr(v, f.name)) for f in fields(v)}
+
+
+def variation_from_toml_dict(
+    data: Mapping[str, object], base: Variation, source: str = "morphology file"
+) -> Variation:
+    """Build and validate a variation from a ``[variation]`` table.
+
+    Keys that the table leaves out keep their value in ``base``. Raises :class:`InputError`
+    on an unknown key or a value out of range.
+    """
+    by_key = {key: name for name, key in VARIATION_TOML_KEYS.items()}
+    unknown = sorted(set(data) - set(by_key))
+    if unknown:
+        raise InputError(
+            f"{source}: unknown key {unknown[0]!r} in [variation]; valid keys: "
+            + ", ".join(VARIATION_TOML_KEYS.values())
+        )
+    values = {f.name: getattr(base, f.name) for f in fields(base)}
+    for key, value in data.items():
+        values[by_key[key]] = check_finite(f"variation {key}", value)
+    return Variation(**values)
+
+
+# ---------------------------------------------------------------------------------------------
+# Trial specification and result
+
+
+@dataclass(frozen=True)
+class TrialSpec:
+    """One simulated trial (docs/simulation.md). Angles in rad, speeds in rad/s, times in s.
+
+    ``omega`` must be > 0 for a wing that opens; a wing with ``theta = 0`` may have speed 0.
+    ``duration`` is the time simulated after the opening starts (at most; the trial stops
+    earlier once at rest).
+    """
+
+    theta_left: float
+    theta_right: float
+    omega_left: float
+    omega_right: float
+    seed: int
+    variation: Variation
+    duration: float = 3.0
+
+    def __post_init__(self) -> None:
+        for side, theta, omega in (
+            ("left", self.theta_left, self.omega_left),
+            ("right", self.theta_right, self.omega_right),
+        ):
+            theta = check_range(f"theta_{side}", theta, 0.0, math.pi, unit="rad")
+            check_range(f"omega_{side}", omega, 0.0, 100.0, lo_open=theta > 0.0, unit="rad/s")
+        check_positive_int("seed", self.seed, lo=0)
+        if not isinstance(self.variation, Variation):
+            raise InputError("variation must be a Variation")
+        check_range("duration", self.duration, 0.0, 600.0, lo_open=True, unit="s")
+
+    def check_for(self, m: Morphology) -> None:
+        """Check the wing angles against the joint limit of ``m`` (docs/morphology.md)."""
+        for side, theta in (("left", self.theta_left), ("right", self.theta_right)):
+            check_range(f"theta_{side}", theta, 0.0, m.theta_wing_max, unit="rad")
+
+    def mirrored(self) -> TrialSpec:
+        """The same trial with the left and right wings swapped."""
+        return TrialSpec(
+            self.theta_right,
+            self.theta_left,
+            self.omega_right,
+            self.omega_left,
+            self.seed,
+            self.variation,
+            self.duration,
+        )
+
+
+@dataclass(frozen=True)
+class TrialResult:
+    """A simulated trial (docs/simulation.md): its spec, pose series, metrics and recordings.
+
+    Attributes
+    ----------
+    spec : TrialSpec
+    series : trial.PoseSeries
+        Frames at ``t`` (n,): body origin position (n, 3) in W, quaternion (n, 4) wxyz, CoM
+        (n, 3), kinetic and potential energy (n,) in J, actuator power (n,) in W, the command
+        window and the health error.
+    metrics : trial.TrialMetrics
+        :func:`selfright.trials.analysis.analyse` of ``series``.
+    sample : VariationSample
+        The drawn variation.
+    wing_angle : ndarray, shape (n, 2)
+        Pitch of the (left, right) wing (rad).
+    wing_roll : ndarray, shape (n, 2)
+        Roll of the (left, right) wing (rad).
+    wing_command : ndarray, shape (n, 2)
+        Commanded pitch (rad).
+    torque : ndarray, shape (n, 2)
+        Servo torques (N m).
+    contact : ndarray of bool, shape (n, 3)
+        Ground contact of (body, left wing, right wing).
+    qpos : ndarray, shape (n, nq)
+        Full MuJoCo positions, for rendering.
+    at_rest : bool
+        Whether the trial ended at rest (else at the time limit or on an error).
+    model_hash : str
+        SHA-256 of the model's MJCF (without the trial's friction scale).
+    """
+
+    spec: TrialSpec
+    series: trial.PoseSeries
+    metrics: trial.TrialMetrics
+    sample: VariationSample
+    wing_angle: np.ndarray
+    wing_roll: np.ndarray
+    wing_command: np.ndarray
+    torque: np.ndarray
+    contact: np.ndarray
+    qpos: np.ndarray = field(repr=False)
+    at_rest: bool
+    model_hash: str
+
+    @property
+    def error(self) -> str | None:
+        """The health error, or None for a healthy trial."""
+        return self.series.error
