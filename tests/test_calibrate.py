@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
+from selfright import calibration as cal
 from selfright import presets
-from selfright.calibration import calibrate as cal
 from selfright.cli.app import app
 from selfright.errors import InputError
 from selfright.experiments.protocols import DEG

@@ -56,7 +56,9 @@ def _imported_parts(path: Path) -> set[str]:
 
 
 MODULES = sorted(
-    p for p in PACKAGE.rglob("*.py") if p.parent != PACKAGE or p.stem not in ("__init__", "__main__")
+    p
+    for p in PACKAGE.rglob("*.py")
+    if p.parent != PACKAGE or p.stem not in ("__init__", "__main__")
 )
 
 

@@ -191,7 +191,7 @@ def test_no_preset_s_fitted_values_leak_into_another():
 
 
 def test_the_assumed_variation_is_the_calibration_s_starting_point():
-    from selfright.calibration import calibrate as cal
+    from selfright import calibration as cal
 
     start = {p.field: p.start for p in cal.PARAMETERS if p.target == "variation"}
     assert start == dataclasses.asdict(presets.ASSUMED_VARIATION)

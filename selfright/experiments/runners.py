@@ -24,7 +24,7 @@ import time
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 
 import mujoco
 import pyarrow as pa
@@ -40,6 +40,9 @@ from selfright.experiments.protocols import (
 from selfright.experiments.store import ResultsStore, SweepSummary, summarise, trial_row
 from selfright.geometry.morphology import Morphology
 from selfright.sim.rollout import run_trials
+
+if TYPE_CHECKING:
+    from distributed import Client, LocalCluster
 
 Row = dict[str, object]
 
@@ -158,8 +161,8 @@ class DaskRunner:
         self.connect_timeout = check_range(
             "connect_timeout", connect_timeout, 0.0, None, lo_open=True, unit="s"
         )
-        self._client = None
-        self._cluster = None
+        self._client: Client | None = None
+        self._cluster: LocalCluster | None = None
 
     def __enter__(self) -> DaskRunner:
         import logging
@@ -197,7 +200,9 @@ class DaskRunner:
         return self
 
     def _check_workers(self) -> None:
-        found = self._client.run(_provenance)  # type: ignore[union-attr]
+        if self._client is None:
+            raise RuntimeError("DaskRunner is not connected; use it in a with block")
+        found = self._client.run(_provenance)
         where = f"scheduler {self.scheduler}" if self.scheduler else "local cluster"
         if not found:
             raise InputError(f"{where} has no workers")
@@ -266,7 +271,7 @@ def _check_provenance(rows: Sequence[Row], document: dict[str, object]) -> None:
         found = {r[key] for r in rows} - {document[key]}
         if found:
             raise RuntimeError(
-                f"a worker computed trials with {key} {sorted(found)[0]}, "
+                f"a worker computed trials with {key} {sorted(found, key=str)[0]}, "
                 f"this sweep needs {document[key]}; they were not stored"
             )
 

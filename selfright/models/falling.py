@@ -1,7 +1,7 @@
-"""The reduced-order falling-phase model (SPEC 4) and the power that opening needs.
+"""The reduced-order falling-phase model and the power that opening needs (docs/falling.md).
 
 During the falling phase the robot is a rigid body pitching in the sagittal plane about a fixed
-pivot at the front edge of the wings,
+pivot at the front edge of the wings (Li, Kessens, Fearing & Full 2017, Fig. 7),
 
 .. math::
 
@@ -9,35 +9,16 @@ pivot at the front edge of the wings,
 
 with theta measured from vertical (0) toward upright (90 deg): the planar theta_body itself on
 [0, 90] deg (:func:`selfright.geometry.orientation.falling_angle_from_theta_body`, and
-docs/conventions.md). The falling time t_fall runs from (theta0, omega0) to theta = 90 deg.
-Energy conservation gives
-``omega^2 = omega0^2 + 2 k (cos theta0 - cos theta)``, hence the exact quadrature
-
-.. math::
-
-    t_{fall} = \\int_{\\theta_0}^{\\pi/2}
-               \\frac{d\\theta}{\\sqrt{\\omega_0^2 + 2k(\\cos\\theta_0 - \\cos\\theta)}}.
-
-Three integrators compute t_fall: forward Euler with a user time step (the study's method), an
-adaptive Runge-Kutta integrator with an event at 90 deg, and the quadrature. The quadrature's
-integrable singularity at theta0 when omega0 = 0 is removed by a hyperbolic substitution
-(see :func:`fall_time_exact`), which leaves a smooth, bounded integrand.
-
-Fates (decided from the energy integral before any stepping, so nothing loops forever):
-
-* theta0 = omega0 = 0 is the unstable equilibrium: it never falls (t_fall = inf).
-* omega0 < 0 with ``omega0^2 >= 2k(1 - cos theta0)`` carries the body back past vertical: it
-  falls backward and never reaches 90 deg (t_fall = inf).
-* omega0 < 0 below that speed turns at ``cos theta_turn = cos theta0 + omega0^2 / (2k)`` and
-  then falls forward.
-
-theta0 is accepted in [0, 90] deg (the model's range: the body has passed vertical).
+docs/conventions.md). The falling time t_fall runs from (theta0, omega0) to theta = 90 deg, by
+forward Euler (the study's method), an adaptive Runge-Kutta integrator or the exact quadrature
+of the energy integral. Starts that never reach 90 deg are recognised from the energy before
+any stepping. :func:`opening_power` estimates the power that a symmetric opening needs.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -56,7 +37,7 @@ from selfright.geometry.shape import wing_mass_properties, wing_pose
 from selfright.models.opening import RAMP_FRACTION, trapezoid_timing
 
 METHODS = ("euler", "accurate", "exact")
-"""The integrators of the falling model (SPEC 4)."""
+"""The integrators of the falling model (docs/falling.md)."""
 
 HALF_PI = math.pi / 2.0
 EULER_MAX_STEPS = 5_000_000
@@ -65,7 +46,7 @@ EULER_MAX_STEPS = 5_000_000
 
 @dataclass(frozen=True)
 class FallingModel:
-    """The inverted-pendulum falling model of a robot (SPEC 4).
+    """The inverted-pendulum falling model of a robot (docs/falling.md).
 
     Attributes
     ----------
@@ -93,7 +74,7 @@ class FallingModel:
 
 
 def falling_model(m: Morphology) -> FallingModel:
-    """The falling model of morphology ``m``; it needs ``L_pivot`` and ``I_pitch`` (SPEC 4)."""
+    """The falling model of morphology ``m``; it needs ``L_pivot`` and ``I_pitch``."""
     if m.L_pivot is None or m.I_pitch is None:
         raise InputError(
             f"morphology {m.name!r} has no L_pivot/I_pitch, which the falling model needs "
@@ -104,7 +85,7 @@ def falling_model(m: Morphology) -> FallingModel:
 
 @dataclass(frozen=True)
 class FallResult:
-    """One falling time (SPEC 4).
+    """One falling time (docs/falling.md).
 
     Attributes
     ----------
@@ -180,12 +161,12 @@ def _never_falls(k: float, theta0: float, omega0: float) -> str:
     return ""
 
 
-def _arc_ratio(arc: object, a: float, b: float) -> float:
+def _arc_ratio(arc: Callable[[float], float], a: float, b: float) -> float:
     """``asinh(a / b)`` or ``acosh(a / b)`` (``arc``), in logarithms when a / b is huge."""
     if a == 0.0:
         return 0.0
     if a < 1e150 * b:
-        return arc(a / b)  # type: ignore[operator]
+        return arc(a / b)
     return math.log(2.0) + math.log(a) - math.log(b)  # both arcs tend to ln(2 y)
 
 
@@ -210,7 +191,7 @@ def _sweep_time(k: float, root_energy: float, above: bool, w_a: float, w_b: floa
 
 
 def fall_time_exact(model: FallingModel, theta0: float, omega0: float) -> FallResult:
-    """t_fall from the exact quadrature of the energy integral (SPEC 4).
+    """t_fall from the exact quadrature of the energy integral (docs/falling.md).
 
     With ``x = sin(theta / 2)`` the energy integral reads ``omega^2 = E + 4 k x^2``,
     ``E = omega0^2 - 4 k sin^2(theta0 / 2)``, and
@@ -257,11 +238,23 @@ def fall_time_exact(model: FallingModel, theta0: float, omega0: float) -> FallRe
     return FallResult(t, theta0, omega0, "exact", None, k)
 
 
+@dataclass(frozen=True)
+class _Crossing:
+    """A terminal event of ``solve_ivp``: theta crossing ``level`` (rad) in ``direction``."""
+
+    level: float
+    direction: float  # +1 rising, -1 falling
+    terminal: bool = True
+
+    def __call__(self, _t: float, y: np.ndarray) -> float:
+        return float(y[0] - self.level)
+
+
 def fall_time_accurate(model: FallingModel, theta0: float, omega0: float) -> FallResult:
     """t_fall from an adaptive 8th-order Runge-Kutta integration with a terminal event at 90 deg.
 
     DOP853 with rtol = 1e-12 and an absolute tolerance of 1e-12 times the size of the start
-    (theta0 or omega0 / sqrt(k), at most 1) (SPEC 4).
+    (theta0 or omega0 / sqrt(k), at most 1).
     """
     theta0, omega0, done = _start(model, theta0, omega0, "accurate")
     if done is not None:
@@ -271,14 +264,7 @@ def fall_time_accurate(model: FallingModel, theta0: float, omega0: float) -> Fal
     def rhs(_t: float, y: np.ndarray) -> list[float]:
         return [y[1], k * math.sin(y[0])]
 
-    def upright(_t: float, y: np.ndarray) -> float:
-        return y[0] - HALF_PI
-
-    def backward(_t: float, y: np.ndarray) -> float:
-        return y[0]
-
-    upright.terminal, upright.direction = True, 1.0  # type: ignore[attr-defined]
-    backward.terminal, backward.direction = True, -1.0  # type: ignore[attr-defined]
+    upright, backward = _Crossing(HALF_PI, 1.0), _Crossing(0.0, -1.0)
     # The absolute tolerance follows the size of the start, so that a start a hair from the
     # unstable equilibrium is still resolved relative to itself.
     size = max(theta0, abs(omega0) / math.sqrt(k))
@@ -312,7 +298,7 @@ def fall_time_accurate(model: FallingModel, theta0: float, omega0: float) -> Fal
 def fall_time_euler(
     model: FallingModel, theta0: float, omega0: float, dt: float = 1e-4
 ) -> FallResult:
-    """t_fall by forward Euler with time step ``dt`` (s), as the study integrated (SPEC 4).
+    """t_fall by forward Euler with time step ``dt`` (s), as the study integrated (Fig. 7).
 
     ``theta += omega dt; omega += k sin(theta_old) dt``; the crossing of 90 deg is
     interpolated linearly within the last step. First-order accurate in ``dt``.
@@ -384,7 +370,7 @@ def omega0_for_fall_time(
 ) -> float:
     """The initial speed omega0 >= 0 (rad/s) whose exact t_fall from ``theta0`` is ``t_fall``.
 
-    The inverse of SPEC 4 by root finding (brentq) on the exact quadrature, which falls
+    The inverse of the falling model by root finding (brentq) on the exact quadrature, which falls
     monotonically with omega0. Reachable times lie between t_fall(omega_max) and
     t_fall(0) (the fall from rest at theta0, unbounded at theta0 = 0).
     """
@@ -429,7 +415,7 @@ def omega0_for_fall_time(
 
 @dataclass(frozen=True)
 class FallCurve:
-    """t_fall against omega0 at one theta0 (SPEC 4, Figs. 7b-c).
+    """t_fall against omega0 at one theta0 (the study's Figs. 7b-c).
 
     Attributes
     ----------
@@ -483,12 +469,12 @@ def fall_time_family(
 
 
 # ---------------------------------------------------------------------------------------------
-# Power that opening needs (SPEC 4)
+# Power that opening needs (docs/falling.md)
 
 
 @dataclass(frozen=True)
 class OpeningPower:
-    """Mechanical power estimated for a symmetric wing opening (SPEC 4).
+    """Mechanical power estimated for a symmetric wing opening (docs/falling.md).
 
     Attributes
     ----------
@@ -564,21 +550,21 @@ def opening_power(
     ramp_fraction: float = RAMP_FRACTION,
     n_steps: int = 16,
 ) -> OpeningPower:
-    """Mechanical power that a symmetric opening needs, from inertia and kinematics (SPEC 4).
+    """Mechanical power that a symmetric opening needs, from inertia and kinematics.
 
-    Model and assumptions:
+    Model and assumptions (docs/falling.md):
 
-    * Kinematics: both wings open from 0 to ``theta_wing`` (rad) with the trapezoidal profile of
-      SPEC 6 (the one :mod:`selfright.sim.command` commands): duration ``T = theta / omega``,
-      the two ramps together ``ramp_fraction * T``, cruise speed
+    * Kinematics: both wings open from 0 to ``theta_wing`` (rad) with the trapezoidal profile
+      that the simulation commands (:mod:`selfright.models.opening`): duration
+      ``T = theta / omega``, the two ramps together ``ramp_fraction * T``, cruise speed
       ``omega_peak = omega / (1 - ramp_fraction / 2)``, so the average speed is ``omega``.
     * Inertia: each wing is the morphology's thin shell (its mass properties from
-      :func:`~selfright.geometry.shape.wing_mass_properties`), turning about its fixed pivot with the
-      coupled roll; the body is held still, so the reaction on the body and the body's own
+      :func:`~selfright.geometry.shape.wing_mass_properties`), turning about its fixed pivot with
+      the coupled roll; the body is held still, so the reaction on the body and the body's own
       motion are ignored. The kinetic energy at the end of the acceleration ramp
       (:func:`wing_kinetic_energy`) is supplied during the ramp (``t_accel = ramp_fraction T / 2``).
     * Lift: the robot starts upside down and its resting state is followed quasi-statically as
-      the wings open (:func:`selfright.landscape.overturned_track` at ``n_steps`` + 1 wing
+      the wings open (:func:`selfright.models.landscape.overturned_track` at ``n_steps`` + 1 wing
       angles, CoM from :func:`~selfright.geometry.shape.total_com`). Every rise of the resting CoM
       is work the servos do; drops (falling to another resting state) return nothing.
     * Dissipation (friction, servo losses) and the wings' weight moment about the hinge, which

@@ -1,90 +1,21 @@
-"""Potential-energy landscapes of a rigid shape on flat ground (SPEC 5).
+"""Potential-energy landscapes of a rigid shape on flat ground (docs/landscape.md).
 
-Two models live here.
+A body resting on flat ground touches it with its lowest point, so its CoM height is the
+support function of the body in the world-up direction n seen in the body frame. Two models:
 
-**5a, the ellipsoid heading model.** A uniform ellipsoid with semi-axes a (fore-aft, x),
-b (lateral, y) and c (dorso-ventral, z) rests upside down on flat ground and rotates by 180 deg
-about a horizontal world axis u at beta/2 from its initial fore-aft axis; that rotation changes
-its heading by beta. The lowest point always touches the ground, so the CoM height is the
-support function of the ellipsoid in the world-up direction seen in the body frame,
+* the study's ellipsoid heading model (Li, Kessens, Fearing & Full 2017, Fig. 11): the barrier
+  dz(beta) along a half turn about a horizontal axis that changes the heading by beta,
+  numerically (:func:`heading_barrier`) and in closed form;
+* the full pitch-roll landscape of any shape (:func:`energy_landscape`),
 
-.. math:: h(n) = \\sqrt{a^2 n_x^2 + b^2 n_y^2 + c^2 n_z^2}.
+  .. math:: z_{CoM}(p, r) = n \\cdot c - \\min_i n \\cdot p_i, \\qquad
+            n = (-\\sin p, \\cos p \\sin r, \\cos p \\cos r),
 
-*Closed form.* Start upside down, ``R_0 = R_x(\\pi)``, and rotate by ``t`` about
-``u = (\\cos\\tfrac{\\beta}{2}, \\sin\\tfrac{\\beta}{2}, 0)``. In the body frame the axis is
-``w = R_0^T u = (\\cos\\tfrac{\\beta}{2}, -\\sin\\tfrac{\\beta}{2}, 0)`` and the up direction
-``n(t)`` rotates from ``n_0 = (0, 0, -1)`` about ``w``; since ``w \\perp n_0``,
-``n(t) = \\cos t\\, n_0 \\pm \\sin t\\, (w \\times n_0)
-= (\\pm \\sin t \\sin\\tfrac{\\beta}{2}, \\pm \\sin t \\cos\\tfrac{\\beta}{2}, -\\cos t)``. Hence
+  with its basins, the exact minimax barrier from upside down to upright, the escape barrier,
+  the ray-casting estimate and the heading change along the path; :func:`barrier_grid` maps the
+  barriers over (theta_L, theta_R).
 
-.. math::
-
-    z(t)^2 = c^2 + \\sin^2 t\\,
-             (a^2 \\sin^2\\tfrac{\\beta}{2} + b^2 \\cos^2\\tfrac{\\beta}{2} - c^2),
-
-which is largest at ``t = 90 deg`` when the bracket is positive, so
-
-.. math::
-
-    \\Delta z(\\beta) = \\max\\Big(\\sqrt{a^2 \\sin^2\\tfrac{\\beta}{2}
-                      + b^2 \\cos^2\\tfrac{\\beta}{2}},\\ c\\Big) - c,
-
-with ``dz(180 deg) = a - c`` (pitching over the head) and ``dz(0) = b - c`` (rolling).
-:func:`heading_barrier` computes dz numerically from the support function along the rotation
-and returns the closed form beside it.
-
-*Semi-axes.* SPEC 5a calls a, b, c semi-axes and states ``dz(180 deg) = a - c``, which holds only
-for semi-axes; the study's values a = 18, b = 13, c = 3 cm are therefore taken as semi-axes
-here (the CLI defaults). They are the robot's shell dimensions (SPEC 2: 18 cm long, 13 cm wide,
-3 cm tall), whose length and width are full axes; a robot-sized ellipsoid has semi-axes
-9, 6.5 and 3 cm. dz scales linearly with the three lengths, so the shape of dz(beta) and the
-ratio dz(180)/dz(0) = (a - c)/(b - c) are the same either way when all three are scaled.
-
-**5b, the full landscape of any shape.** For a rigid shape given by points ``p_i`` (reduced to
-their convex hull's vertices) and its CoM ``c`` in the body frame, resting on flat ground,
-
-.. math:: z_{CoM}(p, r) = n \\cdot c - \\min_i n \\cdot p_i, \\qquad
-          n = (-\\sin p, \\cos p \\sin r, \\cos p \\cos r),
-
-where ``n`` is the world-up direction in the body frame for the body orientation
-``R = R_y(p) R_x(r)`` (pitch p, roll r; yaw does not matter). ``E = m g z_CoM``. Upright is
-(0, 0), upside down (0, +-180); (p, r) and (180 - p, r + 180) are the same state.
-
-*Grid.* Pitch and roll are sampled on [-180, 180) at a resolution that divides 90 deg, so that
-0, +-90 and -180 lie on the grid. Because the pitch-roll torus covers the sphere of ``n``
-twice, the computations run on the half ``p in [-90, 90]`` (with wrap-around in roll), which
-covers every orientation once; the rows ``p = +-90`` are the two poles ``n = (-+1, 0, 0)``,
-one orientation each. The full torus is filled in from it by the copy map for display.
-
-*Basins and barriers.* Each grid cell drains by steepest descent over its 8 neighbours (the
-poles over their whole adjacent row) to a local minimum, its basin. The minimax (mountain-pass)
-height between two minima is exact on the 8-neighbour grid graph, an edge's height being the
-higher of its two cells, and it is found on the graph of basins: two adjacent basins are joined
-by their lowest pass (the lowest edge between them), and inside a basin any two cells connect
-through the minimum along their descent lines without climbing above either, so the minimax
-over the grid equals the minimax over the passes (a Dijkstra search on the basin graph). The
-barrier is the minimax height from the upside-down basin (the basin of (0, -180)) to the
-upright basin (the basin of (0, 0)) minus the start minimum; the escape barrier is the minimax
-height from the start minimum into any other basin. The path climbs the descent line of each
-pass's lower side up to the pass and goes down the descent line beyond it (a minimum-energy
-path on the grid); where passes tie, the one with the lowest foot is taken.
-
-*Shallow basins.* A shape sampled as points has facets, and the sampled shell of the robot forms
-basins a few micrometres deep among its facets. Basins whose minimum lies at most ``min_depth``
-below the pass into a deeper basin are merged into it (persistence, in the order of the passes);
-``min_depth = 0`` keeps every grid minimum.
-
-*Rays.* The research group's estimate casts rays from the start minimum across the pitch-roll
-plane and takes the first peak along each ray, then the lowest peak over all rays. Here each ray
-is rasterised into a chain of neighbouring grid cells, and its first peak is the highest cell
-met before the ray first enters another basin (a bump inside the start basin is not a peak the
-ray crosses). Every ray is thus a grid path out of the start basin, so ``ray_barrier_m`` is
-never below the exact escape barrier.
-
-*Heading along a path.* The heading change along the path assumes rolling without spin about
-the vertical: between neighbouring orientations the body turns by the smallest rotation that
-takes one up direction to the next (the rotation about a horizontal axis). For a rotation about
-a fixed horizontal axis, as in 5a, this gives the heading change beta exactly.
+See docs/landscape.md for the derivations, the grid and the definitions of the barriers.
 """
 
 from __future__ import annotations
@@ -114,12 +45,12 @@ from selfright.geometry.shape import N_PHI, N_PSI, shape_points, total_com
 DEG = math.pi / 180.0
 
 # ---------------------------------------------------------------------------------------------
-# 5a: the ellipsoid heading model
+# The ellipsoid heading model
 
 
 @dataclass(frozen=True)
 class HeadingBarrier:
-    """dz(beta) of the ellipsoid heading model (SPEC 5a); lengths in m, angles in rad.
+    """dz(beta) of the ellipsoid heading model (docs/landscape.md); lengths in m, angles in rad.
 
     Attributes
     ----------
@@ -130,7 +61,7 @@ class HeadingBarrier:
     dz : ndarray, shape (n,)
         Maximum CoM rise along the rotation, from the support function (numerical), m.
     dz_closed_form : ndarray, shape (n,)
-        The closed form of the module docstring, m.
+        The closed form (docs/landscape.md), m.
     t_peak : ndarray, shape (n,)
         Rotation angle about the axis at which the CoM is highest, rad.
     """
@@ -154,7 +85,7 @@ def ellipsoid_support(a: float, b: float, c: float, n: np.ndarray) -> np.ndarray
 
 
 def heading_rotation(beta: float, t: np.ndarray) -> np.ndarray:
-    """Body orientations ``R(t) = R_u(t) R_x(pi)`` of the heading model (SPEC 5a).
+    """Body orientations ``R(t) = R_u(t) R_x(pi)`` of the heading model (docs/landscape.md).
 
     The body starts upside down with heading 0 and turns by ``t`` (rad, shape (n,)) about the
     horizontal world axis ``u`` at ``beta / 2`` from its initial fore-aft axis. Returns the
@@ -174,7 +105,7 @@ def _check_semi_axes(a: float, b: float, c: float) -> tuple[float, float, float]
 
 
 def heading_barrier_closed_form(a: float, b: float, c: float, beta: np.ndarray) -> np.ndarray:
-    """Closed-form dz(beta) (m) of SPEC 5a, derived in the module docstring; ``beta`` in rad."""
+    """Closed-form dz(beta) (m) of the heading model (docs/landscape.md); ``beta`` in rad."""
     beta = np.asarray(beta, dtype=float)
     top = np.sqrt((a * np.sin(beta / 2.0)) ** 2 + (b * np.cos(beta / 2.0)) ** 2)
     return np.maximum(top, c) - c
@@ -183,7 +114,7 @@ def heading_barrier_closed_form(a: float, b: float, c: float, beta: np.ndarray) 
 def heading_barrier(
     a: float, b: float, c: float, beta: Sequence[float] | np.ndarray, n_samples: int = 361
 ) -> HeadingBarrier:
-    """dz(beta) of the ellipsoid heading model, from the support function (SPEC 5a).
+    """dz(beta) of the ellipsoid heading model, from the support function (the study's Fig. 11).
 
     For each beta the CoM height ``h(R(t)^T Z)`` is sampled at ``n_samples`` rotation angles
     ``t`` in [0, 180] deg, and the highest sample is refined by a bounded scalar search.
@@ -191,7 +122,7 @@ def heading_barrier(
     Parameters
     ----------
     a, b, c : float
-        Semi-axes (m), > 0 (see the module docstring on semi-axes).
+        Semi-axes (m), > 0 (docs/landscape.md on why the study's values are semi-axes).
     beta : array_like, shape (n,)
         Heading changes (rad), in [0, 2 pi].
     n_samples : int
@@ -240,12 +171,12 @@ def heading_barrier(
 
 
 # ---------------------------------------------------------------------------------------------
-# 5b: shapes
+# Shapes
 
 
 @dataclass(frozen=True)
 class Shape:
-    """A rigid shape for the landscape (SPEC 5b).
+    """A rigid shape for the landscape (docs/landscape.md).
 
     Attributes
     ----------
@@ -309,7 +240,7 @@ def point_shape(
 def robot_shape(
     m: Morphology, theta_L: float, theta_R: float, n_psi: int = N_PSI, n_phi: int = N_PHI
 ) -> Shape:
-    """The robot at wing angles ``theta_L``, ``theta_R`` (rad) as a :class:`Shape` (SPEC 5b).
+    """The robot at wing angles ``theta_L``, ``theta_R`` (rad) as a :class:`Shape`.
 
     The points are :func:`~selfright.geometry.shape.shape_points` (body box and both wing
     shells, ``n_psi`` x ``n_phi`` samples each; by default the simulation's own sampling, so
@@ -354,11 +285,11 @@ def ellipsoid_shape(
 
 
 # ---------------------------------------------------------------------------------------------
-# 5b: the landscape
+# The landscape of any shape
 
 
 def com_height(shape: Shape, pitch: np.ndarray, roll: np.ndarray) -> np.ndarray:
-    """CoM height above the ground (m), ``z = n.c - min_i n.p_i`` (SPEC 5b).
+    """CoM height above the ground (m), ``z = n.c - min_i n.p_i`` (docs/landscape.md).
 
     ``pitch`` and ``roll`` (rad) broadcast together; the result has their shape.
     """
@@ -370,7 +301,7 @@ def com_height(shape: Shape, pitch: np.ndarray, roll: np.ndarray) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Landscape:
-    """The pitch-roll potential-energy landscape of a shape and its barriers (SPEC 5b).
+    """The pitch-roll potential-energy landscape of a shape and its barriers (docs/landscape.md).
 
     Angles in rad, lengths in m, energies in J.
 
@@ -700,7 +631,7 @@ def _ray_cells(n: int, n_rays: int, i0: int, j0: int) -> tuple[np.ndarray, np.nd
 def energy_landscape(
     shape: Shape, resolution: float = 1.0 * DEG, n_rays: int = 360, min_depth: float = 1e-5
 ) -> Landscape:
-    """The pitch-roll landscape of ``shape``, its minima and its barriers (SPEC 5b).
+    """The pitch-roll landscape of ``shape``, its minima and its barriers (docs/landscape.md).
 
     Parameters
     ----------
@@ -724,95 +655,40 @@ def energy_landscape(
     min_depth = check_range("min_depth", min_depth, 0.0, None, unit="m")
     grid = _sphere_grid(n)
     z = _grid_heights(shape, grid)
-    tol = 1e-12 * max(float(np.abs(z).max()), 1e-300)
-    step, root = _descent(z, grid)
-    roots, label = np.unique(root, return_inverse=True)
-    B = roots.size
-    zmin = z[roots]
-    a, b, h, cells = _basin_graph(z, grid, label, B)
-    ident = _merge_shallow(zmin, a, b, h, max(min_depth, tol))
-    # Each deep basin is represented by its lowest member.
-    rep = np.empty(B, dtype=np.int64)
-    for g in np.unique(ident):
-        members = np.flatnonzero(ident == g)
-        rep[members] = members[np.argmin(zmin[members])]
-
-    i_mid = n // 4  # pitch 0
-    s_basin = int(rep[label[i_mid * n]])  # basin of (0, -180)
-    t_basin = int(rep[label[i_mid * n + n // 2]])  # basin of (0, 0)
-    z0 = float(zmin[s_basin])
-    height, via = _bottleneck(B, a, b, h, s_basin, z0)
-    other = ident != ident[s_basin]
+    bs = _basins(z, grid, min_depth)
+    upside_down = (n // 4) * n  # (0, -180)
+    s_basin = int(bs.rep[bs.label[upside_down]])
+    t_basin = int(bs.rep[bs.label[upside_down + n // 2]])  # basin of (0, 0)
+    z0 = float(bs.zmin[s_basin])
+    height, via = _bottleneck(bs.roots.size, bs.a, bs.b, bs.h, s_basin, z0)
+    other = bs.ident != bs.ident[s_basin]
     escape = float(height[other].min()) - z0 if other.any() else math.inf
-
-    def basin_path(target: int) -> list[int]:
-        """Cells from the start minimum to ``target``'s minimum: up each pass, down beyond."""
-        chain = []
-        basin = target
-        while basin != s_basin:
-            k = int(via[basin])
-            chain.append(k)
-            basin = int(a[k]) if int(b[k]) == basin else int(b[k])
-        nodes = [int(roots[s_basin])]
-        for k in reversed(chain):
-            x, y = (int(cells[k, 0]), int(cells[k, 1]))
-            if int(label[x]) != basin:
-                x, y = y, x
-            nodes.extend(_descent_line(step, x)[::-1][1:])
-            nodes.extend(_descent_line(step, y))
-            basin = int(label[y])
-        if nodes[-1] != int(roots[target]):
-            raise RuntimeError("landscape path reconstruction failed")
-        return nodes
-
-    upside_down = i_mid * n
     if s_basin == t_basin:
         # Placed upside down, it rolls to upright without a barrier: the path is its descent
         # line, continued over any merged shallow basin to the basin's lowest minimum.
         barrier = 0.0
-        line = _descent_line(step, upside_down)
-        nodes = line + basin_path(int(label[line[-1]]))[::-1][1:]
+        line = _descent_line(bs.step, upside_down)
+        nodes = line + _basin_path(bs, via, s_basin, int(bs.label[line[-1]]))[::-1][1:]
     else:
         barrier = float(height[t_basin]) - z0
-        nodes = basin_path(t_basin)
+        nodes = _basin_path(bs, via, s_basin, t_basin)
     nodes_arr = np.array(nodes)
-
-    P = np.repeat(grid.pitch, n)
-    Rr = np.tile(grid.roll, grid.rows)
-
-    def triple(idx: np.ndarray) -> np.ndarray:
-        return np.column_stack([P[idx], Rr[idx], z[idx]])
-
-    path = triple(nodes_arr)
-    saddle = path[int(np.argmax(path[:, 2]))]
+    path = _triples(grid, z, nodes_arr)
     first = int(nodes_arr[0])
-    heading = _heading_change(grid.up[nodes_arr], float(P[first]), float(Rr[first]))
-    s_cell = int(roots[s_basin])
-
-    angles, ray = _ray_cells(n, n_rays, s_cell // n, s_cell % n)
-    zc = np.maximum.accumulate(z[ray], axis=1)
-    leaves = other[label[ray]]
-    first = np.argmax(leaves, axis=1)
-    peaks = np.where(leaves.any(axis=1), zc[np.arange(n_rays), first] - z0, np.inf)
-
-    # Full torus for display: rows p in [-180, 180) from the half grid and the copy map.
-    I = np.arange(n)
-    inside = (I >= n // 4) & (I <= 3 * n // 4)
-    Ic = np.where(inside, I, (n // 2 - I) % n) - n // 4
-    zg = z.reshape(grid.rows, n)
-    full = np.where(inside[:, None], zg[Ic], zg[Ic][:, (np.arange(n) + n // 2) % n])
-    deep = np.unique(rep)
-
+    heading = _heading_change(
+        grid.up[nodes_arr], float(grid.pitch[first // n]), float(grid.roll[first % n])
+    )
+    angles, peaks = _ray_peaks(z, n, bs.label, other, int(bs.roots[s_basin]), n_rays, z0)
     return Landscape(
         pitch=-math.pi + 2.0 * math.pi * np.arange(n) / n,
         roll=grid.roll.copy(),
-        z_com=full,
+        z_com=_full_torus(z, grid),
         mass=shape.mass,
         resolution=2.0 * math.pi / n,
-        minima=triple(roots[deep]),
-        start=triple(roots[[s_basin]])[0],
-        target=triple(roots[[t_basin]])[0],
-        saddle=saddle,
+        minima=_triples(grid, z, bs.roots[np.unique(bs.rep)]),
+        start=_triples(grid, z, bs.roots[[s_basin]])[0],
+        target=_triples(grid, z, bs.roots[[t_basin]])[0],
+        saddle=path[int(np.argmax(path[:, 2]))],
         path=path,
         barrier=barrier,
         escape_barrier=escape,
@@ -825,13 +701,110 @@ def energy_landscape(
     )
 
 
+@dataclass(frozen=True)
+class _Basins:
+    """The basins of a landscape on the half grid (N cells) and the passes between them."""
+
+    step: np.ndarray  # (N,) the next cell down the steepest-descent line (itself at a minimum)
+    roots: np.ndarray  # (n_basins,) the minimum's cell of each basin
+    label: np.ndarray  # (N,) the basin of each cell
+    zmin: np.ndarray  # (n_basins,) m, each basin's minimum
+    a: np.ndarray  # (P,) the basins of each pass, a < b
+    b: np.ndarray  # (P,)
+    h: np.ndarray  # (P,) m, the pass height
+    cells: np.ndarray  # (P, 2) the pass's grid edge (cell in a, cell in b)
+    ident: np.ndarray  # (n_basins,) the deep basin each belongs to after merging
+    rep: np.ndarray  # (n_basins,) the lowest member of that deep basin
+
+
+def _basins(z: np.ndarray, grid: _SphereGrid, min_depth: float) -> _Basins:
+    """Basins of the heights ``z`` (N,) by steepest descent, with the shallow ones merged."""
+    tol = 1e-12 * max(float(np.abs(z).max()), 1e-300)
+    step, root = _descent(z, grid)
+    roots, label = np.unique(root, return_inverse=True)
+    B = roots.size
+    zmin = z[roots]
+    a, b, h, cells = _basin_graph(z, grid, label, B)
+    ident = _merge_shallow(zmin, a, b, h, max(min_depth, tol))
+    # Each deep basin is represented by its lowest member.
+    rep = np.empty(B, dtype=np.int64)
+    for g in np.unique(ident):
+        members = np.flatnonzero(ident == g)
+        rep[members] = members[np.argmin(zmin[members])]
+    return _Basins(step, roots, label, zmin, a, b, h, cells, ident, rep)
+
+
+def _basin_path(bs: _Basins, via: np.ndarray, source: int, target: int) -> list[int]:
+    """Cells from basin ``source``'s minimum to ``target``'s: up each pass, down beyond.
+
+    ``via`` (n_basins,) is the pass by which each basin is entered (:func:`_bottleneck`).
+    """
+    chain = []
+    basin = target
+    while basin != source:
+        k = int(via[basin])
+        chain.append(k)
+        basin = int(bs.a[k]) if int(bs.b[k]) == basin else int(bs.b[k])
+    nodes = [int(bs.roots[source])]
+    for k in reversed(chain):
+        x, y = (int(bs.cells[k, 0]), int(bs.cells[k, 1]))
+        if int(bs.label[x]) != basin:
+            x, y = y, x
+        nodes.extend(_descent_line(bs.step, x)[::-1][1:])
+        nodes.extend(_descent_line(bs.step, y))
+        basin = int(bs.label[y])
+    if nodes[-1] != int(bs.roots[target]):
+        raise RuntimeError("landscape path reconstruction failed")
+    return nodes
+
+
+def _triples(grid: _SphereGrid, z: np.ndarray, idx: np.ndarray) -> np.ndarray:
+    """(pitch, roll, z_com) of the half-grid cells ``idx`` (q,), shape (q, 3)."""
+    return np.column_stack([grid.pitch[idx // grid.n], grid.roll[idx % grid.n], z[idx]])
+
+
+def _ray_peaks(
+    z: np.ndarray,
+    n: int,
+    label: np.ndarray,
+    other: np.ndarray,
+    s_cell: int,
+    n_rays: int,
+    z0: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The ray-casting estimate from the start minimum's cell ``s_cell``: angles and peaks.
+
+    A ray's peak is the highest cell it meets before it first enters a basin ``other`` (a
+    bool mask over the basins) than the start's, minus the start height ``z0`` (m); inf for a
+    ray that stays in the basin. ``z`` (N,) and ``label`` (N,) are on the half grid of ``n``
+    cells per turn; the results have shape (n_rays,).
+    """
+    angles, ray = _ray_cells(n, n_rays, s_cell // n, s_cell % n)
+    zc = np.maximum.accumulate(z[ray], axis=1)
+    leaves = other[label[ray]]
+    first = np.argmax(leaves, axis=1)
+    peaks = np.where(leaves.any(axis=1), zc[np.arange(n_rays), first] - z0, np.inf)
+    return angles, peaks
+
+
+def _full_torus(z: np.ndarray, grid: _SphereGrid) -> np.ndarray:
+    """The heights on the full torus (n, n), rows p in [-180, 180), from the half grid's ``z``
+    by the copy map (p, r) -> (180 - p, r + 180), for display."""
+    n = grid.n
+    I = np.arange(n)
+    inside = (I >= n // 4) & (I <= 3 * n // 4)
+    Ic = np.where(inside, I, (n // 2 - I) % n) - n // 4
+    zg = z.reshape(grid.rows, n)
+    return np.where(inside[:, None], zg[Ic], zg[Ic][:, (np.arange(n) + n // 2) % n])
+
+
 # ---------------------------------------------------------------------------------------------
-# 5b: barrier over the wing angles, and the tracked overturned state
+# Barrier over the wing angles, and the tracked overturned state
 
 
 @dataclass(frozen=True)
 class BarrierGrid:
-    """Landscape barriers over a theta_L x theta_R grid (SPEC 5b). Angles rad, lengths m.
+    """Landscape barriers over a theta_L x theta_R grid (docs/landscape.md). Angles rad, lengths m.
 
     Attributes
     ----------
@@ -860,7 +833,7 @@ def barrier_grid(
     resolution: float = 2.0 * DEG,
     progress: bool = False,
 ) -> BarrierGrid:
-    """The landscape barrier of ``m`` at every (theta_L, theta_R) (rad) (SPEC 5b).
+    """The landscape barrier of ``m`` at every (theta_L, theta_R) (rad) (docs/landscape.md).
 
     Each cell is one :func:`energy_landscape` at ``resolution`` (rad) of
     :func:`robot_shape`. Shapes (nL,), (nR,) in; arrays of shape (nL, nR) out.
@@ -897,7 +870,7 @@ def barrier_grid(
 
 @dataclass(frozen=True)
 class OverturnedTrack:
-    """The overturned resting state followed quasi-statically as both wings open (SPEC 5b).
+    """The overturned resting state followed as both wings open (docs/landscape.md).
 
     Attributes
     ----------

@@ -1,62 +1,20 @@
-"""Planar quasi-static analysis of self-righting (SPEC 3, Kessens' framework).
+"""Planar quasi-static analysis of self-righting (Kessens' framework; docs/planar.md).
 
 The robot is its sagittal section (:func:`selfright.geometry.shape.sagittal_section`): the body
-rectangle and both wings as one rigid truncated half-ellipse that rotates about the hinge by
-theta_wing. Relative to the hinge a wing point moves as
+rectangle and both wings as one rigid truncated half-ellipse that turns about the hinge by
+theta_wing. At each wing angle the CoM height is the support function of the section's convex
+hull,
 
-.. math:: x' = x\\cos t + z\\sin t, \\qquad z' = -x\\sin t + z\\cos t,
+.. math:: h(\\theta) = \\max_i\\, u(\\theta)\\cdot(c - p_i), \\qquad u(\\theta) = (-\\cos\\theta,
+   \\sin\\theta),
 
-so a positive angle lifts the wing's rear end. The CoM of the whole robot is the mass-weighted
-mean of the body CoM and the wing CoM (rotated with the wing).
+whose minima are the stable states (the study's Fig. 8f). A quasi-static path follows the state
+that the robot rests in as the wings open, and gives the curves z_overturn, z_right, z_req and
+dz (Fig. 8g) and the scalars theta_req, dz_min and dz_shell; :func:`sweep_eps_mu` maps them
+over eps and mu (Fig. 9). See docs/planar.md for the model and the choices it makes.
 
-Orientation (SPEC 1): theta_body = -90 deg upside down, 0 vertical nose down, +90 upright. In
-body (x, z) coordinates the world-up direction is :math:`u(\\theta) = (-\\cos\\theta,
-\\sin\\theta)`, and the CoM height is the support function
-
-.. math:: h(\\theta) = \\max_i\\, u(\\theta)\\cdot(c - p_i) = \\max_i |v_i| \\cos(\\theta -
-   \\theta_i), \\qquad v_i = c - p_i,
-
-where :math:`\\theta_i = \\operatorname{atan2}(v_{i,z}, -v_{i,x})` is the orientation at which
-the robot balances on point i. Each hull edge (outward normal n) on which the CoM's foot lies
-strictly inside the edge is a stable state, with :math:`u = -n`.
-
-Decisions the SPEC leaves open, written down here:
-
-* **Contact class** of a stable state: the outlines with a point on the resting line (within
-  ``TOL_LINE * L``): "wing", "body" or "body+wing". This is "which outlines the edge's endpoints
-  belong to", made robust to coincident and collinear points (at theta_wing = 0 the rim and the
-  body's underside share the line z = z_rim = 0).
-* **Upright** (righting): the tracked state rests on the body's underside, i.e. both ventral body
-  corners (``body[0]`` and ``body[1]`` of the section) lie on its resting line (within
-  ``TOL_LINE * L``); theta_body is then +90 deg. Resting on the wings alone, on the back, or with
-  a wing under the body lifting one end, is not upright.
-* **Quasi-static path**: start at theta_wing = 0 by descending h from theta_body = -90 deg. At
-  each next wing angle, take the support point i* at the previous theta_body; h is locally
-  :math:`|v_{i*}|\\cos(\\theta - \\theta_{i*})`, so it descends away from :math:`\\theta_{i*}`
-  (nose-down, increasing theta_body, when the slope is <= 0) and the robot comes to rest in the
-  nearest stable state in that direction, with wrap-around. Since the minima and maxima of h
-  alternate, that state is the one in the basin of the previous orientation: the stable state
-  reached before the nearest local maximum of h on its side, which is how it is computed (the
-  plain reference in ``tests/planar_reference.py`` follows the support point and agrees).
-* **theta_req**: the first grid angle at which the tracked state is upright; ``None`` if that
-  never happens up to the end of the grid (180 deg by default).
-* **Curves**: ``z_overturn`` is the tracked state's CoM height; ``z_right = c_z - min_i p_{i,z}``
-  is the CoM height at theta_body = +90 deg (equal to the CoM's z when nothing reaches below the
-  body's underside); ``z_req`` is the maximum of h rolling nose-down (increasing theta_body) from
-  the tracked state to +90 deg, computed exactly as
-  :math:`\\max(h(a), h(b), \\max_{i:\\theta_i\\in[a,b]} |v_i|)`, where only the hull's local
-  maxima of h can matter. Once the path has righted there is no overturned state: from
-  theta_req on, ``z_overturn`` and ``z_req`` are NaN and ``dz`` is 0 (no barrier is left).
-* **Scalars**: ``dz_min`` is the minimum of dz over 0 <= theta_wing <= dz_limit (75 deg by
-  default); ``dz_shell`` is dz at theta_wing = 0.
-
-The analysis explores theta_wing from 0 to 180 deg whatever the morphology's joint limit, which
-only matters to the 3D models. Everything is batched over wing angles (and, in
-:func:`sweep_eps_mu`, over shell shapes and mass ratios, which only move the CoM and so share the
-hulls). The hulls are one stack scan over all rows at once: Graham's scan for a strictly convex
-wing outline (its vertices are already in angular order, only the body corners are sorted in),
-else Andrew's monotone chain. scipy.spatial's hull serves the tests as an independent check; one
-call per wing angle would cost more than the whole batched analysis.
+Everything is batched over wing angles, shell shapes and mass ratios; the hulls are one stack
+scan over all rows at once.
 """
 
 from __future__ import annotations
@@ -67,6 +25,7 @@ from dataclasses import dataclass
 from typing import NotRequired, TypedDict
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from selfright.errors import (
     InputError,
@@ -87,11 +46,11 @@ DEFAULT_STEP = 0.25 * DEG
 DEFAULT_END = 180.0 * DEG
 """Largest wing angle explored (rad), whatever the joint limit."""
 DEFAULT_DZ_LIMIT = 75.0 * DEG
-"""Upper end of the wing-angle range of dz_min (rad); the study's value (SPEC 3.5)."""
+"""Upper end of the wing-angle range of dz_min (rad); the study's value (docs/planar.md)."""
 SWEEP_EPS = (0.02, 0.30, 0.01)
-"""Default eps grid of the morphology sweep: (min, max, step) (SPEC 3.7)."""
+"""Default eps grid of the morphology sweep: (min, max, step) (the study's Fig. 9)."""
 SWEEP_MU = (0.05, 0.1, 0.2, 0.3, 0.4, 0.5)
-"""Default mu values of the morphology sweep (SPEC 3.7)."""
+"""Default mu values of the morphology sweep (the study's Fig. 9)."""
 
 CONTACTS = ("wing", "body", "body+wing")
 """Contact classes; the ``contact`` arrays hold indices into this tuple."""
@@ -119,7 +78,7 @@ _POP_SINGLE = 4  # pops done level by level before testing blocks of levels
 
 @dataclass(frozen=True)
 class StableStates:
-    """Every stable state at every wing angle (SPEC 3.2), one row per state.
+    """Every stable state at every wing angle (docs/planar.md, Fig. 8f), one row per state.
 
     Rows are ordered by wing angle, then by theta_body.
 
@@ -156,7 +115,7 @@ class StableStates:
 
 @dataclass(frozen=True)
 class QuasiStaticPath:
-    """The tracked stable state at each wing angle (SPEC 3.3), arrays of shape (n_wing,).
+    """The tracked stable state at each wing angle (docs/planar.md), arrays of shape (n_wing,).
 
     ``theta_body`` (rad), ``com_height`` (m), ``contact`` (index into :data:`CONTACTS`) and
     ``upright`` (bool).
@@ -170,7 +129,7 @@ class QuasiStaticPath:
 
 @dataclass(frozen=True)
 class PlanarResult:
-    """The planar quasi-static analysis of one morphology (SPEC 3). Lengths in m, angles in rad.
+    """The planar quasi-static analysis of one morphology (docs/planar.md). SI units, rad.
 
     Attributes
     ----------
@@ -187,8 +146,8 @@ class PlanarResult:
     path : QuasiStaticPath
         The quasi-static path.
     z_overturn, z_right, z_req, dz : ndarray, shape (n_wing,)
-        The CoM-height curves (m) of SPEC 3.4; after righting ``z_overturn`` and ``z_req`` are
-        NaN and ``dz`` is 0.
+        The CoM-height curves (m) of the study's Fig. 8g; after righting ``z_overturn`` and
+        ``z_req`` are NaN and ``dz`` is 0.
     theta_req : float or None
         Smallest wing angle (rad) at which the path falls to upright; None if it never does.
     dz_min, dz_shell : float
@@ -234,7 +193,7 @@ class PlanarResult:
 
 @dataclass(frozen=True)
 class MorphologySweep:
-    """theta_req, dz_min and dz_shell over eps and mu (SPEC 3.7, Fig. 9).
+    """theta_req, dz_min and dz_shell over eps and mu (the study's Fig. 9).
 
     Attributes
     ----------
@@ -343,12 +302,12 @@ def analyse(
     end: float = DEFAULT_END,
     dz_limit: float = DEFAULT_DZ_LIMIT,
 ) -> PlanarResult:
-    """The planar quasi-static analysis of ``m`` (SPEC 3).
+    """The planar quasi-static analysis of ``m`` (docs/planar.md).
 
     Parameters
     ----------
     m : Morphology
-        Any morphology; a 3D robot's section carries no wing roll (pitch only, SPEC 3.8).
+        Any morphology; a 3D robot's section carries no wing roll (pitch only).
     n_arc : int
         Samples of the wing's elliptical arc (>= 3).
     step, end : float
@@ -377,7 +336,7 @@ def analyse_section(
     mu: float = math.nan,
     n_arc: int | None = None,
 ) -> PlanarResult:
-    """The analysis of a given sagittal section (SPEC 3), for example a bare rectangle.
+    """The analysis of a given sagittal section (docs/planar.md), for example a bare rectangle.
 
     ``theta_wing`` (rad, shape (n_wing,)) must start at 0 and increase strictly; default
     :func:`theta_wing_grid`. The body's underside is the segment ``body[0]``-``body[1]``.
@@ -410,15 +369,15 @@ def analyse_section(
 
 def sweep_eps_mu(
     m: Morphology,
-    eps_values: np.ndarray | None = None,
-    mu_values: np.ndarray | None = None,
+    eps_values: ArrayLike | None = None,
+    mu_values: ArrayLike | None = None,
     n_arc: int = DEFAULT_N_ARC,
     step: float = DEFAULT_STEP,
     end: float = DEFAULT_END,
     dz_limit: float = DEFAULT_DZ_LIMIT,
     progress: bool = False,
 ) -> MorphologySweep:
-    """theta_req, dz_min and dz_shell of ``m`` with eps and mu varied (SPEC 3.7, Fig. 9).
+    """theta_req, dz_min and dz_shell of ``m`` with eps and mu varied (the study's Fig. 9).
 
     Each cell is ``m.replace(eps=e, mu=u)`` (m_total fixed). mu only moves the CoM, so each
     shell shape's hulls are computed once and shared by every mu.
@@ -509,7 +468,7 @@ def side_views(
 
 
 def com_height(points: object, com: object, theta_body: object) -> np.ndarray:
-    """CoM height h(theta) of a rigid planar shape resting on flat ground (SPEC 3).
+    """CoM height h(theta) of a rigid planar shape resting on flat ground (docs/planar.md).
 
     Parameters
     ----------
@@ -536,7 +495,7 @@ def com_height(points: object, com: object, theta_body: object) -> np.ndarray:
 
 
 def shape_stable_states(points: object, com: object) -> tuple[np.ndarray, np.ndarray]:
-    """Stable states of a rigid planar shape (SPEC 3.2), by the same code as :func:`analyse`.
+    """Stable states of a rigid planar shape (docs/planar.md), by the same code as :func:`analyse`.
 
     Parameters
     ----------
@@ -654,6 +613,15 @@ class _Geometry:
             scale=np.array([float(s.L) for s in sections]),
         )
 
+    def take(self, rows: slice) -> _Geometry:
+        """The geometries ``rows`` of the stack."""
+        return _Geometry(
+            body=self.body[rows],
+            wing=self.wing[rows],
+            hinge=self.hinge[rows],
+            scale=self.scale[rows],
+        )
+
     def points(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """x and z of every point, body first, at each wing angle: shapes (G, T, 4 + n_w)."""
         c, s = np.cos(theta)[None, :, None], np.sin(theta)[None, :, None]
@@ -690,6 +658,15 @@ class _Masses:
             com_wing=np.array([[np.asarray(s.com_wing, float) for s in row] for row in sections]),
             m_body=np.array([[float(s.m_body) for s in row] for row in sections]),
             m_wings=np.array([[float(s.m_wings) for s in row] for row in sections]),
+        )
+
+    def take(self, rows: slice) -> _Masses:
+        """The mass distributions of the geometries ``rows``."""
+        return _Masses(
+            com_body=self.com_body[rows],
+            com_wing=self.com_wing[rows],
+            m_body=self.m_body[rows],
+            m_wings=self.m_wings[rows],
         )
 
     def com(self, geom: _Geometry, theta: np.ndarray) -> np.ndarray:
@@ -814,21 +791,18 @@ def _stack_scan(
     B, K = seq.shape
     ids = np.ascontiguousarray(seq.T)  # (K, B)
     flat_ids = ids + (np.arange(B) * x.shape[1])[None, :]  # into x.ravel(), level-major
-    N = x.shape[1]
-    xf, zf = x.ravel(), z.ravel()
-    xs, zs = xf[flat_ids], zf[flat_ids]
-    stack = np.zeros(K * B, dtype=np.intp)  # level-major: entry (level, row) at level * B + row
+    xs, zs = x.ravel()[flat_ids], z.ravel()[flat_ids]
+    scan = _Scan(x, z, tol, K)
     rows = np.arange(B)
-    top = np.zeros(B, dtype=np.intp)
     # The two top entries of every stack, kept apart so that the common no-pop case needs no
     # gather (o below a); buffers are reused because temporaries dominate at this size.
     ox, oz, ax, az = np.zeros(B), np.zeros(B), np.zeros(B), np.zeros(B)
     b1, b2, b3 = np.empty(B), np.empty(B), np.empty(B)
     ok = np.empty(B, dtype=bool)
-    floor = np.full(B, 2, dtype=np.intp)
+    top, floor = scan.top, scan.floor
     for k in range(K):
         if k == reset:
-            floor = top + 1
+            floor = scan.floor = top + 1
         px, pz = xs[k], zs[k]
         np.subtract(ax, ox, out=b1)
         np.subtract(pz, oz, out=b2)
@@ -841,44 +815,9 @@ def _stack_scan(
         if k < 2 or reset is not None:  # without a reset every stack holds 2 from k = 2 on
             ok &= top >= floor
         cand = np.flatnonzero(ok)
-        for _ in range(_POP_SINGLE):  # most cascades are short: pop level by level
-            if not cand.size:
-                break
-            top[cand] -= 1
-            ax[cand], az[cand] = ox[cand], oz[cand]
-            below = stack[np.maximum(top[cand] - 2, 0) * B + cand]
-            ox[cand], oz[cand] = x[cand, below], z[cand, below]
-            cand = cand[top[cand] >= floor[cand]]
-            if not cand.size:
-                break
-            cr = (ax[cand] - ox[cand]) * (pz[cand] - oz[cand]) - (az[cand] - oz[cand]) * (
-                px[cand] - ox[cand]
-            )
-            cand = cand[cr <= tol[cand]]
         if cand.size:
-            # A long cascade (a nearly straight outline can pop the whole stack): test
-            # _POP_BLOCK levels at once; the stack below the top does not change meanwhile.
-            deep = cand
-            top[deep] -= 1
-            cand = deep[top[deep] >= floor[deep]]
-            width = _POP_BLOCK
-            while cand.size:
-                level = top[cand, None] - np.arange(width)  # (n, width): the top if popping
-                cells = cand[:, None]
-                ia = np.take(stack, np.maximum(level - 1, 0) * B + cells) + cells * N
-                io = np.take(stack, np.maximum(level - 2, 0) * B + cells) + cells * N
-                a_x, a_z = np.take(xf, ia), np.take(zf, ia)
-                o_x, o_z = np.take(xf, io), np.take(zf, io)
-                cr = (a_x - o_x) * (pz[cells] - o_z) - (a_z - o_z) * (px[cells] - o_x)
-                pops = (cr <= tol[cells]) & (level >= floor[cells])
-                full = pops.all(axis=1)
-                top[cand] -= np.where(full, width, pops.argmin(axis=1))
-                cand = cand[full]
-                width = min(2 * width, _POP_BLOCK_MAX)
-            a = stack[(top[deep] - 1) * B + deep] + deep * N
-            o = stack[np.maximum(top[deep] - 2, 0) * B + deep] + deep * N
-            ax[deep], az[deep], ox[deep], oz[deep] = xf[a], zf[a], xf[o], zf[o]
-        stack[top * B + rows] = ids[k]
+            scan.pop(cand, px, pz, (ox, oz, ax, az))
+        scan.stack[top * B + rows] = ids[k]
         # The pushed point becomes the top: its column of xs, zs is not read again, so the
         # pops of later columns may overwrite it.
         ox, ax = ax, px
@@ -886,9 +825,97 @@ def _stack_scan(
         top += 1
     count = top - 1
     h_max = int(count.max())
-    idx = stack.reshape(K, B)[:h_max].T.copy()
+    idx = scan.stack.reshape(K, B)[:h_max].T.copy()
     idx[np.arange(h_max)[None, :] >= count[:, None]] = 0
     return idx, count
+
+
+class _Scan:
+    """The stacks of :func:`_stack_scan`, one per row, and the pops of its cascades.
+
+    ``stack`` is level-major (entry (level, row) at ``level * B + row``), ``top`` (B,) the
+    height of each stack and ``floor`` (B,) the lowest height a pop may leave.
+    """
+
+    def __init__(self, x: np.ndarray, z: np.ndarray, tol: np.ndarray, levels: int):
+        B = len(x)
+        self.x, self.z, self.tol = x, z, tol
+        self.xf, self.zf = x.ravel(), z.ravel()
+        self.stack = np.zeros(levels * B, dtype=np.intp)
+        self.top = np.zeros(B, dtype=np.intp)
+        self.floor = np.full(B, 2, dtype=np.intp)
+
+    def pop(
+        self,
+        cand: np.ndarray,
+        px: np.ndarray,
+        pz: np.ndarray,
+        tops: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+    ) -> None:
+        """Pop the stacks ``cand`` until the point (px, pz) (B,) makes a strict left turn.
+
+        ``tops`` are the buffers (ox, oz, ax, az) (B,) of the two top entries (o below a),
+        updated in place.
+        """
+        x, z, tol, stack, top, floor = self.x, self.z, self.tol, self.stack, self.top, self.floor
+        ox, oz, ax, az = tops
+        B = len(top)
+        for _ in range(_POP_SINGLE):  # most cascades are short: pop level by level
+            if not cand.size:
+                return
+            top[cand] -= 1
+            ax[cand], az[cand] = ox[cand], oz[cand]
+            below = stack[np.maximum(top[cand] - 2, 0) * B + cand]
+            ox[cand], oz[cand] = x[cand, below], z[cand, below]
+            cand = cand[top[cand] >= floor[cand]]
+            if not cand.size:
+                return
+            cr = (ax[cand] - ox[cand]) * (pz[cand] - oz[cand]) - (az[cand] - oz[cand]) * (
+                px[cand] - ox[cand]
+            )
+            cand = cand[cr <= tol[cand]]
+        if cand.size:
+            self.pop_deep(cand, px, pz, tops)
+
+    def pop_deep(
+        self,
+        deep: np.ndarray,
+        px: np.ndarray,
+        pz: np.ndarray,
+        tops: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+    ) -> None:
+        """A long cascade (a nearly straight outline can pop the whole stack) of the stacks
+        ``deep``: test _POP_BLOCK levels at once; the stack below the top does not change
+        meanwhile. Arguments as :meth:`pop`."""
+        xf, zf, tol, stack, top, floor = (
+            self.xf,
+            self.zf,
+            self.tol,
+            self.stack,
+            self.top,
+            self.floor,
+        )
+        ox, oz, ax, az = tops
+        B, N = self.x.shape
+        top[deep] -= 1
+        cand = deep[top[deep] >= floor[deep]]
+        width = _POP_BLOCK
+        while cand.size:
+            level = top[cand, None] - np.arange(width)  # (n, width): the top if popping
+            cells = cand[:, None]
+            ia = np.take(stack, np.maximum(level - 1, 0) * B + cells) + cells * N
+            io = np.take(stack, np.maximum(level - 2, 0) * B + cells) + cells * N
+            a_x, a_z = np.take(xf, ia), np.take(zf, ia)
+            o_x, o_z = np.take(xf, io), np.take(zf, io)
+            cr = (a_x - o_x) * (pz[cells] - o_z) - (a_z - o_z) * (px[cells] - o_x)
+            pops = (cr <= tol[cells]) & (level >= floor[cells])
+            full = pops.all(axis=1)
+            top[cand] -= np.where(full, width, pops.argmin(axis=1))
+            cand = cand[full]
+            width = min(2 * width, _POP_BLOCK_MAX)
+        a = stack[(top[deep] - 1) * B + deep] + deep * N
+        o = stack[np.maximum(top[deep] - 2, 0) * B + deep] + deep * N
+        ax[deep], az[deep], ox[deep], oz[deep] = xf[a], zf[a], xf[o], zf[o]
 
 
 def _hull_edges(
@@ -997,24 +1024,9 @@ def _prepare(geom: _Geometry, masses: _Masses, theta: np.ndarray) -> dict[str, n
     rows = flat // H
     ax, az, bx, bz, ia, ib = (e[key].ravel()[flat] for key in ("ax", "az", "bx", "bz", "ia", "ib"))
     ex, ez, e2, nx, nz, th = _edge_frame(ax, az, bx, bz)
-    # Contact: which outlines have a point on the resting line.
-    tol = TOL_LINE * scale[rows]
-    on_body = [np.abs(nx * (x[rows, c] - ax) + nz * (z[rows, c] - az)) <= tol for c in range(4)]
-    body_on = on_body[0] | on_body[1] | on_body[2] | on_body[3]
-    wing_on = (ia >= 4) | (ib >= 4)
-    # An edge between two body corners touches the wing if a wing point reaches its line; on
-    # an axis-aligned side that is the wing's extreme coordinate.
-    bb = ~wing_on
-    for along, other, a_along, coord in ((nx, nz, ax, x[:, 4:]), (nz, nx, az, z[:, 4:])):
-        for sign, extreme in ((1.0, coord.max(axis=1)), (-1.0, coord.min(axis=1))):
-            side = bb & (along == sign) & (other == 0.0)
-            wing_on |= side & (np.abs(extreme[rows] - a_along) <= tol)
-            bb &= ~side
-    for i in np.flatnonzero(bb):  # any other body-body edge: test every wing point
-        r = rows[i]
-        d = nx[i] * (x[r, 4:] - ax[i]) + nz[i] * (z[r, 4:] - az[i])
-        wing_on[i] = bool((np.abs(d) <= tol[i]).any())
-    contact = np.where(body_on & wing_on, 2, np.where(body_on, 1, 0))
+    contact, upright = _edge_contacts(
+        x, z, rows, (ax, az), (nx, nz), wing_end=(ia >= 4) | (ib >= 4), tol=TOL_LINE * scale[rows]
+    )
     out = {
         "e_row": rows,
         "e_ax": ax,
@@ -1026,7 +1038,7 @@ def _prepare(geom: _Geometry, masses: _Masses, theta: np.ndarray) -> dict[str, n
         "e_nz": nz,
         "e_theta": th,
         "e_contact": contact,
-        "e_upright": on_body[0] & on_body[1],
+        "e_upright": upright,
     }
 
     # Kept vertices (the end of edge k), flat, with edges k and k + 1.
@@ -1041,6 +1053,44 @@ def _prepare(geom: _Geometry, masses: _Masses, theta: np.ndarray) -> dict[str, n
         out[f"p_q{key}"] = e[key].ravel()[following]
     out["z_min"], out["com"] = z.min(axis=1).reshape(G, T), com
     return out
+
+
+def _edge_contacts(
+    x: np.ndarray,
+    z: np.ndarray,
+    rows: np.ndarray,
+    start: tuple[np.ndarray, np.ndarray],
+    normal: tuple[np.ndarray, np.ndarray],
+    wing_end: np.ndarray,
+    tol: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Contact class and uprightness of hull edges, from the outlines on their resting lines.
+
+    ``x``, ``z`` (B, 4 + n_w) are the points (body corners first); each edge (n,) lies in row
+    ``rows``, starts at ``start`` (ax, az) with outward unit normal ``normal`` (nx, nz), and
+    ``wing_end`` says whether an end is a wing point. A point within ``tol`` (n,) of the line
+    touches the ground. Returns the index into :data:`CONTACTS` and whether both ventral body
+    corners touch (upright), shapes (n,).
+    """
+    ax, az = start
+    nx, nz = normal
+    on_body = [np.abs(nx * (x[rows, c] - ax) + nz * (z[rows, c] - az)) <= tol for c in range(4)]
+    body_on = on_body[0] | on_body[1] | on_body[2] | on_body[3]
+    wing_on = wing_end
+    # An edge between two body corners touches the wing if a wing point reaches its line; on
+    # an axis-aligned side that is the wing's extreme coordinate.
+    bb = ~wing_on
+    for along, other, a_along, coord in ((nx, nz, ax, x[:, 4:]), (nz, nx, az, z[:, 4:])):
+        for sign, extreme in ((1.0, coord.max(axis=1)), (-1.0, coord.min(axis=1))):
+            side = bb & (along == sign) & (other == 0.0)
+            wing_on |= side & (np.abs(extreme[rows] - a_along) <= tol)
+            bb &= ~side
+    for i in np.flatnonzero(bb):  # any other body-body edge: test every wing point
+        r = rows[i]
+        d = nx[i] * (x[r, 4:] - ax[i]) + nz[i] * (z[r, 4:] - az[i])
+        wing_on[i] = bool((np.abs(d) <= tol[i]).any())
+    contact = np.where(body_on & wing_on, 2, np.where(body_on, 1, 0))
+    return contact, on_body[0] & on_body[1]
 
 
 def _foot(c: np.ndarray, e: dict[str, np.ndarray]) -> np.ndarray:
@@ -1129,39 +1179,78 @@ def _solve(
     ``keep_states``, lists (over G * K, geometry-major) of :class:`StableStates` and
     :class:`QuasiStaticPath`.
     """
+    G, K, T = len(geom.hinge), masses.m_body.shape[1], len(theta)
+    p = _prepare_chunks(geom, masses, theta, progress, chunk)
+    com = p["com"]  # (G, K, T, 2)
+    com_rows = com.transpose(0, 2, 1, 3).reshape(G * T, K, 2)  # by row g * T + t
+    ok_s, packed_s = _stable_states(p, com_rows)
+    peaks = _local_maxima(p, com_rows)
+    slot = _path_slots(packed_s["theta"], peaks.packed_theta, G)
+    p_theta, p_height = packed_s["theta"].ravel()[slot], packed_s["height"].ravel()[slot]
+    p_contact, p_up = packed_s["contact"].ravel()[slot], packed_s["upright"].ravel()[slot]
+    righted = np.maximum.accumulate(p_up, axis=-1)
+    z_right = com[..., 1] - p["z_min"][:, None, :]
+    z_req = np.maximum(np.maximum(p_height, z_right), _peak_above(peaks, p_theta))
+    z_over = np.where(righted, np.nan, p_height)
+    dz = np.where(righted, 0.0, z_req - p_height)
+    z_req = np.where(righted, np.nan, z_req)
+
+    first = np.argmax(righted, axis=-1)
+    theta_req = np.where(righted.any(axis=-1), theta[first], np.nan)
+    limited = theta <= dz_limit + TOL_ANGLE
+    out: _Solution = {
+        "z_overturn": z_over,
+        "z_right": z_right,
+        "z_req": z_req,
+        "dz": dz,
+        "theta_req": theta_req,
+        "dz_min": dz[..., limited].min(axis=-1),
+        "dz_shell": dz[..., 0],
+    }
+    if keep_states:
+        out["states"] = _state_records(ok_s, packed_s, G)
+        out["path"] = [
+            QuasiStaticPath(
+                theta_body=p_theta[gi, k],
+                com_height=p_height[gi, k],
+                contact=p_contact[gi, k].astype(int),
+                upright=p_up[gi, k].astype(bool),
+            )
+            for gi in range(G)
+            for k in range(K)
+        ]
+    return out
+
+
+def _prepare_chunks(
+    geom: _Geometry, masses: _Masses, theta: np.ndarray, progress: bool, chunk: int
+) -> dict[str, np.ndarray]:
+    """:func:`_prepare` over the geometries in chunks of ``chunk`` (bounds memory), joined."""
     from selfright.progress import track
 
-    G, K, T = len(geom.hinge), masses.m_body.shape[1], len(theta)
-    parts = []
-    for i in track(range(0, G, chunk), description="planar analysis", enabled=progress):
-        sl = slice(i, i + chunk)
-        parts.append(
-            _prepare(
-                _Geometry(
-                    body=geom.body[sl],
-                    wing=geom.wing[sl],
-                    hinge=geom.hinge[sl],
-                    scale=geom.scale[sl],
-                ),
-                _Masses(
-                    com_body=masses.com_body[sl],
-                    com_wing=masses.com_wing[sl],
-                    m_body=masses.m_body[sl],
-                    m_wings=masses.m_wings[sl],
-                ),
-                theta,
-            )
-        )
-    p = _concat(parts, T, chunk)
-    com = p["com"]  # (G, K, T, 2)
-    B = G * T
-    com_rows = com.transpose(0, 2, 1, 3).reshape(B, K, 2)  # by row g * T + t
+    starts = range(0, len(geom.hinge), chunk)
+    parts = [
+        _prepare(geom.take(slice(i, i + chunk)), masses.take(slice(i, i + chunk)), theta)
+        for i in track(starts, description="planar analysis", enabled=progress)
+    ]
+    return _concat(parts, len(theta), chunk)
 
-    def by_config(a: np.ndarray) -> np.ndarray:
-        return a.reshape(K, G, T, -1).transpose(1, 0, 2, 3)  # (K, B, S) -> (G, K, T, S)
 
-    # Exact stable states of every CoM on the kept edges (flat, one entry per kept edge and
-    # CoM), then packed per configuration and wing angle: (G, K, T, S).
+def _by_config(a: np.ndarray, G: int) -> np.ndarray:
+    """Packed (K, B, S) arrays, B = G * T, as (G, K, T, S)."""
+    K, B = a.shape[:2]
+    return a.reshape(K, G, B // G, -1).transpose(1, 0, 2, 3)
+
+
+def _stable_states(
+    p: dict[str, np.ndarray], com_rows: np.ndarray
+) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """The exact stable states of every CoM on the kept edges, packed per row and CoM.
+
+    ``com_rows`` (B, K, 2) are the CoMs by row (g * T + t). Returns the validity (K, B, S) and
+    the packed ``theta`` (rad), ``height`` (m), ``contact`` and ``upright`` of each state.
+    """
+    B = len(com_rows)
     rows = p["e_row"]
     cx, cz = com_rows[rows, :, 0], com_rows[rows, :, 1]  # (n_kept, K)
     ax, az = p["e_ax"][:, None], p["e_az"][:, None]
@@ -1181,12 +1270,28 @@ def _solve(
     )
     if not ok_s.any(axis=-1).all():
         raise InputError("the shape has a wing angle without any stable state (degenerate)")
-    ok_s = by_config(ok_s)
-    th_s, h_s = by_config(packed_s["theta"]), by_config(packed_s["height"])
-    ct_s, up_s = by_config(packed_s["contact"]), by_config(packed_s["upright"])
+    return ok_s, packed_s
 
-    # Local maxima of h, exactly, per CoM: the vertex after edge k is one when the CoM's foot on
-    # edge k lies before its end and the foot on edge k + 1 after its start.
+
+@dataclass(frozen=True)
+class _Peaks:
+    """The local maxima of h of every CoM among the kept vertices (:func:`_local_maxima`)."""
+
+    rows: np.ndarray  # (n_vertices,) row (g * T + t) of each kept vertex
+    flat: np.ndarray  # (n_peaks,) flat indices into (n_vertices, K) of the local maxima
+    vx: np.ndarray  # (n_peaks,) m, v = c - p at each local maximum
+    vz: np.ndarray  # (n_peaks,) m
+    theta: np.ndarray  # (n_peaks,) rad, balance angle of each local maximum
+    packed_theta: np.ndarray  # (K, B, S_p) rad, the balance angles packed per row
+    shape: tuple[int, int]  # (n_vertices, K)
+
+
+def _local_maxima(p: dict[str, np.ndarray], com_rows: np.ndarray) -> _Peaks:
+    """Local maxima of h, exactly, per CoM: ``com_rows`` (B, K, 2) as in :func:`_stable_states`.
+
+    The vertex after edge k is one when the CoM's foot on edge k lies before its end and the
+    foot on edge k + 1 after its start.
+    """
     rows = p["p_row"]
     cx, cz = com_rows[rows, :, 0], com_rows[rows, :, 1]  # (n_vertices, K)
     s_in = (
@@ -1202,18 +1307,33 @@ def _solve(
     pk_theta = np.zeros(vx.shape)
     # The balance angle: theta_body with the world-up direction along v = c - p.
     pk_theta.ravel()[pk] = pk_theta_sel = theta_body_from_sagittal_up(pk_vx, pk_vz)
-    _, packed = _pack(rows, is_peak, B, {"theta": pk_theta})
-    th_p = by_config(packed["theta"])
+    _, packed = _pack(rows, is_peak, len(com_rows), {"theta": pk_theta})
+    return _Peaks(
+        rows=rows,
+        flat=pk,
+        vx=pk_vx,
+        vz=pk_vz,
+        theta=pk_theta_sel,
+        packed_theta=packed["theta"],
+        shape=(vx.shape[0], vx.shape[1]),
+    )
 
-    # Quasi-static path, all configurations at once, wing angle after wing angle. Descending h
-    # from the previous orientation ends in the stable state of the basin that contains it:
-    # the one reached, going up or down, before the nearest local maximum on that side. This
-    # is the descent away from the support point's balance angle (see the module docstring).
-    # Wing angle first, configurations k-major (k * G + g), so that each step reads
-    # contiguous memory.
-    S_s, S_p = th_s.shape[-1], th_p.shape[-1]
-    th_s_t = np.ascontiguousarray(packed_s["theta"].reshape(K * G, T, S_s).transpose(1, 0, 2))
-    th_p_t = np.ascontiguousarray(packed["theta"].reshape(K * G, T, S_p).transpose(1, 0, 2))
+
+def _path_slots(th_s: np.ndarray, th_p: np.ndarray, G: int) -> np.ndarray:
+    """The quasi-static path: the flat index into the packed states of each tracked state.
+
+    ``th_s`` (K, B, S_s) and ``th_p`` (K, B, S_p) are the packed balance angles of the stable
+    states and of the local maxima (rad), B = G * T. Returns shape (G, K, T).
+
+    All configurations at once, wing angle after wing angle. Descending h from the previous
+    orientation ends in the stable state of the basin that contains it: the one reached, going
+    up or down, before the nearest local maximum on that side (docs/planar.md). Wing angle
+    first, configurations k-major (k * G + g), so that each step reads contiguous memory.
+    """
+    K, B, S_s = th_s.shape
+    T = B // G
+    th_s_t = np.ascontiguousarray(th_s.reshape(K * G, T, S_s).transpose(1, 0, 2))
+    th_p_t = np.ascontiguousarray(th_p.reshape(K * G, T, th_p.shape[-1]).transpose(1, 0, 2))
     configs = np.arange(K * G)
     choice = np.empty((T, K * G), dtype=np.intp)
     prev = np.full(K * G, -math.pi / 2.0)
@@ -1232,76 +1352,56 @@ def _solve(
         j = np.argmin(dist, axis=-1)
         choice[t] = j
         prev = ths[configs, j]
-    # Flat index of the chosen slot in the packed (K, B, S) arrays, shape (G, K, T).
-    slot = (
+    return (
         np.arange(K * B).reshape(K, G, T) * S_s + choice.reshape(T, K, G).transpose(1, 2, 0)
     ).transpose(1, 0, 2)
 
-    def chosen(a: np.ndarray) -> np.ndarray:
-        return a.ravel()[slot]
 
-    p_theta, p_height = chosen(packed_s["theta"]), chosen(packed_s["height"])
-    p_contact, p_up = chosen(packed_s["contact"]), chosen(packed_s["upright"])
-    righted = np.maximum.accumulate(p_up, axis=-1)
-    z_right = com[..., 1] - p["z_min"][:, None, :]
+def _peak_above(peaks: _Peaks, p_theta: np.ndarray) -> np.ndarray:
+    """The highest local maximum of h met rolling nose-down from the path to upright (m).
 
-    # z_req = max(h(a), h(pi/2), |v| of the local maxima whose balance angle lies in [a, pi/2]
-    # rolling nose-down); only local maxima of h can exceed the end values.
+    ``p_theta`` (G, K, T) is the path's theta_body (rad). Only local maxima of h can exceed
+    the end values of z_req, so z_req = max(h(a), h(pi/2), this); -inf where there is none.
+    """
+    G, K, T = p_theta.shape
+    B = G * T
     span = np.mod(math.pi / 2.0 - p_theta, _TWO_PI)
     span[span > _TWO_PI - TOL_ANGLE] = 0.0
-
-    def at_peaks(a: np.ndarray) -> np.ndarray:  # (G, K, T) -> the entries of pk
-        return a.transpose(0, 2, 1).reshape(B * K)[rows[pk // K] * K + pk % K]
-
-    inside = np.mod(pk_theta_sel - at_peaks(p_theta), _TWO_PI) <= at_peaks(span)
-    value = np.full(vx.shape, -np.inf)
-    value.ravel()[pk[inside]] = np.hypot(pk_vx[inside], pk_vz[inside])
+    rows, pk = peaks.rows, peaks.flat
+    at = rows[pk // K] * K + pk % K  # the entries of pk in (G, T, K) arrays, flat
+    inside = (
+        np.mod(peaks.theta - p_theta.transpose(0, 2, 1).reshape(B * K)[at], _TWO_PI)
+        <= span.transpose(0, 2, 1).reshape(B * K)[at]
+    )
+    value = np.full(peaks.shape, -np.inf)
+    value.ravel()[pk[inside]] = np.hypot(peaks.vx[inside], peaks.vz[inside])
     peak: np.ndarray = np.full((B, K), -np.inf)
     if rows.size:
         starts = np.flatnonzero(np.r_[True, rows[1:] != rows[:-1]])
         peak[rows[starts]] = np.maximum.reduceat(value, starts, axis=0)
-    peak = peak.reshape(G, T, K).transpose(0, 2, 1)
-    z_req = np.maximum(np.maximum(p_height, z_right), peak)
-    z_over = np.where(righted, np.nan, p_height)
-    dz = np.where(righted, 0.0, z_req - p_height)
-    z_req = np.where(righted, np.nan, z_req)
+    return peak.reshape(G, T, K).transpose(0, 2, 1)
 
-    first = np.argmax(righted, axis=-1)
-    theta_req = np.where(righted.any(axis=-1), theta[first], np.nan)
-    limited = theta <= dz_limit + TOL_ANGLE
-    out: _Solution = {
-        "z_overturn": z_over,
-        "z_right": z_right,
-        "z_req": z_req,
-        "dz": dz,
-        "theta_req": theta_req,
-        "dz_min": dz[..., limited].min(axis=-1),
-        "dz_shell": dz[..., 0],
-    }
-    if keep_states:
-        states, paths = [], []
-        for gi in range(G):
-            for k in range(K):
-                sel = ok_s[gi, k]
-                wing_index = np.nonzero(sel)[0]
-                th = th_s[gi, k][sel]
-                order = np.lexsort((th, wing_index))
-                states.append(
-                    StableStates(
-                        wing_index=wing_index[order],
-                        theta_body=th[order],
-                        com_height=h_s[gi, k][sel][order],
-                        contact=ct_s[gi, k][sel][order].astype(int),
-                        upright=up_s[gi, k][sel][order].astype(bool),
-                    )
+
+def _state_records(ok_s: np.ndarray, packed_s: dict[str, np.ndarray], G: int) -> list[StableStates]:
+    """The packed stable states (K, B, S) of :func:`_stable_states` as one
+    :class:`StableStates` per configuration (G * K, geometry-major)."""
+    ok = _by_config(ok_s, G)
+    th_s, h_s = _by_config(packed_s["theta"], G), _by_config(packed_s["height"], G)
+    ct_s, up_s = _by_config(packed_s["contact"], G), _by_config(packed_s["upright"], G)
+    states = []
+    for gi in range(G):
+        for k in range(ok.shape[1]):
+            sel = ok[gi, k]
+            wing_index = np.nonzero(sel)[0]
+            th = th_s[gi, k][sel]
+            order = np.lexsort((th, wing_index))
+            states.append(
+                StableStates(
+                    wing_index=wing_index[order],
+                    theta_body=th[order],
+                    com_height=h_s[gi, k][sel][order],
+                    contact=ct_s[gi, k][sel][order].astype(int),
+                    upright=up_s[gi, k][sel][order].astype(bool),
                 )
-                paths.append(
-                    QuasiStaticPath(
-                        theta_body=p_theta[gi, k],
-                        com_height=p_height[gi, k],
-                        contact=p_contact[gi, k].astype(int),
-                        upright=p_up[gi, k].astype(bool),
-                    )
-                )
-        out["states"], out["path"] = states, paths
-    return out
+            )
+    return states

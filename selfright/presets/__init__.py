@@ -258,6 +258,34 @@ def provenance(name: str) -> dict[str, Source]:
     return dict(load(name).provenance)
 
 
+def parameter_table(name: str) -> dict[str, dict[str, object]]:
+    """Every parameter of preset ``name`` with its provenance, as ``selfright presets`` lists it.
+
+    Returns
+    -------
+    dict
+        By key, ``{"value": ..., "source": ...}``: the morphology's file keys (docs/morphology.md,
+        the unit in each key name; ``name`` left out), ``m_body_kg`` and ``m_wing_kg``, then
+        ``variation.<key>`` for each key of the ``[variation]`` table. The source is one of
+        :data:`SOURCES`, or ``"derived"`` for a value computed from the others.
+    """
+    p = load(name)
+    m = p.morphology
+    rows: dict[str, dict[str, object]] = {
+        key: {"value": value, "source": p.provenance.get(_MORPHOLOGY_KEYS.get(key, key), "derived")}
+        for key, value in to_toml_dict(m).items()
+        if key != "name"
+    }
+    rows["m_body_kg"] = {"value": m.m_body, "source": "derived"}
+    rows["m_wing_kg"] = {"value": m.m_wing, "source": "derived"}
+    for field_name, key in VARIATION_TOML_KEYS.items():
+        rows[f"variation.{key}"] = {
+            "value": getattr(p.variation, field_name),
+            "source": p.variation_provenance[field_name],
+        }
+    return rows
+
+
 def default_variation(m: Morphology) -> Variation:
     """The variation of the preset that ``m`` is named after (variants made with
     :meth:`Morphology.replace` keep it), else :data:`ASSUMED_VARIATION`."""

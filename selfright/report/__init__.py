@@ -1,1 +1,11 @@
-"""Figures (one function per figure, taking result objects) and ``selfright reproduce``."""
+"""Figures and the report of ``selfright reproduce``.
+
+:mod:`~selfright.report.figures` has one function per figure, each taking result objects.
+:mod:`~selfright.report.document` is the report itself (sections, the headline table, Markdown
+and HTML, the staged report folder). One module per section formats the results of its
+models without computing anything: :mod:`~selfright.report.planar_section`,
+:mod:`~selfright.report.falling_section`, :mod:`~selfright.report.landscape_section`,
+:mod:`~selfright.report.simulation_section` and :mod:`~selfright.report.sweep_section` (the
+sweeps and the calibration check). :mod:`~selfright.report.reproduce` runs the steps: it
+computes each section's results through the library and hands them to its builder.
+"""

@@ -7,7 +7,9 @@ Axes are labelled in degrees and centimetres (SPEC 1: degrees only at the edges)
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import matplotlib
 
@@ -16,10 +18,20 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import numpy.typing as npt  # noqa: E402
+from matplotlib import patheffects  # noqa: E402
+from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 from selfright.atomic import staged  # noqa: E402
 from selfright.geometry.orientation import pitch_roll_copy, wrap_angle  # noqa: E402
+
+if TYPE_CHECKING:
+    from selfright.experiments.store import SweepSummary
+    from selfright.geometry.morphology import Morphology
+    from selfright.models.falling import FallCurve
+    from selfright.models.landscape import BarrierGrid, HeadingBarrier, Landscape
+    from selfright.models.planar import MorphologySweep, PlanarResult, SideView
+    from selfright.trials.analysis import PoseSeries
 
 CONTACT_COLOURS = {"wing": "tab:blue", "body": "tab:orange", "body+wing": "tab:green"}
 
@@ -44,13 +56,13 @@ def _deg(x: npt.ArrayLike) -> np.ndarray:
 # Planar quasi-static analysis (SPEC 3): side views, Fig. 8f, Fig. 8g, Fig. 9.
 
 
-def side_view(views: list, title: str = "") -> Figure:
+def side_view(views: Sequence[SideView], title: str = "") -> Figure:
     """Sagittal outlines at chosen wing angles: body, wing, their hull and the CoM (cm).
 
     Parameters
     ----------
-    views : list of selfright.planar.SideView
-        One panel each, from :func:`selfright.planar.side_views`.
+    views : sequence of selfright.models.planar.SideView
+        One panel each, from :func:`selfright.models.planar.side_views`.
     """
     n = max(len(views), 1)
     fig, axes = plt.subplots(1, n, figsize=(3.2 * n, 3.2), squeeze=False, constrained_layout=True)
@@ -83,13 +95,13 @@ def _path_line(x: np.ndarray, y: np.ndarray, jump: float = 20.0) -> tuple[np.nda
     return np.insert(x, breaks, np.nan), np.insert(y, breaks, np.nan)
 
 
-def stable_state_map(result) -> Figure:
+def stable_state_map(result: PlanarResult) -> Figure:
     """Fig. 8f: every stable theta_body against theta_wing, coloured by contact, with the
     quasi-static path drawn over it.
 
     Parameters
     ----------
-    result : selfright.planar.PlanarResult
+    result : selfright.models.planar.PlanarResult
     """
     from selfright.models.planar import CONTACTS
 
@@ -126,12 +138,12 @@ def stable_state_map(result) -> Figure:
     return fig
 
 
-def com_height_curves(result) -> Figure:
+def com_height_curves(result: PlanarResult) -> Figure:
     """Fig. 8g: z_overturn, z_right, z_req and dz = z_req - z_overturn against theta_wing.
 
     Parameters
     ----------
-    result : selfright.planar.PlanarResult
+    result : selfright.models.planar.PlanarResult
     """
     fig, ax = plt.subplots(figsize=(6.0, 4.5))
     tw = _deg(result.theta_wing)
@@ -166,14 +178,16 @@ def com_height_curves(result) -> Figure:
     return fig
 
 
-def morphology_sweep(sweep, marks: dict | None = None) -> Figure:
+def morphology_sweep(
+    sweep: MorphologySweep, marks: Mapping[str, Morphology] | None = None
+) -> Figure:
     """Fig. 9: theta_req (a) and dz_min, dz_shell (b, normalised by L) against eps, one line
     per mu, with named morphologies marked.
 
     Parameters
     ----------
-    sweep : selfright.planar.MorphologySweep
-    marks : dict of str to Morphology-like (``.eps``, ``.mu``)
+    sweep : selfright.models.planar.MorphologySweep
+    marks : mapping of str to Morphology
         Marked at their value in the sweep when their (eps, mu) is a grid cell, else with a
         vertical line at their eps.
     """
@@ -219,14 +233,14 @@ def morphology_sweep(sweep, marks: dict | None = None) -> Figure:
     return fig
 
 
-def theta_body_series(series_list: list, labels: list[str]) -> Figure:
+def theta_body_series(series_list: Sequence[PoseSeries], labels: Sequence[str]) -> Figure:
     """Fig. 3c: theta_body(t) of a set of trials (SPEC 7).
 
     Parameters
     ----------
-    series_list : list of selfright.trial.PoseSeries
+    series_list : sequence of selfright.trials.analysis.PoseSeries
         The trials; time is shown from each one's opening start.
-    labels : list of str
+    labels : sequence of str
         One legend label per trial.
     """
     from selfright.errors import InputError
@@ -255,13 +269,6 @@ def theta_body_series(series_list: list, labels: list[str]) -> Figure:
 # ---------------------------------------------------------------------------------------------
 # Experiment sweeps (SPEC 8): maps over the grid of a store.SweepSummary.
 
-from typing import TYPE_CHECKING  # noqa: E402
-
-from matplotlib import patheffects  # noqa: E402
-
-if TYPE_CHECKING:
-    from selfright.experiments.store import SweepSummary
-
 _SWEEP_AXIS_LABELS = {
     "theta_wing": r"$\theta_\mathrm{wing}$ (deg)",
     "omega_wing": r"$\omega_\mathrm{wing}$ (deg/s)",
@@ -281,7 +288,7 @@ def _cell_edges(x: np.ndarray) -> np.ndarray:
 
 
 def _sweep_map(
-    ax,
+    ax: Axes,
     summary: SweepSummary,
     z: np.ndarray,
     label: str,
@@ -425,12 +432,8 @@ def sweep_rise_fall(summary: SweepSummary) -> Figure:
 # ---------------------------------------------------------------------------------------------
 # Falling model (SPEC 4) and energy landscapes (SPEC 5)
 
-if TYPE_CHECKING:
-    from selfright.models.falling import FallCurve
-    from selfright.models.landscape import BarrierGrid, HeadingBarrier, Landscape
 
-
-def fall_time_omega(curves: list[FallCurve]) -> Figure:
+def fall_time_omega(curves: Sequence[FallCurve]) -> Figure:
     """Fig. 7b: t_fall against omega0 for the entire passive fall, one line per integrator."""
     fig, ax = plt.subplots(figsize=(5.5, 4.0))
     styles = {"exact": "k-", "accurate": "C0--", "euler": "C3:"}
@@ -450,7 +453,7 @@ def fall_time_omega(curves: list[FallCurve]) -> Figure:
     return fig
 
 
-def fall_time_theta0_family(curves: list[FallCurve]) -> Figure:
+def fall_time_theta0_family(curves: Sequence[FallCurve]) -> Figure:
     """Fig. 7c: t_fall against omega0, one curve per initial angle theta0 (partial falls)."""
     fig, ax = plt.subplots(figsize=(5.5, 4.0))
     colours = plt.cm.viridis(np.linspace(0.0, 0.9, max(len(curves), 1)))

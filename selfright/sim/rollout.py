@@ -1,4 +1,4 @@
-"""Simulated self-righting trials: settle, open the wings, record, check health (SPEC 6).
+"""Simulated trials: settle, open the wings, record, check health (docs/simulation.md).
 
 A trial runs in three parts.
 
@@ -27,9 +27,9 @@ Health: a trial whose state becomes non-finite, whose speeds or position diverge
 deeper than :data:`MAX_PENETRATION`), or during which MuJoCo raises a warning (the rollout
 stops stepping) gets an ``error`` string; it is neither a success nor a failure.
 
-Recordings (:class:`~selfright.trials.spec.TrialResult`) are taken every ``1 / frame_rate`` s (200 frames/s by
-default, finer than the study's 100): time, body pose, wing angles and commands, the contact
-state, kinetic and potential energy, servo torques and actuator power
+Recordings (:class:`~selfright.trials.spec.TrialResult`) are taken every ``1 / frame_rate`` s
+(200 frames/s by default, finer than the study's 100): time, body pose, wing angles and
+commands, the contact state, kinetic and potential energy, servo torques and actuator power
 (sum of actuator force times pitch velocity). All but the pose come from the model's sensors
 (read by name, :class:`selfright.sim.model.SensorLayout`), which the rollout evaluates inside
 every step; the sensors of a step belong to the state it starts from.
@@ -40,7 +40,7 @@ from __future__ import annotations
 import copy
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import lru_cache
 
 import mujoco
@@ -94,7 +94,7 @@ FRAME_RATE = 200.0
 
 @dataclass(frozen=True)
 class Settled:
-    """The settled upside-down state of a morphology's model (SPEC 6).
+    """The settled upside-down state of a morphology's model (docs/simulation.md).
 
     Attributes
     ----------
@@ -121,7 +121,7 @@ def _hull_points_closed(m: Morphology, options: SimOptions) -> np.ndarray:
 
 
 def settle(m: Morphology, options: SimOptions = DEFAULT_OPTIONS) -> Settled:
-    """Settle the robot upside down on its shell with the wings closed (cached; SPEC 6).
+    """Settle the robot upside down on its shell, wings closed (cached; docs/simulation.md).
 
     The method is that of the module docstring. A failure is reported in
     :attr:`Settled.error`, not raised.
@@ -190,7 +190,7 @@ def _settle_cached(m: Morphology, options: SimOptions) -> Settled:
 def initial_state(
     m: Morphology, sample: VariationSample, options: SimOptions = DEFAULT_OPTIONS
 ) -> np.ndarray:
-    """The trial's initial state: the settled pose perturbed by ``sample`` (SPEC 6).
+    """The trial's initial state: the settled pose perturbed by ``sample``.
 
     The pose is rotated about the CoM by ``pitch`` and ``roll`` about the body's y and x axes
     and by ``yaw`` about the vertical, then moved vertically so that its lowest point is as
@@ -268,7 +268,7 @@ def plan_trial(
     options: SimOptions = DEFAULT_OPTIONS,
     base: mujoco.MjModel | None = None,
 ) -> TrialPlan:
-    """Draw a trial's variation and set up its model, initial state and commands (SPEC 6)."""
+    """Draw a trial's variation and set up its model, initial state and commands."""
     spec.check_for(m)
     base = build_model(m, options) if base is None else base
     sample = spec.variation.draw(spec.seed)
@@ -395,7 +395,7 @@ def run_trials(
     frame_rate: float = FRAME_RATE,
     options: SimOptions = DEFAULT_OPTIONS,
 ) -> list[TrialResult]:
-    """Run simulated trials in batches through ``mujoco.rollout`` (SPEC 6).
+    """Run simulated trials in batches through ``mujoco.rollout`` (docs/simulation.md).
 
     Parameters
     ----------
@@ -428,79 +428,134 @@ def run_trials(
         return []
     base = build_model(m, options)
     mhash = model_hash(m, options)
-    plans = [plan_trial(m, s, options, base) for s in specs]
-    every = max(1, int(round(1.0 / (frame_rate * dt))))
-    seg = int(round(SEGMENT_DURATION / dt))
-    window = int(round(REST_WINDOW / dt))
-    corners = body_box_corners(m)
-    n = len(plans)
-    limits = [int(math.ceil(p.t_limit / dt - 1e-9)) for p in plans]
-    cmd_end = [int(math.ceil(p.t_open_end / dt - 1e-9)) for p in plans]
-    frames: list[list[np.ndarray]] = [[] for _ in range(n)]
+    steps = _Steps(
+        dt=dt,
+        every=max(1, int(round(1.0 / (frame_rate * dt)))),
+        segment=int(round(SEGMENT_DURATION / dt)),
+        window=int(round(REST_WINDOW / dt)),
+    )
+    runs = [_RunningTrial.start(plan_trial(m, s, options, base), steps) for s in specs]
+    settled_error = settle(m, options).error
+    if settled_error is not None:
+        for run in runs:
+            run.error = settled_error
+    else:
+        _run_batched(base, runs, steps, body_box_corners(m), n_threads)
+    return [run.result(mhash) for run in runs]
+
+
+@dataclass(frozen=True)
+class _Steps:
+    """The step counts of a batch of trials."""
+
+    dt: float  # s, the model's time step
+    every: int  # steps per recorded frame
+    segment: int  # steps per rollout segment
+    window: int  # steps the robot must stay still to be at rest
+
+
+@dataclass
+class _RunningTrial:
+    """A trial while its batch runs: its plan and what has been recorded so far."""
+
+    plan: TrialPlan
+    limit: int  # steps to t_limit
+    cmd_end: int  # steps to the end of the commands
+    controls: np.ndarray  # (n_segments * segment, 2) rad, the commands of every step
+    current: np.ndarray  # (nstate,) the state at the end of the last segment
     # Sensors of a frame come from the step that starts at it, so they lag the states by one
     # frame: sensordata row i of a segment belongs to the state at step k0 + i.
-    sensors: list[list[np.ndarray]] = [[] for _ in range(n)]
-    current = [p.state0.copy() for p in plans]
-    # Commands of every step, precomputed (padded to whole segments).
-    controls = [
-        p.commands(np.arange(seg * math.ceil(lim / seg)) * dt)
-        for p, lim in zip(plans, limits, strict=True)
-    ]
-    settled_error = settle(m, options).error
-    errors: list[str | None] = [settled_error] * n
-    rest = [False] * n
-    active = [] if settled_error is not None else list(range(n))
+    frames: list[np.ndarray] = field(default_factory=list)  # (n_i, nstate) each
+    sensors: list[np.ndarray] = field(default_factory=list)  # (n_i, nsensordata) each
+    error: str | None = None
+    at_rest: bool = False
+
+    @staticmethod
+    def start(plan: TrialPlan, steps: _Steps) -> _RunningTrial:
+        """The trial of ``plan`` before its first segment."""
+        limit = int(math.ceil(plan.t_limit / steps.dt - 1e-9))
+        seg = steps.segment
+        return _RunningTrial(
+            plan=plan,
+            limit=limit,
+            cmd_end=int(math.ceil(plan.t_open_end / steps.dt - 1e-9)),
+            # Commands of every step, precomputed (padded to whole segments).
+            controls=plan.commands(np.arange(seg * math.ceil(limit / seg)) * steps.dt),
+            current=plan.state0.copy(),
+        )
+
+    def record_segment(
+        self,
+        out: np.ndarray,
+        sens: np.ndarray,
+        healthy: bool,
+        state0: np.ndarray,
+        control: np.ndarray,
+        k0: int,
+        steps: _Steps,
+        corners: np.ndarray,
+    ) -> bool:
+        """Keep the frames of a segment from step ``k0``: states ``out`` (segment, nstate),
+        sensors ``sens`` (segment, nsensordata), started from ``state0`` under ``control``
+        (segment, 2). Returns whether the trial goes on (healthy, not at rest, time left)."""
+        dt, every, window = steps.dt, steps.every, steps.window
+        model = self.plan.model
+        take = min(steps.segment, self.limit - k0)
+        states = out[:take]
+        err = None if healthy else _health(model, corners, states, k0 * dt, dt)
+        if err is not None and err.startswith("MuJoCo warning"):
+            err += f" ({_diagnose_warning(model, state0, control)})"
+        # Keep the frames only: steps that are multiples of every.
+        k = k0 + np.arange(take)
+        self.sensors.append(sens[:take][k % every == 0])
+        self.frames.append(states[(k + 1) % every == 0])
+        self.current = states[-1].copy()
+        end = k0 + take
+        stop = err is not None or end >= self.limit
+        if err is not None:
+            self.error = err
+        elif end - window >= self.cmd_end and take >= window and _at_rest(model, states, window):
+            self.at_rest = stop = True
+        if stop and end % every != 0:
+            self.frames.append(states[-1:])
+        return not stop
+
+    def result(self, mhash: str) -> TrialResult:
+        """The trial's recordings (:func:`_record`)."""
+        states = np.vstack([self.plan.state0[None]] + self.frames)
+        sensors = np.vstack(self.sensors + [_sensors(self.plan, states[-1])])
+        return _record(self.plan, states, sensors, self.error, self.at_rest, mhash)
+
+
+def _run_batched(
+    base: mujoco.MjModel,
+    runs: list[_RunningTrial],
+    steps: _Steps,
+    corners: np.ndarray,
+    n_threads: int,
+) -> None:
+    """Run every trial of ``runs`` to its end, segment after segment, all at once per segment.
+
+    Segments start from the recorded state with zero solver warm start, so that a trial's
+    trajectory does not depend on the batch.
+    """
+    seg, dt = steps.segment, steps.dt
     datas = [mujoco.MjData(base) for _ in range(n_threads)]
+    active = list(runs)
     with mujoco.rollout.Rollout(nthread=n_threads if n_threads > 1 else 0) as pool:
         k0 = 0
         while active:
-            control = np.stack([controls[i][k0 : k0 + seg] for i in active])
-            state0 = np.stack([current[i] for i in active])
-            out, sens = pool.rollout([plans[i].model for i in active], datas, state0, control)
+            control = np.stack([r.controls[k0 : k0 + seg] for r in active])
+            state0 = np.stack([r.current for r in active])
+            out, sens = pool.rollout([r.plan.model for r in active], datas, state0, control)
             healthy = _healthy(base, corners, out, k0 * dt, dt)
             still = []
-            for j, i in enumerate(active):
-                take = min(seg, limits[i] - k0)
-                states = out[j, :take]
-                err = None if healthy[j] else _health(plans[i].model, corners, states, k0 * dt, dt)
-                if err is not None and err.startswith("MuJoCo warning"):
-                    err += f" ({_diagnose_warning(plans[i].model, state0[j], control[j])})"
-                # Keep the frames only: steps that are multiples of every.
-                steps = k0 + np.arange(take)
-                sensors[i].append(sens[j, :take][steps % every == 0])
-                frames[i].append(states[(steps + 1) % every == 0])
-                current[i] = states[-1].copy()
-                end = k0 + take
-                stop = err is not None or end >= limits[i]
-                if err is not None:
-                    errors[i] = err
-                elif (
-                    end - window >= cmd_end[i]
-                    and take >= window
-                    and _at_rest(plans[i].model, states, window)
-                ):
-                    rest[i] = stop = True
-                if stop:
-                    if end % every != 0:
-                        frames[i].append(states[-1:])
-                else:
-                    still.append(i)
+            for j, run in enumerate(active):
+                args = (out[j], sens[j], bool(healthy[j]), state0[j], control[j], k0)
+                if run.record_segment(*args, steps, corners):
+                    still.append(run)
             active = still
             k0 += seg
-    results = []
-    for i, p in enumerate(plans):
-        states = np.vstack([p.state0[None]] + frames[i])
-        results.append(
-            _record(
-                p,
-                states,
-                np.vstack(sensors[i] + [_sensors(p, states[-1])]),
-                errors[i],
-                rest[i],
-                mhash,
-            )
-        )
-    return results
 
 
 def _sensors(plan: TrialPlan, state: np.ndarray) -> np.ndarray:

@@ -53,8 +53,9 @@ class SlowOpeningComparison:
         Every simulated target (rad), sorted.
     outcomes : tuple of str
         The outcome at each target.
-    theta_body_final : tuple of float
-        Final theta_body at each target (rad).
+    theta_body_final : tuple of float or None
+        Final theta_body at each target (rad); None where the trial has none (as
+        :attr:`~selfright.trials.analysis.TrialMetrics.theta_body_final`).
     """
 
     name: str
@@ -66,7 +67,7 @@ class SlowOpeningComparison:
     theta_vertical: float | None
     thetas: tuple[float, ...]
     outcomes: tuple[str, ...]
-    theta_body_final: tuple[float, ...]
+    theta_body_final: tuple[float | None, ...]
 
 
 def compare_slow_opening(
@@ -138,5 +139,5 @@ def compare_slow_opening(
         theta_vertical=theta_vertical,
         thetas=thetas,
         outcomes=tuple(results[t].metrics.outcome for t in thetas),
-        theta_body_final=tuple(float(results[t].metrics.theta_body_final) for t in thetas),
+        theta_body_final=tuple(results[t].metrics.theta_body_final for t in thetas),
     )

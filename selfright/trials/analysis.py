@@ -1,25 +1,16 @@
-"""Trial analysis: a body-pose time series to its outcome and metrics (SPEC 7).
+"""Trial analysis: a body-pose time series to its outcome and metrics (docs/trials.md).
 
-One function, :func:`analyse`, serves simulated trials (SPEC 6) and tracked ones
-(:mod:`selfright.tracking`) alike. It takes a :class:`PoseSeries` and returns
+One function, :func:`analyse`, serves simulated trials (docs/simulation.md) and tracked ones
+(:mod:`selfright.trials.tracking`) alike. It takes a :class:`PoseSeries` and returns
 :class:`TrialMetrics`.
 
-Conventions (SPEC 1). The body frame B has x anterior, y left and z dorsal; the world frame W has
-Z up. Orientations are unit quaternions, scalar first ``(w, x, y, z)`` as in MuJoCo, mapping
-B-vectors to W-vectors. The elevation of a body axis ``a`` is ``asin(a_W . Z)``:
-
-* ``theta_body``: elevation of the dorsal axis z_B (-90 deg upside down, 0 vertical, +90 upright);
-* the fore-aft elevation: elevation of x_B (0 when the fore-aft axis is horizontal);
-* the heading: azimuth of x_B projected onto the ground, ``atan2(x_B . Y, x_B . X)``.
-
-Between samples the pose is interpolated: the orientation by slerp, and scalar signals
-(theta_body, elevations, power, energies) linearly. Every crossing time below is the linear
-interpolation between the two samples that bracket it, so that it is exact for a signal that is
-linear in time and second-order accurate for a smooth one.
-
-Choices that the SPEC leaves open are documented where they are made: in :func:`classify_outcome`
-(what "settled" and "passed through upright" mean) and in :func:`analyse` (the instants, the
-derivative and the windows).
+Conventions (docs/conventions.md). The body frame B has x anterior, y left and z dorsal; the
+world frame W has Z up. Orientations are unit quaternions, scalar first ``(w, x, y, z)`` as in
+MuJoCo, mapping B-vectors to W-vectors. theta_body is the elevation ``asin(z_B . Z)`` of the
+dorsal axis (-90 deg upside down, 0 vertical, +90 upright) and the heading the azimuth of x_B
+projected onto the ground. Between samples the orientation is slerped and scalar signals are
+interpolated linearly; every crossing time is the linear interpolation between the two samples
+that bracket it. docs/trials.md defines the outcomes and every metric.
 """
 
 from __future__ import annotations
@@ -34,10 +25,10 @@ from selfright.errors import InputError, check_finite, check_range
 from selfright.geometry import orientation
 
 OUTCOMES = ("success", "over_righting", "under_righting", "failure", "error")
-"""Every value :attr:`TrialMetrics.outcome` can take (SPEC 7)."""
+"""Every value :attr:`TrialMetrics.outcome` can take (docs/trials.md)."""
 
 P_RIGHT = {"success": 1.0, "over_righting": 0.5, "under_righting": 0.5, "failure": 0.0}
-"""Righting score of each outcome, the study's scoring (SPEC 7). An error trial has none."""
+"""Righting score of each outcome, the study's scoring (docs/trials.md). An error trial has none."""
 
 JSON_KEYS = (
     "outcome",
@@ -70,12 +61,12 @@ def _frozen_array(name: str, value: object, shape: tuple[int | None, ...]) -> np
 
 @dataclass(frozen=True, eq=False)  # holds arrays, so == is identity
 class PoseSeries:
-    """A trial's body-pose time series, simulated or tracked (SPEC 7).
+    """A trial's body-pose time series, simulated or tracked (docs/trials.md).
 
     Arrays are copied and made read-only. Unless ``error`` is set, every array must be finite,
     ``t`` strictly increasing with at least 2 samples, and ``t_open_start <= t_open_end``. A series
-    with ``error`` set (a diverged or NaN simulation, SPEC 6) is taken as it is: its metrics are
-    undefined and :func:`analyse` reports the error.
+    with ``error`` set (a diverged or NaN simulation, docs/simulation.md) is taken as it is: its
+    metrics are undefined and :func:`analyse` reports the error.
     """
 
     t: np.ndarray  # (n,) s, strictly increasing
@@ -139,7 +130,7 @@ _HALF_PI = math.pi / 2.0
 
 @dataclass(frozen=True)
 class Thresholds:
-    """Parameters of the SPEC 7 classification and metrics, in radians.
+    """Parameters of the classification and metrics (docs/trials.md), in radians.
 
     A cone is the largest angle between an axis and the vertical that still counts as "along
     the vertical".
@@ -176,7 +167,7 @@ class Thresholds:
 
 @dataclass(frozen=True)
 class TrialMetrics:
-    """Outcome and metrics of one trial (SPEC 7). SI units; ``None`` where undefined."""
+    """Outcome and metrics of one trial (docs/trials.md). SI units; ``None`` where undefined."""
 
     outcome: str  # one of OUTCOMES
     p_right: float | None  # -, righting score: 1, 0.5, 0.5 or 0 (None for an error)
@@ -227,10 +218,11 @@ class TrialMetrics:
 
 def _rotation(quat: object) -> Rotation:
     q = np.asarray(quat, dtype=float)
+    given = q.shape
     if q.ndim == 1:
         q = q[None, :]
     if q.ndim != 2 or q.shape[1] != 4 or q.shape[0] == 0:
-        raise InputError(f"quat must have shape (n, 4) with n >= 1, got {np.shape(quat)}")
+        raise InputError(f"quat must have shape (n, 4) with n >= 1, got {given}")
     if not np.all(np.isfinite(q)) or np.any(np.linalg.norm(q, axis=1) < 1e-12):
         raise InputError("quat must be finite with a non-zero norm in every row")
     return orientation.rotation_from_quat(q)
@@ -245,7 +237,7 @@ def _elevation(rot: Rotation, axis: int) -> np.ndarray:
 
 
 def theta_body(quat: object) -> np.ndarray:
-    """Body pitch theta_body = asin(z_B . Z) (SPEC 1), in rad.
+    """Body pitch theta_body = asin(z_B . Z) (docs/trials.md), in rad.
 
     The elevation of the dorsal axis (:func:`selfright.geometry.orientation.axis_elevation`),
     not the signed pitch :func:`selfright.geometry.orientation.theta_body`: it reads the same
@@ -270,7 +262,7 @@ def _heading_of(rot: Rotation) -> np.ndarray:
 
 
 def heading(quat: object) -> np.ndarray:
-    """Heading (SPEC 1): azimuth of the body x axis projected onto the ground, in rad.
+    """Heading (docs/conventions.md): azimuth of the body x axis projected onto the ground, in rad.
 
     .. math:: \\psi = \\operatorname{atan2}(x_B \\cdot Y,\\; x_B \\cdot X) \\in (-\\pi, \\pi]
 
@@ -289,7 +281,7 @@ def heading(quat: object) -> np.ndarray:
 
 
 def classify_outcome(quat: object, thresholds: Thresholds = Thresholds()) -> str:
-    """The outcome of a trial from its final posture (SPEC 7).
+    """The outcome of a trial from its final posture (docs/trials.md).
 
     The series is taken to end settled (the simulation runs until the robot is at rest or a time
     limit passes), so the final posture is the last sample. With ``z_B`` and ``y_B`` the dorsal
@@ -398,49 +390,23 @@ def _wrap_abs(angle: float) -> float:
 def analyse(
     series: PoseSeries, thresholds: Thresholds = Thresholds(), *, omega_window: float = 0.0
 ) -> TrialMetrics:
-    """Outcome and metrics of one trial (SPEC 7).
+    """Outcome and metrics of one trial (docs/trials.md).
 
-    Definitions (``t0 = series.t_open_start``):
-
-    * **outcome**, **p_right**: :func:`classify_outcome` and :data:`P_RIGHT`.
-    * **t_vertical**: the first time at or after t0 when theta_body rises to
-      ``thresholds.theta_rise`` (0, vertical), linearly interpolated between the samples that
-      bracket it. A body already at or beyond vertical at t0 has no rise.
-    * **t_rise** = t_vertical - t0; **t_fall**: from t_vertical to the first rise of theta_body to
-      ``thresholds.theta_fall`` (85 deg); **t_right** = t_rise + t_fall. They are defined only
-      for a ``success`` (SPEC 7: undefined for trials that do not right), and each only if its
-      crossings exist.
-    * **omega_body_vertical**: d theta_body / dt at t_vertical, defined whenever t_vertical is.
-      With ``omega_window = 0`` (default) the derivative is taken at the samples by second-order
-      finite differences (``numpy.gradient``, which handles uneven spacing) and interpolated
-      linearly to t_vertical: exact for a quadratic signal and suited to simulated data. Noisy
-      tracked data amplify noise in a finite difference; ``omega_window > 0`` instead fits a
-      quadratic by least squares to the samples within ``omega_window`` (s) of t_vertical and
-      takes its slope there (the finite difference is used if fewer than 4 samples fall in it).
-    * **beta**: |heading(t*) - heading(t0)| wrapped to [0, pi], where t* is the first instant at
-      or after t_vertical at which the fore-aft axis lies within ``thresholds.parallel`` of
-      horizontal. The fore-aft elevation is interpolated linearly between samples, so an axis
-      that crosses horizontal between two frames that both lie outside the band still counts,
-      as does one that settles into the band without crossing. The poses at t0 and t* are
-      slerped between samples. Defined whenever both instants exist and both headings are
-      defined, for any outcome; which outcomes to average is the experiment's choice. A pitch
-      over the head gives pi, a roll onto the side and over gives 0 (SPEC 5a).
-    * **mean_power**: time mean of max(power, 0) over [t0, t_open_end] clipped to the series,
-      by the trapezoid rule; negative power (the load driving the servo) is taken as zero, as a
-      servo does not recover energy. Needs ``power`` and an opening of positive length.
-    * **peak_com_height**: the largest CoM Z from t0 on (the settle before the opening is not
-      part of the trial). Needs ``com``.
-    * **kinetic_injected**: the peak kinetic energy from t0 to t_vertical, or to t_open_end if
-      the body never passes vertical: the energy that the opening injects against the landscape
-      barrier, before gravity starts to feed the fall. Needs ``kinetic``.
-    * **theta_body_final**: theta_body of the last sample; **theta_body_start**: at t0.
+    With ``t0 = series.t_open_start``: the outcome (:func:`classify_outcome`, :data:`P_RIGHT`);
+    t_vertical, the first rise of theta_body to ``thresholds.theta_rise`` at or after t0, and
+    from it t_rise, t_fall and t_right (:func:`_righting_times`, success only); omega at
+    vertical (:func:`_omega_vertical`); the heading change beta (:func:`_heading_change`); the
+    mean positive actuator power over the opening (:func:`_mean_power`); the peak CoM height
+    from t0 on; the kinetic energy injected before vertical (:func:`_kinetic_injected`); and
+    theta_body at t0 and at the end. Crossing times are interpolated linearly between the
+    samples that bracket them; a metric whose inputs are missing is None.
 
     Parameters
     ----------
     series : PoseSeries
         The trial. If ``series.error`` is set, every metric is None and the outcome is ``error``.
     thresholds : Thresholds
-        SPEC 7 parameters (rad).
+        Cones and levels of the classification and metrics (rad).
     omega_window : float
         Half-width (s) of the least-squares window for omega_body_vertical; 0 for finite
         differences.
@@ -455,77 +421,133 @@ def analyse(
     t = series.t
     rot = series.rotation
     theta = _elevation(rot, 2)
-    t0 = series.t_open_start
     outcome = classify_outcome(series.quat, thresholds)
-
-    t_vert = _first_rise(t, theta, thresholds.theta_rise, t0)
-    t_top = None if t_vert is None else _first_rise(t, theta, thresholds.theta_fall, t_vert)
-    t_rise = t_fall = t_right = None
-    if outcome == "success" and t_vert is not None:
-        t_rise = t_vert - t0
-        if t_top is not None:
-            t_fall = t_top - t_vert
-            t_right = t_rise + t_fall
-
-    omega = None
-    if t_vert is not None:
-        near = np.abs(t - t_vert) <= omega_window
-        if near.sum() >= 4:
-            omega = float(np.polyfit(t[near] - t_vert, theta[near], 2)[1])
-        else:
-            dtheta = np.gradient(theta, t, edge_order=2 if t.size >= 3 else 1)
-            omega = float(np.interp(t_vert, t, dtheta))
-
-    beta = None
-    t_start = min(max(t0, float(t[0])), float(t[-1]))
-    if t_vert is not None:
-        t_par = _parallel_instant(t, rot, t_vert, thresholds.parallel)
-        if t_par is not None:
-            h0, h1 = _heading_of(_rotation_at(t, rot, [t_start, t_par]))
-            if np.isfinite(h0) and np.isfinite(h1):
-                beta = _wrap_abs(float(h1 - h0))
-
-    a, b = t_start, min(series.t_open_end, float(t[-1]))
-    mean_power = None
-    if series.power is not None and b > a:
-        tw, pw = _window(t, np.maximum(series.power, 0.0), a, b)
-        mean_power = float(np.trapezoid(pw, tw) / (b - a))
-
+    t_vert = _first_rise(t, theta, thresholds.theta_rise, series.t_open_start)
+    t_rise, t_fall, t_right = _righting_times(
+        t, theta, series.t_open_start, t_vert, thresholds, outcome
+    )
+    t_start = min(max(series.t_open_start, float(t[0])), float(t[-1]))
     peak = None
     if series.com is not None:
         _, zw = _window(t, series.com[:, 2], t_start, float(t[-1]))
         peak = float(np.max(zw))
-
-    kinetic = None
-    if series.kinetic is not None:
-        end = t_vert if t_vert is not None else min(max(series.t_open_end, t_start), float(t[-1]))
-        _, kw = _window(t, series.kinetic, t_start, end)
-        kinetic = float(np.max(kw))
-
     return TrialMetrics(
         outcome=outcome,
         p_right=P_RIGHT[outcome],
         t_rise=t_rise,
         t_fall=t_fall,
         t_right=t_right,
-        beta=beta,
-        omega_body_vertical=omega,
-        mean_power=mean_power,
+        beta=_heading_change(t, rot, t_start, t_vert, thresholds.parallel),
+        omega_body_vertical=_omega_vertical(t, theta, t_vert, omega_window),
+        mean_power=_mean_power(series, t_start),
         theta_body_final=float(theta[-1]),
         peak_com_height=peak,
         error=None,
-        kinetic_injected=kinetic,
+        kinetic_injected=_kinetic_injected(series, t_start, t_vert),
         theta_body_start=float(np.interp(t_start, t, theta)),
         t_vertical=t_vert,
     )
 
 
+def _righting_times(
+    t: np.ndarray,
+    theta: np.ndarray,
+    t0: float,
+    t_vert: float | None,
+    thresholds: Thresholds,
+    outcome: str,
+) -> tuple[float | None, float | None, float | None]:
+    """t_rise, t_fall and t_right (s) of a trial with theta_body ``theta`` (n,) at ``t`` (n,).
+
+    t_rise = t_vert - t0; t_fall runs from t_vert to the first rise of theta_body to
+    ``thresholds.theta_fall`` (85 deg); t_right = t_rise + t_fall. Defined only for a
+    ``success`` (undefined for trials that do not right), and each only if its crossings exist.
+    """
+    if outcome != "success" or t_vert is None:
+        return None, None, None
+    t_rise = t_vert - t0
+    t_top = _first_rise(t, theta, thresholds.theta_fall, t_vert)
+    if t_top is None:
+        return t_rise, None, None
+    t_fall = t_top - t_vert
+    return t_rise, t_fall, t_rise + t_fall
+
+
+def _omega_vertical(
+    t: np.ndarray, theta: np.ndarray, t_vert: float | None, omega_window: float
+) -> float | None:
+    """d theta_body / dt (rad/s) at t_vert, or None when the body never passes vertical.
+
+    With ``omega_window = 0`` the derivative is taken at the samples by second-order finite
+    differences (``numpy.gradient``, which handles uneven spacing) and interpolated linearly to
+    t_vert: exact for a quadratic signal and suited to simulated data. Noisy tracked data
+    amplify noise in a finite difference; ``omega_window > 0`` (s) instead fits a quadratic by
+    least squares to the samples within ``omega_window`` of t_vert and takes its slope there
+    (the finite difference is used if fewer than 4 samples fall in it).
+    """
+    if t_vert is None:
+        return None
+    near = np.abs(t - t_vert) <= omega_window
+    if near.sum() >= 4:
+        return float(np.polyfit(t[near] - t_vert, theta[near], 2)[1])
+    dtheta = np.gradient(theta, t, edge_order=2 if t.size >= 3 else 1)
+    return float(np.interp(t_vert, t, dtheta))
+
+
+def _heading_change(
+    t: np.ndarray, rot: Rotation, t_start: float, t_vert: float | None, parallel: float
+) -> float | None:
+    """beta = |heading(t*) - heading(t_start)| wrapped to [0, pi] (rad), or None.
+
+    t* is the first instant at or after t_vert at which the fore-aft axis lies within
+    ``parallel`` (rad) of horizontal (:func:`_parallel_instant`); the poses at t_start and t*
+    are slerped between samples. Defined whenever both instants exist and both headings are
+    defined, for any outcome. A pitch over the head gives pi, a roll onto the side and over 0.
+    """
+    if t_vert is None:
+        return None
+    t_par = _parallel_instant(t, rot, t_vert, parallel)
+    if t_par is None:
+        return None
+    h0, h1 = _heading_of(_rotation_at(t, rot, [t_start, t_par]))
+    if np.isfinite(h0) and np.isfinite(h1):
+        return _wrap_abs(float(h1 - h0))
+    return None
+
+
+def _mean_power(series: PoseSeries, t_start: float) -> float | None:
+    """Time mean (W) of max(power, 0) from ``t_start`` to t_open_end, clipped to the series.
+
+    By the trapezoid rule; negative power (the load driving the servo) counts as zero, as a
+    servo does not recover energy. None without ``power`` or an opening of positive length.
+    """
+    t = series.t
+    a, b = t_start, min(series.t_open_end, float(t[-1]))
+    if series.power is None or not b > a:
+        return None
+    tw, pw = _window(t, np.maximum(series.power, 0.0), a, b)
+    return float(np.trapezoid(pw, tw) / (b - a))
+
+
+def _kinetic_injected(series: PoseSeries, t_start: float, t_vert: float | None) -> float | None:
+    """Peak kinetic energy (J) from ``t_start`` to t_vert, or to t_open_end if the body never
+    passes vertical: the energy that the opening injects against the landscape barrier, before
+    gravity starts to feed the fall. None without ``kinetic``."""
+    if series.kinetic is None:
+        return None
+    t = series.t
+    end = t_vert if t_vert is not None else min(max(series.t_open_end, t_start), float(t[-1]))
+    _, kw = _window(t, series.kinetic, t_start, end)
+    return float(np.max(kw))
+
+
 def resample(series: PoseSeries, fps: float) -> PoseSeries:
-    """The series sampled uniformly at ``fps`` frames/s from its first sample (SPEC 7).
+    """The series sampled uniformly at ``fps`` frames/s from its first sample (docs/trials.md).
 
     Orientations are slerped; position, CoM, energies and power are interpolated linearly. The
     frames are ``t[0] + k / fps`` for every k with the time not past ``t[-1]``; at least two frames
-    must result. Use it to write virtual markers at a camera's frame rate (SPEC 6: 100 frames/s).
+    must result. Use it to write virtual markers at a camera's frame rate (the study's cameras:
+    100 frames/s).
     """
     if series.error is not None:
         raise InputError("cannot resample a series with a health error")
@@ -540,9 +562,7 @@ def resample(series: PoseSeries, fps: float) -> PoseSeries:
     tn = t[0] + np.arange(n) / fps
     tn[-1] = min(tn[-1], t[-1])
 
-    def lin(y: np.ndarray | None) -> np.ndarray | None:
-        if y is None:
-            return None
+    def lin(y: np.ndarray) -> np.ndarray:
         if y.ndim == 1:
             return np.interp(tn, t, y)
         return np.column_stack([np.interp(tn, t, y[:, j]) for j in range(y.shape[1])])
@@ -554,8 +574,8 @@ def resample(series: PoseSeries, fps: float) -> PoseSeries:
         quat=quat,
         t_open_start=series.t_open_start,
         t_open_end=series.t_open_end,
-        com=lin(series.com),
-        kinetic=lin(series.kinetic),
-        potential=lin(series.potential),
-        power=lin(series.power),
+        com=None if series.com is None else lin(series.com),
+        kinetic=None if series.kinetic is None else lin(series.kinetic),
+        potential=None if series.potential is None else lin(series.potential),
+        power=None if series.power is None else lin(series.power),
     )

@@ -1,0 +1,101 @@
+"""One evaluation of a parameter set: the symmetric protocol run through the batched rollout,
+aggregated, and scored against the physical robot's observations (docs/calibration.md)."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import mujoco
+
+from selfright.calibration.motion import TrialMotion, trial_motion
+from selfright.calibration.observations import (
+    WEIGHTS,
+    ObservationCheck,
+    observations,
+    penalties,
+)
+from selfright.experiments import protocols as experiments
+from selfright.experiments.store import SweepSummary, rows_to_table, summarise, trial_row
+from selfright.geometry.morphology import Morphology
+from selfright.sim.rollout import run_trials
+from selfright.trials.spec import Variation
+
+FIT_ROOT_SEED = 1
+"""The fit's trials use root seed ``FIT_ROOT_SEED + seed``, so that the protocol's own sweep
+(root seed 0) is an independent check of the fitted model."""
+FIT_TRIALS = 2
+"""Trials per cell of each evaluation of the fit (2: the SD of t_right is defined)."""
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """One run of the symmetric protocol for a parameter set, and its misfit."""
+
+    summary: SweepSummary
+    motions: tuple[TrialMotion, ...]
+    penalties: Mapping[str, float]
+    misfit: float  # J_obs
+    wall_time: float  # s
+
+    def observations(self) -> list[ObservationCheck]:
+        """:func:`~selfright.calibration.observations.observations` of this evaluation."""
+        return observations(self.summary, self.motions)
+
+    def to_dict(self) -> dict[str, object]:
+        """JSON-ready: the misfit, penalties, observation table and the per-cell summary."""
+        return {
+            "misfit": self.misfit,
+            "penalties": dict(self.penalties),
+            "observations": [c.to_dict() for c in self.observations()],
+            "summary": self.summary.to_dict(),
+            "wall_time_s": self.wall_time,
+        }
+
+
+def evaluate(
+    m: Morphology,
+    variation: Variation,
+    *,
+    trials_per_cell: int = FIT_TRIALS,
+    root_seed: int = FIT_ROOT_SEED,
+    theta_wing: Sequence[float] | None = None,
+    omega_wing: Sequence[float] | None = None,
+    n_threads: int = 1,
+    weights: Mapping[str, float] = WEIGHTS,
+) -> Evaluation:
+    """Run the symmetric protocol for ``m`` and ``variation`` and score it (docs/calibration.md).
+
+    Grids in rad and rad/s (default: the protocol's 7 x 5); ``n_threads`` threads of the
+    batched rollout. The result depends only on the arguments, not on ``n_threads``.
+    """
+    t0 = time.perf_counter()
+    config = experiments.symmetric(
+        m,
+        trials_per_cell=trials_per_cell,
+        root_seed=root_seed,
+        theta_wing=theta_wing,
+        omega_wing=omega_wing,
+        variation=variation,
+    )
+    planned = config.trials()
+    results = run_trials(m, [p.spec for p in planned], n_threads=n_threads)
+    rows = [
+        trial_row(
+            p,
+            config.experiment,
+            m.name,
+            r.metrics,
+            mujoco.__version__,
+            r.model_hash,
+            t_end=float(r.series.t[-1]),
+            at_rest=r.at_rest,
+        )
+        for p, r in zip(planned, results, strict=True)
+    ]
+    summary = summarise(rows_to_table(rows), config)
+    motions = tuple(trial_motion(r, m, p.cell.index) for p, r in zip(planned, results, strict=True))
+    pen = penalties(summary, motions)
+    misfit = float(sum(w * pen[k] for k, w in weights.items()))
+    return Evaluation(summary, motions, pen, misfit, time.perf_counter() - t0)

@@ -1,0 +1,220 @@
+"""``selfright heading`` and ``selfright landscape``: barriers of the 3D energy landscape."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import TYPE_CHECKING, Annotated, Any
+
+import numpy as np
+import typer
+
+from selfright.cli.options import (
+    JsonFlag,
+    MorphologyOpt,
+    PresetOpt,
+    check_plot_folder,
+    load_morphology,
+)
+from selfright.cli.output import echo_rows, emit_json
+from selfright.errors import InputError, check_range
+from selfright.geometry.morphology import Morphology
+
+if TYPE_CHECKING:
+    from selfright.models.landscape import Landscape, Shape
+
+_BetaOpt = Annotated[
+    list[float],
+    typer.Option(
+        "--beta-deg", help="Heading change (deg), in [0, 360]; repeat the flag for several."
+    ),
+]
+_ACmOpt = Annotated[
+    float, typer.Option("--a-cm", help="Fore-aft semi-axis (cm), > 0 (the study's value).")
+]
+_BCmOpt = Annotated[
+    float, typer.Option("--b-cm", help="Lateral semi-axis (cm), > 0 (the study's value).")
+]
+_CCmOpt = Annotated[
+    float, typer.Option("--c-cm", help="Dorso-ventral semi-axis (cm), > 0 (the study's value).")
+]
+_ThetaLeftOpt = Annotated[
+    float | None,
+    typer.Option(
+        "--theta-left-deg", help="Left wing opening (deg), in [0, theta_wing_max]; default 0."
+    ),
+]
+_ThetaRightOpt = Annotated[
+    float | None,
+    typer.Option(
+        "--theta-right-deg", help="Right wing opening (deg), in [0, theta_wing_max]; default 0."
+    ),
+]
+_EllipsoidOpt = Annotated[
+    tuple[float, float, float] | None,
+    typer.Option(
+        "--ellipsoid-cm", help="Use an ellipsoid with semi-axes A B C (cm) instead of a robot."
+    ),
+]
+_RollPerPitchOpt = Annotated[
+    float | None,
+    typer.Option(
+        "--roll-per-pitch",
+        help="Override the wings' roll/pitch coupling, in [-2, 2] (0: pitch only).",
+    ),
+]
+_ResolutionOpt = Annotated[
+    float, typer.Option("--resolution-deg", help="Pitch/roll grid step (deg), dividing 90.")
+]
+_MinDepthOpt = Annotated[
+    float,
+    typer.Option(
+        "--min-depth-mm", help="Merge basins shallower than this (mm) into their neighbour."
+    ),
+]
+_PlotDirOpt = Annotated[
+    Path | None, typer.Option("--plot-dir", help="Write the heat map (PNG) into this folder.")
+]
+
+
+def heading(
+    beta_deg: _BetaOpt,
+    a_cm: _ACmOpt = 18.0,
+    b_cm: _BCmOpt = 13.0,
+    c_cm: _CCmOpt = 3.0,
+    json_out: JsonFlag = False,
+) -> None:
+    """Barrier dz(beta) of the ellipsoid heading model (SPEC 5a, Fig. 11b)."""
+    from selfright.models import landscape as ls_model
+
+    a, b, c = (
+        check_range(flag, v, 0.0, None, lo_open=True, unit="cm") / 100.0
+        for flag, v in (("--a-cm", a_cm), ("--b-cm", b_cm), ("--c-cm", c_cm))
+    )
+    betas = [check_range("--beta-deg", x, 0.0, 360.0, unit="deg") for x in beta_deg]
+    res = ls_model.heading_barrier(a, b, c, np.radians(betas))
+    rows = [
+        {
+            "beta_deg": bd,
+            "dz_m": float(dz),
+            "dz_closed_form_m": float(cf),
+            "a_m": a,
+            "b_m": b,
+            "c_m": c,
+        }
+        for bd, dz, cf in zip(betas, res.dz, res.dz_closed_form, strict=True)
+    ]
+    if json_out:
+        emit_json(rows[0] if len(rows) == 1 else rows)
+        return
+    for row in rows:
+        typer.echo(
+            f"beta = {row['beta_deg']:g} deg: dz = {row['dz_m'] * 100:.4g} cm "
+            f"(closed form {row['dz_closed_form_m'] * 100:.4g} cm)"
+        )
+
+
+def landscape(
+    preset: PresetOpt = None,
+    morphology: MorphologyOpt = None,
+    theta_left_deg: _ThetaLeftOpt = None,
+    theta_right_deg: _ThetaRightOpt = None,
+    ellipsoid_cm: _EllipsoidOpt = None,
+    roll_per_pitch: _RollPerPitchOpt = None,
+    resolution_deg: _ResolutionOpt = 1.0,
+    min_depth_mm: _MinDepthOpt = 0.01,
+    plot_dir: _PlotDirOpt = None,
+    json_out: JsonFlag = False,
+) -> None:
+    """Pitch-roll potential-energy landscape and its barrier to upright (SPEC 5b)."""
+    from selfright.models import landscape as ls_model
+    from selfright.report import figures
+
+    res_deg = check_range("--resolution-deg", resolution_deg, 0.0, 30.0, lo_open=True, unit="deg")
+    if abs(90.0 / res_deg - round(90.0 / res_deg)) > 1e-6:
+        raise InputError(f"--resolution-deg must divide 90 (e.g. 1, 2, 3, 5), got {res_deg:g}")
+    depth = check_range("--min-depth-mm", min_depth_mm, 0.0, None, unit="mm") / 1e3
+    check_plot_folder(plot_dir)
+    if ellipsoid_cm is not None:
+        if any(
+            x is not None
+            for x in (preset, morphology, theta_left_deg, theta_right_deg, roll_per_pitch)
+        ):
+            raise InputError(
+                "give either --ellipsoid-cm or a robot (--preset/--morphology "
+                "with --theta-left-deg/--theta-right-deg), not both"
+            )
+        shape, stem, source = _ellipsoid(ellipsoid_cm)
+    else:
+        m = load_morphology(preset, morphology)
+        shape, stem, source = _robot(m, theta_left_deg, theta_right_deg, roll_per_pitch)
+    ls = ls_model.energy_landscape(shape, math.radians(res_deg), min_depth=depth)
+    doc = {**source, **_landscape_doc(ls, res_deg, depth)}
+    if plot_dir is not None:
+        doc["plot"] = str(figures.save(figures.landscape_map(ls), plot_dir / f"{stem}.png"))
+    if json_out:
+        emit_json(doc)
+    else:
+        echo_rows(
+            (key, f"{value:.6g}" if isinstance(value, float) else str(value))
+            for key, value in doc.items()
+        )
+
+
+def _ellipsoid(semi_axes_cm: tuple[float, float, float]) -> tuple[Shape, str, dict[str, Any]]:
+    """``--ellipsoid-cm``, checked: the shape, the plot's file stem and the JSON's source keys."""
+    from selfright.models import landscape as ls_model
+
+    a, b, c = (
+        check_range("--ellipsoid-cm", v, 0.0, None, lo_open=True, unit="cm") / 100.0
+        for v in semi_axes_cm
+    )
+    stem = f"landscape_ellipsoid_{a * 100:g}_{b * 100:g}_{c * 100:g}cm"
+    return ls_model.ellipsoid_shape(a, b, c), stem, {"ellipsoid_semi_axes_m": [a, b, c]}
+
+
+def _robot(
+    m: Morphology,
+    theta_left_deg: float | None,
+    theta_right_deg: float | None,
+    roll_per_pitch: float | None,
+) -> tuple[Shape, str, dict[str, Any]]:
+    """The robot's flags, checked: the shape, the plot's file stem and the JSON's source keys."""
+    from selfright.models import landscape as ls_model
+
+    if roll_per_pitch is not None:
+        m = m.replace(roll_per_pitch=check_range("--roll-per-pitch", roll_per_pitch, -2.0, 2.0))
+    limit = math.degrees(m.theta_wing_max)
+    tl = check_range("--theta-left-deg", theta_left_deg or 0.0, 0.0, limit, unit="deg")
+    tr = check_range("--theta-right-deg", theta_right_deg or 0.0, 0.0, limit, unit="deg")
+    shape = ls_model.robot_shape(m, math.radians(tl), math.radians(tr))
+    stem = f"landscape_{m.name}_L{tl:g}_R{tr:g}_k{m.roll_per_pitch:g}"
+    source = {
+        "morphology": m.name,
+        "theta_left_deg": tl,
+        "theta_right_deg": tr,
+        "roll_per_pitch": m.roll_per_pitch,
+    }
+    return shape, stem, source
+
+
+def _landscape_doc(ls: Landscape, res_deg: float, depth: float) -> dict[str, Any]:
+    """The landscape's numbers as the JSON keys of ``landscape`` (angles in degrees)."""
+    return {
+        "resolution_deg": res_deg,
+        "barrier_m": ls.barrier,
+        "barrier_J": ls.barrier_energy,
+        "escape_barrier_m": ls.escape_barrier,
+        "ray_barrier_m": ls.ray_barrier,
+        "start_pitch_deg": math.degrees(ls.start[0]),
+        "start_roll_deg": math.degrees(ls.start[1]),
+        "start_z_com_m": ls.start[2],
+        "saddle_pitch_deg": math.degrees(ls.saddle[0]),
+        "saddle_roll_deg": math.degrees(ls.saddle[1]),
+        "target_pitch_deg": math.degrees(ls.target[0]),
+        "target_roll_deg": math.degrees(ls.target[1]),
+        "heading_change_deg": math.degrees(ls.heading_change),
+        "path_length": len(ls.path),
+        "n_minima": len(ls.minima),
+        "min_depth_m": depth,
+    }

@@ -1,0 +1,254 @@
+"""``selfright simulate`` and ``selfright export-mjcf``: one MuJoCo trial, or the model itself."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import TYPE_CHECKING, Annotated, Any
+
+import typer
+
+from selfright.atomic import write_atomic
+from selfright.cli.options import (
+    JsonFlag,
+    MorphologyOpt,
+    NoVariationOpt,
+    PresetOpt,
+    load_morphology,
+    load_preset,
+    output_file,
+    warn_mujoco_release,
+)
+from selfright.cli.output import echo_rows, emit_json
+from selfright.errors import InputError, check_positive_int, check_range
+from selfright.geometry.morphology import Morphology
+
+if TYPE_CHECKING:
+    from selfright.sim.markers import VirtualTracking
+    from selfright.trials.spec import TrialResult
+
+_ThetaWingOpt = Annotated[
+    float | None,
+    typer.Option("--theta-wing-deg", help="Symmetric opening of both wings (deg)."),
+]
+_OmegaWingOpt = Annotated[
+    float | None,
+    typer.Option(
+        "--omega-wing-deg-s",
+        help="Average opening speed (deg/s); with --theta-left-deg and "
+        "--theta-right-deg, the speed of the larger opening (default 125).",
+    ),
+]
+_ThetaLeftOpt = Annotated[
+    float | None, typer.Option("--theta-left-deg", help="Asymmetric opening: left wing (deg).")
+]
+_ThetaRightOpt = Annotated[
+    float | None,
+    typer.Option("--theta-right-deg", help="Asymmetric opening: right wing (deg)."),
+]
+_SeedOpt = Annotated[int, typer.Option("--seed", help="Seed of the trial's variation.")]
+_DurationOpt = Annotated[
+    float,
+    typer.Option("--duration-s", help="Simulated time after the opening starts, at most (s)."),
+]
+_VideoOpt = Annotated[Path | None, typer.Option("--video", help="Write an MP4 video of the trial.")]
+_PngOpt = Annotated[Path | None, typer.Option("--png", help="Write a PNG of the final frame.")]
+_MarkersCsvOpt = Annotated[
+    Path | None,
+    typer.Option(
+        "--markers-csv",
+        help="Write virtual body markers (xyzpts CSV at 100 frames/s) and "
+        "<stem>.markers.json beside it, for `selfright analyze`.",
+    ),
+]
+_MarkerNoiseOpt = Annotated[
+    float,
+    typer.Option("--marker-noise-mm", help="Gaussian noise on each marker coordinate (mm)."),
+]
+_MjcfOutputOpt = Annotated[Path, typer.Option("-o", "--output", help="MJCF file to write (.xml).")]
+
+
+def simulate(
+    preset: PresetOpt = None,
+    morphology: MorphologyOpt = None,
+    theta_wing_deg: _ThetaWingOpt = None,
+    omega_wing_deg_s: _OmegaWingOpt = None,
+    theta_left_deg: _ThetaLeftOpt = None,
+    theta_right_deg: _ThetaRightOpt = None,
+    seed: _SeedOpt = 0,
+    no_variation: NoVariationOpt = False,
+    duration_s: _DurationOpt = 3.0,
+    video: _VideoOpt = None,
+    png: _PngOpt = None,
+    markers_csv: _MarkersCsvOpt = None,
+    marker_noise_mm: _MarkerNoiseOpt = 0.0,
+    json_out: JsonFlag = False,
+) -> None:
+    """Simulate one self-righting trial in MuJoCo (SPEC 6); print its metrics (SPEC 7).
+
+    With ``--video`` or ``--png`` the output gains ``gl_backend``, the OpenGL backend used
+    (null if none works). Where none works, the metrics and ``--markers-csv`` are still
+    written, and the command then exits with code 2 and a one-line error naming the backends
+    tried and the packages to install.
+    """
+    from selfright.sim.rollout import run_trials
+    from selfright.trials.spec import TrialSpec, Variation
+
+    chosen = load_preset(preset, morphology)
+    m = chosen.morphology
+    thetas, omegas = _opening(m, theta_wing_deg, omega_wing_deg_s, theta_left_deg, theta_right_deg)
+    check_positive_int("--seed", seed, lo=0)
+    check_range("--duration-s", duration_s, 0.0, 600.0, lo_open=True, unit="s")
+    noise = check_range("--marker-noise-mm", marker_noise_mm, 0.0, 100.0, unit="mm") * 1e-3
+    video = output_file("--video", video, ".mp4")
+    png = output_file("--png", png, ".png")
+    markers_csv = output_file("--markers-csv", markers_csv, ".csv")
+    variation = Variation.none() if no_variation else chosen.variation
+    spec = TrialSpec(*thetas, *omegas, seed, variation, duration_s)
+    warn_mujoco_release(chosen)
+    result = run_trials(m, [spec])[0]
+
+    # The markers are written first and the rendering last, so that a machine without a
+    # working OpenGL backend still gets the metrics and the markers (then exit code 2).
+    vt = None
+    if markers_csv is not None:
+        from selfright.sim.markers import virtual_tracking
+
+        vt = virtual_tracking(m, result, noise_std=noise, seed=seed)
+        _write_markers(vt, markers_csv)
+    doc = result.metrics.to_json()
+    render_error = None
+    if video is not None or png is not None:
+        doc["gl_backend"], render_error = _write_renders(m, result, video, png)
+    if json_out:
+        emit_json(doc)
+    else:
+        written = [] if render_error is not None else [p for p in (video, png) if p is not None]
+        _print_trial(doc, written, markers_csv, vt)
+    if render_error is not None:
+        typer.echo(f"error: {render_error}", err=True)
+        raise typer.Exit(2)
+
+
+def export_mjcf(
+    output: _MjcfOutputOpt, preset: PresetOpt = None, morphology: MorphologyOpt = None
+) -> None:
+    """Write the MuJoCo model of a morphology as one MJCF file, meshes inline (SPEC 6)."""
+    from selfright.sim.model import to_mjcf
+
+    m = load_morphology(preset, morphology)
+    path = output_file("-o", output, ".xml")
+    assert path is not None
+    write_atomic(path, to_mjcf(m))
+    typer.echo(f"wrote {path}")
+
+
+def _opening(
+    m: Morphology,
+    theta_wing_deg: float | None,
+    omega_wing_deg_s: float | None,
+    theta_left_deg: float | None,
+    theta_right_deg: float | None,
+) -> tuple[tuple[float, float], tuple[float, float]]:
+    """The opening flags, checked: ((theta_L, theta_R) rad, (omega_L, omega_R) rad/s)."""
+    from selfright.models import opening
+
+    max_deg = math.degrees(m.theta_wing_max)
+    if (theta_wing_deg is not None) == (theta_left_deg is not None or theta_right_deg is not None):
+        raise InputError(
+            "give either --theta-wing-deg with --omega-wing-deg-s (symmetric) or "
+            "--theta-left-deg with --theta-right-deg (asymmetric)"
+        )
+    if theta_wing_deg is not None:
+        if omega_wing_deg_s is None:
+            raise InputError("--omega-wing-deg-s is required with --theta-wing-deg")
+        th = check_range("--theta-wing-deg", theta_wing_deg, 0.0, max_deg, unit="deg")
+        w = _omega_flag(omega_wing_deg_s)
+        return (math.radians(th),) * 2, (math.radians(w),) * 2
+    if theta_left_deg is None or theta_right_deg is None:
+        raise InputError("--theta-left-deg and --theta-right-deg go together")
+    tl = check_range("--theta-left-deg", theta_left_deg, 0.0, max_deg, unit="deg")
+    tr = check_range("--theta-right-deg", theta_right_deg, 0.0, max_deg, unit="deg")
+    if tl == 0.0 and tr == 0.0:
+        raise InputError("--theta-left-deg and --theta-right-deg must not both be 0 deg")
+    w = 125.0 if omega_wing_deg_s is None else _omega_flag(omega_wing_deg_s)
+    thetas = (math.radians(tl), math.radians(tr))
+    return thetas, opening.asymmetric_speeds(*thetas, omega_max=math.radians(w))
+
+
+def _omega_flag(omega_wing_deg_s: float) -> float:
+    """``--omega-wing-deg-s``, checked (deg/s)."""
+    return check_range(
+        "--omega-wing-deg-s", omega_wing_deg_s, 0.0, 5000.0, lo_open=True, unit="deg/s"
+    )
+
+
+def _staged(path: Path) -> Path:
+    return path.with_name(f".{path.stem}.staged{path.suffix}")
+
+
+def _write_markers(vt: VirtualTracking, markers_csv: Path) -> None:
+    """Write a virtual tracking's CSV and its marker definition beside it, both or neither."""
+    from selfright.sim.markers import marker_definition_path, write_virtual_tracking
+
+    final_def = marker_definition_path(markers_csv)
+    staged = [(_staged(markers_csv), markers_csv), (_staged(final_def), final_def)]
+    try:
+        write_virtual_tracking(vt, staged[0][0], staged[1][0])
+        for tmp, final in staged:
+            tmp.replace(final)
+    finally:
+        for tmp, _ in staged:
+            tmp.unlink(missing_ok=True)
+
+
+def _write_renders(
+    m: Morphology, result: TrialResult, video: Path | None, png: Path | None
+) -> tuple[str | None, str | None]:
+    """Write ``--video`` and ``--png``, both or neither.
+
+    Returns
+    -------
+    (str or None, str or None)
+        The OpenGL backend used (``gl_backend`` in the JSON) and None; or None and the
+        one-line reason why nothing could be rendered (the backends tried, the packages).
+    """
+    from selfright.sim import render
+
+    staged: list[tuple[Path, Path]] = []
+    try:
+        if video is not None:
+            staged.append((render.write_video(_staged(video), m, result), video))
+        if png is not None:
+            frame = render.render_frames(m, result, [float(result.series.t[-1])])[0]
+            staged.append((render.write_png(_staged(png), frame), png))
+        for tmp, final in staged:
+            tmp.replace(final)
+        staged = []
+        return render.gl_backend(), None
+    except render.RenderError as exc:
+        return None, str(exc)
+    finally:
+        for tmp, _ in staged:
+            tmp.unlink(missing_ok=True)
+
+
+def _print_trial(
+    doc: dict[str, Any], written: list[Path], markers_csv: Path | None, vt: VirtualTracking | None
+) -> None:
+    """The metrics as ``key  value`` lines, how to analyse the markers, and the files written."""
+    from selfright.sim.markers import marker_definition_path
+
+    echo_rows(
+        (key, "-" if value is None else f"{value:.4g}" if isinstance(value, float) else str(value))
+        for key, value in doc.items()
+    )
+    if markers_csv is not None and vt is not None:
+        written = [*written, markers_csv, marker_definition_path(markers_csv)]
+        typer.echo(
+            f"analyse the markers with: selfright analyze --markers {markers_csv} "
+            f"--marker-def {marker_definition_path(markers_csv)} --fps {vt.fps:g} "
+            f"--t-open-start-s {vt.t_open_start:.6g} --t-open-end-s {vt.t_open_end:.6g}"
+        )
+    for p in written:
+        typer.echo(f"wrote {p}")

@@ -1,0 +1,225 @@
+"""``selfright statics`` and ``selfright statics-sweep``: the planar quasi-static analysis."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import TYPE_CHECKING, Annotated, Any
+
+import numpy as np
+import typer
+
+from selfright import presets as preset_registry
+from selfright.cli.options import (
+    JsonFlag,
+    MorphologyOpt,
+    PresetOpt,
+    check_plot_folder,
+    file_stem,
+    load_morphology,
+)
+from selfright.cli.output import emit_json
+from selfright.errors import InputError, check_positive_int, check_range
+from selfright.geometry.morphology import Morphology
+from selfright.geometry.shape import N_ARC
+
+if TYPE_CHECKING:
+    from selfright.models.planar import PlanarResult
+
+_NArcOpt = Annotated[
+    int, typer.Option("--n-arc", help="Samples of the wing's elliptical arc, >= 3.")
+]
+_StepDegOpt = Annotated[
+    float,
+    typer.Option(
+        "--step-deg",
+        help="Wing-angle step (deg), in (0, 180]; the analysis runs from 0 to 180 deg.",
+    ),
+]
+_DzLimitDegOpt = Annotated[
+    float,
+    typer.Option(
+        "--dz-limit-deg",
+        help="dz_min is the minimum of dz over 0 to this wing angle (deg), in [0, 180].",
+    ),
+]
+_EpsOpt = Annotated[
+    float | None, typer.Option("--eps", help="Override the shell height / L, in (0, 2].")
+]
+_MuOpt = Annotated[
+    float | None, typer.Option("--mu", help="Override the wing mass ratio, in [0, 1).")
+]
+_StaticsPlotDirOpt = Annotated[
+    Path | None,
+    typer.Option(
+        "--plot-dir",
+        help="Write the side views, the stable-state map (Fig. 8f) and the "
+        "CoM-height curves (Fig. 8g) as PNG into this folder.",
+    ),
+]
+_EpsMinOpt = Annotated[float, typer.Option("--eps-min", help="Smallest eps, in (0, 2].")]
+_EpsMaxOpt = Annotated[float, typer.Option("--eps-max", help="Largest eps, in (0, 2].")]
+_EpsStepOpt = Annotated[float, typer.Option("--eps-step", help="eps step, > 0.")]
+_MuListOpt = Annotated[
+    str, typer.Option("--mu", help="Comma-separated wing mass ratios, each in [0, 1).")
+]
+_SweepPlotDirOpt = Annotated[
+    Path | None,
+    typer.Option("--plot-dir", help="Write the sweep figure (Fig. 9) as PNG into this folder."),
+]
+
+
+def statics(
+    preset: PresetOpt = None,
+    morphology: MorphologyOpt = None,
+    eps: _EpsOpt = None,
+    mu: _MuOpt = None,
+    n_arc: _NArcOpt = N_ARC,
+    step_deg: _StepDegOpt = 0.25,
+    dz_limit_deg: _DzLimitDegOpt = 75.0,
+    plot_dir: _StaticsPlotDirOpt = None,
+    json_out: JsonFlag = False,
+) -> None:
+    """Planar quasi-static analysis: theta_req, dz_min and dz_shell (SPEC 3)."""
+    from selfright.models import planar
+
+    m = load_morphology(preset, morphology)
+    n, step, limit = _grid_flags(n_arc, step_deg, dz_limit_deg)
+    check_plot_folder(plot_dir)
+    changes: dict[str, float] = {}
+    if eps is not None:
+        changes["eps"] = check_range("--eps", eps, 0.0, 2.0, lo_open=True)
+    if mu is not None:
+        changes["mu"] = check_range("--mu", mu, 0.0, 1.0, hi_open=True)
+    m = m.replace(**changes) if changes else m
+    res = planar.analyse(m, n_arc=n, step=step, dz_limit=limit)
+    doc = {
+        "preset": m.name,
+        "eps": m.eps,
+        "mu": m.mu,
+        "theta_req_deg": _theta_req_deg(res.theta_req),
+        "dz_min_m": res.dz_min,
+        "dz_shell_m": res.dz_shell,
+        "dz_min_over_L": res.dz_min_over_L,
+        "dz_shell_over_L": res.dz_shell_over_L,
+    }
+    if plot_dir is not None:
+        _statics_plots(m, res, n, plot_dir)
+    if json_out:
+        emit_json(doc)
+        return
+    tr = doc["theta_req_deg"]
+    typer.echo(f"{m.name}: eps = {m.eps:g}, mu = {m.mu:g}")
+    typer.echo("  theta_req = " + ("never (up to 180 deg)" if tr is None else f"{tr:.2f} deg"))
+    typer.echo(
+        f"  dz_min    = {res.dz_min * 100:.4g} cm ({res.dz_min_over_L:.4g} L), "
+        f"0 to {dz_limit_deg:g} deg"
+    )
+    typer.echo(f"  dz_shell  = {res.dz_shell * 100:.4g} cm ({res.dz_shell_over_L:.4g} L)")
+
+
+def statics_sweep(
+    preset: PresetOpt = None,
+    morphology: MorphologyOpt = None,
+    eps_min: _EpsMinOpt = 0.02,
+    eps_max: _EpsMaxOpt = 0.30,
+    eps_step: _EpsStepOpt = 0.01,
+    mu: _MuListOpt = "0.05,0.1,0.2,0.3,0.4,0.5",
+    n_arc: _NArcOpt = N_ARC,
+    step_deg: _StepDegOpt = 0.25,
+    dz_limit_deg: _DzLimitDegOpt = 75.0,
+    plot_dir: _SweepPlotDirOpt = None,
+    json_out: JsonFlag = False,
+) -> None:
+    """theta_req, dz_min and dz_shell over eps and mu (SPEC 3.7, Fig. 9).
+
+    Varies eps and mu of study-planar-robot (or of --preset/--morphology), m_total fixed.
+    """
+    from selfright.models import planar
+    from selfright.report import figures
+
+    m = load_morphology(preset, morphology, default="study-planar-robot")
+    lo = check_range("--eps-min", eps_min, 0.0, 2.0, lo_open=True)
+    hi = check_range("--eps-max", eps_max, 0.0, 2.0, lo_open=True)
+    if hi < lo:
+        raise InputError(f"--eps-max must be >= --eps-min = {lo:g}, got {hi:g}")
+    step = check_range("--eps-step", eps_step, 0.0, None, lo_open=True)
+    eps_values = planar.eps_grid(lo, hi, step)
+    mu_values = _mu_list(mu)
+    n, wing_step, limit = _grid_flags(n_arc, step_deg, dz_limit_deg)
+    check_plot_folder(plot_dir)
+    sweep = planar.sweep_eps_mu(
+        m, eps_values, mu_values, n_arc=n, step=wing_step, dz_limit=limit, progress=not json_out
+    )
+    rows: list[dict[str, Any]] = [
+        {
+            "eps": r["eps"],
+            "mu": r["mu"],
+            "theta_req_deg": _theta_req_deg(r["theta_req"]),
+            "dz_min_m": r["dz_min"],
+            "dz_shell_m": r["dz_shell"],
+        }
+        for r in sweep.rows()
+    ]
+    if plot_dir is not None:
+        marks = {m.name: m}
+        if m.name == "study-planar-robot":  # the cockroach is the same normalised shape
+            marks["cockroach"] = preset_registry.get("cockroach")
+        figures.save(
+            figures.morphology_sweep(sweep, marks),
+            plot_dir / f"{file_stem(m.name)}_fig9_sweep.png",
+        )
+    if json_out:
+        emit_json(rows)
+        return
+    typer.echo(f"{'eps':>6} {'mu':>5} {'theta_req (deg)':>16} {'dz_min/L':>9} {'dz_shell/L':>10}")
+    for r in rows:
+        tr = "never" if r["theta_req_deg"] is None else f"{r['theta_req_deg']:.2f}"
+        typer.echo(
+            f"{r['eps']:6.3g} {r['mu']:5.3g} {tr:>16} {r['dz_min_m'] / m.L:9.4f} "
+            f"{r['dz_shell_m'] / m.L:10.4f}"
+        )
+
+
+def _grid_flags(n_arc: int, step_deg: float, dz_limit_deg: float) -> tuple[int, float, float]:
+    """The planar analysis' grid flags, checked: (n_arc, step rad, dz_limit rad)."""
+    n = check_positive_int("--n-arc", n_arc, lo=3, hi=100_000)
+    step = check_range("--step-deg", step_deg, 0.0, 180.0, lo_open=True, unit="deg")
+    limit = check_range("--dz-limit-deg", dz_limit_deg, 0.0, 180.0, unit="deg")
+    return n, math.radians(step), math.radians(limit)
+
+
+def _mu_list(text: str) -> np.ndarray:
+    """``--mu`` of ``statics-sweep``, checked: the wing mass ratios, shape (n_mu,)."""
+    try:
+        values = [float(v) for v in text.split(",")]
+    except ValueError:
+        raise InputError(f"--mu must be comma-separated numbers in [0, 1), got {text!r}") from None
+    for v in values:
+        check_range("--mu", v, 0.0, 1.0, hi_open=True)
+    return np.array(values)
+
+
+def _theta_req_deg(theta_req: float | None) -> float | None:
+    """theta_req in degrees, rounded to drop the rounding noise of the grid's angles."""
+    return None if theta_req is None else round(math.degrees(theta_req), 9)
+
+
+def _statics_plots(m: Morphology, res: PlanarResult, n_arc: int, plot_dir: Path) -> None:
+    """The side views, the stable-state map (Fig. 8f) and the CoM-height curves (Fig. 8g)."""
+    from selfright.models import planar
+    from selfright.report import figures
+
+    angles = [0.0, 30.0, 60.0, 90.0]
+    if res.theta_req is not None:
+        angles.append(round(math.degrees(res.theta_req), 2))
+    stem = file_stem(m.name)
+    figs = {
+        f"{stem}_side_view.png": figures.side_view(
+            planar.side_views(m, np.radians(angles), n_arc=n_arc), title=m.name
+        ),
+        f"{stem}_stable_states.png": figures.stable_state_map(res),
+        f"{stem}_com_heights.png": figures.com_height_curves(res),
+    }
+    for fname, fig in figs.items():
+        figures.save(fig, plot_dir / fname)

@@ -1,0 +1,196 @@
+"""``selfright sweep``: run or resume an experiment sweep into a results folder."""
+
+from __future__ import annotations
+
+import math
+import os
+from pathlib import Path
+from typing import TYPE_CHECKING, Annotated, Any
+
+import typer
+
+from selfright.cli.options import (
+    JsonFlag,
+    MorphologyOpt,
+    NoVariationOpt,
+    PresetOpt,
+    load_preset,
+    warn_mujoco_release,
+)
+from selfright.cli.output import emit_json
+from selfright.errors import InputError, check_choice, check_positive_int, check_range
+
+if TYPE_CHECKING:
+    from selfright.experiments.runners import Runner, SweepResult
+    from selfright.presets import Preset
+
+_ExperimentArg = Annotated[str, typer.Argument(help="Experiment: symmetric or asymmetric.")]
+_OutOpt = Annotated[
+    Path, typer.Option("--out", help="Sweep folder; a folder holding this sweep is resumed.")
+]
+_TrialsOpt = Annotated[
+    int | None,
+    typer.Option("--trials", help="Trials per cell (default: the protocol's, SPEC 8)."),
+]
+_SeedOpt = Annotated[int, typer.Option("--seed", help="Root seed of the trials' seeds.")]
+_WorkersOpt = Annotated[
+    int | None,
+    typer.Option("--workers", help="Threads of the local runner (default: the CPU count)."),
+]
+_SchedulerOpt = Annotated[
+    str | None,
+    typer.Option("--scheduler", help="Run on the Dask scheduler at tcp://HOST:PORT."),
+]
+_DaskLocalOpt = Annotated[
+    int | None,
+    typer.Option("--dask-local", help="Run on a local Dask cluster of N worker processes."),
+]
+_ThetaDegOpt = Annotated[
+    str | None,
+    typer.Option(
+        "--theta-deg",
+        help="Wing openings (deg, comma-separated): theta_wing (symmetric) or "
+        "theta_L and theta_R (asymmetric). Default: the protocol's grid.",
+    ),
+]
+_OmegaDegSOpt = Annotated[
+    str | None,
+    typer.Option("--omega-deg-s", help="Opening speeds (deg/s, comma-separated), symmetric only."),
+]
+_HoldSOpt = Annotated[
+    float | None,
+    typer.Option(
+        "--hold-s", help="Simulated time after the opening ends, at most (s; default 1.5)."
+    ),
+]
+
+
+def sweep(
+    experiment: _ExperimentArg,
+    out: _OutOpt,
+    preset: PresetOpt = None,
+    morphology: MorphologyOpt = None,
+    trials: _TrialsOpt = None,
+    seed: _SeedOpt = 0,
+    workers: _WorkersOpt = None,
+    scheduler: _SchedulerOpt = None,
+    dask_local: _DaskLocalOpt = None,
+    theta_deg: _ThetaDegOpt = None,
+    omega_deg_s: _OmegaDegSOpt = None,
+    hold_s: _HoldSOpt = None,
+    no_variation: NoVariationOpt = False,
+    json_out: JsonFlag = False,
+) -> None:
+    """Run or resume an experiment sweep into a results folder (SPEC 8)."""
+    from selfright.experiments import protocols as experiments
+    from selfright.experiments import runners
+
+    check_choice("experiment", experiment, experiments.EXPERIMENTS)
+    chosen = load_preset(preset, morphology, default=experiments.DEFAULT_PRESET[experiment])
+    options = _protocol_options(
+        experiment, chosen, trials, seed, hold_s, theta_deg, omega_deg_s, no_variation
+    )
+    config = experiments.get(experiment, chosen.morphology, **options)
+    runner = _runner(scheduler, dask_local, workers)
+    warn_mujoco_release(chosen)
+    try:
+        result = runners.run_sweep(config, out, runner=runner, progress=not json_out)
+    except KeyboardInterrupt:
+        typer.echo(
+            f"interrupted; finished trials are kept in {out}: run the same command again to resume",
+            err=True,
+        )
+        raise typer.Exit(130) from None
+    _print_result(result, out, json_out)
+
+
+def _grid_flag(flag: str, text: str, hi: float | None, unit: str) -> tuple[float, ...]:
+    """A comma-separated grid flag in degrees, checked, as a tuple of radians (SPEC 9)."""
+    from selfright.experiments.protocols import DEG, check_grid
+
+    try:
+        values = [float(v) for v in text.split(",")] if text.strip() else []
+    except ValueError:
+        raise InputError(
+            f"{flag} must be comma-separated numbers in {unit}, got {text!r}"
+        ) from None
+    return tuple(x * DEG for x in check_grid(flag, values, 0.0, hi, unit))
+
+
+def _protocol_options(
+    experiment: str,
+    chosen: Preset,
+    trials: int | None,
+    seed: int,
+    hold_s: float | None,
+    theta_deg: str | None,
+    omega_deg_s: str | None,
+    no_variation: bool,
+) -> dict[str, Any]:
+    """The flags as keyword arguments of :func:`selfright.experiments.protocols.get`, checked."""
+    from selfright.trials.spec import Variation
+
+    if trials is not None:
+        check_positive_int("--trials", trials, lo=1)
+    check_positive_int("--seed", seed, lo=0)
+    if hold_s is not None:
+        check_range("--hold-s", hold_s, 0.0, 60.0, lo_open=True, unit="s")
+    theta_max_deg = math.degrees(chosen.morphology.theta_wing_max)
+    options: dict[str, Any] = {"trials_per_cell": trials, "root_seed": seed}
+    if hold_s is not None:
+        options["hold"] = hold_s
+    options["variation"] = Variation.none() if no_variation else chosen.variation
+    thetas = (
+        None if theta_deg is None else _grid_flag("--theta-deg", theta_deg, theta_max_deg, "deg")
+    )
+    if experiment == "symmetric":
+        options["theta_wing"] = thetas
+        options["omega_wing"] = (
+            None if omega_deg_s is None else _grid_flag("--omega-deg-s", omega_deg_s, None, "deg/s")
+        )
+    else:
+        if omega_deg_s is not None:
+            raise InputError(
+                "--omega-deg-s applies to the symmetric experiment only; the "
+                "asymmetric protocol opens the larger wing at 125 deg/s"
+            )
+        options["theta_left"] = options["theta_right"] = thetas
+    return options
+
+
+def _runner(scheduler: str | None, dask_local: int | None, workers: int | None) -> Runner:
+    """The local runner, or a Dask one with ``--scheduler`` or ``--dask-local``, checked."""
+    from selfright.experiments import runners
+
+    if scheduler is not None and dask_local is not None:
+        raise InputError("give either --scheduler or --dask-local, not both")
+    dask = scheduler is not None or dask_local is not None
+    if dask and workers is not None:
+        raise InputError(
+            "--workers sets the local runner's threads; Dask runs one thread per "
+            "worker, so do not give it with --scheduler or --dask-local"
+        )
+    if dask_local is not None:
+        check_positive_int("--dask-local", dask_local, lo=1)
+    if dask:
+        return runners.DaskRunner(scheduler=scheduler, local_workers=dask_local)
+    n = (os.cpu_count() or 1) if workers is None else workers
+    return runners.LocalRunner(workers=check_positive_int("--workers", n, lo=1))
+
+
+def _print_result(result: SweepResult, out: Path, json_out: bool) -> None:
+    if json_out:
+        doc = result.summary.to_dict()
+        doc["run"] = {
+            "out": str(result.directory),
+            "n_computed": result.n_computed,
+            "n_reused": result.n_reused,
+            "wall_time_s": result.wall_time,
+        }
+        emit_json(doc)
+    else:
+        typer.echo(
+            f"wrote {out / 'trials.parquet'} and {out / 'summary.json'} "
+            f"({result.n_computed} trials run, {result.n_reused} reused, "
+            f"{result.wall_time:.1f} s)"
+        )
