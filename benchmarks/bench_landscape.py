@@ -1,4 +1,4 @@
-"""Benchmark of the pitch-roll landscape (SPEC 5b); prints one JSON document.
+"""Benchmark of the pitch-roll landscape (docs/landscape.md); prints one JSON document.
 
 * One 1-deg landscape of robot-83g with its barrier (target < 0.1 s), at closed wings (the most
   hull vertices) and at 60 deg. The grid is the periodic 360 x 360 torus, i.e. the 361 x 361

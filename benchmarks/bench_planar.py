@@ -1,4 +1,4 @@
-"""Benchmark of the planar analysis (SPEC 3): the full Fig. 9 sweep, fast code against the plain
+"""Benchmark of the planar analysis (docs/planar.md): the full Fig. 9 sweep, fast code against the plain
 Python reference (tests/planar_reference.py), on one core. Prints one JSON document.
 
 The sweep is 29 eps x 6 mu cells of ``study-planar-robot``, each analysed over theta_wing = 0 to
@@ -98,7 +98,7 @@ def main() -> None:
     ref_full = statistics.mean(ref_times) * n_cells
     fast = min(fast_times)
     doc = {
-        "benchmark": "planar Fig. 9 sweep (SPEC 3.7)",
+        "benchmark": "planar Fig. 9 sweep (docs/planar.md)",
         "grid": {
             "eps": [float(eps[0]), float(eps[-1]), len(eps)],
             "mu": mus.tolist(),

@@ -1,4 +1,4 @@
-"""Benchmark of the simulated trials (SPEC 6): prints one JSON document.
+"""Benchmark of the simulated trials (docs/simulation.md): prints one JSON document.
 
 * ``one_trial_wall_s``: wall time of one trial that runs its full 3 s (60 deg at 25 deg/s,
   which is still moving at the time limit), settling cached beforehand.

@@ -1,34 +1,45 @@
-"""Benchmark of the experiment sweeps (SPEC 8); prints one JSON document.
+"""Benchmark of the experiment sweeps (docs/experiments.md); prints one JSON document.
 
 Measures, on this machine:
 
 * the wall time of the full symmetric protocol for ``robot-83g`` (35 cells x 3 trials) and
   ``robot-100g`` (35 x 1), and of the full asymmetric protocol (100 cells x 10 trials), each
-  run by :func:`selfright.runners.run_sweep` with the local runner into a fresh folder (the
-  store's writes and the summary included);
+  run by :func:`selfright.experiments.runners.run_sweep` with the local runner into a fresh
+  folder (the store's writes and the summary included);
 * the raw stepping time of the same trials: every ``--raw-every``-th trial is replayed with
   a plain ``mj_step`` loop (its own model, initial state and precomputed commands, as many
   steps as the sweep simulated for it), the mean cost per step is multiplied by the number of
   steps of the whole sweep, and divided by the number of workers for the ideal parallel time;
-* the wall time of the symmetric ``robot-83g`` sweep on a Dask LocalCluster with as many
-  single-threaded worker processes as the local runner has threads, over the local runner's
-  (cluster start-up included), in the same run.
+* the asymmetric protocol on a Dask LocalCluster of ``--dask-workers`` single-threaded worker
+  processes against the local runner on as many threads, run alternately ``--dask-repeats``
+  times each in this one run (the medians, so that a machine shared with other work weighs
+  on both alike). The Dask time includes starting and stopping the cluster; the start-up is
+  also timed on its own, and so are the tasks' overhead (thread time per task not spent
+  simulating, :class:`selfright.experiments.runners.DaskRunStats`) and the round trip of an
+  empty task.
 
-Targets: symmetric (both masses together) < 5 s, asymmetric < 20 s.
+Targets: symmetric (both masses together) < 5 s, asymmetric < 20 s, Dask at most 1.15 times
+the local runner's time.
 
-Usage: ``python benchmarks/bench_sweep.py [--workers N] [--raw-every K] [--quick]``.
+Usage: ``python benchmarks/bench_sweep.py [--workers N] [--raw-every K] [--dask-workers N]
+[--dask-repeats R] [--quick]``.
 """
 
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
+import math
 import os
 import platform
+import statistics
+import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -41,6 +52,7 @@ from selfright.sim import rollout
 from selfright.sim.model import DEFAULT_OPTIONS, build_model
 
 TARGETS_S = {"symmetric": 5.0, "asymmetric": 20.0}
+DASK_OVER_LOCAL_TARGET = 1.15
 
 
 def raw_step_time(
@@ -98,37 +110,134 @@ def measure(
     }
 
 
+def _noop() -> None:
+    return None
+
+
+def asymmetric_config(quick: bool) -> experiments.ExperimentConfig:
+    """The asymmetric protocol for ``robot-100g`` (reduced with ``quick``)."""
+    grid: dict[str, object] = {}
+    if quick:
+        grid = {"theta_left": [25 * DEG, 70 * DEG], "theta_right": [25 * DEG, 70 * DEG]}
+        grid["trials_per_cell"] = 2
+    return experiments.asymmetric(presets.get("robot-100g"), **grid)
+
+
+def one_run(kind: str, workers: int, quick: bool) -> dict[str, object]:
+    """What one fresh process measures: the asymmetric sweep with the ``local`` runner or on
+    a ``dask`` LocalCluster, or the ``startup`` of an idle cluster and an empty task's round
+    trip. Each run of :func:`dask_versus_local` is such a process, as each ``selfright sweep``
+    is: the fork server, the imports and the settling start cold every time."""
+    if kind == "startup":
+        t0 = time.perf_counter()
+        with runners.DaskRunner(local_workers=workers) as idle:
+            start_s, n = time.perf_counter() - t0, 200
+            t1 = time.perf_counter()
+            idle.client.gather([idle.client.submit(_noop, pure=False) for _ in range(n)])
+            noop_ms = (time.perf_counter() - t1) * workers / n * 1e3
+            t2 = time.perf_counter()
+        return {"start_s": start_s, "stop_s": time.perf_counter() - t2, "noop_ms": noop_ms}
+    config = asymmetric_config(quick)
+    runner: runners.Runner = (
+        runners.LocalRunner(workers)
+        if kind == "local"
+        else runners.DaskRunner(local_workers=workers)
+    )
+    cpu0 = time.process_time()
+    with tempfile.TemporaryDirectory() as d:
+        res = runners.run_sweep(config, Path(d) / "sweep", runner)
+    cpu = time.process_time() - cpu0
+    rows = json.dumps(res.table.to_pydict(), sort_keys=True).encode()
+    out: dict[str, object] = {
+        "wall_s": res.wall_time,
+        "cpu_s": cpu,
+        "rows_sha256": hashlib.sha256(rows).hexdigest(),
+    }
+    stats = getattr(runner, "stats", None)
+    if stats is not None:
+        out["tasks"] = stats.n_tasks
+        out["trials_per_task"] = math.ceil(res.table.num_rows / stats.n_tasks)
+        out["per_task_overhead_ms"] = stats.per_task_overhead * 1e3
+        out["task_compute_s"] = stats.compute
+        out["start_and_stop_s"] = res.wall_time - stats.wall
+        out["cpu_s"] = cpu + (stats.worker_cpu or 0.0)  # this process's and the workers'
+    return out
+
+
+def _in_fresh_process(kind: str, workers: int, quick: bool) -> dict[str, Any]:
+    cmd = [sys.executable, __file__, "--one", kind, "--dask-workers", str(workers)]
+    done = subprocess.run(cmd + (["--quick"] if quick else []), capture_output=True, text=True)
+    if done.returncode != 0:
+        raise RuntimeError(f"{kind} run failed: {done.stderr.strip().splitlines()[-1:]}")
+    return json.loads(done.stdout)
+
+
+def dask_versus_local(workers: int, repeats: int, quick: bool) -> dict[str, object]:
+    """The asymmetric protocol with the local runner on ``workers`` threads and on a Dask
+    LocalCluster of ``workers`` processes, alternately, ``repeats`` times each, each run in a
+    fresh process (module docstring)."""
+    local, dask = [], []
+    for _ in range(repeats):
+        local.append(_in_fresh_process("local", workers, quick))
+        dask.append(_in_fresh_process("dask", workers, quick))
+    idle = _in_fresh_process("startup", workers, quick)
+    local_s, dask_s = [r["wall_s"] for r in local], [r["wall_s"] for r in dask]
+    ratio = statistics.median(dask_s) / statistics.median(local_s)
+    return {
+        "sweep": "asymmetric_robot-100g",
+        "n_trials": asymmetric_config(quick).n_trials,
+        "workers": workers,
+        "repeats": repeats,
+        "local_wall_s": local_s,
+        "dask_wall_s": dask_s,
+        "local_median_s": statistics.median(local_s),
+        "dask_median_s": statistics.median(dask_s),
+        "dask_over_local": ratio,
+        "dask_over_local_each": [d / loc for d, loc in zip(dask_s, local_s, strict=True)],
+        "local_cpu_s": [r["cpu_s"] for r in local],
+        "dask_cpu_s": [r["cpu_s"] for r in dask],
+        "dask_cpu_over_local_cpu": statistics.median([r["cpu_s"] for r in dask])
+        / statistics.median([r["cpu_s"] for r in local]),
+        "dask_start_and_stop_s": [r["start_and_stop_s"] for r in dask],
+        "tasks": [r["tasks"] for r in dask],
+        "trials_per_task": dask[0]["trials_per_task"],
+        "per_task_overhead_ms": [r["per_task_overhead_ms"] for r in dask],
+        "task_compute_s": [r["task_compute_s"] for r in dask],
+        "idle_cluster_start_s": idle["start_s"],
+        "idle_cluster_stop_s": idle["stop_s"],
+        "noop_task_round_trip_ms": idle["noop_ms"],
+        "same_table": len({r["rows_sha256"] for r in local + dask}) == 1,
+        "meets_target": ratio <= DASK_OVER_LOCAL_TARGET,
+    }
+
+
 def main(argv: list[str] | None = None) -> dict[str, object]:
     """Run the benchmark and print its JSON document."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     parser.add_argument("--raw-every", type=int, default=10)
+    parser.add_argument("--dask-workers", type=int, default=2)
+    parser.add_argument("--dask-repeats", type=int, default=3)
     parser.add_argument("--quick", action="store_true", help="Reduced grids (a smoke run).")
+    parser.add_argument("--one", choices=("local", "dask", "startup"), help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
+    if args.one:  # one measurement of dask_versus_local, in this fresh process
+        doc = one_run(args.one, args.dask_workers, args.quick)
+        json.dump(doc, sys.stdout)
+        return doc
     w = args.workers
     m83, m100 = presets.get("robot-83g"), presets.get("robot-100g")
     grid: dict[str, object] = {}
-    agrid: dict[str, object] = {}
     if args.quick:
         grid = {"theta_wing": [40 * DEG, 70 * DEG], "omega_wing": [25 * DEG, 125 * DEG]}
-        agrid = {
-            "theta_left": [25 * DEG, 70 * DEG],
-            "theta_right": [25 * DEG, 70 * DEG],
-            "trials_per_cell": 2,
-        }
     configs = {
         "symmetric_robot-83g": experiments.symmetric(m83, **grid),
         "symmetric_robot-100g": experiments.symmetric(m100, **grid),
-        "asymmetric_robot-100g": experiments.asymmetric(m100, **agrid),
+        "asymmetric_robot-100g": asymmetric_config(args.quick),
     }
     local = runners.LocalRunner(workers=w)
     results = {name: measure(cfg, local, args.raw_every, w) for name, cfg in configs.items()}
-    with tempfile.TemporaryDirectory() as d:
-        dask = runners.run_sweep(
-            configs["symmetric_robot-83g"], Path(d) / "sweep", runners.DaskRunner(local_workers=w)
-        )
-    with tempfile.TemporaryDirectory() as d:
-        again = runners.run_sweep(configs["symmetric_robot-83g"], Path(d) / "sweep", local)
+    dask = dask_versus_local(args.dask_workers, args.dask_repeats, args.quick)
     symmetric_s = (
         results["symmetric_robot-83g"]["wall_s"] + results["symmetric_robot-100g"]["wall_s"]
     )
@@ -138,6 +247,7 @@ def main(argv: list[str] | None = None) -> dict[str, object]:
         "quick": args.quick,
         "workers": w,
         "cpu_count": os.cpu_count(),
+        "load_average_1min": os.getloadavg()[0],
         "python": platform.python_version(),
         "mujoco": mujoco.__version__,
         "protocols": results,
@@ -147,15 +257,9 @@ def main(argv: list[str] | None = None) -> dict[str, object]:
         "meets_targets": {
             "symmetric": symmetric_s < TARGETS_S["symmetric"],
             "asymmetric": asymmetric_s < TARGETS_S["asymmetric"],
+            "dask": dask["meets_target"],
         },
-        "dask_local_cluster": {
-            "sweep": "symmetric_robot-83g",
-            "workers": w,
-            "dask_wall_s": dask.wall_time,
-            "local_wall_s": again.wall_time,
-            "dask_over_local": dask.wall_time / again.wall_time,
-            "same_table": dask.table.equals(again.table),
-        },
+        "dask_local_cluster": dask,
     }
     json.dump(doc, sys.stdout, indent=2)
     sys.stdout.write("\n")

@@ -1,8 +1,8 @@
 """selfright: mechanics of ground self-righting with wings.
 
-Planar quasi-static analysis (SPEC 3), falling model (SPEC 4), energy landscapes (SPEC 5),
-MuJoCo simulation (SPEC 6), trial analysis (SPEC 7) and experiments (SPEC 8) over one
-morphology description (SPEC 2).
+Planar quasi-static analysis (docs/planar.md), falling model (docs/falling.md), energy landscapes (docs/landscape.md),
+MuJoCo simulation (docs/simulation.md), trial analysis (docs/trials.md) and experiments (docs/protocols.md) over one
+morphology description (docs/morphology.md).
 """
 
 from selfright.errors import InputError

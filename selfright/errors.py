@@ -1,7 +1,12 @@
-"""Input validation shared by every model (SPEC section 9).
+"""Input validation shared by every model (docs/inputs.md).
 
 Every bad input raises :class:`InputError` with a one-line message that names the parameter and
 its valid range. The CLI turns it into ``error: <message>`` on stderr and exit code 2.
+
+The budgets are stated here once: :data:`MEMORY_BUDGET` bounds what a grid, a step or a sample
+count may allocate (checked by :func:`check_memory` before the allocation) and
+:data:`MAX_TRIALS` the trials that a sweep or a calibration may plan (:func:`check_trial_count`).
+Results are checked finite before they are printed (:func:`check_finite_result`).
 """
 
 from __future__ import annotations
@@ -11,9 +16,28 @@ from collections.abc import Iterable
 
 import numpy as np
 
+MEMORY_BUDGET = 4 * 2**30
+"""The most memory (bytes) that one computation may plan to allocate: 4 GiB (docs/inputs.md).
+
+A grid, a step or a sample count whose estimated memory exceeds it is refused, with the estimate,
+before anything is allocated (:func:`check_memory`). The estimates are the measured peak
+allocations of the planar analysis and the landscape per grid point, with a margin."""
+
+MAX_TRIALS = 1_000_000
+"""The most trials that one experiment sweep or calibration may plan (docs/inputs.md): at about
+30 ms of CPU time a trial that is 8 CPU-hours, and the sweep's plan alone takes about 0.5 kB a
+trial."""
+
 
 class InputError(ValueError):
-    """A parameter is outside its valid range (SPEC 9). The message is one line."""
+    """A parameter is outside its valid range (docs/inputs.md). The message is one line.
+
+    Parameters
+    ----------
+    message : str
+        What is wrong, naming the parameter and its valid range; whitespace runs, newlines
+        included, become single spaces.
+    """
 
     def __init__(self, message: str):
         super().__init__(" ".join(str(message).split()))
@@ -26,7 +50,17 @@ def _describe(value: object) -> str:
 
 
 def check_finite(name: str, value: object, unit: str = "") -> float:
-    """Return ``value`` as a float, or raise if it is not a finite real number."""
+    """Return ``value`` as a float, or raise if it is not a finite real number.
+
+    Parameters
+    ----------
+    name : str
+        The parameter's name in the message.
+    value : object
+        The value to check; a bool is not a number.
+    unit : str
+        The value's unit, for the message.
+    """
     suffix = f" {unit}" if unit else ""
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise InputError(f"{name} must be a finite number{suffix}, got {_describe(value)}")
@@ -50,6 +84,19 @@ def check_range(
 
     The message gives the valid range in interval notation, for example
     ``mu must be in [0, 1), got 1.2``.
+
+    Parameters
+    ----------
+    name : str
+        The parameter's name in the message.
+    value : object
+        The value to check (:func:`check_finite` first).
+    lo, hi : float or None
+        The interval's ends, in the value's unit; None for no bound.
+    lo_open, hi_open : bool
+        Whether each end is excluded.
+    unit : str
+        The value's unit, for the message.
     """
     x = check_finite(name, value, unit)
     ok = True
@@ -76,7 +123,17 @@ def _interval(lo: float | None, hi: float | None, lo_open: bool, hi_open: bool) 
 
 
 def check_positive_int(name: str, value: object, lo: int = 1, hi: int | None = None) -> int:
-    """Return ``value`` as an int after checking ``lo <= value (<= hi)``."""
+    """Return ``value`` as an int after checking ``lo <= value (<= hi)``.
+
+    Parameters
+    ----------
+    name : str
+        The parameter's name in the message.
+    value : object
+        The value to check; a bool or a float is not an integer.
+    lo, hi : int
+        The smallest and (None: no bound) the largest valid value.
+    """
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
         raise InputError(f"{name} must be an integer >= {lo}, got {_describe(value)}")
     n = int(value)
@@ -87,7 +144,17 @@ def check_positive_int(name: str, value: object, lo: int = 1, hi: int | None = N
 
 
 def check_choice(name: str, value: str, choices: Iterable[str]) -> str:
-    """Return ``value`` if it is one of ``choices``."""
+    """Return ``value`` if it is one of ``choices``.
+
+    Parameters
+    ----------
+    name : str
+        What is chosen, for the message (``unknown method 'rk9'; valid values: ...``).
+    value : str
+        The choice to check.
+    choices : iterable of str
+        The valid values, in the order the message lists them.
+    """
     options = list(choices)
     if value not in options:
         raise InputError(f"unknown {name} {value!r}; valid values: {', '.join(options)}")
@@ -95,7 +162,17 @@ def check_choice(name: str, value: str, choices: Iterable[str]) -> str:
 
 
 def check_finite_array(name: str, value: object, unit: str = "") -> np.ndarray:
-    """Return ``value`` as a float array, or raise if any element is not finite."""
+    """Return ``value`` as a float array, or raise if any element is not finite.
+
+    Parameters
+    ----------
+    name : str
+        The parameter's name in the message.
+    value : array_like
+        The values to check; an empty array is refused.
+    unit : str
+        The values' unit, for the message.
+    """
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
@@ -108,3 +185,82 @@ def check_finite_array(name: str, value: object, unit: str = "") -> np.ndarray:
         suffix = f" {unit}" if unit else ""
         raise InputError(f"{name} must contain only finite numbers{suffix}, got NaN or inf")
     return arr
+
+
+def format_bytes(n: float) -> str:
+    """A byte count for a message, e.g. ``"483 GiB"`` (binary prefixes, 3 significant digits).
+
+    Parameters
+    ----------
+    n : float
+        Bytes, >= 0; beyond 1 EiB they are written as a plain number of bytes.
+    """
+    if not n < 2**60:
+        return f"{float(n):.3g} bytes" if math.isfinite(n) else "more than 1e308 bytes"
+    for unit, size in (("PiB", 2**50), ("TiB", 2**40), ("GiB", 2**30), ("MiB", 2**20)):
+        if n >= size:
+            return f"{n / size:.3g} {unit}"
+    return f"{n / 2**10:.3g} KiB"
+
+
+def check_memory(what: str, need: float, advice: str) -> None:
+    """Refuse a computation whose estimated memory ``need`` exceeds :data:`MEMORY_BUDGET`.
+
+    The message reads ``<what> (about <need>); the memory budget is 4 GiB: <advice>``, for
+    example ``resolution 0.001 deg needs a 360000 x 180001 grid (about 18.9 TiB); the memory
+    budget is 4 GiB: use a resolution >= 0.07075 deg (90/1272)``.
+
+    Parameters
+    ----------
+    what : str
+        The parameter, its value and the size it implies.
+    need : float
+        The estimated peak memory (bytes); NaN or inf is refused.
+    advice : str
+        What to use instead.
+    """
+    if not need <= MEMORY_BUDGET:
+        raise InputError(
+            f"{what} (about {format_bytes(need)}); the memory budget is "
+            f"{format_bytes(MEMORY_BUDGET)}: {advice}"
+        )
+
+
+def check_trial_count(what: str, n_trials: int, advice: str) -> None:
+    """Refuse a plan of more than :data:`MAX_TRIALS` trials, with the count and ``advice``.
+
+    Parameters
+    ----------
+    what : str
+        How the count arises, e.g. ``35 cells x 1000 trials per cell``.
+    n_trials : int
+        The planned trials.
+    advice : str
+        What to use instead.
+    """
+    if n_trials > MAX_TRIALS:
+        raise InputError(f"{what} = {n_trials} trials; the limit is {MAX_TRIALS}: {advice}")
+
+
+def check_finite_result(name: str, value: object) -> object:
+    """Return a computed ``value`` (a number or None) if it is finite or None, else raise.
+
+    Results are checked before they are printed, so that a computation that overflowed (inputs
+    at the edge of their ranges, docs/inputs.md) is an error rather than a ``null`` or an
+    ``inf`` in the output.
+
+    Parameters
+    ----------
+    name : str
+        The result's name (its JSON key) in the message.
+    value : object
+        The result; None, a bool and a str pass unchecked.
+    """
+    if value is None or isinstance(value, (bool, str)):
+        return value
+    if isinstance(value, (int, float, np.integer, np.floating)) and math.isfinite(float(value)):
+        return value
+    raise InputError(
+        f"{name} came out as {value!r}, not a finite number: the inputs lie where the "
+        "computation overflows; see the valid ranges in docs/inputs.md"
+    )

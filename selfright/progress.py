@@ -1,4 +1,4 @@
-"""Progress bars with an estimated time left, on a terminal only (SPEC 9).
+"""Progress bars with an estimated time left, on a terminal only (docs/cli.md).
 
 They stay quiet in ``--json`` mode, when stderr is not a terminal, and in CI (``CI`` set).
 """
@@ -14,14 +14,32 @@ T = TypeVar("T")
 
 
 def enabled_on_terminal(requested: bool = True) -> bool:
-    """Whether a progress bar should be drawn: requested, stderr a terminal, not in CI."""
+    """Whether a progress bar should be drawn: requested, stderr a terminal, not in CI.
+
+    Parameters
+    ----------
+    requested : bool
+        Whether the caller asks for one (False in ``--json`` mode).
+    """
     return requested and sys.stderr.isatty() and not os.environ.get("CI")
 
 
 def track(
     items: Iterable[T], description: str, total: int | None = None, enabled: bool = True
 ) -> Iterator[T]:
-    """Iterate over ``items``, with a rich progress bar and time left where it is enabled."""
+    """Iterate over ``items``, with a rich progress bar and time left where it is enabled.
+
+    Parameters
+    ----------
+    items : iterable
+        What to iterate over; yielded unchanged.
+    description : str
+        Label of the bar.
+    total : int, optional
+        Number of items; default ``len(items)`` where it has one, else an open-ended bar.
+    enabled : bool
+        Whether a bar is requested (:func:`enabled_on_terminal` decides).
+    """
     if not enabled_on_terminal(enabled):
         yield from items
         return

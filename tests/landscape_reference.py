@@ -1,4 +1,4 @@
-"""Plain, per-orientation reference versions of the landscape computations (SPEC 5b).
+"""Plain, per-orientation reference versions of the landscape computations (docs/landscape.md).
 
 These loops share no code with :mod:`selfright.landscape`: each orientation is built as a
 rotation matrix ``R = R_y(p) R_x(r)``, every point is rotated, and the CoM height is read off

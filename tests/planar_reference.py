@@ -1,4 +1,4 @@
-"""A plain-Python reference of the planar quasi-static analysis (SPEC 3).
+"""A plain-Python reference of the planar quasi-static analysis (docs/planar.md).
 
 It shares nothing with :mod:`selfright.planar` but the definitions: per wing angle and per point
 it loops in plain Python (``math``, lists), with its own hull (Andrew's monotone chain in the

@@ -1,4 +1,4 @@
-"""Calibration (SPEC 8): penalties and the observation table on constructed summaries
+"""Calibration (docs/calibration.md): penalties and the observation table on constructed summaries
 (hand-computed values), the seeded design and its bounds, the CLI's bad input, and a small
 real calibration that runs the whole pipeline."""
 
@@ -223,7 +223,7 @@ def test_parameters_start_at_spec_2_and_round_trip():
         assert p.lo <= p.start <= p.hi, p.name
     base = presets.get("robot-83g")
     m, var = cal.apply(cal.START, base)
-    # SPEC 2's starting values.
+    # the assumed starting values.
     assert (m.x_hinge, m.z_hinge, m.roll_per_pitch, m.roll_axis_y) == (0.005, 0.025, 1.0, 0.0)
     assert tuple(m.body_com) == (-0.035, 0.0, 0.0125)
     assert (m.m_total, m.L, m.D) == (base.m_total, base.L, base.D)
@@ -283,7 +283,7 @@ def test_a_tiny_calibration_is_complete_bounded_and_consistent(tiny):
     assert tiny.criterion == min(h.criterion for h in tiny.history)
     assert np.allclose(cal.values_of(tiny.morphology, tiny.variation), tiny.x)
     assert tiny.fit.misfit == pytest.approx(cal.objective(tiny.fit.summary, tiny.fit.motions))
-    # SPEC 8: the starting values never right at 40 deg and always at 70 deg.
+    # docs/calibration.md: the starting values never right at 40 deg and always at 70 deg.
     assert tiny.start.penalties["never"] == 0.0 and tiny.start.penalties["always"] == 0.0
     assert tiny.check is not None and tiny.check.summary.trials_per_cell == 1
     doc = json.loads(json.dumps(tiny.to_dict(), allow_nan=False))

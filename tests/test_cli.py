@@ -1,4 +1,4 @@
-"""The CLI shell (SPEC 9): presets, morphology files, JSON output, error handling."""
+"""The CLI shell (docs/inputs.md): presets, morphology files, JSON output, error handling."""
 
 from __future__ import annotations
 
@@ -23,7 +23,7 @@ def test_presets_json_lists_every_preset_with_sources():
     row = data["robot-83g"]
     assert row["m_total_kg"] == {"value": 0.083, "source": "study"}
     assert row["l_body_m"]["source"] == "assumed"
-    assert row["x_hinge_m"]["source"] == "fitted"  # SPEC 8 calibration
+    assert row["x_hinge_m"]["source"] == "fitted"  # docs/protocols.md calibration
     assert row["theta_wing_max_deg"]["value"] == pytest.approx(75.0)
 
 

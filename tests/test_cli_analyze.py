@@ -1,4 +1,4 @@
-"""``selfright analyze``: tracked-trial analysis at the command line (SPEC 7, 9)."""
+"""``selfright analyze``: tracked-trial analysis at the command line (docs/trials.md, docs/inputs.md)."""
 
 from __future__ import annotations
 
@@ -167,8 +167,8 @@ CASES = {
         "100",
         "marker ptX is not in the marker definition",
     ),
-    "zero fps": (HEADER + "\n" + ROW + "\n", GOOD_DEF, "0", "fps must be > 0"),
-    "negative fps": (HEADER + "\n" + ROW + "\n", GOOD_DEF, "-100", "fps must be > 0"),
+    "zero fps": (HEADER + "\n" + ROW + "\n", GOOD_DEF, "0", "fps must be in (0, 1e+06]"),
+    "negative fps": (HEADER + "\n" + ROW + "\n", GOOD_DEF, "-100", "fps must be in (0, 1e+06]"),
     "nan fps": (HEADER + "\n" + ROW + "\n", GOOD_DEF, "nan", "fps must be a finite number"),
     "inf fps": (HEADER + "\n" + ROW + "\n", GOOD_DEF, "inf", "fps must be a finite number"),
     "bad definition": (HEADER + "\n" + ROW + "\n", "{", "100", "not valid JSON"),

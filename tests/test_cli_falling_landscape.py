@@ -1,4 +1,4 @@
-"""The `fall`, `opening-power`, `heading` and `landscape` commands (SPEC 4, 5, 9)."""
+"""The `fall`, `opening-power`, `heading` and `landscape` commands (docs/falling.md, docs/landscape.md, docs/inputs.md)."""
 
 from __future__ import annotations
 

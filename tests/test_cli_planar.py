@@ -1,4 +1,4 @@
-"""The ``statics`` and ``statics-sweep`` commands (SPEC 3, 9): JSON, plots, bad input."""
+"""The ``statics`` and ``statics-sweep`` commands (docs/planar.md, docs/inputs.md): JSON, plots, bad input."""
 
 from __future__ import annotations
 

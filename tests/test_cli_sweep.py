@@ -1,4 +1,4 @@
-"""``selfright sweep`` (SPEC 8, 9): JSON summary, bad input, and resume after SIGKILL."""
+"""``selfright sweep`` (docs/protocols.md, docs/inputs.md): JSON summary, bad input, and resume after SIGKILL."""
 
 from __future__ import annotations
 
@@ -95,21 +95,21 @@ def test_sweep_without_json_reports_the_files(tmp_path):
         (["flip"], "unknown experiment 'flip'"),
         (["symmetric", "--trials", "0"], "--trials must be an integer >= 1"),
         (["symmetric", "--trials", "many"], "--trials"),
-        (["symmetric", "--workers", "0"], "--workers must be an integer >= 1"),
+        (["symmetric", "--workers", "0"], "--workers must be an integer in [1, 256]"),
         (["symmetric", "--seed", "-1"], "--seed must be an integer >= 0"),
         (["symmetric", "--hold-s", "0"], "--hold-s must be in (0, 60] s"),
         (["symmetric", "--preset", "nope"], "unknown preset 'nope'"),
         (["symmetric", "--scheduler", "localhost:8786"], "scheduler must be an address tcp://"),
         (["symmetric", "--scheduler", "tcp://a:1", "--dask-local", "2"], "not both"),
         (["symmetric", "--workers", "2", "--dask-local", "2"], "--workers sets the local runner"),
-        (["symmetric", "--dask-local", "0"], "--dask-local must be an integer >= 1"),
+        (["symmetric", "--dask-local", "0"], "--dask-local must be an integer in [1, 256]"),
         (["symmetric", "--theta-deg", ""], "--theta-deg grid must not be empty"),
         (["symmetric", "--theta-deg", "40,,50"], "--theta-deg must be comma-separated numbers"),
         (["symmetric", "--theta-deg", "forty"], "--theta-deg must be comma-separated numbers"),
         (["symmetric", "--theta-deg", "40,80"], "--theta-deg grid values must be in (0, 75] deg"),
         (["symmetric", "--theta-deg", "50,50"], "--theta-deg grid values must be distinct"),
         (["symmetric", "--theta-deg", "nan"], "--theta-deg grid values must be finite"),
-        (["symmetric", "--omega-deg-s", "25,0"], "--omega-deg-s grid values must be > 0 deg/s"),
+        (["symmetric", "--omega-deg-s", "25,0"], "--omega-deg-s grid values must be in (0, 5000]"),
         (["asymmetric", "--omega-deg-s", "25"], "--omega-deg-s applies to the symmetric"),
     ],
 )

@@ -1,4 +1,4 @@
-"""Input validation helpers (SPEC 9): one-line messages naming the parameter and its range."""
+"""Input validation helpers (docs/inputs.md): one-line messages naming the parameter and its range."""
 
 from __future__ import annotations
 

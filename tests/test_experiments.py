@@ -1,4 +1,4 @@
-"""Experiment protocols (SPEC 8): grids, trial keys, seeds and the configuration fingerprint."""
+"""Experiment protocols (docs/protocols.md): grids, trial keys, seeds and the configuration fingerprint."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The reduced-order falling model (SPEC 4) and the opening-power estimate."""
+"""The reduced-order falling model (docs/falling.md) and the opening-power estimate."""
 
 from __future__ import annotations
 
@@ -35,7 +35,7 @@ def model() -> FallingModel:
 
 
 def test_k_from_the_study_values(model):
-    # SPEC 4: m = 83 g, L_pivot = 0.08 m, I_pitch = 1.1e-4 kg m^2, g = 9.81 m/s^2.
+    # docs/falling.md: m = 83 g, L_pivot = 0.08 m, I_pitch = 1.1e-4 kg m^2, g = 9.81 m/s^2.
     assert model.k == pytest.approx(0.083 * 9.81 * 0.08 / (1.1e-4 + 0.083 * 0.08**2), rel=1e-14)
     assert falling_model(presets.get("robot-100g")).m == pytest.approx(0.100)
 

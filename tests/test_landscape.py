@@ -1,4 +1,4 @@
-"""Ellipsoid heading model (SPEC 5a) and full landscapes (SPEC 5b)."""
+"""Ellipsoid heading model (docs/heading.md) and full landscapes (docs/landscape.md)."""
 
 from __future__ import annotations
 
@@ -28,7 +28,7 @@ from selfright.models.landscape import (
 )
 
 DEG = math.pi / 180.0
-A, B, C = 0.18, 0.13, 0.03  # SPEC 5a's values, taken as semi-axes (m)
+A, B, C = 0.18, 0.13, 0.03  # docs/heading.md's values, taken as semi-axes (m)
 
 
 @pytest.fixture(scope="module")
@@ -286,7 +286,7 @@ def test_swapping_the_wings_mirrors_the_landscape():
 
 
 def test_robot_closed_wings_rest_on_the_shell_and_roll_lowers_the_open_barrier():
-    # SPEC 2's starting body CoM, near above the shell's apex (the fitted one lies behind it).
+    # docs/morphology.md's starting body CoM, near above the shell's apex (the fitted one lies behind it).
     m = presets.get("robot-83g").replace(com_body=(-0.035, 0.0, 0.0125))
     closed = energy_landscape(robot_shape(m, 0.0, 0.0))
     # Upside down on the shell: the CoM sits about above the shell's dorsal point.

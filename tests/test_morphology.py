@@ -1,4 +1,4 @@
-"""Morphology (SPEC 2): thin-shell mass properties, wing poses, validation, TOML files."""
+"""Morphology (docs/morphology.md): thin-shell mass properties, wing poses, validation, TOML files."""
 
 from __future__ import annotations
 
@@ -134,7 +134,7 @@ def test_sagittal_section_of_the_planar_preset():
     assert s.m_body + s.m_wings == pytest.approx(m.m_total)
 
 
-# --- validation (SPEC 9) ---------------------------------------------------------------------
+# --- validation (docs/inputs.md) ---------------------------------------------------------------------
 
 BAD_VALUES = [
     ("m_total", 0.0),
@@ -190,7 +190,7 @@ def test_wing_pose_rejects_angles_beyond_the_joint_limit():
         wing_pose(m, "right", -0.1)
 
 
-# --- morphology files (SPEC 9) ---------------------------------------------------------------
+# --- morphology files (docs/inputs.md) ---------------------------------------------------------------
 
 
 @pytest.mark.parametrize("name", list(presets.PRESETS))

@@ -1,4 +1,4 @@
-"""Tests of the wing-opening commands (SPEC 6): trapezoid closed forms and the asymmetric rule."""
+"""Tests of the wing-opening commands (docs/simulation.md): trapezoid closed forms and the asymmetric rule."""
 
 import math
 

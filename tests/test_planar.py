@@ -1,4 +1,4 @@
-"""The planar quasi-static analysis (SPEC 3): closed forms, the study's analytic forms, a plain
+"""The planar quasi-static analysis (docs/planar.md): closed forms, the study's analytic forms, a plain
 reference implementation, convergence in the arc sampling, random convex shapes, validation."""
 
 from __future__ import annotations
@@ -28,7 +28,7 @@ def results() -> dict[str, planar.PlanarResult]:
 
 
 def rotate(section: SagittalSection, p: np.ndarray, t: np.ndarray) -> np.ndarray:
-    """Point ``p`` of the wing at wing angles ``t``: shape (n_t, 2) (SPEC 3 rotation)."""
+    """Point ``p`` of the wing at wing angles ``t``: shape (n_t, 2) (docs/planar.md rotation)."""
     hx, hz = section.hinge
     rx, rz = p[0] - hx, p[1] - hz
     return np.stack(
@@ -149,7 +149,7 @@ def test_sweep_cells_equal_the_reference_and_single_analyses():
 
 
 # ---------------------------------------------------------------------------------------------
-# The study's analytic forms (SPEC 3 numerical notes)
+# The study's analytic forms (docs/planar.md numerical notes)
 
 
 @pytest.mark.parametrize("name", PRESETS)
@@ -385,7 +385,7 @@ def test_sweep_rows_are_eps_major_with_none_for_never():
 
 
 # ---------------------------------------------------------------------------------------------
-# Bad input (SPEC 9)
+# Bad input (docs/inputs.md)
 
 
 def one_line_error(fn, *args, match: str, **kwargs) -> None:

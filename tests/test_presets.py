@@ -47,6 +47,8 @@ _ROBOT_83G = {
     "servo_kp": (1.8764085505157713, "fitted"),
     "servo_damping": (0.02780026159137488, "fitted"),
     "servo_torque_max": (0.30746301561594014, "fitted"),
+    "wing_axis": (None, "assumed"),  # the lateral pitch axis (docs/roll.md)
+    "wing_pivot": (None, "assumed"),  # the hinge point (x_hinge, 0, z_hinge)
 }
 _ROBOT_100G = {
     **_ROBOT_83G,
@@ -79,6 +81,8 @@ _STUDY_PLANAR_ROBOT = {
     "servo_kp": (2.0, "assumed"),
     "servo_damping": (0.02, "assumed"),
     "servo_torque_max": (0.25, "assumed"),
+    "wing_axis": (None, "assumed"),  # the lateral pitch axis (docs/roll.md)
+    "wing_pivot": (None, "assumed"),  # the hinge point (x_hinge, 0, z_hinge)
 }
 _S = 0.05 / 0.18
 _COCKROACH = {

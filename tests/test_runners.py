@@ -1,4 +1,4 @@
-"""Sweep execution (SPEC 8): the local and Dask runners give one table, bit for bit, and a
+"""Sweep execution (docs/experiments.md): the local and Dask runners give one table, bit for bit, and a
 sweep resumes without recomputing finished trials. Real MuJoCo rollouts on a reduced grid
 (fast openings, a short hold)."""
 
@@ -117,7 +117,7 @@ def test_an_interrupted_sweep_resumes_without_recomputing(reference, tmp_path):
         runners.run_sweep(_config(), out, _StopsAfter(runners.LocalRunner(1, batch=2), 2))
     parts = sorted((out / "parts").glob("part-*.parquet"))
     assert len(parts) == 2 and not (out / "trials.parquet").exists()
-    stored = store.ResultsStore.open(out, experiments.config_document(_config()))
+    stored = store.ResultsStore.open(out, _config())
     assert len(stored.finished_keys()) == 4
     res = runners.run_sweep(_config(), out, runners.LocalRunner(workers=2))
     assert (res.n_reused, res.n_computed) == (4, 2)
@@ -172,13 +172,13 @@ def test_an_unreachable_scheduler_is_refused_quickly_and_writes_nothing(tmp_path
 
 
 def test_runner_arguments_are_checked():
-    with pytest.raises(InputError, match="workers must be an integer >= 1"):
+    with pytest.raises(InputError, match=r"workers must be an integer in \[1, 256\]"):
         runners.LocalRunner(workers=0)
     with pytest.raises(InputError, match="not both or neither"):
         runners.DaskRunner()
     with pytest.raises(InputError, match="not both or neither"):
         runners.DaskRunner(scheduler="tcp://a:1", local_workers=2)
-    with pytest.raises(InputError, match="dask_local must be an integer >= 1"):
+    with pytest.raises(InputError, match=r"dask_local must be an integer in \[1, 256\]"):
         runners.DaskRunner(local_workers=0)
 
 
@@ -194,4 +194,4 @@ def test_rows_of_another_model_are_never_stored(tmp_path):
     out = tmp_path / "s"
     with pytest.raises(RuntimeError, match="model_hash 0000"):
         runners.run_sweep(_config(), out, _OtherModel(runners.LocalRunner(1, batch=3), 0))
-    assert list((out / "parts").iterdir()) == []
+    assert not list(out.glob("parts/*")) and (out / "config.json").exists()

@@ -1,4 +1,4 @@
-"""The simulation's CLI (SPEC 6, 9): simulate, export-mjcf, bad input."""
+"""The simulation's CLI (docs/simulation.md, docs/inputs.md): simulate, export-mjcf, bad input."""
 
 import json
 import subprocess
@@ -189,7 +189,7 @@ def test_bad_output_path_exits_2_before_simulating(tmp_path):
             "--omega-wing-deg-s",
             "50",
             "--video",
-            str(tmp_path / "no" / "v.mp4"),
+            str(tmp_path / ("v" * 300 + ".mp4")),  # a missing folder would be made
         ],
     )
     assert res.exit_code == 2 and "--video" in res.stderr

@@ -1,4 +1,4 @@
-"""Virtual tracking round trip (SPEC 7): simulate, write markers, read back, fit, analyse."""
+"""Virtual tracking round trip (docs/trials.md): simulate, write markers, read back, fit, analyse."""
 
 import math
 

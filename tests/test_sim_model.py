@@ -178,7 +178,7 @@ def test_model_hash_identifies_the_model():
 
 
 def test_roll_sense_lifts_outer_rims():
-    """Positive roll lifts each wing's outer rim dorsally (SPEC 2), in the simulated model."""
+    """Positive roll lifts each wing's outer rim dorsally (docs/morphology.md), in the simulated model."""
     m, model = MODELS["robot-83g"]
     data, idx = _pose(model, m, 0.0, 0.0, free=(0, 0, 0, 0, 0, 0))
     rims = {}

@@ -1,4 +1,4 @@
-"""Tests of the simulated trials (SPEC 6): determinism, symmetry, energy, batching, health."""
+"""Tests of the simulated trials (docs/simulation.md): determinism, symmetry, energy, batching, health."""
 
 import math
 

@@ -1,5 +1,6 @@
-"""Slow openings in the simulation against the planar analysis (SPEC 3.8, 6), and the SPEC 8
-symmetric pattern. Model findings are checked against what the SPEC states, with its source."""
+"""Slow openings in the simulation against the planar analysis (docs/planar.md, docs/simulation.md),
+and the symmetric pattern of the protocol (docs/protocols.md). Model findings are checked against
+the exploration findings that docs/calibration.md records, each with its source."""
 
 import math
 
@@ -33,7 +34,7 @@ def test_comparison_is_consistent_with_its_trials():
 
 @pytest.mark.slow
 def test_slow_opening_with_and_without_roll():
-    """SPEC 8: without roll the model never rights at <= 75 deg; the planar section (no roll)
+    """docs/protocols.md: without roll the model never rights at <= 75 deg; the planar section (no roll)
     agrees. With roll the simulation rights below the joint limit, at an opening close to the
     wing angle at which the body tips over during a full slow opening."""
     with_roll = compare_slow_opening(ROBOT, resolution=1 * DEG, n_threads=2)
@@ -48,8 +49,8 @@ def test_slow_opening_with_and_without_roll():
 
 
 @pytest.mark.slow
-def test_symmetric_pattern_of_spec_8():
-    """SPEC 8 observations of the robot, without variation: never rights at <= 40 deg, always at
+def test_symmetric_pattern_of_the_protocol():
+    """docs/protocols.md observations of the robot, without variation: never rights at <= 40 deg, always at
     >= 60 deg even at 25 deg/s, and the boundary moves to smaller openings as the speed grows."""
     thetas = list(range(40, 76, 5))
     omegas = (25, 125)

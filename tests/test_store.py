@@ -1,10 +1,14 @@
-"""The results store (SPEC 8): rows, part files, consolidation, the configuration check and
+"""The results store (docs/experiments.md): rows, part files, consolidation, the configuration check and
 the per-cell aggregates, on tables constructed by hand."""
 
 from __future__ import annotations
 
+import hashlib
 import json
 import math
+import os
+import subprocess
+import sys
 
 import numpy as np
 import pyarrow.parquet as pq
@@ -64,11 +68,16 @@ _CELL_METRICS = [
 
 
 def _rows(config, metrics=_CELL_METRICS):
-    planned = config.trials()
+    """Rows of every trial of ``config``, with the release and model hash it records."""
+    doc = experiments.config_document(config)
     rows = []
-    for t in planned:
+    for t in config.trials():
         m = metrics[t.cell.index][t.trial]
-        rows.append(store.trial_row(t, config.experiment, config.preset, m, "4.0.0", "abc"))
+        rows.append(
+            store.trial_row(
+                t, config.experiment, config.preset, m, doc["mujoco_version"], doc["model_hash"]
+            )
+        )
     return rows
 
 
@@ -197,58 +206,112 @@ def test_summary_grid_places_each_cell():
 def test_parts_consolidate_to_one_sorted_row_per_trial(tmp_path):
     cfg = _config()
     rows = _rows(cfg)
-    st = store.ResultsStore.open(tmp_path / "sweep", experiments.config_document(cfg))
+    st = store.ResultsStore.open(tmp_path / "sweep", cfg)
     assert not (tmp_path / "sweep").exists()  # open only checks
-    st.create()
-    st.append(rows[5:])
-    st.append(rows[:5][::-1])
-    assert sorted(p.name for p in st.parts_dir.iterdir()) == [
-        "part-0000.parquet",
-        "part-0001.parquet",
-    ]
-    assert st.finished_keys() == {t.key for t in cfg.trials()}
-    table = st.consolidate(cfg)
-    assert table.equals(store.rows_to_table(rows))
-    assert not st.parts_dir.exists()
-    assert pq.read_table(st.table_path).equals(table)
-    # A kill between writing trials.parquet and removing the parts leaves both: still no
-    # duplicate.
-    st.create()
-    st.append(rows[:3])
-    assert st.consolidate(cfg).equals(table)
+    with st.lock():
+        st.create()
+        st.append(rows[5:])
+        st.append(rows[:5][::-1])
+        assert sorted(p.name for p in st.parts_dir.iterdir()) == [
+            "part-0000.parquet",
+            "part-0000.parquet.sha256",
+            "part-0001.parquet",
+            "part-0001.parquet.sha256",
+        ]
+        assert st.finished_keys() == {t.key for t in cfg.trials()}
+        table = st.consolidate()
+        assert table.equals(store.rows_to_table(rows))
+        assert not st.parts_dir.exists()
+        assert pq.read_table(st.table_path).equals(table)
+        assert store.read_table(st.directory).equals(table)
+        # A kill between writing trials.parquet and removing the parts leaves both: still no
+        # duplicate.
+        st.create()
+        st.append(rows[:3])
+        assert st.consolidate().equals(table)
+        assert not st.parts_dir.exists()
+
+
+def _sha256sum(path):
+    """The checksum line that ``sha256sum`` prints for ``path``."""
+    return f"{hashlib.sha256(path.read_bytes()).hexdigest()}  {path.name}\n"
+
+
+def test_every_file_carries_its_checksum_and_fingerprint(tmp_path):
+    cfg = _config()
+    rows = _rows(cfg)
+    st = store.ResultsStore.open(tmp_path / "s", cfg)
+    with st.lock():
+        st.create()
+        part = st.append(rows)
+        assert (st.parts_dir / "part-0000.parquet.sha256").read_text() == _sha256sum(part)
+        meta = pq.read_schema(part).metadata
+        assert meta[b"selfright.fingerprint"].decode() == st.fingerprint
+        st.consolidate()
+    assert (st.directory / "trials.parquet.sha256").read_text() == _sha256sum(st.table_path)
+    assert pq.read_schema(st.table_path).metadata[b"selfright.fingerprint"].decode() == (
+        st.fingerprint
+    )
+    assert json.loads(st.config_path.read_text())["fingerprint"] == st.fingerprint
+    assert not st.parts_dir.exists()  # the parts went, with their checksum files
 
 
 def test_an_incomplete_sweep_is_not_consolidated(tmp_path):
     cfg = _config()
-    st = store.ResultsStore.open(tmp_path / "s", experiments.config_document(cfg))
-    st.create()
-    st.append(_rows(cfg)[:7])
-    with pytest.raises(RuntimeError, match="1 trials"):
-        st.consolidate(cfg)
+    st = store.ResultsStore.open(tmp_path / "s", cfg)
+    with st.lock():
+        st.create()
+        st.append(_rows(cfg)[:7])
+        with pytest.raises(RuntimeError, match="1 trials"):
+            st.consolidate()
     assert not st.table_path.exists()
 
 
-def test_half_written_parts_are_ignored_and_cleaned(tmp_path):
+def test_writes_need_the_lock(tmp_path):
     cfg = _config()
-    st = store.ResultsStore.open(tmp_path / "s", experiments.config_document(cfg))
-    st.create()
-    st.append(_rows(cfg)[:2])
-    (st.parts_dir / ".part-0001.parquet.tmp").write_bytes(b"PAR1 truncated")
-    assert len(st.finished_keys()) == 2
-    st.create()
-    assert not (st.parts_dir / ".part-0001.parquet.tmp").exists()
+    st = store.ResultsStore.open(tmp_path / "s", cfg)
+    with pytest.raises(RuntimeError, match="lock"):
+        st.create()
+    with st.lock():
+        st.create()
+    with pytest.raises(RuntimeError, match="lock"):
+        st.append(_rows(cfg)[:1])
+
+
+def test_temporaries_of_ended_processes_are_removed_and_others_kept(tmp_path):
+    cfg = _config()
+    st = store.ResultsStore.open(tmp_path / "s", cfg)
+    with st.lock():
+        st.create()
+        st.append(_rows(cfg)[:2])
+    ended = subprocess.run(
+        [sys.executable, "-c", "import os; print(os.getpid())"],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    dead = st.parts_dir / f".part-0001.parquet.{int(ended.stdout)}-0123abcd.tmp"
+    alive = st.parts_dir / f".part-0001.parquet.{os.getppid()}-4567cdef.tmp"
+    config_tmp = st.directory / f".config.json.{int(ended.stdout)}-89abcdef.tmp"
+    for f in (dead, alive, config_tmp):
+        f.write_bytes(b"PAR1 truncated")
+    assert len(st.finished_keys()) == 2  # temporaries are never read
+    with st.lock():
+        st.create()
+    assert not dead.exists() and not config_tmp.exists()
+    assert alive.exists()  # another process's file: left alone
 
 
 def test_a_folder_of_another_configuration_is_refused(tmp_path):
     cfg = _config()
-    st = store.ResultsStore.open(tmp_path / "s", experiments.config_document(cfg))
-    st.create()
-    st.append(_rows(cfg)[:2])
-    store.ResultsStore.open(tmp_path / "s", experiments.config_document(_config()))
+    st = store.ResultsStore.open(tmp_path / "s", cfg)
+    with st.lock():
+        st.create()
+        st.append(_rows(cfg)[:2])
+    store.ResultsStore.open(tmp_path / "s", _config())
     before = sorted(p.name for p in (tmp_path / "s").rglob("*"))
-    other = experiments.config_document(_config(trials=3, root_seed=9))
     with pytest.raises(InputError) as info:
-        store.ResultsStore.open(tmp_path / "s", other)
+        store.ResultsStore.open(tmp_path / "s", _config(trials=3, root_seed=9))
     msg = str(info.value)
     assert "\n" not in msg and "different sweep configuration" in msg
     assert "root_seed" in msg and "trials_per_cell" in msg
@@ -256,25 +319,25 @@ def test_a_folder_of_another_configuration_is_refused(tmp_path):
 
 
 def test_files_and_foreign_folders_are_refused(tmp_path):
-    doc = experiments.config_document(_config())
+    cfg = _config()
     f = tmp_path / "file"
     f.write_text("x")
     with pytest.raises(InputError, match="is an existing file"):
-        store.ResultsStore.open(f, doc)
+        store.ResultsStore.open(f, cfg)
     d = tmp_path / "orphan"
     d.mkdir()
     (d / "trials.parquet").write_bytes(b"")
     with pytest.raises(InputError, match="without a config.json"):
-        store.ResultsStore.open(d, doc)
+        store.ResultsStore.open(d, cfg)
     bad = tmp_path / "bad"
     bad.mkdir()
     (bad / "config.json").write_text("{not json")
     with pytest.raises(InputError, match="unreadable config.json"):
-        store.ResultsStore.open(bad, doc)
+        store.ResultsStore.open(bad, cfg)
     other = tmp_path / "other"
     other.mkdir()
     (other / "notes.txt").write_text("an unrelated file")
-    store.ResultsStore.open(other, doc)  # a folder without sweep files is fine
+    store.ResultsStore.open(other, cfg)  # a folder without sweep files is fine
 
 
 def test_unknown_outcomes_in_a_table_are_refused():
@@ -286,7 +349,7 @@ def test_unknown_outcomes_in_a_table_are_refused():
 
 
 # ---------------------------------------------------------------------------------------------
-# Sweep figures (SPEC 8) take a summary: their data must be the summary's.
+# Sweep figures (docs/experiments.md) take a summary: their data must be the summary's.
 
 
 def _grid_summary():

@@ -1,4 +1,4 @@
-"""Tracked trials (SPEC 7): marker files, the Kabsch fit, virtual markers and the round trip."""
+"""Tracked trials (docs/trials.md): marker files, the Kabsch fit, virtual markers and the round trip."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Trial analysis (SPEC 7): outcome, times, heading change and the other metrics.
+"""Trial analysis (docs/trials.md): outcome, times, heading change and the other metrics.
 
 The references are constructed pose series whose crossings and headings are known in closed form.
 """
@@ -12,9 +12,10 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from scipy.spatial.transform import Rotation
+from scipy.spatial.transform import Rotation, Slerp
 
 from selfright.errors import InputError
+from selfright.geometry.orientation import pitch_roll_matrix
 from selfright.report import figures
 from selfright.trials.analysis import (
     JSON_KEYS,
@@ -66,7 +67,7 @@ def linear_righting() -> PoseSeries:
     return make_series(pitch_over(math.pi * ramp(T, 0.5, 1.5)), T, 0.2, 0.8)
 
 
-# -- theta_body and heading (SPEC 1) ---------------------------------------------------------
+# -- theta_body and heading (docs/conventions.md) ---------------------------------------------------------
 
 
 @given(
@@ -130,8 +131,84 @@ def test_outcome_of_each_class(build, outcome, p_right):
     assert classify_outcome(series.quat, Thresholds()) == outcome
     m = analyse(series)
     assert (m.outcome, m.p_right) == (outcome, p_right)
-    if outcome != "success":  # SPEC 7: times undefined for trials that do not right
+    if outcome != "success":  # docs/trials.md: times undefined for trials that do not right
         assert m.t_rise is None and m.t_fall is None and m.t_right is None
+
+
+# The asymmetric protocol's outcomes through body roll (docs/roll.md), each ending at a known
+# roll: from upside down (roll 180 deg) the body rolls about its own x axis by an angle, so its
+# final roll is 180 deg + that angle, wrapped to (-180, 180].
+
+
+def roll_from_upside_down(angle_deg: float) -> PoseSeries:
+    """From upside down, roll by ``angle_deg`` about the body's x axis (t = 0.5 s to 1.5 s)."""
+    roll = Rotation.from_rotvec(np.outer(angle_deg * DEG * ramp(T, 0.5, 1.5), [1.0, 0.0, 0.0]))
+    return make_series(UPSIDE_DOWN * roll, T, 0.2, 0.8)
+
+
+def settle_at(pitch_deg: float, roll_deg: float) -> PoseSeries:
+    """From upside down to the landscape state (pitch, roll), slerped (t = 0.5 s to 1.5 s)."""
+    end = Rotation.from_matrix(pitch_roll_matrix(pitch_deg * DEG, roll_deg * DEG))
+    path = Slerp([0.0, 1.0], Rotation.concatenate([UPSIDE_DOWN, end]))(ramp(T, 0.5, 1.5))
+    return make_series(path, T, 0.2, 0.8)
+
+
+@pytest.mark.parametrize(
+    "build, outcome, roll_final_deg",
+    [
+        (lambda: roll_from_upside_down(180.0), "success", 0.0),  # rolled upright
+        (lambda: roll_from_upside_down(-180.0), "success", 0.0),
+        (lambda: roll_from_upside_down(270.0), "over_righting", 90.0),  # past upright
+        (lambda: roll_from_upside_down(-270.0), "over_righting", -90.0),
+        (lambda: roll_from_upside_down(90.0), "under_righting", -90.0),  # stays on a side
+        (lambda: roll_from_upside_down(-100.0), "under_righting", 80.0),
+        (lambda: settle_at(20.0, -160.0), "failure", -160.0),  # slightly pitched and rolled
+        (lambda: settle_at(15.0, 150.0), "failure", 150.0),
+    ],
+)
+def test_outcomes_through_body_roll_and_their_final_roll(build, outcome, roll_final_deg):
+    m = analyse(build())
+    assert m.outcome == outcome
+    assert m.p_right == {"success": 1.0, "failure": 0.0}.get(outcome, 0.5)
+    assert math.degrees(m.roll_body_final) == pytest.approx(roll_final_deg, abs=1e-9)
+    assert m.to_json()["roll_body_final_deg"] == pytest.approx(roll_final_deg, abs=1e-9)
+
+
+@pytest.mark.parametrize(
+    "build, roll_final_deg",
+    [
+        (linear_righting, 0.0),
+        (over_righting, 90.0),
+        (under_righting, -80.0),
+        (stuck_on_head, 180.0),
+        (still_overturned, 180.0),
+    ],
+)
+def test_final_roll_of_the_pitch_series(build, roll_final_deg):
+    roll = math.degrees(analyse(build()).roll_body_final)
+    assert math.remainder(roll - roll_final_deg, 360.0) == pytest.approx(0.0, abs=1e-9)
+
+
+@given(pitch=st.floats(-89.0, 89.0), roll=st.floats(-179.0, 180.0), yaw=st.floats(-180.0, 180.0))
+def test_final_roll_is_the_landscapes_roll_of_the_final_pose(pitch, roll, yaw):
+    """roll_body_final of a pose R_z(yaw) R_y(p) R_x(r) is r (docs/conventions.md)."""
+    rot = Rotation.from_euler("z", yaw, degrees=True) * Rotation.from_matrix(
+        pitch_roll_matrix(pitch * DEG, roll * DEG)
+    )
+    series = make_series(Rotation.concatenate([UPSIDE_DOWN, rot]), np.array([0.0, 1.0]))
+    got = math.degrees(analyse(series).roll_body_final)
+    assert math.remainder(got - roll, 360.0) == pytest.approx(0.0, abs=1e-7)
+
+
+def test_final_roll_mirrors_under_a_left_right_swap():
+    """Mirroring a trial in the sagittal plane (R -> M R M, M = diag(1, -1, 1)) flips the roll."""
+    M = np.diag([1.0, -1.0, 1.0])
+    for build in (lambda: settle_at(20.0, -160.0), lambda: roll_from_upside_down(-100.0)):
+        series = build()
+        mirrored = Rotation.from_matrix(M @ series.rotation.as_matrix() @ M)
+        a, b = analyse(series), analyse(make_series(mirrored, series.t, 0.2, 0.8))
+        assert a.outcome == b.outcome
+        assert b.roll_body_final == pytest.approx(-a.roll_body_final, abs=1e-12)
 
 
 def test_side_after_a_brief_pass_through_upright_is_over_righting_only_if_it_was_upright():
@@ -171,6 +248,8 @@ def test_metrics_do_not_depend_on_yaw_or_on_the_time_origin(psi, shift, build):
     for key in JSON_KEYS[1:-1]:
         if a[key] is None:
             assert b[key] is None, key
+        elif key == "roll_body_final_deg":  # an angle: +180 and -180 are the same roll
+            assert math.remainder(b[key] - a[key], 360.0) == pytest.approx(0.0, abs=1e-6)
         else:
             assert b[key] == pytest.approx(a[key], abs=1e-6), key
 
@@ -250,7 +329,7 @@ def test_a_body_already_past_vertical_at_the_opening_start_has_no_rise():
 
 
 def ellipsoid_turn(beta: float, t: np.ndarray = T) -> Rotation:
-    """Rotate 180 deg about the ground axis at beta/2 from the initial fore-aft axis (SPEC 5a)."""
+    """Rotate 180 deg about the ground axis at beta/2 from the initial fore-aft axis (docs/heading.md)."""
     u = np.array([math.cos(beta / 2), math.sin(beta / 2), 0.0])
     return Rotation.from_rotvec(np.outer(math.pi * ramp(t, 0.5, 1.5), u)) * UPSIDE_DOWN
 
@@ -445,3 +524,18 @@ def test_theta_body_series_figure_plots_theta_body_in_degrees_from_the_opening_s
     assert y[0] == pytest.approx(-90.0) and y[-1] == pytest.approx(90.0)
     with pytest.raises(InputError, match="labels"):
         figures.theta_body_series(runs, ["one"])
+
+
+def test_a_sweep_row_stores_the_final_roll_in_degrees():
+    from selfright import presets
+    from selfright.experiments import protocols, store
+
+    cfg = protocols.asymmetric(
+        presets.get("robot-100g"), theta_left=[25 * DEG], theta_right=[45 * DEG], trials_per_cell=1
+    )
+    m = analyse(settle_at(20.0, -160.0))
+    row = store.trial_row(cfg.trials()[0], "asymmetric", "robot-100g", m, "0", "hash")
+    assert row["roll_body_final_deg"] == pytest.approx(-160.0, abs=1e-9)
+    assert row["theta_body_final_deg"] == pytest.approx(math.degrees(m.theta_body_final))
+    table = store.rows_to_table([row])
+    assert table.column("roll_body_final_deg").to_pylist() == [row["roll_body_final_deg"]]

@@ -31,7 +31,22 @@ FIT_TRIALS = 2
 
 @dataclass(frozen=True)
 class Evaluation:
-    """One run of the symmetric protocol for a parameter set, and its misfit."""
+    """One run of the symmetric protocol for a parameter set, and its misfit.
+
+    Attributes
+    ----------
+    summary : SweepSummary
+        Per-cell aggregates of the run (P_right, mean times, SDs).
+    motions : tuple of TrialMotion
+        Each trial's postures and servo tracking, in the protocol's trial order.
+    penalties : mapping of str to float
+        Penalty p_k (-) of each key of
+        :data:`~selfright.calibration.observations.WEIGHTS`.
+    misfit : float
+        J_obs, the weighted sum of the penalties (-).
+    wall_time : float
+        Time the evaluation took (s).
+    """
 
     summary: SweepSummary
     motions: tuple[TrialMotion, ...]
@@ -67,8 +82,24 @@ def evaluate(
 ) -> Evaluation:
     """Run the symmetric protocol for ``m`` and ``variation`` and score it (docs/calibration.md).
 
-    Grids in rad and rad/s (default: the protocol's 7 x 5); ``n_threads`` threads of the
-    batched rollout. The result depends only on the arguments, not on ``n_threads``.
+    The result depends only on the arguments, not on ``n_threads``.
+
+    Parameters
+    ----------
+    m : Morphology
+        The robot, with the parameter set applied.
+    variation : Variation
+        Trial-to-trial variation of the simulation.
+    trials_per_cell : int
+        Trials per cell of the grid, >= 1.
+    root_seed : int
+        Root seed of the trials' seeds.
+    theta_wing, omega_wing : sequence of float, optional
+        Grids of openings (rad) and speeds (rad/s); default the protocol's 7 x 5.
+    n_threads : int
+        Threads of the batched rollout.
+    weights : mapping of str to float
+        Weight w_k of each penalty in the misfit.
     """
     t0 = time.perf_counter()
     config = experiments.symmetric(

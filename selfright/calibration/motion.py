@@ -20,7 +20,26 @@ as a rebound on impact."""
 @dataclass(frozen=True)
 class TrialMotion:
     """Postures and servo tracking of one trial. SI units; None where undefined (an error
-    trial)."""
+    trial).
+
+    Attributes
+    ----------
+    cell : int
+        Cell index in the protocol.
+    outcome : str
+        The trial's outcome (:data:`selfright.experiments.store.OUTCOME_KEYS`).
+    theta_body_start, theta_body_final : float or None
+        theta_body at the opening's start and the final posture (rad).
+    rebounded : bool or None
+        Whether theta_body dropped by :data:`REBOUND` below its final value after first
+        reaching 85 deg; None unless the trial righted.
+    angle_error : float or None
+        Worst wing's final ``|angle - target|`` (rad).
+    speed_error : float or None
+        Worst wing's ``|achieved / commanded opening speed - 1|`` (-).
+    saturation : float or None
+        Worst wing's fraction of the opening at the torque limit (-), in [0, 1].
+    """
 
     cell: int  # -, cell index in the protocol
     outcome: str  # the trial's outcome (selfright.experiments.store.OUTCOME_KEYS)
@@ -74,6 +93,15 @@ def trial_motion(result: TrialResult, m: Morphology, cell: int) -> TrialMotion:
     The achieved opening speed is the wing's angle change between 10% and 90% of its command
     window divided by the command's change over the same window; the saturation is the share of
     the frames of the command window with ``|torque| >= 0.99 servo_torque_max``.
+
+    Parameters
+    ----------
+    result : TrialResult
+        The simulated trial, with its wing angle, command and torque series.
+    m : Morphology
+        The robot simulated (its ``servo_torque_max``).
+    cell : int
+        The trial's cell index in the protocol.
     """
     metrics = result.metrics
     if result.error is not None:

@@ -98,6 +98,11 @@ def _edges(x: Array) -> Array:
 def boundary(summary: SweepSummary) -> tuple[Array, Array]:
     """The P_right boundary theta*(omega) of a symmetric summary (docs/calibration.md).
 
+    Parameters
+    ----------
+    summary : SweepSummary
+        Per-cell aggregates of the symmetric protocol on its theta_wing x omega_wing grid.
+
     Returns
     -------
     omega : ndarray, shape (n_omega,)
@@ -153,7 +158,21 @@ def _excess(value: float | None, tolerance: float) -> float:
 
 @dataclass(frozen=True)
 class Evidence:
-    """A symmetric-protocol evaluation as the observations see it."""
+    """A symmetric-protocol evaluation as the observations see it.
+
+    Attributes
+    ----------
+    summary : SweepSummary
+        Per-cell aggregates of the symmetric protocol.
+    theta : ndarray, shape (n_theta,)
+        The opening grid (rad).
+    omega : ndarray, shape (n_omega,)
+        The speed grid (rad/s).
+    p : ndarray, shape (n_theta, n_omega)
+        P_right (-); NaN where undefined.
+    motions : tuple of TrialMotion
+        Per-trial postures and servo tracking; empty without motion data.
+    """
 
     summary: SweepSummary
     theta: Array  # rad, the opening grid, shape (n_theta,)
@@ -163,8 +182,16 @@ class Evidence:
 
     @classmethod
     def of(cls, summary: SweepSummary, motions: Sequence[TrialMotion]) -> Evidence:
-        """The evidence of ``summary`` and ``motions``; refuses a summary that is not on the
-        symmetric protocol's theta_wing x omega_wing grid."""
+        """The evidence of ``summary`` and ``motions``.
+
+        Parameters
+        ----------
+        summary : SweepSummary
+            Per-cell aggregates; :class:`InputError` if not on the symmetric protocol's
+            theta_wing x omega_wing grid.
+        motions : sequence of TrialMotion
+            Per-trial motion measures, possibly empty.
+        """
         if tuple(summary.grid_keys) != ("theta_wing", "omega_wing"):
             raise InputError(
                 "calibration needs a symmetric-protocol summary "
@@ -188,12 +215,29 @@ class Evidence:
 
 @dataclass(frozen=True)
 class ObservationCheck:
-    """One row of the observation table.
+    """One row of the observation table (docs/calibration.md).
 
-    ``value`` and ``margin`` are in ``unit`` (SI); ``margin > 0`` means the observation is met
-    by that much, ``< 0`` missed by that much. ``met`` is None where the observation cannot be
-    evaluated (for example the SD of t_right with one trial per cell). ``weighted`` says
-    whether the observation enters the objective.
+    Attributes
+    ----------
+    key : str
+        The observation's key (of :data:`WEIGHTS` for a weighted one).
+    observation : str
+        The physical robot's observation, in words.
+    criterion : str
+        How the model is tested.
+    value : float or None
+        The model's value (``unit``); None where it cannot be evaluated.
+    unit : {"rad", "s", "-"}
+        Unit of ``value`` and ``margin`` (SI).
+    met : bool or None
+        Whether the observation is met; None where it cannot be evaluated (for example the
+        SD of t_right with one trial per cell).
+    margin : float or None
+        By how much it is met (> 0) or missed (< 0), in ``unit``.
+    detail : str
+        What the value is, with counts.
+    weighted : bool
+        Whether the observation enters the objective.
     """
 
     key: str
@@ -231,7 +275,15 @@ class ObservationCheck:
 class Observation(ABC):
     """One observation of the physical robot: what it measures on an evaluation and its row of
     the observation table. On its own it is reported only; :class:`WeightedObservation` adds
-    the penalty that enters the misfit."""
+    the penalty that enters the misfit.
+
+    Attributes
+    ----------
+    key : str
+        Key of the table row (and of :data:`WEIGHTS` for a weighted observation).
+    text : str
+        The observation, in words.
+    """
 
     key: str  # key of the table row (and of WEIGHTS for a weighted observation)
     text: str  # the observation, in words
@@ -240,11 +292,24 @@ class Observation(ABC):
 
     @abstractmethod
     def measure(self, ev: Evidence) -> object:
-        """The quantity of ``ev`` that the observation is judged on (SI)."""
+        """The quantity of ``ev`` that the observation is judged on (SI).
+
+        Parameters
+        ----------
+        ev : Evidence
+            The evaluation: its P_right grid, its summary's mean times and SDs, and its
+            trials' motions.
+        """
 
     @abstractmethod
     def check(self, ev: Evidence) -> ObservationCheck:
-        """The observation's row for ``ev``."""
+        """The observation's row for ``ev``.
+
+        Parameters
+        ----------
+        ev : Evidence
+            The evaluation, as for :meth:`measure`.
+        """
 
     def _row(
         self,
@@ -265,13 +330,25 @@ class Observation(ABC):
 
 @dataclass(frozen=True)
 class WeightedObservation(Observation):
-    """An observation that enters the misfit with the weight ``WEIGHTS[key]``."""
+    """An observation that enters the misfit with the weight ``WEIGHTS[key]``.
+
+    Attributes
+    ----------
+    key, text : str
+        As for :class:`Observation`.
+    """
 
     weighted: ClassVar[bool] = True
 
     @abstractmethod
     def penalty(self, ev: Evidence) -> float:
-        """The penalty p_k >= 0 (-), zero when the observation is met (docs/calibration.md)."""
+        """The penalty p_k >= 0 (-), zero when the observation is met (docs/calibration.md).
+
+        Parameters
+        ----------
+        ev : Evidence
+            The evaluation, as for :meth:`measure`.
+        """
 
 
 # ---------------------------------------------------------------------------------------------
@@ -280,7 +357,17 @@ class WeightedObservation(Observation):
 
 @dataclass(frozen=True)
 class BandMeasure:
-    """The P_right of a band of openings where the robot never (always) righted."""
+    """The P_right of a band of openings where the robot never (always) righted.
+
+    Attributes
+    ----------
+    present : bool
+        Whether the grid has an opening in the band.
+    shortfall : float or None
+        Mean P (mean 1 - P) over the band's defined cells (-); None if none is defined.
+    edge : float or None
+        Lowest righting (highest failing) opening at any speed (rad); None if there is none.
+    """
 
     present: bool  # the grid has an opening in the band
     shortfall: float | None  # -, mean P (mean 1 - P) over the band's defined cells
@@ -289,19 +376,45 @@ class BandMeasure:
 
 @dataclass(frozen=True)
 class NeverRights(WeightedObservation):
-    """At or below :data:`NEVER_THETA` the robot never righted."""
+    """At or below :data:`NEVER_THETA` the robot never righted.
+
+    Attributes
+    ----------
+    key, text : str
+        As for :class:`Observation`.
+    """
 
     def measure(self, ev: Evidence) -> BandMeasure:
-        """The band's mean P_right and the lowest opening that rights."""
+        """The band's mean P_right and the lowest opening that rights.
+
+        Parameters
+        ----------
+        ev : Evidence
+            The evaluation; its P_right grid is used.
+        """
         band = ev.never_band()
         rights = np.isfinite(ev.p) & (ev.p > 0.0)
         edge = float(ev.theta[rights.any(axis=1)].min()) if rights.any() else None
         return BandMeasure(bool(band.any()), _mean_of(ev.p[band]), edge)
 
     def penalty(self, ev: Evidence) -> float:
+        """Mean P_right over the band's cells (-); 0 without a defined cell.
+
+        Parameters
+        ----------
+        ev : Evidence
+            The evaluation; its P_right grid is used.
+        """
         return self.measure(ev).shortfall or 0.0
 
     def check(self, ev: Evidence) -> ObservationCheck:
+        """The row: the lowest righting opening and its margin below the band's edge.
+
+        Parameters
+        ----------
+        ev : Evidence
+            The evaluation; its P_right grid is used.
+        """
         ms = self.measure(ev)
         if not ms.present:
             return self._unevaluated(
@@ -323,10 +436,22 @@ class NeverRights(WeightedObservation):
 
 @dataclass(frozen=True)
 class AlwaysRights(WeightedObservation):
-    """At or above :data:`ALWAYS_THETA` the robot always righted."""
+    """At or above :data:`ALWAYS_THETA` the robot always righted.
+
+    Attributes
+    ----------
+    key, text : str
+        As for :class:`Observation`.
+    """
 
     def measure(self, ev: Evidence) -> BandMeasure:
-        """The band's mean 1 - P_right and the highest opening that fails."""
+        """The band's mean 1 - P_right and the highest opening that fails.
+
+        Parameters
+        ----------
+        ev : Evidence
+            The evaluation; its P_right grid is used.
+        """
         band = ev.always_band()
         fails = np.isfinite(ev.p) & (ev.p < 1.0)
         edge = float(ev.theta[fails.any(axis=1)].max()) if fails.any() else None
@@ -334,9 +459,23 @@ class AlwaysRights(WeightedObservation):
         return BandMeasure(bool(band.any()), None if mean_p is None else 1.0 - mean_p, edge)
 
     def penalty(self, ev: Evidence) -> float:
+        """1 - mean P_right over the band's cells (-); 0 without a defined cell.
+
+        Parameters
+        ----------
+        ev : Evidence
+            The evaluation; its P_right grid is used.
+        """
         return self.measure(ev).shortfall or 0.0
 
     def check(self, ev: Evidence) -> ObservationCheck:
+        """The row: the highest failing opening and its margin above the band's edge.
+
+        Parameters
+        ----------
+        ev : Evidence
+            The evaluation; its P_right grid is used.
+        """
         ms = self.measure(ev)
         if not ms.present:
             return self._unevaluated(
@@ -358,12 +497,24 @@ class AlwaysRights(WeightedObservation):
 
 @dataclass(frozen=True)
 class FasterRights(WeightedObservation):
-    """Between the bands the robot righted at faster openings and failed at slower ones."""
+    """Between the bands the robot righted at faster openings and failed at slower ones.
+
+    Attributes
+    ----------
+    key, text : str
+        As for :class:`Observation`.
+    """
 
     def measure(self, ev: Evidence) -> tuple[float | None, float | None]:
         """The summed drops of P_right as omega grows and the largest gain from the slowest to
         the fastest opening (-), over the openings between the bands; None without such an
-        opening or with one speed (the gain also without a defined pair)."""
+        opening or with one speed (the gain also without a defined pair).
+
+        Parameters
+        ----------
+        ev : Evidence
+            The evaluation; its P_right grid is used.
+        """
         band = ~ev.never_band() & ~ev.always_band()
         if not (band.any() and ev.omega.size >= 2):
             return None, None
@@ -373,9 +524,23 @@ class FasterRights(WeightedObservation):
         return drops, (float(g.max()) if g.size else None)
 
     def penalty(self, ev: Evidence) -> float:
+        """The summed drops of P_right as omega grows (-).
+
+        Parameters
+        ----------
+        ev : Evidence
+            The evaluation; its P_right grid is used.
+        """
         return self.measure(ev)[0] or 0.0
 
     def check(self, ev: Evidence) -> ObservationCheck:
+        """The row: the largest gain, or minus the summed drops when P_right ever falls.
+
+        Parameters
+        ----------
+        ev : Evidence
+            The evaluation; its P_right grid is used.
+        """
         measured_drops, gain = self.measure(ev)
         crit = (
             "P_right never falls as omega_wing grows, and rises from slowest to fastest at "
@@ -399,19 +564,45 @@ class FasterRights(WeightedObservation):
 
 @dataclass(frozen=True)
 class BoundaryMoves(WeightedObservation):
-    """The boundary between failing and righting moves to smaller openings as omega grows."""
+    """The boundary between failing and righting moves to smaller openings as omega grows.
+
+    Attributes
+    ----------
+    key, text : str
+        As for :class:`Observation`.
+    """
 
     def measure(self, ev: Evidence) -> tuple[Array, float | None, float]:
         """theta* (rad, shape (n_omega,)), its excess shift over :data:`BOUNDARY_SHIFT` (rad,
-        None with fewer than two speeds) and its summed rises (rad)."""
+        None with fewer than two speeds) and its summed rises (rad).
+
+        Parameters
+        ----------
+        ev : Evidence
+            The evaluation; its summary's P_right grid gives :func:`boundary`.
+        """
         theta_star = boundary(ev.summary)[1]
         return (theta_star, *_boundary_shift(theta_star))
 
     def penalty(self, ev: Evidence) -> float:
+        """The missing shift plus the summed rises of theta*, over :data:`BOUNDARY_SHIFT` (-).
+
+        Parameters
+        ----------
+        ev : Evidence
+            The evaluation, as for :meth:`measure`.
+        """
         _, excess, rises = self.measure(ev)
         return 0.0 if excess is None else (max(0.0, -excess) + rises) / BOUNDARY_SHIFT
 
     def check(self, ev: Evidence) -> ObservationCheck:
+        """The row: theta*(slowest) - theta*(fastest), its margin over the required shift.
+
+        Parameters
+        ----------
+        ev : Evidence
+            The evaluation, as for :meth:`measure`.
+        """
         ts, excess, rises = self.measure(ev)
         crit = (
             "boundary theta* (50% crossing of P_right) falls by >= 5 deg from slowest to "
@@ -438,19 +629,49 @@ class BoundaryMoves(WeightedObservation):
 
 @dataclass(frozen=True)
 class TimeTrend(WeightedObservation):
-    """A mean time (t_right or t_fall) falls along one axis of the grid."""
+    """A mean time (t_right or t_fall) falls along one axis of the grid.
+
+    Attributes
+    ----------
+    key, text : str
+        As for :class:`Observation`.
+    quantity : {"t_right", "t_fall"}
+        The time whose per-cell mean is judged.
+    axis : {0, 1}
+        1: along omega_wing at each theta_wing; 0: along theta_wing at each omega_wing.
+    """
 
     quantity: str  # "t_right" or "t_fall"
     axis: int  # 1: along omega_wing at each theta_wing; 0: along theta_wing at each omega_wing
 
     def measure(self, ev: Evidence) -> list[tuple[float, float]]:
-        """Consecutive pairs (prev, next) of defined mean times (s) along the axis."""
+        """Consecutive pairs (prev, next) of defined mean times (s) along the axis.
+
+        Parameters
+        ----------
+        ev : Evidence
+            The evaluation; its summary's mean ``quantity`` per cell is used.
+        """
         return _pairs(ev.summary.grid(f"{self.quantity}_mean")[2], axis=self.axis)
 
     def penalty(self, ev: Evidence) -> float:
+        """Sum of the relative rises max(0, next / prev - 1) of the pairs (-).
+
+        Parameters
+        ----------
+        ev : Evidence
+            The evaluation, as for :meth:`measure`.
+        """
         return float(sum(max(0.0, b / a - 1.0) for a, b in self.measure(ev)))
 
     def check(self, ev: Evidence) -> ObservationCheck:
+        """The row: the smallest relative decrease over the pairs.
+
+        Parameters
+        ----------
+        ev : Evidence
+            The evaluation, as for :meth:`measure`.
+        """
         pairs = self.measure(ev)
         along = "omega_wing" if self.axis == 1 else "theta_wing"
         if not pairs:
@@ -474,11 +695,23 @@ class TimeTrend(WeightedObservation):
 
 @dataclass(frozen=True)
 class RiseInverseOmega(WeightedObservation):
-    """t_rise is nearly proportional to 1/omega_wing."""
+    """t_rise is nearly proportional to 1/omega_wing.
+
+    Attributes
+    ----------
+    key, text : str
+        As for :class:`Observation`.
+    """
 
     def measure(self, ev: Evidence) -> list[float]:
         """The coefficient of variation of t_rise * omega across speeds (-), one per opening
-        that rights at two speeds or more."""
+        that rights at two speeds or more.
+
+        Parameters
+        ----------
+        ev : Evidence
+            The evaluation; its summary's mean t_rise per cell is used.
+        """
         rise = ev.summary.grid("t_rise_mean")[2]
         cv = []
         for row in rise * ev.omega[None, :]:
@@ -488,10 +721,24 @@ class RiseInverseOmega(WeightedObservation):
         return cv
 
     def penalty(self, ev: Evidence) -> float:
+        """Mean relative excess of the coefficients over :data:`RISE_TOLERANCE` (-).
+
+        Parameters
+        ----------
+        ev : Evidence
+            The evaluation, as for :meth:`measure`.
+        """
         cv = self.measure(ev)
         return float(np.mean([_excess(c, RISE_TOLERANCE) for c in cv])) if cv else 0.0
 
     def check(self, ev: Evidence) -> ObservationCheck:
+        """The row: the largest coefficient of variation.
+
+        Parameters
+        ----------
+        ev : Evidence
+            The evaluation, as for :meth:`measure`.
+        """
         cv = self.measure(ev)
         if not cv:
             return self._unevaluated(
@@ -511,11 +758,23 @@ class RiseInverseOmega(WeightedObservation):
 
 @dataclass(frozen=True)
 class RiseTheta(WeightedObservation):
-    """t_rise hardly depends on theta_wing."""
+    """t_rise hardly depends on theta_wing.
+
+    Attributes
+    ----------
+    key, text : str
+        As for :class:`Observation`.
+    """
 
     def measure(self, ev: Evidence) -> list[float]:
         """(max - min) / mean of t_rise across openings (-), one per speed that rights at two
-        openings or more."""
+        openings or more.
+
+        Parameters
+        ----------
+        ev : Evidence
+            The evaluation; its summary's mean t_rise per cell is used.
+        """
         rise = ev.summary.grid("t_rise_mean")[2]
         spread = []
         for col in rise.T:
@@ -525,10 +784,24 @@ class RiseTheta(WeightedObservation):
         return spread
 
     def penalty(self, ev: Evidence) -> float:
+        """Mean relative excess of the spreads over :data:`RISE_TOLERANCE` (-).
+
+        Parameters
+        ----------
+        ev : Evidence
+            The evaluation, as for :meth:`measure`.
+        """
         spread = self.measure(ev)
         return float(np.mean([_excess(r, RISE_TOLERANCE) for r in spread])) if spread else 0.0
 
     def check(self, ev: Evidence) -> ObservationCheck:
+        """The row: the largest spread.
+
+        Parameters
+        ----------
+        ev : Evidence
+            The evaluation, as for :meth:`measure`.
+        """
         spread = self.measure(ev)
         if not spread:
             return self._unevaluated(
@@ -548,17 +821,43 @@ class RiseTheta(WeightedObservation):
 
 @dataclass(frozen=True)
 class Repeatable(WeightedObservation):
-    """The trials were highly repeatable: the SD of t_right stays under :data:`SD_LIMIT`."""
+    """The trials were highly repeatable: the SD of t_right stays under :data:`SD_LIMIT`.
+
+    Attributes
+    ----------
+    key, text : str
+        As for :class:`Observation`.
+    """
 
     def measure(self, ev: Evidence) -> Array:
-        """The defined SDs of t_right (s), one per cell with two righted trials or more."""
+        """The defined SDs of t_right (s), one per cell with two righted trials or more.
+
+        Parameters
+        ----------
+        ev : Evidence
+            The evaluation; its summary's SD of t_right per cell is used.
+        """
         sd = ev.summary.values("t_right_sd")
         return sd[np.isfinite(sd)]
 
     def penalty(self, ev: Evidence) -> float:
+        """Sum over the cells of the relative excess of the SD over :data:`SD_LIMIT` (-).
+
+        Parameters
+        ----------
+        ev : Evidence
+            The evaluation, as for :meth:`measure`.
+        """
         return float(sum(_excess(s, SD_LIMIT) for s in self.measure(ev)))
 
     def check(self, ev: Evidence) -> ObservationCheck:
+        """The row: the largest SD.
+
+        Parameters
+        ----------
+        ev : Evidence
+            The evaluation, as for :meth:`measure`.
+        """
         sd = self.measure(ev)
         if not sd.size:
             return self._unevaluated(
@@ -582,24 +881,54 @@ class Repeatable(WeightedObservation):
 
 @dataclass(frozen=True)
 class Posture(WeightedObservation):
-    """The righted trials start (end) near a body posture."""
+    """The righted trials start (end) near a body posture.
+
+    Attributes
+    ----------
+    key, text : str
+        As for :class:`Observation`.
+    target : float
+        The posture's theta_body (rad).
+    attr : {"theta_body_start", "theta_body_final"}
+        The :class:`TrialMotion` field judged.
+    """
 
     target: float  # rad, theta_body
     attr: str  # TrialMotion field: "theta_body_start" or "theta_body_final"
 
     def measure(self, ev: Evidence) -> tuple[float | None, list[float]]:
         """The mean posture of the righted trials (rad; None without motion data) and each
-        righted trial's posture."""
+        righted trial's posture.
+
+        Parameters
+        ----------
+        ev : Evidence
+            The evaluation; its righted trials' motions are used.
+        """
         vals = [getattr(mo, self.attr) for mo in ev.righted()]
         if not vals or any(v is None for v in vals):
             return None, vals
         return float(np.mean(vals)), vals
 
     def penalty(self, ev: Evidence) -> float:
+        """Relative excess of |mean - target| over :data:`POSTURE_TOLERANCE` (-).
+
+        Parameters
+        ----------
+        ev : Evidence
+            The evaluation, as for :meth:`measure`.
+        """
         mean, _ = self.measure(ev)
         return 0.0 if mean is None else _excess(abs(mean - self.target), POSTURE_TOLERANCE)
 
     def check(self, ev: Evidence) -> ObservationCheck:
+        """The row: the mean posture and its margin within the tolerance.
+
+        Parameters
+        ----------
+        ev : Evidence
+            The evaluation, as for :meth:`measure`.
+        """
         mean, vals = self.measure(ev)
         crit = (
             f"|mean theta_body - ({self.target / DEG:+.0f} deg)| <= {POSTURE_TOLERANCE / DEG:g} deg"
@@ -621,13 +950,32 @@ class Posture(WeightedObservation):
 @dataclass(frozen=True)
 class Oscillation(Observation):
     """The righted trials often oscillated on impact before settling (reported only: the study
-    does not quantify it)."""
+    does not quantify it).
+
+    Attributes
+    ----------
+    key, text : str
+        As for :class:`Observation`.
+    """
 
     def measure(self, ev: Evidence) -> list[bool]:
-        """Whether each righted trial with motion data rebounded."""
+        """Whether each righted trial with motion data rebounded.
+
+        Parameters
+        ----------
+        ev : Evidence
+            The evaluation; its righted trials' motions are used.
+        """
         return [mo.rebounded for mo in ev.righted() if mo.rebounded is not None]
 
     def check(self, ev: Evidence) -> ObservationCheck:
+        """The row: the share of righted trials that rebound.
+
+        Parameters
+        ----------
+        ev : Evidence
+            The evaluation, as for :meth:`measure`.
+        """
         reb = self.measure(ev)
         crit = (
             f"share of righted trials whose theta_body drops >= {REBOUND / DEG:g} deg below its "
@@ -649,10 +997,22 @@ class Oscillation(Observation):
 @dataclass(frozen=True)
 class FailurePosture(Observation):
     """The failed trials settled nearly vertical (reported only: the posture that a rigid model
-    with a front hinge reaches is reported, not fitted)."""
+    with a front hinge reaches is reported, not fitted).
+
+    Attributes
+    ----------
+    key, text : str
+        As for :class:`Observation`.
+    """
 
     def measure(self, ev: Evidence) -> list[float]:
-        """The final theta_body (rad) of each failed trial with motion data."""
+        """The final theta_body (rad) of each failed trial with motion data.
+
+        Parameters
+        ----------
+        ev : Evidence
+            The evaluation; its failed trials' motions are used.
+        """
         return [
             mo.theta_body_final
             for mo in ev.motions
@@ -660,6 +1020,13 @@ class FailurePosture(Observation):
         ]
 
     def check(self, ev: Evidence) -> ObservationCheck:
+        """The row: the failed trials' mean final theta_body.
+
+        Parameters
+        ----------
+        ev : Evidence
+            The evaluation, as for :meth:`measure`.
+        """
         fail = self.measure(ev)
         crit = (
             f"|mean final theta_body of failed trials| <= {FAILURE_VERTICAL / DEG:g} deg "
@@ -682,7 +1049,21 @@ class FailurePosture(Observation):
 
 @dataclass(frozen=True)
 class ServoTracking(WeightedObservation):
-    """The worst trial's servo tracking stays within a tolerance."""
+    """The worst trial's servo tracking stays within a tolerance.
+
+    Attributes
+    ----------
+    key, text : str
+        As for :class:`Observation`.
+    attr : {"angle_error", "speed_error", "saturation"}
+        The :class:`TrialMotion` field judged.
+    tolerance : float
+        Largest value that meets the observation, in ``unit``.
+    unit : {"rad", "-"}
+        Unit of the field.
+    criterion : str
+        The criterion, in words, for the table.
+    """
 
     attr: str  # TrialMotion field
     tolerance: float  # in unit
@@ -690,14 +1071,34 @@ class ServoTracking(WeightedObservation):
     criterion: str
 
     def measure(self, ev: Evidence) -> tuple[float | None, int]:
-        """The worst trial's value (in unit; None without motion data) and the trial count."""
+        """The worst trial's value (in unit; None without motion data) and the trial count.
+
+        Parameters
+        ----------
+        ev : Evidence
+            The evaluation; every trial's motion is used.
+        """
         n = sum(getattr(mo, self.attr) is not None for mo in ev.motions)
         return _worst(ev.motions, self.attr), n
 
     def penalty(self, ev: Evidence) -> float:
+        """Relative excess of the worst trial's value over ``tolerance`` (-).
+
+        Parameters
+        ----------
+        ev : Evidence
+            The evaluation, as for :meth:`measure`.
+        """
         return _excess(self.measure(ev)[0], self.tolerance)
 
     def check(self, ev: Evidence) -> ObservationCheck:
+        """The row: the worst trial's value and its margin within ``tolerance``.
+
+        Parameters
+        ----------
+        ev : Evidence
+            The evaluation, as for :meth:`measure`.
+        """
         v, n = self.measure(ev)
         return self._row(
             self.criterion,
@@ -810,7 +1211,16 @@ def objective(
     weights: Mapping[str, float] = WEIGHTS,
 ) -> float:
     """The misfit J_obs = sum_k w_k p_k of an evaluation (docs/calibration.md); 0 when every
-    weighted observation is met."""
+    weighted observation is met.
+
+    Parameters
+    ----------
+    summary, motions
+        The evaluation, as for :func:`penalties`.
+    weights : mapping of str to float
+        Weight w_k of each penalty key (a subset of :data:`WEIGHTS`' keys); a key left out
+        does not count.
+    """
     pen = penalties(summary, motions)
     unknown = set(weights) - set(pen)
     if unknown:
@@ -840,7 +1250,13 @@ def observations(
 
 
 def format_table(checks: Sequence[ObservationCheck]) -> str:
-    """The observation table as Markdown (angles in degrees)."""
+    """The observation table as Markdown (angles in degrees).
+
+    Parameters
+    ----------
+    checks : sequence of ObservationCheck
+        The rows, as :func:`observations` gives them.
+    """
     lines = ["| observation | model | met | margin | detail |", "|---|---|---|---|---|"]
     for c in checks:
         d = c.to_dict()

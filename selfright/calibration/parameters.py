@@ -21,7 +21,26 @@ PRESET = "robot-83g"
 
 @dataclass(frozen=True)
 class FittedParameter:
-    """One fitted parameter: where it goes, its starting value and its bounds (SI)."""
+    """One fitted parameter: where it goes, its starting value and its bounds (SI).
+
+    Attributes
+    ----------
+    name : str
+        Key in ``calibration.json``.
+    target : {"morphology", "variation"}
+        The object that the value goes into.
+    field : str
+        The :class:`Morphology` or :class:`Variation` field; ``"com_body_x"`` and
+        ``"com_body_z"`` for the body CoM's components.
+    start : float
+        Starting value: the study's morphology, the assumed variation (``unit``).
+    lo, hi : float
+        Lower and upper bounds, closed (``unit``).
+    unit : str
+        SI unit of the values, "-" for none.
+    note : str
+        Why these bounds.
+    """
 
     name: str  # key in calibration.json
     target: str  # "morphology" or "variation"
@@ -201,19 +220,37 @@ PRIOR_WEIGHT = 0.5
 
 
 def to_scaled(x: npt.ArrayLike) -> npt.NDArray[np.float64]:
-    """Parameters (SI, in :data:`PARAMETERS` order) scaled to their bounds: u in [0, 1]."""
+    """Parameters (SI, in :data:`PARAMETERS` order) scaled to their bounds: u in [0, 1].
+
+    Parameters
+    ----------
+    x : array_like, shape (d,) or (n, d)
+        Parameter values (SI), d = ``len(PARAMETERS)``; not clipped.
+    """
     scaled: npt.NDArray[np.float64] = (np.asarray(x, dtype=float) - _LO) / (_HI - _LO)
     return scaled
 
 
 def from_scaled(u: npt.ArrayLike) -> npt.NDArray[np.float64]:
-    """Inverse of :func:`to_scaled`; u is clipped to [0, 1] so bounds always hold."""
+    """Inverse of :func:`to_scaled`; u is clipped to [0, 1] so bounds always hold.
+
+    Parameters
+    ----------
+    u : array_like, shape (d,) or (n, d)
+        Scaled parameters (-), in :data:`PARAMETERS` order.
+    """
     x: npt.NDArray[np.float64] = _LO + np.clip(np.asarray(u, dtype=float), 0.0, 1.0) * (_HI - _LO)
     return x
 
 
 def prior(u: npt.ArrayLike) -> float:
-    """Mean squared distance of scaled parameters ``u`` from the starting point (-)."""
+    """Mean squared distance of scaled parameters ``u`` from the starting point (-).
+
+    Parameters
+    ----------
+    u : array_like, shape (d,)
+        Scaled parameters (-), in :data:`PARAMETERS` order.
+    """
     d = np.asarray(u, dtype=float) - to_scaled(START)
     return float(np.mean(d * d))
 
@@ -221,8 +258,12 @@ def prior(u: npt.ArrayLike) -> float:
 def apply(x: npt.ArrayLike, base: Morphology) -> tuple[Morphology, Variation]:
     """The morphology and variation of parameters ``x`` (SI, :data:`PARAMETERS` order).
 
-    The fields of ``base`` that are not fitted are kept. Raises :class:`InputError` if a value
-    lies outside its bounds.
+    Parameters
+    ----------
+    x : array_like, shape (d,)
+        Parameter values (SI), each within its bounds (else :class:`InputError`).
+    base : Morphology
+        The morphology whose fields that are not fitted are kept.
     """
     values = np.asarray(x, dtype=float)
     if values.shape != (len(PARAMETERS),):
@@ -246,7 +287,15 @@ def apply(x: npt.ArrayLike, base: Morphology) -> tuple[Morphology, Variation]:
 
 
 def values_of(m: Morphology, variation: Variation) -> npt.NDArray[np.float64]:
-    """The fitted parameters' current values in ``m`` and ``variation`` (SI), shape (d,)."""
+    """The fitted parameters' current values in ``m`` and ``variation`` (SI), shape (d,).
+
+    Parameters
+    ----------
+    m : Morphology
+        The morphology (its body CoM gives ``com_body_x`` and ``com_body_z``).
+    variation : Variation
+        The trial variation.
+    """
     out = []
     for p in PARAMETERS:
         if p.field == "com_body_x":

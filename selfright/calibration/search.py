@@ -63,6 +63,13 @@ def global_design(n: int, seed: int) -> Array:
     """The global stage's points in scaled units: the starting point, then the first ``n - 1``
     points of a scrambled Sobol sequence seeded by ``seed``.
 
+    Parameters
+    ----------
+    n : int
+        Points, >= 1.
+    seed : int
+        Seed of the Sobol scrambling, >= 0.
+
     Returns
     -------
     ndarray, shape (n, d)
@@ -82,6 +89,17 @@ def local_design(centre: npt.ArrayLike, half_width: float, n: int, seed: int, st
     """``n`` scrambled Sobol points in the box of ``half_width`` (scaled units) around
     ``centre``, the box shifted to lie inside [0, 1]^d (seeded by ``seed`` and ``stage``).
 
+    Parameters
+    ----------
+    centre : array_like, shape (d,)
+        Centre of the box (scaled units).
+    half_width : float
+        Half-width of the box (scaled units), at most 0.5.
+    n : int
+        Points, >= 1.
+    seed, stage : int
+        Seed of the Sobol scrambling, with the stage's number so that stages differ.
+
     Returns
     -------
     ndarray, shape (n, d)
@@ -97,7 +115,13 @@ def local_design(centre: npt.ArrayLike, half_width: float, n: int, seed: int, st
 
 def stage_sizes(budget: int) -> list[int]:
     """Evaluations of each stage for ``budget``: the global design, then one per half-width of
-    :data:`LOCAL_HALF_WIDTHS` (fewer stages for a small budget)."""
+    :data:`LOCAL_HALF_WIDTHS` (fewer stages for a small budget).
+
+    Parameters
+    ----------
+    budget : int
+        Evaluations in all, the starting point included, >= 1.
+    """
     budget = check_positive_int("budget", budget, lo=1)
     n_global = max(1, math.ceil(budget * GLOBAL_FRACTION))
     rest = budget - n_global
@@ -114,7 +138,21 @@ def stage_sizes(budget: int) -> list[int]:
 
 @dataclass(frozen=True)
 class DesignPoint:
-    """One evaluated point of the search."""
+    """One evaluated point of the search.
+
+    Attributes
+    ----------
+    stage : int
+        0 for the global design, 1, 2, ... for the refinement rounds.
+    u : tuple of float
+        Scaled parameters (-), in :data:`~selfright.calibration.parameters.PARAMETERS` order.
+    x : tuple of float
+        The same parameters in SI.
+    misfit : float
+        J_obs (-).
+    criterion : float
+        J = J_obs + lambda * prior (-), which the search minimises.
+    """
 
     stage: int  # -, 0 global, 1.. refinement rounds
     u: tuple[float, ...]  # scaled parameters
@@ -125,7 +163,40 @@ class DesignPoint:
 
 @dataclass(frozen=True)
 class CalibrationResult:
-    """A finished calibration (docs/calibration.md)."""
+    """A finished calibration (docs/calibration.md).
+
+    Attributes
+    ----------
+    morphology : Morphology
+        The fitted morphology.
+    variation : Variation
+        The fitted trial variation.
+    x : tuple of float
+        The fitted parameters (SI), in :data:`~selfright.calibration.parameters.PARAMETERS`
+        order.
+    fit, start : Evaluation
+        The evaluations of the best point and of the starting point.
+    criterion : float
+        J at the best point (-).
+    check : Evaluation or None
+        The fitted model on the protocol's own trials (root seed 0); None if skipped.
+    history : tuple of DesignPoint
+        Every evaluated point, in order.
+    budget, seed, trials_per_cell : int
+        The search's settings, as :func:`calibrate` took them.
+    root_seed : int
+        Root seed of the fit's trials, ``FIT_ROOT_SEED + seed``.
+    check_trials : int or None
+        Trials per cell of the check.
+    theta_wing, omega_wing : tuple of float
+        The grid (rad, rad/s).
+    stages : tuple of int
+        Evaluations of each stage (:func:`stage_sizes`).
+    wall_time : float
+        Time the calibration took (s).
+    mujoco_version : str
+        The MuJoCo release that ran it.
+    """
 
     morphology: Morphology  # fitted
     variation: Variation  # fitted

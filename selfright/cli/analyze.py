@@ -8,8 +8,9 @@ from typing import TYPE_CHECKING, Annotated
 import numpy as np
 import typer
 
-from selfright.cli.options import JsonFlag
+from selfright.cli.options import JsonFlag, input_file
 from selfright.cli.output import echo_rows, emit_json
+from selfright.errors import check_finite_result, check_range
 
 if TYPE_CHECKING:
     from selfright.trials.analysis import TrialMetrics
@@ -27,25 +28,29 @@ _MarkerDefOpt = Annotated[
         "--marker-def", help="Marker definition JSON: each marker's position in the body frame."
     ),
 ]
-_FpsOpt = Annotated[float, typer.Option("--fps", help="Frame rate of the CSV (frames/s).")]
+_FpsOpt = Annotated[
+    float, typer.Option("--fps", help="Frame rate of the CSV (frames/s), in (0, 1e6].")
+]
 _TOpenStartOpt = Annotated[
     float | None,
     typer.Option(
-        "--t-open-start-s", help="Start of wing opening (s from the first frame; default 0)."
+        "--t-open-start-s",
+        help="Start of wing opening (s from the first frame; default 0), within the recording.",
     ),
 ]
 _TOpenEndOpt = Annotated[
     float | None,
     typer.Option(
         "--t-open-end-s",
-        help="End of wing opening (s from the first frame; default: the start).",
+        help="End of wing opening (s from the first frame; default: the start), from the "
+        "start to the last frame.",
     ),
 ]
 _OmegaWindowOpt = Annotated[
     float,
     typer.Option(
         "--omega-window-s",
-        help="Half-width (s) of a least-squares fit for omega_body at "
+        help="Half-width (s), in [0, 1], of a least-squares fit for omega_body at "
         "vertical, against marker noise; 0 for finite differences.",
     ),
 ]
@@ -60,14 +65,19 @@ def analyze(
     omega_window_s: _OmegaWindowOpt = 0.0,
     json_out: JsonFlag = False,
 ) -> None:
-    """Analyse a tracked trial: rigid fit of the markers, outcome and metrics (SPEC 7)."""
+    """Analyse a tracked trial: rigid fit of the markers, outcome and metrics."""
     from selfright.trials.analysis import analyse
     from selfright.trials.tracking import read_tracking
 
+    window = check_range("--omega-window-s", omega_window_s, 0.0, 1.0, unit="s")
+    input_file("--markers", markers)
+    input_file("--marker-def", marker_def)
     tracked = read_tracking(
         markers, marker_def, fps, t_open_start=t_open_start_s, t_open_end=t_open_end_s
     )
-    metrics = analyse(tracked.series, omega_window=omega_window_s)
+    metrics = analyse(tracked.series, omega_window=window)
+    for key, value in metrics.to_json().items():
+        check_finite_result(key, value)
     if json_out:
         emit_json(metrics.to_json())
     else:

@@ -1,4 +1,4 @@
-"""The ``selfright`` command line: a thin shell over the library (SPEC 9).
+"""The ``selfright`` command line: a thin shell over the library.
 
 Every computing command takes ``--json`` and then prints one JSON document and nothing else on
 stdout. Bad input prints ``error: <one line>`` on stderr and exits with code 2. Each command
@@ -8,6 +8,7 @@ order in which ``selfright --help`` lists the commands.
 
 from __future__ import annotations
 
+import os
 from typing import TYPE_CHECKING, Any
 
 import typer
@@ -35,11 +36,12 @@ else:
 
 
 class _Group(TyperGroup):
-    """Turns bad input into a one-line message and exit code 2 (SPEC 9).
+    """Turns bad input into a one-line message and exit code 2.
 
     Both the library's :class:`InputError` and click's own usage errors of a subcommand (a
     non-numeric value for a numeric flag, a missing option) are reported as
-    ``error: <message>``, without click's multi-line usage text.
+    ``error: <message>``, without click's multi-line usage text; so is an OS error (a file
+    that cannot be read or written), which would otherwise be a traceback.
     """
 
     def invoke(self, ctx: Any) -> Any:
@@ -48,11 +50,22 @@ class _Group(TyperGroup):
         except InputError as exc:
             typer.echo(f"error: {exc}", err=True)
             ctx.exit(2)
+        except OSError as exc:  # a file the checks of the flags could not foresee
+            typer.echo(f"error: {_os_error_line(exc)}", err=True)
+            ctx.exit(2)
         except _UsageError as exc:
             if exc.ctx is None or exc.ctx is ctx:
                 raise  # errors of the top-level command keep the usage text
             typer.echo(f"error: {' '.join(exc.format_message().split())}", err=True)
             ctx.exit(2)
+
+
+def _os_error_line(exc: OSError) -> str:
+    """An OS error as one line: the file it names (if any) and the reason."""
+    reason = " ".join((exc.strerror or str(exc) or type(exc).__name__).split())
+    if exc.filename is None:
+        return reason
+    return f"{os.fsdecode(exc.filename)!r}: {reason}"
 
 
 app = typer.Typer(

@@ -10,10 +10,15 @@ from typing import Annotated, Any
 import typer
 
 from selfright import presets as preset_registry
-from selfright.atomic import write_atomic
-from selfright.cli.options import JsonFlag, output_file
+from selfright.cli.options import (
+    MAX_WORKERS,
+    JsonFlag,
+    output_file,
+    output_folder,
+    writing_outputs,
+)
 from selfright.cli.output import json_text
-from selfright.errors import InputError, check_positive_int
+from selfright.errors import MAX_TRIALS, check_positive_int, check_trial_count
 
 _BudgetOpt = Annotated[
     int | None,
@@ -48,7 +53,9 @@ _OutPresetOpt = Annotated[
 ]
 _WorkersOpt = Annotated[
     int | None,
-    typer.Option("--workers", help="Threads of the batched rollout (default: the CPU count)."),
+    typer.Option(
+        "--workers", help="Threads of the batched rollout, in [1, 256] (default: the CPU count)."
+    ),
 ]
 _QuickOpt = Annotated[
     bool,
@@ -68,7 +75,7 @@ def calibrate(
     quick: _QuickOpt = False,
     json_out: JsonFlag = False,
 ) -> None:
-    """Fit robot-83g's unknown parameters to the physical robot's observations (SPEC 8)."""
+    """Fit robot-83g's unknown parameters to the physical robot's observations."""
     from selfright import calibration
 
     settings: dict[str, Any] = (
@@ -80,22 +87,24 @@ def calibrate(
         settings["budget"] = check_positive_int("--budget", budget, lo=1)
     if trials is not None:
         settings["trials_per_cell"] = check_positive_int("--trials", trials, lo=1)
+    _check_trial_budget(settings)
     check_positive_int("--seed", seed, lo=0)
-    n = (os.cpu_count() or 1) if workers is None else workers
-    n = check_positive_int("--workers", n, lo=1, hi=256)
-    if out.exists() and not out.is_dir():
-        raise InputError(f"--out must be a folder, but {out} is an existing file")
+    n = min(os.cpu_count() or 1, MAX_WORKERS) if workers is None else workers
+    n = check_positive_int("--workers", n, lo=1, hi=MAX_WORKERS)
+    output_folder("--out", out)
     preset_file = output_file("--out-preset", out_preset, ".toml")
+    preset_flag = "--out" if preset_file is None else "--out-preset"
     preset_file = out / f"{calibration.PRESET}.toml" if preset_file is None else preset_file
     result = calibration.calibrate(seed=seed, n_threads=n, progress=not json_out, **settings)
     text = json_text(result.to_dict())
-    out.mkdir(parents=True, exist_ok=True)
-    write_atomic(out / "calibration.json", text)
     header = [
         f"{result.morphology.name} as fitted by `selfright calibrate` (seed {seed}); "
         "calibration.json has the observations and the design."
     ]
-    preset_registry.write(result.to_preset(), preset_file, header=header)
+    outputs = [("--out", out / "calibration.json"), (preset_flag, preset_file)]
+    with writing_outputs(outputs) as (json_tmp, preset_tmp):
+        json_tmp.write_text(text)
+        preset_registry.write(result.to_preset(), preset_tmp, header=header)
     if json_out:
         sys.stdout.write(text)
         return
@@ -105,4 +114,19 @@ def calibrate(
         f"criterion {result.criterion:.4g} (misfit {result.fit.misfit:.4g}; at the "
         f"start {result.start.misfit:.4g}); wrote {out / 'calibration.json'} and "
         f"{preset_file} ({result.wall_time:.1f} s)"
+    )
+
+
+def _check_trial_budget(settings: dict[str, Any]) -> None:
+    """Refuse a calibration that plans more than :data:`selfright.errors.MAX_TRIALS` trials."""
+    from selfright.experiments import protocols
+
+    n_cells = len(settings.get("theta_wing", protocols.SYMMETRIC_THETA_WING)) * len(
+        settings.get("omega_wing", protocols.SYMMETRIC_OMEGA_WING)
+    )
+    budget, trials = settings["budget"], settings["trials_per_cell"]
+    check_trial_count(
+        f"--budget {budget} evaluations x {n_cells} cells x {trials} trials per cell",
+        budget * n_cells * trials,
+        f"use --budget <= {max(1, MAX_TRIALS // (n_cells * trials))}",
     )

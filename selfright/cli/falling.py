@@ -9,7 +9,7 @@ import typer
 
 from selfright.cli.options import JsonFlag, MorphologyOpt, PresetOpt, load_morphology
 from selfright.cli.output import echo_rows, emit_json
-from selfright.errors import check_choice, check_range
+from selfright.errors import check_choice, check_finite_result, check_range
 
 _Theta0Opt = Annotated[
     float,
@@ -48,7 +48,9 @@ _ThetaWingOpt = Annotated[
 ]
 _OmegaWingOpt = Annotated[
     float,
-    typer.Option("--omega-wing-deg-s", help="Commanded (average) opening speed (deg/s), > 0."),
+    typer.Option(
+        "--omega-wing-deg-s", help="Commanded (average) opening speed (deg/s), in (0, 5000]."
+    ),
 ]
 
 
@@ -62,7 +64,7 @@ def fall(
     t_fall_s: _TFallOpt = None,
     json_out: JsonFlag = False,
 ) -> None:
-    """Falling time of the reduced-order falling model, or its inverse (SPEC 4)."""
+    """Falling time of the reduced-order falling model, or its inverse."""
     from selfright.models import falling
 
     theta0 = math.radians(check_range("--theta0-deg", theta0_deg, 0.0, 90.0, unit="deg"))
@@ -96,6 +98,8 @@ def fall(
             "k_per_s2": model.k,
             "dt_s": dt if method == "euler" else None,
         }
+    for key in ("t_fall_s", "omega0_rad_s", "k_per_s2"):
+        check_finite_result(key, doc[key])
     if json_out:
         emit_json(doc)
     else:
@@ -124,7 +128,7 @@ def opening_power(
     omega_wing_deg_s: _OmegaWingOpt = 125.0,
     json_out: JsonFlag = False,
 ) -> None:
-    """Mechanical power a symmetric opening needs, from inertia and kinematics (SPEC 4)."""
+    """Mechanical power a symmetric opening needs, from inertia and kinematics."""
     from selfright.models import falling
 
     m = load_morphology(preset, morphology)
@@ -137,7 +141,7 @@ def opening_power(
         unit="deg",
     )
     omega = check_range(
-        "--omega-wing-deg-s", omega_wing_deg_s, 0.0, None, lo_open=True, unit="deg/s"
+        "--omega-wing-deg-s", omega_wing_deg_s, 0.0, 5000.0, lo_open=True, unit="deg/s"
     )
     p = falling.opening_power(m, math.radians(theta), math.radians(omega))
     doc = {
@@ -154,6 +158,8 @@ def opening_power(
         "mean_power_W": p.mean_power,
         "peak_power_W": p.peak_power,
     }
+    for key, value in doc.items():
+        check_finite_result(key, value)
     if json_out:
         emit_json(doc)
     else:

@@ -14,10 +14,13 @@ from selfright.cli.options import (
     MorphologyOpt,
     PresetOpt,
     check_plot_folder,
+    file_in,
+    file_stem,
     load_morphology,
+    writing_outputs,
 )
 from selfright.cli.output import echo_rows, emit_json
-from selfright.errors import InputError, check_range
+from selfright.errors import InputError, check_finite_result, check_range
 from selfright.geometry.morphology import Morphology
 
 if TYPE_CHECKING:
@@ -30,13 +33,18 @@ _BetaOpt = Annotated[
     ),
 ]
 _ACmOpt = Annotated[
-    float, typer.Option("--a-cm", help="Fore-aft semi-axis (cm), > 0 (the study's value).")
+    float,
+    typer.Option("--a-cm", help="Fore-aft semi-axis (cm), in [0.01, 1000] (the study's value)."),
 ]
 _BCmOpt = Annotated[
-    float, typer.Option("--b-cm", help="Lateral semi-axis (cm), > 0 (the study's value).")
+    float,
+    typer.Option("--b-cm", help="Lateral semi-axis (cm), in [0.01, 1000] (the study's value)."),
 ]
 _CCmOpt = Annotated[
-    float, typer.Option("--c-cm", help="Dorso-ventral semi-axis (cm), > 0 (the study's value).")
+    float,
+    typer.Option(
+        "--c-cm", help="Dorso-ventral semi-axis (cm), in [0.01, 1000] (the study's value)."
+    ),
 ]
 _ThetaLeftOpt = Annotated[
     float | None,
@@ -53,7 +61,9 @@ _ThetaRightOpt = Annotated[
 _EllipsoidOpt = Annotated[
     tuple[float, float, float] | None,
     typer.Option(
-        "--ellipsoid-cm", help="Use an ellipsoid with semi-axes A B C (cm) instead of a robot."
+        "--ellipsoid-cm",
+        help="Use an ellipsoid with semi-axes A B C (cm), each in [0.01, 1000], instead of a "
+        "robot.",
     ),
 ]
 _RollPerPitchOpt = Annotated[
@@ -64,12 +74,18 @@ _RollPerPitchOpt = Annotated[
     ),
 ]
 _ResolutionOpt = Annotated[
-    float, typer.Option("--resolution-deg", help="Pitch/roll grid step (deg), dividing 90.")
+    float,
+    typer.Option(
+        "--resolution-deg",
+        help="Pitch/roll grid step (deg), dividing 90, in (0, 30]; steps under 0.0708 "
+        "exceed the memory budget.",
+    ),
 ]
 _MinDepthOpt = Annotated[
     float,
     typer.Option(
-        "--min-depth-mm", help="Merge basins shallower than this (mm) into their neighbour."
+        "--min-depth-mm",
+        help="Merge basins shallower than this (mm), in [0, 1000], into their neighbour.",
     ),
 ]
 _PlotDirOpt = Annotated[
@@ -84,15 +100,16 @@ def heading(
     c_cm: _CCmOpt = 3.0,
     json_out: JsonFlag = False,
 ) -> None:
-    """Barrier dz(beta) of the ellipsoid heading model (SPEC 5a, Fig. 11b)."""
+    """Barrier dz(beta) of the ellipsoid heading model (docs/heading.md, Fig. 11b)."""
     from selfright.models import landscape as ls_model
 
     a, b, c = (
-        check_range(flag, v, 0.0, None, lo_open=True, unit="cm") / 100.0
-        for flag, v in (("--a-cm", a_cm), ("--b-cm", b_cm), ("--c-cm", c_cm))
+        _semi_axis_cm(flag, v) for flag, v in (("--a-cm", a_cm), ("--b-cm", b_cm), ("--c-cm", c_cm))
     )
     betas = [check_range("--beta-deg", x, 0.0, 360.0, unit="deg") for x in beta_deg]
     res = ls_model.heading_barrier(a, b, c, np.radians(betas))
+    for dz in (*res.dz, *res.dz_closed_form):
+        check_finite_result("dz_m", float(dz))
     rows = [
         {
             "beta_deg": bd,
@@ -126,14 +143,15 @@ def landscape(
     plot_dir: _PlotDirOpt = None,
     json_out: JsonFlag = False,
 ) -> None:
-    """Pitch-roll potential-energy landscape and its barrier to upright (SPEC 5b)."""
+    """Pitch-roll potential-energy landscape and its barrier to upright."""
     from selfright.models import landscape as ls_model
     from selfright.report import figures
 
     res_deg = check_range("--resolution-deg", resolution_deg, 0.0, 30.0, lo_open=True, unit="deg")
     if abs(90.0 / res_deg - round(90.0 / res_deg)) > 1e-6:
         raise InputError(f"--resolution-deg must divide 90 (e.g. 1, 2, 3, 5), got {res_deg:g}")
-    depth = check_range("--min-depth-mm", min_depth_mm, 0.0, None, unit="mm") / 1e3
+    ls_model.check_resolution(math.radians(res_deg), name="--resolution-deg")
+    depth = check_range("--min-depth-mm", min_depth_mm, 0.0, 1e3, unit="mm") / 1e3
     check_plot_folder(plot_dir)
     if ellipsoid_cm is not None:
         if any(
@@ -150,8 +168,13 @@ def landscape(
         shape, stem, source = _robot(m, theta_left_deg, theta_right_deg, roll_per_pitch)
     ls = ls_model.energy_landscape(shape, math.radians(res_deg), min_depth=depth)
     doc = {**source, **_landscape_doc(ls, res_deg, depth)}
+    for key in _FINITE_KEYS:
+        check_finite_result(key, doc[key])
     if plot_dir is not None:
-        doc["plot"] = str(figures.save(figures.landscape_map(ls), plot_dir / f"{stem}.png"))
+        target = file_in(plot_dir, f"{stem}.png")
+        with writing_outputs([("--plot-dir", target)]) as (tmp,):
+            figures.save(figures.landscape_map(ls), tmp)
+        doc["plot"] = str(target)
     if json_out:
         emit_json(doc)
     else:
@@ -165,12 +188,28 @@ def _ellipsoid(semi_axes_cm: tuple[float, float, float]) -> tuple[Shape, str, di
     """``--ellipsoid-cm``, checked: the shape, the plot's file stem and the JSON's source keys."""
     from selfright.models import landscape as ls_model
 
-    a, b, c = (
-        check_range("--ellipsoid-cm", v, 0.0, None, lo_open=True, unit="cm") / 100.0
-        for v in semi_axes_cm
-    )
+    a, b, c = (_semi_axis_cm("--ellipsoid-cm", v) for v in semi_axes_cm)
     stem = f"landscape_ellipsoid_{a * 100:g}_{b * 100:g}_{c * 100:g}cm"
     return ls_model.ellipsoid_shape(a, b, c), stem, {"ellipsoid_semi_axes_m": [a, b, c]}
+
+
+def _semi_axis_cm(flag: str, value: float) -> float:
+    """A semi-axis flag (cm), checked against the landscape's range: the semi-axis in m."""
+    from selfright.models.landscape import SEMI_AXIS_RANGE
+
+    lo, hi = (100.0 * x for x in SEMI_AXIS_RANGE)
+    return check_range(flag, value, lo, hi, unit="cm") / 100.0
+
+
+_FINITE_KEYS = (
+    "barrier_m",
+    "barrier_J",
+    "start_z_com_m",
+    "saddle_pitch_deg",
+    "heading_change_deg",
+)
+"""Results of ``landscape`` that are always finite (the escape and ray barriers may be
+infinite: no other basin, or a ray that never leaves the start's basin)."""
 
 
 def _robot(
@@ -188,7 +227,7 @@ def _robot(
     tl = check_range("--theta-left-deg", theta_left_deg or 0.0, 0.0, limit, unit="deg")
     tr = check_range("--theta-right-deg", theta_right_deg or 0.0, 0.0, limit, unit="deg")
     shape = ls_model.robot_shape(m, math.radians(tl), math.radians(tr))
-    stem = f"landscape_{m.name}_L{tl:g}_R{tr:g}_k{m.roll_per_pitch:g}"
+    stem = f"landscape_{file_stem(m.name)}_L{tl:g}_R{tr:g}_k{m.roll_per_pitch:g}"
     source = {
         "morphology": m.name,
         "theta_left_deg": tl,

@@ -1,14 +1,26 @@
-"""Options and checks that several commands share: the robot to use and the output paths."""
+"""Options and checks that several commands share: the robot to use and the output paths.
+
+Every output path follows one rule (README, "The command line"): it is checked before any
+work is done; missing folders on its way are made when it is written, and removed again if
+the write fails; an OS error is one line naming the flag; and file names made from a
+morphology's name are sanitised (:func:`file_stem`) so that they stay in the folder asked for.
+"""
 
 from __future__ import annotations
 
+import hashlib
+import os
 import re
+import tempfile
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Annotated
 
 import typer
 
 from selfright import presets as preset_registry
+from selfright.atomic import staged_files, temporary_path, written_folders
 from selfright.errors import InputError
 from selfright.geometry.morphology import Morphology
 
@@ -35,10 +47,21 @@ def load_preset(
     preset: str | None, morphology: Path | None, default: str | None = None
 ) -> preset_registry.Preset:
     """The preset named by ``--preset``, or the file ``--morphology`` (a morphology or preset
-    file; without a ``[variation]`` table it gets the assumed starting values, docs/presets.md)."""
+    file; without a ``[variation]`` table it gets the assumed starting values, docs/presets.md).
+
+    Parameters
+    ----------
+    preset : str or None
+        The value of ``--preset``: a name of :data:`selfright.presets.PRESETS`.
+    morphology : Path or None
+        The value of ``--morphology``: a TOML file. Giving both options is an error.
+    default : str, optional
+        The preset used when neither option is given; None: one of them is required.
+    """
     if preset is not None and morphology is not None:
         raise InputError("give either --preset or --morphology, not both")
     if morphology is not None:
+        input_file("--morphology", morphology)
         return preset_registry.read(morphology)
     name = preset if preset is not None else default
     if name is None:
@@ -51,34 +74,245 @@ def load_preset(
 def load_morphology(
     preset: str | None, morphology: Path | None, default: str | None = None
 ) -> Morphology:
-    """The morphology named by ``--preset`` or read from ``--morphology`` (SPEC 9)."""
+    """The morphology named by ``--preset`` or read from ``--morphology``.
+
+    Parameters
+    ----------
+    preset, morphology, default
+        As for :func:`load_preset`.
+    """
     return load_preset(preset, morphology, default).morphology
 
 
 def warn_mujoco_release(p: preset_registry.Preset) -> None:
-    """Say once on stderr if ``p`` was calibrated with another MuJoCo release than this one."""
+    """Say once on stderr if ``p`` was calibrated with another MuJoCo release than this one.
+
+    Parameters
+    ----------
+    p : Preset
+        Its recorded MuJoCo release is compared with the installed one.
+    """
     message = preset_registry.mujoco_mismatch(p)
     if message is not None:
         typer.echo(f"warning: {message}", err=True)
 
 
+MAX_WORKERS = 256
+"""The most threads that ``--workers`` may ask for (the batched rollout's limit)."""
+
+NAME_MAX = 255
+"""Bytes of one file or folder name that common file systems allow (ext4, XFS, APFS, NTFS)."""
+
+PATH_MAX = 4096
+"""Bytes of a whole path that Linux allows."""
+
+_STAGING_ROOM = 24
+"""Bytes of a file name that staging needs: the hidden ``.<stem>.tmp<suffix>`` name of
+:mod:`selfright.atomic`, staged once more by some writers, and ``<stem>.markers.json``."""
+
+STEM_MAX = 80
+"""Characters of a file stem made from a morphology's name (:func:`file_stem`)."""
+
+
 def output_file(flag: str, path: Path | None, suffix: str | None) -> Path | None:
-    """Check an output file flag before any work is done, so that bad paths fail early."""
+    """Check an output file flag before any work is done, so that bad paths fail early.
+
+    The rule of every output path (README, "The command line"): missing folders on the way
+    are made when the output is written, the nearest existing one must be a folder this
+    process can write into, and the target itself must not be a folder or a special file.
+
+    Parameters
+    ----------
+    flag : str
+        The option, as error messages name it (``"--video"``).
+    path : Path or None
+        The option's value; None (not given) is returned as it is.
+    suffix : str or None
+        The lower-case suffix the file must have (``".mp4"``); None: any.
+    """
     if path is None:
         return None
     if suffix is not None and path.suffix.lower() != suffix:
         raise InputError(f"{flag} must name a {suffix} file, got {str(path)!r}")
-    if not path.parent.is_dir():
-        raise InputError(f"{flag}: folder {str(path.parent)!r} does not exist")
+    _check_names(flag, path, NAME_MAX - _STAGING_ROOM)
+    if path.is_dir():
+        raise InputError(f"{flag} must name a file, got the folder {str(path)!r}")
+    if path.exists() and not path.is_file():
+        raise InputError(f"{flag} must name a regular file, got the special file {str(path)!r}")
+    _check_writable_folder(flag, path.parent)
+    return path
+
+
+def output_folder(flag: str, path: Path | None) -> Path | None:
+    """Check an output folder flag before any work is done (the rule of :func:`output_file`).
+
+    Parameters
+    ----------
+    flag : str
+        The option, as error messages name it (``"--plot-dir"``).
+    path : Path or None
+        The option's value: an existing folder this process can write into, or one to be made
+        (with any missing folders above it) when the output is written; None (not given) is
+        returned as it is.
+    """
+    if path is None:
+        return None
+    _check_names(flag, path, NAME_MAX)
+    if path.exists() and not path.is_dir():
+        raise InputError(f"{flag} must be a folder, but {str(path)!r} is an existing file")
+    _check_writable_folder(flag, path)
     return path
 
 
 def check_plot_folder(plot_dir: Path | None) -> None:
-    """``--plot-dir`` must not name an existing file (the folder is created when needed)."""
-    if plot_dir is not None and plot_dir.exists() and not plot_dir.is_dir():
-        raise InputError(f"--plot-dir must be a folder, got the file {str(plot_dir)!r}")
+    """``--plot-dir`` must be a folder that can be written, or be creatable (:func:`output_folder`).
+
+    Parameters
+    ----------
+    plot_dir : Path or None
+        The value of ``--plot-dir``; None: not given, nothing to check.
+    """
+    output_folder("--plot-dir", plot_dir)
+
+
+def input_file(flag: str, path: Path | None) -> Path | None:
+    """An input file flag must not name a folder (a missing file is reported by its reader).
+
+    Parameters
+    ----------
+    flag : str
+        The option, as error messages name it (``"--morphology"``).
+    path : Path or None
+        The option's value; returned as it is.
+    """
+    if path is not None:
+        _check_names(flag, path, NAME_MAX)
+        if path.is_dir():
+            raise InputError(f"{flag} must name a file, got the folder {str(path)!r}")
+    return path
+
+
+def _check_names(flag: str, path: Path, name_max: int) -> None:
+    """Every name in ``path`` fits the file system, the last one with ``name_max`` bytes."""
+    if len(os.fsencode(str(path.absolute()))) > PATH_MAX - _STAGING_ROOM:
+        raise InputError(f"{flag}: the path must be shorter than {PATH_MAX - _STAGING_ROOM} bytes")
+    *folders, last = path.parts or (".",)
+    for part in folders:
+        if len(os.fsencode(part)) > NAME_MAX:
+            raise InputError(
+                f"{flag}: a folder name must be at most {NAME_MAX} bytes, got "
+                f"{len(os.fsencode(part))} ({part[:20]}...)"
+            )
+    if len(os.fsencode(last)) > name_max:
+        raise InputError(
+            f"{flag}: the name must be at most {name_max} bytes, got "
+            f"{len(os.fsencode(last))} ({last[:20]}...)"
+        )
+
+
+def _check_writable_folder(flag: str, folder: Path) -> None:
+    """The nearest existing folder of ``folder`` (itself or above) is one this process can
+    write into: a probe file is made there and removed."""
+    existing = folder
+    while not existing.exists() and existing.parent != existing:
+        existing = existing.parent
+    if not existing.is_dir():
+        raise InputError(f"{flag}: {str(existing)!r} is a file, not a folder")
+    try:
+        fd, probe = tempfile.mkstemp(prefix=".selfright-probe-", dir=existing)
+    except OSError as exc:
+        raise InputError(
+            f"{flag}: cannot write into the folder {str(existing)!r}: {_reason(exc)}"
+        ) from None
+    os.close(fd)
+    os.unlink(probe)
+
+
+def _reason(exc: OSError) -> str:
+    return " ".join(str(exc.strerror or exc).split())
+
+
+@contextmanager
+def writing_outputs(outputs: Sequence[tuple[str, Path]]) -> Iterator[list[Path]]:
+    """Write the files of ``(flag, path)`` pairs whole, all or none (:mod:`selfright.atomic`).
+
+    Missing folders are made first, and removed again if the write fails. Yields one
+    temporary path per file, to be written in the block. An OS error (a full disk, a file
+    size limit) becomes a one-line :class:`InputError` naming the flag and the file.
+
+    Parameters
+    ----------
+    outputs : sequence of (str, Path)
+        Each output's option (``"--out-preset"``) and file, checked before (:func:`output_file`).
+    """
+    paths = [path for _, path in outputs]
+    try:
+        with written_folders([p.parent for p in paths]), staged_files(paths) as tmps:
+            yield tmps
+    except OSError as exc:
+        flag, path = _output_of(exc, outputs)
+        raise InputError(f"{flag}: could not write {str(path)!r}: {_reason(exc)}") from None
+
+
+def _output_of(exc: OSError, outputs: Sequence[tuple[str, Path]]) -> tuple[str, Path]:
+    """The ``(flag, path)`` pair whose file (or staging file) the OS error names."""
+    if exc.filename is not None:
+        name = Path(os.fsdecode(exc.filename))
+        for flag, path in outputs:
+            staging = temporary_path(path)
+            names = (path.name, staging.name, temporary_path(staging).name)
+            if name.parent == path.parent and name.name in names:
+                return flag, path
+    return outputs[0]
+
+
+@contextmanager
+def os_errors_of(flag: str, path: Path) -> Iterator[None]:
+    """Report an OS error while a library call writes the output of ``flag`` as one line.
+
+    Parameters
+    ----------
+    flag : str
+        The option whose output the block writes.
+    path : Path
+        The file (or folder) it writes, named in the message.
+    """
+    try:
+        yield
+    except OSError as exc:
+        raise InputError(f"{flag}: could not write {str(path)!r}: {_reason(exc)}") from None
 
 
 def file_stem(name: str) -> str:
-    """A morphology's name made safe for a file name."""
-    return re.sub(r"[^A-Za-z0-9._-]+", "_", name).strip("._") or "morphology"
+    """A morphology's name made safe for a file name: letters, digits, ``. _ -`` only.
+
+    Anything else (a path separator, ``..``, spaces, ``$``) becomes ``_``, so the name can
+    never leave the folder it is written into; a name longer than :data:`STEM_MAX` is cut
+    and ends with 8 hex digits of its hash, so different long names stay different.
+
+    Parameters
+    ----------
+    name : str
+        The morphology's name, any text.
+    """
+    stem = re.sub(r"[^A-Za-z0-9._-]+", "_", name).strip("._") or "morphology"
+    if len(stem) > STEM_MAX:
+        digest = hashlib.sha256(name.encode()).hexdigest()[:8]
+        stem = f"{stem[: STEM_MAX - 9].rstrip('._')}-{digest}"
+    return stem
+
+
+def file_in(folder: Path, name: str) -> Path:
+    """``folder / name`` for a file name made by the toolkit; a name that holds a folder
+    (``/``, ``..``) is refused, so no output lands outside ``folder``.
+
+    Parameters
+    ----------
+    folder : Path
+        The output folder.
+    name : str
+        A bare file name (no folder part).
+    """
+    if name in ("", ".", "..") or Path(name).name != name or "/" in name or os.sep in name:
+        raise InputError(f"output file name {name!r} must not contain a folder")
+    return folder / name

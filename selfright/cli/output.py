@@ -13,7 +13,14 @@ import typer
 
 
 def jsonable(obj: Any) -> Any:
-    """``obj`` with numpy values as Python ones, tuples as lists and non-finite floats as None."""
+    """``obj`` with numpy values as Python ones, tuples as lists and non-finite floats as None.
+
+    Parameters
+    ----------
+    obj : object
+        Nested dicts, lists, tuples, numpy arrays and scalars, and plain values; dict keys
+        become strings.
+    """
     if isinstance(obj, dict):
         return {str(k): jsonable(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
@@ -31,17 +38,35 @@ def jsonable(obj: Any) -> Any:
 
 
 def json_text(obj: Any) -> str:
-    """``obj`` as one indented JSON document with a final newline (non-finite numbers: null)."""
+    """``obj`` as one indented JSON document with a final newline (non-finite numbers: null).
+
+    Parameters
+    ----------
+    obj : object
+        Anything :func:`jsonable` takes.
+    """
     return json.dumps(jsonable(obj), indent=2, allow_nan=False) + "\n"
 
 
 def emit_json(obj: Any) -> None:
-    """Print ``obj`` as one JSON document (non-finite numbers become null)."""
+    """Print ``obj`` as one JSON document (non-finite numbers become null).
+
+    Parameters
+    ----------
+    obj : object
+        Anything :func:`jsonable` takes; written to stdout as :func:`json_text` gives it.
+    """
     sys.stdout.write(json_text(obj))
 
 
 def echo_rows(rows: Iterable[tuple[str, str]]) -> None:
-    """Print ``(key, text)`` pairs as lines ``key  text``, the keys padded to one width."""
+    """Print ``(key, text)`` pairs as lines ``key  text``, the keys padded to one width.
+
+    Parameters
+    ----------
+    rows : iterable of (str, str)
+        At least one pair.
+    """
     rows = list(rows)
     width = max(len(key) for key, _ in rows)
     for key, text in rows:

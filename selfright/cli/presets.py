@@ -9,8 +9,7 @@ from typing import Annotated
 import typer
 
 from selfright import presets as preset_registry
-from selfright.atomic import write_atomic
-from selfright.cli.options import JsonFlag
+from selfright.cli.options import JsonFlag, output_file, writing_outputs
 from selfright.cli.output import emit_json
 
 _ExportOpt = Annotated[
@@ -29,13 +28,15 @@ _OutputOpt = Annotated[
 def presets(
     json_out: JsonFlag = False, export: _ExportOpt = None, output: _OutputOpt = None
 ) -> None:
-    """List the presets with all their parameters and their provenance (SPEC 2)."""
+    """List the presets with all their parameters and their provenance."""
     if export is not None:
         text = preset_registry.preset_text(export)
         if output is None:
             sys.stdout.write(text)
-        else:
-            write_atomic(output, text)
+            return
+        output_file("-o", output, None)
+        with writing_outputs([("-o", output)]) as (tmp,):
+            tmp.write_text(text)
         return
     rows = {name: preset_registry.parameter_table(name) for name in preset_registry.PRESETS}
     if json_out:

@@ -7,20 +7,22 @@ from typing import Annotated
 
 import typer
 
-from selfright.cli.options import JsonFlag
+from selfright.cli.options import JsonFlag, os_errors_of, output_folder
 from selfright.cli.output import emit_json
 
 _QuickOpt = Annotated[bool, typer.Option("--quick", help="Reduced run for CI (about a minute).")]
-_OutOpt = Annotated[Path, typer.Option("--out", help="Output folder.")]
+_OutOpt = Annotated[Path, typer.Option("--out", help="Output folder (created if needed).")]
 
 
 def reproduce(
     quick: _QuickOpt = False, out: _OutOpt = Path("selfright-report"), json_out: JsonFlag = False
 ) -> None:
-    """Regenerate every figure and the report with its headline numbers (SPEC 9)."""
+    """Regenerate every figure and the report with its headline numbers."""
+    output_folder("--out", out)  # before the imports, which take seconds
     from selfright.report.reproduce import reproduce as run_reproduce
 
-    result = run_reproduce(out, quick=quick, progress=not json_out)
+    with os_errors_of("--out", out):
+        result = run_reproduce(out, quick=quick, progress=not json_out)
     if json_out:
         emit_json(result)
     else:

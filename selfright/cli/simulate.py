@@ -8,7 +8,6 @@ from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
-from selfright.atomic import write_atomic
 from selfright.cli.options import (
     JsonFlag,
     MorphologyOpt,
@@ -18,9 +17,10 @@ from selfright.cli.options import (
     load_preset,
     output_file,
     warn_mujoco_release,
+    writing_outputs,
 )
 from selfright.cli.output import echo_rows, emit_json
-from selfright.errors import InputError, check_positive_int, check_range
+from selfright.errors import InputError, check_finite_result, check_positive_int, check_range
 from selfright.geometry.morphology import Morphology
 
 if TYPE_CHECKING:
@@ -84,7 +84,7 @@ def simulate(
     marker_noise_mm: _MarkerNoiseOpt = 0.0,
     json_out: JsonFlag = False,
 ) -> None:
-    """Simulate one self-righting trial in MuJoCo (SPEC 6); print its metrics (SPEC 7).
+    """Simulate one self-righting trial in MuJoCo; print its metrics.
 
     With ``--video`` or ``--png`` the output gains ``gl_backend``, the OpenGL backend used
     (null if none works). Where none works, the metrics and ``--markers-csv`` are still
@@ -103,10 +103,16 @@ def simulate(
     video = output_file("--video", video, ".mp4")
     png = output_file("--png", png, ".png")
     markers_csv = output_file("--markers-csv", markers_csv, ".csv")
+    if markers_csv is not None:
+        from selfright.sim.markers import marker_definition_path
+
+        output_file("--markers-csv", marker_definition_path(markers_csv), None)
     variation = Variation.none() if no_variation else chosen.variation
     spec = TrialSpec(*thetas, *omegas, seed, variation, duration_s)
     warn_mujoco_release(chosen)
     result = run_trials(m, [spec])[0]
+    for key, value in result.metrics.to_json().items():
+        check_finite_result(key, value)
 
     # The markers are written first and the rendering last, so that a machine without a
     # working OpenGL backend still gets the metrics and the markers (then exit code 2).
@@ -133,13 +139,15 @@ def simulate(
 def export_mjcf(
     output: _MjcfOutputOpt, preset: PresetOpt = None, morphology: MorphologyOpt = None
 ) -> None:
-    """Write the MuJoCo model of a morphology as one MJCF file, meshes inline (SPEC 6)."""
+    """Write the MuJoCo model of a morphology as one MJCF file, meshes inline."""
     from selfright.sim.model import to_mjcf
 
     m = load_morphology(preset, morphology)
     path = output_file("-o", output, ".xml")
     assert path is not None
-    write_atomic(path, to_mjcf(m))
+    text = to_mjcf(m)
+    with writing_outputs([("-o", path)]) as (tmp,):
+        tmp.write_text(text)
     typer.echo(f"wrote {path}")
 
 
@@ -183,23 +191,16 @@ def _omega_flag(omega_wing_deg_s: float) -> float:
     )
 
 
-def _staged(path: Path) -> Path:
-    return path.with_name(f".{path.stem}.staged{path.suffix}")
-
-
 def _write_markers(vt: VirtualTracking, markers_csv: Path) -> None:
     """Write a virtual tracking's CSV and its marker definition beside it, both or neither."""
     from selfright.sim.markers import marker_definition_path, write_virtual_tracking
 
-    final_def = marker_definition_path(markers_csv)
-    staged = [(_staged(markers_csv), markers_csv), (_staged(final_def), final_def)]
-    try:
-        write_virtual_tracking(vt, staged[0][0], staged[1][0])
-        for tmp, final in staged:
-            tmp.replace(final)
-    finally:
-        for tmp, _ in staged:
-            tmp.unlink(missing_ok=True)
+    outputs = [
+        ("--markers-csv", markers_csv),
+        ("--markers-csv", marker_definition_path(markers_csv)),
+    ]
+    with writing_outputs(outputs) as (csv_tmp, definition_tmp):
+        write_virtual_tracking(vt, csv_tmp, definition_tmp)
 
 
 def _write_renders(
@@ -215,22 +216,17 @@ def _write_renders(
     """
     from selfright.sim import render
 
-    staged: list[tuple[Path, Path]] = []
+    outputs = [(flag, p) for flag, p in (("--video", video), ("--png", png)) if p is not None]
     try:
-        if video is not None:
-            staged.append((render.write_video(_staged(video), m, result), video))
-        if png is not None:
-            frame = render.render_frames(m, result, [float(result.series.t[-1])])[0]
-            staged.append((render.write_png(_staged(png), frame), png))
-        for tmp, final in staged:
-            tmp.replace(final)
-        staged = []
+        with writing_outputs(outputs) as tmps:
+            if video is not None:
+                render.write_video(tmps[0], m, result)
+            if png is not None:
+                frame = render.render_frames(m, result, [float(result.series.t[-1])])[0]
+                render.write_png(tmps[-1], frame)
         return render.gl_backend(), None
     except render.RenderError as exc:
         return None, str(exc)
-    finally:
-        for tmp, _ in staged:
-            tmp.unlink(missing_ok=True)
 
 
 def _print_trial(

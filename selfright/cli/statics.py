@@ -15,11 +15,13 @@ from selfright.cli.options import (
     MorphologyOpt,
     PresetOpt,
     check_plot_folder,
+    file_in,
     file_stem,
     load_morphology,
+    writing_outputs,
 )
 from selfright.cli.output import emit_json
-from selfright.errors import InputError, check_positive_int, check_range
+from selfright.errors import InputError, check_finite_result, check_positive_int, check_range
 from selfright.geometry.morphology import Morphology
 from selfright.geometry.shape import N_ARC
 
@@ -80,11 +82,12 @@ def statics(
     plot_dir: _StaticsPlotDirOpt = None,
     json_out: JsonFlag = False,
 ) -> None:
-    """Planar quasi-static analysis: theta_req, dz_min and dz_shell (SPEC 3)."""
+    """Planar quasi-static analysis: theta_req, dz_min and dz_shell."""
     from selfright.models import planar
 
     m = load_morphology(preset, morphology)
     n, step, limit = _grid_flags(n_arc, step_deg, dz_limit_deg)
+    planar.check_size(n, step, name="--step-deg")
     check_plot_folder(plot_dir)
     changes: dict[str, float] = {}
     if eps is not None:
@@ -93,6 +96,8 @@ def statics(
         changes["mu"] = check_range("--mu", mu, 0.0, 1.0, hi_open=True)
     m = m.replace(**changes) if changes else m
     res = planar.analyse(m, n_arc=n, step=step, dz_limit=limit)
+    for key in ("dz_min", "dz_shell", "dz_min_over_L", "dz_shell_over_L"):
+        check_finite_result(key, getattr(res, key))
     doc = {
         "preset": m.name,
         "eps": m.eps,
@@ -131,7 +136,7 @@ def statics_sweep(
     plot_dir: _SweepPlotDirOpt = None,
     json_out: JsonFlag = False,
 ) -> None:
-    """theta_req, dz_min and dz_shell over eps and mu (SPEC 3.7, Fig. 9).
+    """theta_req, dz_min and dz_shell over eps and mu (docs/planar.md, Fig. 9).
 
     Varies eps and mu of study-planar-robot (or of --preset/--morphology), m_total fixed.
     """
@@ -147,6 +152,7 @@ def statics_sweep(
     eps_values = planar.eps_grid(lo, hi, step)
     mu_values = _mu_list(mu)
     n, wing_step, limit = _grid_flags(n_arc, step_deg, dz_limit_deg)
+    planar.check_size(n, wing_step, n_cells=len(eps_values) * len(mu_values), name="--step-deg")
     check_plot_folder(plot_dir)
     sweep = planar.sweep_eps_mu(
         m, eps_values, mu_values, n_arc=n, step=wing_step, dz_limit=limit, progress=not json_out
@@ -161,14 +167,16 @@ def statics_sweep(
         }
         for r in sweep.rows()
     ]
+    for row in rows:
+        check_finite_result("dz_min_m", row["dz_min_m"])
+        check_finite_result("dz_shell_m", row["dz_shell_m"])
     if plot_dir is not None:
         marks = {m.name: m}
         if m.name == "study-planar-robot":  # the cockroach is the same normalised shape
             marks["cockroach"] = preset_registry.get("cockroach")
-        figures.save(
-            figures.morphology_sweep(sweep, marks),
-            plot_dir / f"{file_stem(m.name)}_fig9_sweep.png",
-        )
+        target = file_in(plot_dir, f"{file_stem(m.name)}_fig9_sweep.png")
+        with writing_outputs([("--plot-dir", target)]) as (tmp,):
+            figures.save(figures.morphology_sweep(sweep, marks), tmp)
     if json_out:
         emit_json(rows)
         return
@@ -221,5 +229,7 @@ def _statics_plots(m: Morphology, res: PlanarResult, n_arc: int, plot_dir: Path)
         f"{stem}_stable_states.png": figures.stable_state_map(res),
         f"{stem}_com_heights.png": figures.com_height_curves(res),
     }
-    for fname, fig in figs.items():
-        figures.save(fig, plot_dir / fname)
+    outputs = [("--plot-dir", file_in(plot_dir, name)) for name in figs]
+    with writing_outputs(outputs) as tmps:
+        for tmp, fig in zip(tmps, figs.values(), strict=True):
+            figures.save(fig, tmp)

@@ -4,17 +4,21 @@ from __future__ import annotations
 
 import math
 import os
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
 from selfright.cli.options import (
+    MAX_WORKERS,
     JsonFlag,
     MorphologyOpt,
     NoVariationOpt,
     PresetOpt,
     load_preset,
+    output_folder,
     warn_mujoco_release,
 )
 from selfright.cli.output import emit_json
@@ -30,12 +34,14 @@ _OutOpt = Annotated[
 ]
 _TrialsOpt = Annotated[
     int | None,
-    typer.Option("--trials", help="Trials per cell (default: the protocol's, SPEC 8)."),
+    typer.Option("--trials", help="Trials per cell (default: the protocol's, docs/protocols.md)."),
 ]
 _SeedOpt = Annotated[int, typer.Option("--seed", help="Root seed of the trials' seeds.")]
 _WorkersOpt = Annotated[
     int | None,
-    typer.Option("--workers", help="Threads of the local runner (default: the CPU count)."),
+    typer.Option(
+        "--workers", help="Threads of the local runner, in [1, 256] (default: the CPU count)."
+    ),
 ]
 _SchedulerOpt = Annotated[
     str | None,
@@ -55,7 +61,10 @@ _ThetaDegOpt = Annotated[
 ]
 _OmegaDegSOpt = Annotated[
     str | None,
-    typer.Option("--omega-deg-s", help="Opening speeds (deg/s, comma-separated), symmetric only."),
+    typer.Option(
+        "--omega-deg-s",
+        help="Opening speeds (deg/s, comma-separated), each in (0, 5000], symmetric only.",
+    ),
 ]
 _HoldSOpt = Annotated[
     float | None,
@@ -81,11 +90,12 @@ def sweep(
     no_variation: NoVariationOpt = False,
     json_out: JsonFlag = False,
 ) -> None:
-    """Run or resume an experiment sweep into a results folder (SPEC 8)."""
+    """Run or resume an experiment sweep into a results folder."""
     from selfright.experiments import protocols as experiments
     from selfright.experiments import runners
 
     check_choice("experiment", experiment, experiments.EXPERIMENTS)
+    output_folder("--out", out)
     chosen = load_preset(preset, morphology, default=experiments.DEFAULT_PRESET[experiment])
     options = _protocol_options(
         experiment, chosen, trials, seed, hold_s, theta_deg, omega_deg_s, no_variation
@@ -93,19 +103,46 @@ def sweep(
     config = experiments.get(experiment, chosen.morphology, **options)
     runner = _runner(scheduler, dask_local, workers)
     warn_mujoco_release(chosen)
-    try:
-        result = runners.run_sweep(config, out, runner=runner, progress=not json_out)
-    except KeyboardInterrupt:
-        typer.echo(
-            f"interrupted; finished trials are kept in {out}: run the same command again to resume",
-            err=True,
-        )
-        raise typer.Exit(130) from None
+    with _repairs_as_warning_lines():
+        try:
+            result = runners.run_sweep(config, out, runner=runner, progress=not json_out)
+        except KeyboardInterrupt:
+            typer.echo(
+                f"interrupted; finished trials are kept in {out}: "
+                "run the same command again to resume",
+                err=True,
+            )
+            raise typer.Exit(130) from None
+        except runners.WorkerLostError as exc:
+            typer.echo(f"error: {exc} in {out}; run the same command again to resume", err=True)
+            raise typer.Exit(1) from None
     _print_result(result, out, json_out)
 
 
+@contextmanager
+def _repairs_as_warning_lines() -> Iterator[None]:
+    """Show each repair of the results store (a damaged or foreign file moved aside) as one
+    ``warning:`` line on stderr, as it happens."""
+    import warnings
+
+    from selfright.experiments.store import StoreRepairWarning
+
+    with warnings.catch_warnings():
+        shown = warnings.showwarning
+
+        def show(message: Warning | str, category: type[Warning], *args: Any, **kw: Any) -> None:
+            if issubclass(category, StoreRepairWarning):
+                typer.echo(f"warning: {message}", err=True)
+            else:
+                shown(message, category, *args, **kw)
+
+        warnings.simplefilter("always", StoreRepairWarning)
+        warnings.showwarning = show
+        yield
+
+
 def _grid_flag(flag: str, text: str, hi: float | None, unit: str) -> tuple[float, ...]:
-    """A comma-separated grid flag in degrees, checked, as a tuple of radians (SPEC 9)."""
+    """A comma-separated grid flag in degrees, checked, as a tuple of radians."""
     from selfright.experiments.protocols import DEG, check_grid
 
     try:
@@ -146,7 +183,9 @@ def _protocol_options(
     if experiment == "symmetric":
         options["theta_wing"] = thetas
         options["omega_wing"] = (
-            None if omega_deg_s is None else _grid_flag("--omega-deg-s", omega_deg_s, None, "deg/s")
+            None
+            if omega_deg_s is None
+            else _grid_flag("--omega-deg-s", omega_deg_s, 5000.0, "deg/s")
         )
     else:
         if omega_deg_s is not None:
@@ -171,11 +210,11 @@ def _runner(scheduler: str | None, dask_local: int | None, workers: int | None) 
             "worker, so do not give it with --scheduler or --dask-local"
         )
     if dask_local is not None:
-        check_positive_int("--dask-local", dask_local, lo=1)
+        check_positive_int("--dask-local", dask_local, lo=1, hi=MAX_WORKERS)
     if dask:
         return runners.DaskRunner(scheduler=scheduler, local_workers=dask_local)
-    n = (os.cpu_count() or 1) if workers is None else workers
-    return runners.LocalRunner(workers=check_positive_int("--workers", n, lo=1))
+    n = min(os.cpu_count() or 1, MAX_WORKERS) if workers is None else workers
+    return runners.LocalRunner(workers=check_positive_int("--workers", n, lo=1, hi=MAX_WORKERS))
 
 
 def _print_result(result: SweepResult, out: Path, json_out: bool) -> None:

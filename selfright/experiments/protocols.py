@@ -1,4 +1,4 @@
-"""The study's experiment protocols as named, seeded grids of trials (SPEC 8).
+"""The study's experiment protocols as named, seeded grids of trials (docs/protocols.md).
 
 An experiment is a frozen configuration (:class:`SymmetricConfig`, :class:`AsymmetricConfig`)
 built by a named constructor of the registry :data:`EXPERIMENTS`. It expands into cells (one
@@ -15,7 +15,7 @@ batch it runs in, the order of the grid, the number of workers, nor on Python's 
 ``hash``. Seeds lie in [0, 2**63) so that they fit a signed 64-bit Parquet column.
 
 Duration. A trial simulates its opening (theta / omega of the slower wing) plus ``hold``
-seconds at most (:data:`HOLD`); it stops earlier once at rest (SPEC 6).
+seconds at most (:data:`HOLD`); it stops earlier once at rest (docs/simulation.md).
 
 Fingerprint. :func:`config_document` lists everything a result depends on (experiment,
 morphology, grid, trials, root seed, variation, hold time, MuJoCo release, model hash, and the
@@ -39,7 +39,13 @@ from typing import ClassVar
 import mujoco
 
 from selfright import presets
-from selfright.errors import InputError, check_choice, check_positive_int
+from selfright.errors import (
+    MAX_TRIALS,
+    InputError,
+    check_choice,
+    check_positive_int,
+    check_trial_count,
+)
 from selfright.geometry.morphology import Morphology, to_toml_dict
 from selfright.models.opening import actuation_time, asymmetric_speeds
 from selfright.sim.model import model_hash
@@ -48,20 +54,20 @@ from selfright.trials.spec import TrialSpec, Variation
 DEG = math.pi / 180.0
 
 SYMMETRIC_THETA_WING = tuple(d * DEG for d in range(40, 71, 5))
-"""Symmetric protocol's openings theta_wing (rad): 40, 45, ..., 70 deg (SPEC 8)."""
+"""Symmetric protocol's openings theta_wing (rad): 40, 45, ..., 70 deg (docs/protocols.md)."""
 SYMMETRIC_OMEGA_WING = tuple(d * DEG for d in (25, 50, 75, 100, 125))
-"""Symmetric protocol's opening speeds omega_wing (rad/s): 25, 50, ..., 125 deg/s (SPEC 8)."""
+"""Symmetric protocol's opening speeds omega_wing (rad/s): 25, 50, ..., 125 deg/s (docs/protocols.md)."""
 SYMMETRIC_TRIALS = {"robot-83g": 3, "robot-100g": 1}
-"""Trials per cell of the study's symmetric sweeps; any other morphology gets 3 (SPEC 8)."""
+"""Trials per cell of the study's symmetric sweeps; any other morphology gets 3 (docs/protocols.md)."""
 ASYMMETRIC_THETA = tuple(d * DEG for d in range(25, 71, 5))
-"""Asymmetric protocol's openings theta_L and theta_R (rad): 25, 30, ..., 70 deg (SPEC 8)."""
+"""Asymmetric protocol's openings theta_L and theta_R (rad): 25, 30, ..., 70 deg (docs/protocols.md)."""
 ASYMMETRIC_TRIALS = 10
-"""Trials per cell of the asymmetric protocol (SPEC 8)."""
+"""Trials per cell of the asymmetric protocol (docs/protocols.md)."""
 DEFAULT_PRESET = {"symmetric": "robot-83g", "asymmetric": "robot-100g"}
-"""The study's morphology for each protocol (SPEC 8)."""
+"""The study's morphology for each protocol (docs/protocols.md)."""
 HOLD = 1.5
 """Simulated time after the nominal end of the opening, at most (s). A trial stops earlier
-once at rest (SPEC 6); 1.5 s covers the fall and the rocking after impact (assumed)."""
+once at rest (docs/simulation.md); 1.5 s covers the fall and the rocking after impact (assumed)."""
 
 
 RESULT_MODULES = (
@@ -95,11 +101,20 @@ def _default_variation(morphology: Morphology) -> Variation:
 
 @dataclass(frozen=True)
 class Cell:
-    """One cell of an experiment grid: the opening command of both wings (SPEC 6, 8).
+    """One cell of an experiment grid: the opening command of both wings (docs/simulation.md, docs/protocols.md).
 
-    ``keys`` are the cell's grid coordinates in SI, ``(("theta_wing", rad), ("omega_wing",
-    rad/s))`` for the symmetric protocol and ``(("theta_left", rad), ("theta_right", rad))`` for
-    the asymmetric one.
+    Attributes
+    ----------
+    index : int
+        Position in the experiment's cell order, from 0.
+    theta_left, theta_right : float
+        Final opening of the left and right wing (rad).
+    omega_left, omega_right : float
+        Mean opening speed of the left and right wing (rad/s).
+    keys : tuple of (str, float)
+        The cell's grid coordinates in SI: ``(("theta_wing", rad), ("omega_wing", rad/s))``
+        for the symmetric protocol, ``(("theta_left", rad), ("theta_right", rad))`` for the
+        asymmetric one.
     """
 
     index: int  # -, position in the experiment's cell order
@@ -112,7 +127,21 @@ class Cell:
 
 @dataclass(frozen=True)
 class PlannedTrial:
-    """One trial of an experiment: its cell, index within the cell, key, seed and spec."""
+    """One trial of an experiment: its cell, index within the cell, key, seed and spec.
+
+    Attributes
+    ----------
+    cell : Cell
+    trial : int
+        Index within the cell, from 0.
+    key : str
+        Canonical trial key (:func:`trial_key`).
+    seed : int
+        The trial's seed (:func:`trial_seed`), in [0, 2**63).
+    spec : TrialSpec
+        What the simulation runs: the cell's command, the seed, the variation and the duration
+        (opening plus ``hold``).
+    """
 
     cell: Cell
     trial: int  # -, index within the cell, 0-based
@@ -122,7 +151,7 @@ class PlannedTrial:
 
 
 class ExperimentConfig:
-    """Behaviour shared by the experiment configurations (SPEC 8)."""
+    """Behaviour shared by the experiment configurations (docs/protocols.md)."""
 
     experiment: ClassVar[str]
     grid_keys: ClassVar[tuple[str, str]]
@@ -189,12 +218,39 @@ class ExperimentConfig:
         ):
             raise InputError(f"hold must be a number in (0, 60] s, got {self.hold!r}")
 
+    def _check_trial_budget(self) -> None:
+        """Refuse a plan of more than :data:`selfright.errors.MAX_TRIALS` trials, before the
+        cells and trials are built (docs/inputs.md)."""
+        n_cells = math.prod(len(getattr(self, k)) for k in self.grid_keys)
+        check_trial_count(
+            f"{n_cells} cells x {self.trials_per_cell} trials per cell",
+            n_cells * self.trials_per_cell,
+            f"use at most {max(1, MAX_TRIALS // n_cells)} trials per cell or a smaller grid",
+        )
+
 
 @dataclass(frozen=True)
 class SymmetricConfig(ExperimentConfig):
-    """The symmetric protocol (SPEC 8): both wings open to theta_wing at omega_wing.
+    """The symmetric protocol (docs/protocols.md): both wings open to theta_wing at omega_wing.
 
     Cells run over ``theta_wing`` (outer) x ``omega_wing`` (inner).
+
+    Attributes
+    ----------
+    morphology : Morphology
+    theta_wing : tuple of float
+        Openings of both wings (rad), distinct, in (0, ``morphology.theta_wing_max``].
+    omega_wing : tuple of float
+        Mean opening speeds (rad/s), distinct, > 0.
+    trials_per_cell : int
+        Trials in each cell, >= 1.
+    root_seed : int
+        Root of every trial's seed (:func:`trial_seed`), >= 0.
+    variation : Variation, optional
+        Trial-to-trial variation; None (default): the preset's own
+        (:func:`selfright.presets.default_variation`).
+    hold : float
+        Simulated time after the opening ends, at most (s), in (0, 60].
     """
 
     experiment: ClassVar[str] = "symmetric"
@@ -218,6 +274,7 @@ class SymmetricConfig(ExperimentConfig):
         object.__setattr__(
             self, "omega_wing", check_grid("omega_wing", self.omega_wing, 0.0, None, "rad/s")
         )
+        self._check_trial_budget()
 
     def cells(self) -> tuple[Cell, ...]:
         """The cells, theta_wing outer and omega_wing inner."""
@@ -239,11 +296,27 @@ class SymmetricConfig(ExperimentConfig):
 
 @dataclass(frozen=True)
 class AsymmetricConfig(ExperimentConfig):
-    """The asymmetric protocol (SPEC 6, 8): the wings open to theta_L and theta_R.
+    """The asymmetric protocol (docs/simulation.md, docs/protocols.md): the wings open to theta_L and theta_R.
 
     Both wings start and stop together and the larger opening moves at 125 deg/s, as
-    :func:`selfright.sim.command.asymmetric_speeds` computes. Cells run over ``theta_left``
+    :func:`selfright.models.opening.asymmetric_speeds` computes. Cells run over ``theta_left``
     (outer) x ``theta_right`` (inner).
+
+    Attributes
+    ----------
+    morphology : Morphology
+    theta_left, theta_right : tuple of float
+        Openings of the left and right wing (rad), distinct, in
+        (0, ``morphology.theta_wing_max``].
+    trials_per_cell : int
+        Trials in each cell, >= 1.
+    root_seed : int
+        Root of every trial's seed (:func:`trial_seed`), >= 0.
+    variation : Variation, optional
+        Trial-to-trial variation; None (default): the preset's own
+        (:func:`selfright.presets.default_variation`).
+    hold : float
+        Simulated time after the opening ends, at most (s), in (0, 60].
     """
 
     experiment: ClassVar[str] = "asymmetric"
@@ -265,6 +338,7 @@ class AsymmetricConfig(ExperimentConfig):
                 name,
                 check_grid(name, getattr(self, name), 0.0, self.morphology.theta_wing_max, "rad"),
             )
+        self._check_trial_budget()
 
     def cells(self) -> tuple[Cell, ...]:
         """The cells, theta_left outer and theta_right inner."""
@@ -288,10 +362,23 @@ class AsymmetricConfig(ExperimentConfig):
 def check_grid(
     name: str, values: object, lo: float, hi: float | None, unit: str
 ) -> tuple[float, ...]:
-    """Return a grid axis as a tuple of floats after checking it (SPEC 9).
+    """Return a grid axis as a tuple of floats after checking it (docs/inputs.md).
 
     The axis must be a non-empty sequence of distinct finite numbers in ``(lo, hi]``;
     anything else (an empty or malformed grid) raises :class:`InputError` naming ``name``.
+
+    Parameters
+    ----------
+    name : str
+        The axis, as error messages name it (``"theta_wing"``).
+    values : object
+        The axis given (rad or rad/s).
+    lo : float
+        Exclusive lower bound.
+    hi : float or None
+        Inclusive upper bound (with a relative slack of 1e-12); None: no upper bound.
+    unit : str
+        Unit of the values, for error messages (``"rad"``).
     """
     if isinstance(values, (str, bytes)) or not isinstance(values, Sequence):
         raise InputError(f"{name} grid must be a sequence of numbers in {unit}")
@@ -314,8 +401,14 @@ def check_grid(
 
 
 def grid_deg(x: float) -> float:
-    """A grid coordinate (rad or rad/s) in degrees (or deg/s), rounded to 1e-9 so that the
-    conversion does not show in tables (125 deg/s, not 125.00000000000001)."""
+    """A grid coordinate in degrees (or deg/s), rounded to 1e-9 so that the conversion does
+    not show in tables (125 deg/s, not 125.00000000000001).
+
+    Parameters
+    ----------
+    x : float
+        The coordinate (rad or rad/s).
+    """
     return round(x / DEG, 9)
 
 
@@ -329,23 +422,47 @@ def trial_key(experiment: str, preset: str, keys: Sequence[tuple[str, float]], t
 
     Grid coordinates (rad, rad/s) appear in degrees with six decimals, so a value that went
     through a degree-radian round trip keeps its key.
+
+    Parameters
+    ----------
+    experiment : str
+        The protocol (``"symmetric"``, ``"asymmetric"``).
+    preset : str
+        Name of the morphology.
+    keys : sequence of (str, float)
+        The cell's grid coordinates (:attr:`Cell.keys`), rad or rad/s.
+    trial : int
+        Index within the cell.
     """
     parts = [experiment, preset, *(f"{k}={_key_value(v)}" for k, v in keys), f"trial={trial}"]
     return "/".join(parts)
 
 
 def trial_seed(key: str, root_seed: int) -> int:
-    """The seed of the trial with ``key`` under ``root_seed`` (module docstring), in [0, 2**63)."""
+    """The seed of the trial with ``key`` under ``root_seed`` (module docstring), in [0, 2**63).
+
+    Parameters
+    ----------
+    key : str
+        The trial's key (:func:`trial_key`).
+    root_seed : int
+        The experiment's root seed, >= 0.
+    """
     check_positive_int("root_seed", root_seed, lo=0)
     digest = hashlib.sha256(f"{key}|root_seed={int(root_seed)}".encode()).digest()
     return int.from_bytes(digest[:8], "little") >> 1
 
 
 def config_document(config: ExperimentConfig) -> dict[str, object]:
-    """Everything a sweep's results depend on, as a JSON-ready dict (SPEC 8).
+    """Everything a sweep's results depend on, as a JSON-ready dict (docs/protocols.md).
 
     Lengths, masses and angles of the morphology appear with their units in the key names, the
     grid in degrees, the variation as its fields.
+
+    Parameters
+    ----------
+    config : ExperimentConfig
+        A :class:`SymmetricConfig` or :class:`AsymmetricConfig`.
     """
     return {
         "experiment": config.experiment,
@@ -392,7 +509,13 @@ def _plain(obj: object) -> object:
 
 
 def fingerprint(document: dict[str, object]) -> str:
-    """SHA-256 of a configuration document in canonical JSON (sorted keys, repr floats)."""
+    """SHA-256 (hex) of a configuration document in canonical JSON (sorted keys, repr floats).
+
+    Parameters
+    ----------
+    document : dict
+        A document of :func:`config_document`; it must hold finite numbers only.
+    """
     text = json.dumps(document, sort_keys=True, separators=(",", ":"), allow_nan=False)
     return hashlib.sha256(text.encode()).hexdigest()
 
@@ -407,11 +530,24 @@ def symmetric(
     variation: Variation | None = None,
     hold: float = HOLD,
 ) -> SymmetricConfig:
-    """The symmetric protocol for ``morphology`` (SPEC 8).
+    """The symmetric protocol for ``morphology`` (docs/protocols.md).
 
-    Defaults: the study's grid, 3 trials per cell (1 for ``robot-100g``), root seed 0, the
-    variation of the preset the morphology is named after
-    (:func:`selfright.presets.default_variation`), :data:`HOLD`. Grids are in rad and rad/s.
+    Parameters
+    ----------
+    morphology : Morphology
+    trials_per_cell : int, optional
+        Trials in each cell, >= 1. Default: 3 (1 for ``robot-100g``, :data:`SYMMETRIC_TRIALS`).
+    root_seed : int
+        Root of every trial's seed, >= 0.
+    theta_wing : sequence of float, optional
+        Openings (rad). Default: :data:`SYMMETRIC_THETA_WING`.
+    omega_wing : sequence of float, optional
+        Mean opening speeds (rad/s). Default: :data:`SYMMETRIC_OMEGA_WING`.
+    variation : Variation, optional
+        Default: that of the preset the morphology is named after
+        (:func:`selfright.presets.default_variation`).
+    hold : float
+        Simulated time after the opening ends, at most (s), in (0, 60].
     """
     trials = (
         SYMMETRIC_TRIALS.get(morphology.name, 3) if trials_per_cell is None else trials_per_cell
@@ -437,11 +573,22 @@ def asymmetric(
     variation: Variation | None = None,
     hold: float = HOLD,
 ) -> AsymmetricConfig:
-    """The asymmetric protocol for ``morphology`` (SPEC 8); the study used ``robot-100g``.
+    """The asymmetric protocol for ``morphology`` (docs/protocols.md); the study used ``robot-100g``.
 
-    Defaults: theta_L, theta_R in 25..70 deg, 10 trials per cell, root seed 0, the simulation's
-    variation of the preset the morphology is named after
-    (:func:`selfright.presets.default_variation`), :data:`HOLD`. Grids are in rad.
+    Parameters
+    ----------
+    morphology : Morphology
+    trials_per_cell : int, optional
+        Trials in each cell, >= 1. Default: :data:`ASYMMETRIC_TRIALS`.
+    root_seed : int
+        Root of every trial's seed, >= 0.
+    theta_left, theta_right : sequence of float, optional
+        Openings of the left and right wing (rad). Default: :data:`ASYMMETRIC_THETA`.
+    variation : Variation, optional
+        Default: that of the preset the morphology is named after
+        (:func:`selfright.presets.default_variation`).
+    hold : float
+        Simulated time after the opening ends, at most (s), in (0, 60].
     """
     return AsymmetricConfig(
         morphology=morphology,
@@ -462,6 +609,16 @@ EXPERIMENTS: dict[str, Callable[..., ExperimentConfig]] = {
 
 
 def get(name: str, morphology: Morphology, **options: object) -> ExperimentConfig:
-    """The experiment called ``name`` for ``morphology``; unknown names raise InputError."""
+    """The experiment called ``name`` for ``morphology``; unknown names raise InputError.
+
+    Parameters
+    ----------
+    name : str
+        A key of :data:`EXPERIMENTS`.
+    morphology : Morphology
+    **options
+        Keyword arguments of the protocol's constructor (:func:`symmetric`,
+        :func:`asymmetric`).
+    """
     check_choice("experiment", name, EXPERIMENTS)
     return EXPERIMENTS[name](morphology, **options)

@@ -1,32 +1,49 @@
-"""The results store of a sweep: one Parquet row per trial, resumable (SPEC 8).
+"""The results store of a sweep: one Parquet row per trial, resumable (docs/experiments.md).
 
 A sweep folder ``DIR`` holds:
 
 * ``config.json``: the sweep's configuration document and its fingerprint
-  (:func:`selfright.experiments.config_document`). A folder holding another configuration is
-  refused, so results of two configurations are never mixed.
-* ``parts/part-XXXX.parquet``: finished trials, one file per finished batch, each written to a
-  hidden temporary file and renamed into place, so that a killed sweep leaves only whole
-  files behind. A resumed sweep skips every trial found there.
+  (:func:`selfright.experiments.protocols.config_document`). A folder holding another
+  configuration is refused, so results of two configurations are never mixed. It is the
+  first file a sweep writes.
+* ``parts/part-XXXX.parquet``: finished trials, one file per finished batch. A resumed sweep
+  skips every trial found there.
 * ``trials.parquet``: every trial, one row each, sorted by (cell, trial), written once the
   sweep is complete; the part files are then removed. Rows are deduplicated by trial key, so
   a kill between writing this file and removing the parts loses or doubles nothing.
 * ``summary.json``: the per-cell aggregates of :func:`summarise` (:meth:`SweepSummary.to_dict`);
   ``t_right_sd_s`` is the sample standard deviation over the cell's righted trials, null with
   fewer than two of them.
+* ``.lock``: the file that the folder's lock is taken on (:meth:`ResultsStore.lock`); one
+  sweep writes to a folder at a time, and a second one is refused.
+* ``quarantine/``: damaged or foreign files, moved aside (never deleted) when a sweep opens
+  the folder; their trials are recomputed.
 
-One sweep writes to a folder at a time.
+Every file is written to a temporary file that only its process uses and renamed into place,
+so that a killed sweep leaves only whole files behind. Every Parquet file ``F`` has a checksum
+file ``F.sha256`` beside it (the SHA-256 of its bytes, in the format of ``sha256sum``),
+written before ``F`` itself, and carries the fingerprint of its configuration in its
+key-value metadata; its rows are checked against the configuration's trials (cell, index,
+seed, grid values, MuJoCo release, model) before they are used.
 
-Columns are in the units their names give (degrees at this edge, SPEC 1); a metric that is
-undefined for a trial (for example t_right of a trial that did not right) is null.
+Columns are in the units their names give (degrees at this edge, docs/conventions.md); a
+metric that is undefined for a trial (for example t_right of a trial that did not right) is
+null.
 """
 
 from __future__ import annotations
 
+import errno
+import hashlib
 import json
 import math
+import os
 import re
-from collections.abc import Mapping, Sequence
+import secrets
+import sys
+import warnings
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -35,20 +52,21 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from selfright.atomic import staged, write_atomic
 from selfright.errors import InputError
 from selfright.experiments.protocols import (
     DEG,
     ExperimentConfig,
     PlannedTrial,
+    config_document,
     fingerprint,
     grid_deg,
 )
 
 OUTCOMES = ("success", "over_righting", "under_righting", "failure")
-"""The outcomes of a trial that did not fail to simulate (SPEC 7)."""
+"""The outcomes of a trial that did not fail to simulate (docs/protocols.md)."""
 OUTCOME_KEYS = (*OUTCOMES, "error")
-"""Every outcome a row may carry: the four of SPEC 7 and ``error`` (SPEC 6 health)."""
+"""Every outcome a row may carry: the four scored ones and ``error``, a trial whose simulation
+failed its health checks (docs/protocols.md, docs/simulation.md)."""
 
 METRIC_COLUMNS = (
     # (column, TrialMetrics field, factor from SI to the column's unit)
@@ -63,7 +81,10 @@ METRIC_COLUMNS = (
     ("peak_com_height_m", "peak_com_height", 1.0),
     ("kinetic_injected_J", "kinetic_injected", 1.0),
     ("theta_body_start_deg", "theta_body_start", 1.0 / DEG),
+    ("roll_body_final_deg", "roll_body_final", 1.0 / DEG),
 )
+"""The metric columns: (column, ``TrialMetrics`` field, factor from SI to the column's unit).
+:data:`SCHEMA` and :func:`trial_row` are both made from it, so a new metric is one entry."""
 
 SCHEMA = pa.schema(
     [
@@ -89,6 +110,15 @@ SCHEMA = pa.schema(
 """Columns of ``trials.parquet`` and of every part file."""
 
 _PART = re.compile(r"^part-(\d{4,})\.parquet$")
+_TEMPORARY = re.compile(r"^\..+\.(\d+)-[0-9a-f]{8}\.tmp$")
+"""Temporary files of :func:`_staging`: ``.NAME.PID-RANDOM.tmp``."""
+LOCK_FILE = ".lock"
+"""The file in a sweep folder that its lock is taken on."""
+QUARANTINE = "quarantine"
+"""The folder in a sweep folder that damaged and foreign files are moved to."""
+CHECKSUM_SUFFIX = ".sha256"
+"""The checksum file of a Parquet file ``F`` is ``F`` + this suffix."""
+_META_FINGERPRINT = b"selfright.fingerprint"
 
 
 def trial_row(
@@ -101,24 +131,29 @@ def trial_row(
     t_end: float | None = None,
     at_rest: bool | None = None,
 ) -> dict[str, object]:
-    """One row of the table for a finished trial.
+    """One row of the table for a finished trial (columns of :data:`SCHEMA`).
 
-    ``metrics`` is a ``trial.TrialMetrics``; ``t_end`` (s) is the simulated time at which the
-    trial stopped (from the end of settling) and ``at_rest`` whether it stopped at rest
-    rather than at its time limit or on an error.
+    Parameters
+    ----------
+    planned : PlannedTrial
+        The trial: its cell, index, key and seed.
+    experiment : str
+        The experiment's name.
+    preset : str
+        The morphology's name.
+    metrics : TrialMetrics
+        The trial's outcome and metrics (:class:`selfright.trials.analysis.TrialMetrics`).
+    mujoco_version : str
+        The MuJoCo release that simulated it.
+    model_hash : str
+        The hash of the model it ran on.
+    t_end : float or None
+        Simulated time at which the trial stopped, from the end of settling (s).
+    at_rest : bool or None
+        Whether it stopped at rest, rather than at its time limit or on an error.
     """
-    c = planned.cell
     row: dict[str, object] = {
-        "experiment": experiment,
-        "preset": preset,
-        "cell": c.index,
-        "trial": planned.trial,
-        "trial_key": planned.key,
-        "seed": planned.seed,
-        "theta_left_deg": grid_deg(c.theta_left),
-        "theta_right_deg": grid_deg(c.theta_right),
-        "omega_left_deg_s": grid_deg(c.omega_left),
-        "omega_right_deg_s": grid_deg(c.omega_right),
+        **_identity(planned, experiment, preset),
         "outcome": str(metrics.outcome),  # type: ignore[attr-defined]
         "error": _text_or_none(getattr(metrics, "error", None)),
         "t_end_s": None if t_end is None else float(t_end),
@@ -139,26 +174,54 @@ def _text_or_none(value: object) -> str | None:
 
 
 def rows_to_table(rows: Sequence[Mapping[str, object]]) -> pa.Table:
-    """Rows (dicts keyed by :data:`SCHEMA`'s columns) as a table of that schema."""
+    """Rows as a table of :data:`SCHEMA`.
+
+    Parameters
+    ----------
+    rows : sequence of mappings
+        Dicts keyed by the schema's columns (:func:`trial_row`).
+    """
     return pa.Table.from_pylist(list(rows), schema=SCHEMA)
 
 
 def sort_table(table: pa.Table) -> pa.Table:
-    """Rows sorted by (cell, trial), the canonical order of the results table."""
+    """Rows sorted by (cell, trial), the canonical order of the results table.
+
+    Parameters
+    ----------
+    table : pyarrow.Table
+        Rows of :data:`SCHEMA`, in any order.
+    """
     return table.sort_by([("cell", "ascending"), ("trial", "ascending")])
 
 
-class ResultsStore:
-    """A sweep folder (module docstring) bound to one configuration document.
+class StoreRepairWarning(UserWarning):
+    """A file of a sweep folder was damaged or foreign and has been moved to ``quarantine/``;
+    its trials are recomputed (docs/experiments.md)."""
 
-    Construct it with :meth:`open`, which checks the folder without writing anything; call
-    :meth:`create` before the first :meth:`append`.
+
+class ResultsStore:
+    """A sweep folder (module docstring) bound to one experiment configuration.
+
+    Construct it with :meth:`open`, which checks the folder without writing anything. Writing
+    (:meth:`create`, :meth:`append`, :meth:`consolidate`, :meth:`write_summary`) needs the
+    folder's lock: use the store inside ``with store.lock():``.
+
+    Parameters
+    ----------
+    directory : Path
+        The sweep folder.
+    config : ExperimentConfig
+        The sweep whose trials the folder holds.
     """
 
-    def __init__(self, directory: Path, document: dict[str, object]):
+    def __init__(self, directory: Path, config: ExperimentConfig):
         self.directory = Path(directory)
-        self.document = document
-        self.fingerprint = fingerprint(document)
+        self.config = config
+        self.document = config_document(config)
+        self.fingerprint = fingerprint(self.document)
+        self._planned = {t.key: t for t in config.trials()}
+        self._locked = False
 
     @property
     def parts_dir(self) -> Path:
@@ -180,120 +243,455 @@ class ResultsStore:
         """The configuration document, ``config.json``."""
         return self.directory / "config.json"
 
-    @classmethod
-    def open(cls, directory: str | Path, document: dict[str, object]) -> ResultsStore:
-        """Check that ``directory`` is new, empty of sweep files, or holds this configuration.
+    @property
+    def lock_path(self) -> Path:
+        """The file that the folder's lock is taken on, ``.lock``."""
+        return self.directory / LOCK_FILE
 
-        Raises :class:`InputError` (one line) if ``directory`` is an existing file, or holds
-        the results of a configuration with another fingerprint. Writes nothing.
+    @property
+    def quarantine_dir(self) -> Path:
+        """Where damaged and foreign files are moved, ``quarantine/``."""
+        return self.directory / QUARANTINE
+
+    @classmethod
+    def open(cls, directory: str | Path, config: ExperimentConfig) -> ResultsStore:
+        """Check that ``directory`` is new, empty of sweep files, or holds ``config``'s sweep.
+
+        Raises :class:`InputError` (one line) if ``directory`` is an existing file, holds an
+        unreadable ``config.json``, or holds the results of a configuration with another
+        fingerprint. Writes nothing.
+
+        Parameters
+        ----------
+        directory : str or Path
+            The sweep folder.
+        config : ExperimentConfig
+            The sweep.
         """
-        store = cls(Path(directory), document)
-        d = store.directory
+        store = cls(Path(directory), config)
+        store._check_folder()
+        return store
+
+    def _check_folder(self) -> None:
+        d = self.directory
         if d.exists() and not d.is_dir():
             raise InputError(f"out must be a folder, but {d} is an existing file")
         if not d.exists():
-            return store
-        if store.config_path.exists():
+            return
+        if self.config_path.exists():
             try:
-                held = json.loads(store.config_path.read_text())
+                held = json.loads(self.config_path.read_text())
                 held_fp, held_doc = held["fingerprint"], held["config"]
             except (OSError, ValueError, KeyError, TypeError):
                 raise InputError(
                     f"out folder {d} holds an unreadable config.json; use another folder"
                 ) from None
-            if held_fp != store.fingerprint:
+            if held_fp != self.fingerprint:
                 raise InputError(
                     f"out folder {d} holds results of a different sweep "
-                    f"configuration (differs in: {_differences(held_doc, document)});"
+                    f"configuration (differs in: {_differences(held_doc, self.document)});"
                     " use another folder"
                 )
-        elif store.table_path.exists() or store.parts_dir.exists():
-            raise InputError(
-                f"out folder {d} holds sweep results without a config.json; use another folder"
-            )
-        return store
+            return
+        # No config.json: a first run that stopped before writing it left the folder as it
+        # was, or with files of this configuration only (each file names its fingerprint).
+        for path in self._data_files():
+            if _held_fingerprint(path) != self.fingerprint:
+                raise InputError(
+                    f"out folder {d} holds sweep results without a config.json; use another folder"
+                )
+
+    @contextmanager
+    def lock(self) -> Iterator[ResultsStore]:
+        """Hold the folder's lock (creating the folder) for the block: one sweep at a time.
+
+        The lock is an OS lock (``flock``) on ``DIR/.lock``, released when the block ends or
+        the process dies, however it dies. Raises :class:`InputError` if another process
+        holds it. The folder is checked again once the lock is held.
+        """
+        self.directory.mkdir(parents=True, exist_ok=True)
+        fd = os.open(self.lock_path, os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            if not _try_lock(fd):
+                holder = _lock_holder(fd)
+                raise InputError(
+                    f"out folder {self.directory} is in use by another sweep{holder}; "
+                    "wait for it to finish or use another folder"
+                )
+            os.ftruncate(fd, 0)
+            os.write(fd, f"{os.getpid()}\n".encode())
+            self._locked = True
+            self._check_folder()
+            yield self
+        finally:
+            self._locked = False
+            os.close(fd)
+
+    @property
+    def locked(self) -> bool:
+        """Whether this store holds its folder's lock."""
+        return self._locked
+
+    def _require_lock(self) -> None:
+        if not self._locked:
+            raise RuntimeError("the results store is written only while its lock is held")
 
     def create(self) -> None:
-        """Create the folder and its ``config.json`` (kept if already there)."""
-        self.parts_dir.mkdir(parents=True, exist_ok=True)
+        """Write ``config.json`` (kept if already there), the first file of a sweep folder.
+
+        A folder whose first write failed so holds nothing that a later run could not repair.
+        Temporary files of processes that no longer run are removed; those of a running
+        process are left alone.
+        """
+        self._require_lock()
         if not self.config_path.exists():
             doc = {"fingerprint": self.fingerprint, "config": self.document}
-            write_atomic(self.config_path, json.dumps(doc, indent=2, sort_keys=True) + "\n")
-        for stale in self.parts_dir.glob(".*.tmp*"):
-            stale.unlink(missing_ok=True)
+            text = json.dumps(doc, indent=2, sort_keys=True) + "\n"
+            _publish(self.config_path, lambda tmp: tmp.write_text(text))
+        for folder in (self.directory, self.parts_dir):
+            for stale in folder.iterdir() if folder.is_dir() else ():
+                if _is_stale_temporary(stale.name):
+                    stale.unlink(missing_ok=True)
 
-    def _part_files(self) -> list[Path]:
-        if not self.parts_dir.is_dir():
-            return []
-        return sorted(p for p in self.parts_dir.iterdir() if _PART.match(p.name))
+    def _data_files(self) -> list[Path]:
+        """``trials.parquet`` (if there) and the part files, in that order."""
+        parts = []
+        if self.parts_dir.is_dir():
+            parts = sorted(p for p in self.parts_dir.iterdir() if _PART.match(p.name))
+        return ([self.table_path] if self.table_path.exists() else []) + parts
 
-    def _tables(self) -> list[pa.Table]:
+    def _stored(self) -> list[tuple[Path, pa.Table]]:
+        """Every stored file that passes :meth:`_problem`, with its rows; the others are
+        moved to ``quarantine/`` (while the lock is held) and reported."""
         out = []
-        if self.table_path.exists():
-            out.append(pq.read_table(self.table_path, schema=SCHEMA))
-        out.extend(pq.read_table(p, schema=SCHEMA) for p in self._part_files())
+        for path in self._data_files():
+            table, problem = self._read_checked(path)
+            if table is not None:
+                out.append((path, table))
+            else:
+                self._quarantine(path, str(problem))
         return out
 
+    def _read_checked(self, path: Path) -> tuple[pa.Table | None, str | None]:
+        """The rows of ``path`` and None, or None and why they may not be used."""
+        try:
+            data = path.read_bytes()
+            held = _checksum_of(path)
+            if held is None:
+                return None, "foreign (it has no checksum file)"
+            if held != hashlib.sha256(data).hexdigest():
+                return None, "damaged (its bytes do not match their checksum)"
+            table = pq.read_table(pa.BufferReader(data))
+            meta = table.schema.metadata or {}
+            table = table.replace_schema_metadata(None)
+            problem = self._problem(table, meta)
+        except Exception as exc:  # any error of the reader or of decoding its values
+            return None, f"damaged ({_one_line(exc)})"
+        return (None, problem) if problem else (table, None)
+
+    def _problem(self, table: pa.Table, meta: Mapping[bytes, bytes]) -> str | None:
+        """Why ``table`` (with its file's key-value metadata) may not be used, or None."""
+        if not table.schema.equals(SCHEMA):
+            return "foreign (its columns are not those of this release)"
+        held_fp = meta.get(_META_FINGERPRINT)
+        if held_fp is None or held_fp.decode(errors="replace") != self.fingerprint:
+            return "foreign (it belongs to another sweep configuration)"
+        mismatch = _row_mismatch(table, self._planned, self.document)
+        return None if mismatch is None else f"foreign ({mismatch})"
+
+    def _quarantine(self, path: Path, problem: str) -> None:
+        name = path.relative_to(self.directory)
+        if not self._locked:
+            warnings.warn(
+                f"{name} in {self.directory} is {problem}; its trials are not used",
+                StoreRepairWarning,
+                stacklevel=4,
+            )
+            return
+        self.quarantine_dir.mkdir(exist_ok=True)
+        target = _free_name(self.quarantine_dir, path.name)
+        os.replace(path, target)
+        checksum = _checksum_path(path)
+        if checksum.exists():
+            os.replace(checksum, _checksum_path(target))
+        warnings.warn(
+            f"{name} in {self.directory} is {problem}; moved to "
+            f"{target.relative_to(self.directory)}, its trials are recomputed",
+            StoreRepairWarning,
+            stacklevel=4,
+        )
+
     def finished_keys(self) -> set[str]:
-        """Keys of the trials already stored (in ``trials.parquet`` or in part files)."""
+        """Keys of the trials stored whole and of this configuration (in ``trials.parquet``
+        or in part files); damaged and foreign files are quarantined (:meth:`_quarantine`)."""
         keys: set[str] = set()
-        for t in self._tables():
+        for _, t in self._stored():
             keys.update(t.column("trial_key").to_pylist())
         return keys
 
     def append(self, rows: Sequence[Mapping[str, object]]) -> Path:
-        """Persist finished trials as the next part file (whole or not at all)."""
-        parts = self._part_files()
-        index = 1 + max((int(p.stem.removeprefix("part-")) for p in parts), default=-1)
+        """Persist finished trials as the next part file (whole or not at all), with the
+        configuration's fingerprint and its checksum file.
+
+        Parameters
+        ----------
+        rows : sequence of mappings
+            Rows of finished trials (:func:`trial_row`).
+        """
+        self._require_lock()
+        self.parts_dir.mkdir(exist_ok=True)
+        taken = [int(m.group(1)) for p in self.parts_dir.iterdir() if (m := _PART.match(p.name))]
+        index = 1 + max(taken, default=-1)
         path = self.parts_dir / f"part-{index:04d}.parquet"
-        with staged(path) as tmp:
-            pq.write_table(rows_to_table(rows), tmp)
+        _write_table(path, rows_to_table(rows), self.fingerprint)
         return path
 
-    def consolidate(self, config: ExperimentConfig) -> pa.Table:
-        """Write every stored trial to ``trials.parquet`` (sorted, one row per key).
+    def consolidate(self) -> pa.Table:
+        """Write every stored trial to ``trials.parquet`` (sorted, one row per key) and remove
+        the part files; a complete ``trials.parquet`` without parts is left as it is.
 
-        Raises :class:`RuntimeError` if a trial of ``config`` is missing, so that an
+        Raises :class:`RuntimeError` if a trial of the configuration is missing, so that an
         incomplete table is never written.
         """
-        tables = self._tables()
+        self._require_lock()
+        stored = self._stored()
+        tables = [t for _, t in stored]
         table = pa.concat_tables(tables) if tables else rows_to_table([])
         keys = table.column("trial_key").to_pylist()
         first: dict[str, int] = {}
         for i, k in enumerate(keys):
             first.setdefault(k, i)
-        table = table.take(sorted(first.values()))
-        wanted = {t.key for t in config.trials()}
-        missing = wanted - set(first)
+        missing = set(self._planned) - set(first)
         if missing:
             raise RuntimeError(f"{len(missing)} trials of the sweep are not stored yet")
-        extra = set(first) - wanted
-        if extra:
-            raise RuntimeError(f"{len(extra)} stored trials do not belong to the sweep")
-        table = sort_table(table)
-        with staged(self.table_path) as tmp:
-            pq.write_table(table, tmp)
-        for p in self._part_files():
-            p.unlink()
-        if self.parts_dir.is_dir() and not any(self.parts_dir.iterdir()):
-            self.parts_dir.rmdir()
+        if [p for p, _ in stored] != [self.table_path]:
+            table = sort_table(table.take(sorted(first.values())))
+            _write_table(self.table_path, table, self.fingerprint)
+        self._remove_parts()
         return table
 
+    def _remove_parts(self) -> None:
+        """Remove the part files, their checksum files (also those of parts that a kill left
+        unrenamed) and ``parts/`` itself once empty."""
+        if not self.parts_dir.is_dir():
+            return
+        for p in self.parts_dir.iterdir():
+            if _PART.match(p.name.removesuffix(CHECKSUM_SUFFIX)):
+                p.unlink()
+        if not any(self.parts_dir.iterdir()):
+            self.parts_dir.rmdir()
+
     def write_summary(self, summary: SweepSummary) -> Path:
-        """Write ``summary.json`` (whole or not at all)."""
+        """Write ``summary.json`` (whole or not at all).
+
+        Parameters
+        ----------
+        summary : SweepSummary
+            The per-cell aggregates of the sweep.
+        """
+        self._require_lock()
         text = json.dumps(summary.to_dict(), indent=2, allow_nan=False) + "\n"
-        write_atomic(self.summary_path, text)
+        _publish(self.summary_path, lambda tmp: tmp.write_text(text))
         return self.summary_path
 
 
 def read_table(directory: str | Path) -> pa.Table:
-    """``DIR/trials.parquet`` of a finished sweep."""
-    return pq.read_table(Path(directory) / "trials.parquet", schema=SCHEMA)
+    """``DIR/trials.parquet`` of a finished sweep, its checksum verified where it has one.
+
+    Raises :class:`InputError` if the file is damaged (running the sweep again repairs it).
+
+    Parameters
+    ----------
+    directory : str or Path
+        The sweep folder.
+    """
+    path = Path(directory) / "trials.parquet"
+    if not path.is_file():
+        raise FileNotFoundError(errno.ENOENT, "no finished sweep there", str(path))
+    data = path.read_bytes()
+    held = _checksum_of(path)
+    if held is not None and held != hashlib.sha256(data).hexdigest():
+        raise InputError(f"{path} is damaged (checksum mismatch); run its sweep again")
+    try:
+        table = pq.read_table(pa.BufferReader(data))
+    except Exception as exc:  # any reader error: the file is not whole Parquet
+        raise InputError(f"{path} is damaged ({_one_line(exc)}); run its sweep again") from None
+    return table.replace_schema_metadata(None)
 
 
 def read_summary(directory: str | Path) -> SweepSummary:
-    """``DIR/summary.json`` of a finished sweep."""
+    """``DIR/summary.json`` of a finished sweep.
+
+    Parameters
+    ----------
+    directory : str or Path
+        The sweep folder.
+    """
     return SweepSummary.from_dict(json.loads((Path(directory) / "summary.json").read_text()))
+
+
+def _identity(planned: PlannedTrial, experiment: str, preset: str) -> dict[str, object]:
+    """The columns that name a trial: what the configuration fixes, before it runs."""
+    c = planned.cell
+    return {
+        "experiment": experiment,
+        "preset": preset,
+        "cell": c.index,
+        "trial": planned.trial,
+        "trial_key": planned.key,
+        "seed": planned.seed,
+        "theta_left_deg": grid_deg(c.theta_left),
+        "theta_right_deg": grid_deg(c.theta_right),
+        "omega_left_deg_s": grid_deg(c.omega_left),
+        "omega_right_deg_s": grid_deg(c.omega_right),
+    }
+
+
+def _row_mismatch(
+    table: pa.Table, planned: Mapping[str, PlannedTrial], document: Mapping[str, object]
+) -> str | None:
+    """The first way in which ``table``'s rows disagree with the configuration, or None.
+
+    Every row must be a planned trial with that trial's cell, index, seed and grid values,
+    computed with the configuration's MuJoCo release and model, and have a known outcome.
+    """
+    cols = {name: table.column(name).to_pylist() for name in table.column_names}
+    experiment, preset = str(document["experiment"]), str(document["preset"])
+    fixed = {k: document[k] for k in ("mujoco_version", "model_hash")}
+    for i, key in enumerate(cols["trial_key"]):
+        p = planned.get(key)
+        if p is None:
+            return f"row {i} is trial {key!r}, which the configuration does not plan"
+        for name, want in {**_identity(p, experiment, preset), **fixed}.items():
+            if cols[name][i] != want:
+                return f"trial {key} has {name} {cols[name][i]!r}, the configuration's is {want!r}"
+        if cols["outcome"][i] not in OUTCOME_KEYS:
+            return f"trial {key} has the unknown outcome {cols['outcome'][i]!r}"
+    return None
+
+
+def _held_fingerprint(path: Path) -> str | None:
+    """The configuration fingerprint that a stored Parquet file names, or None."""
+    try:
+        meta = pq.read_schema(path).metadata or {}
+    except Exception:  # any reader error: the file names no fingerprint
+        return None
+    held = meta.get(_META_FINGERPRINT)
+    return None if held is None else held.decode(errors="replace")
+
+
+def _write_table(path: Path, table: pa.Table, config_fingerprint: str) -> None:
+    """Write ``table`` to ``path`` with the fingerprint in its metadata, and its checksum file.
+
+    The checksum file comes first: a kill between the two leaves a checksum without its file
+    (ignored, and replaced by the next write), never a file without its checksum.
+    """
+    meta = {_META_FINGERPRINT: config_fingerprint.encode()}
+    with _staging(path) as tmp:
+        pq.write_table(table.replace_schema_metadata(meta), tmp)
+        line = f"{hashlib.sha256(tmp.read_bytes()).hexdigest()}  {path.name}\n"
+        _publish(_checksum_path(path), lambda t: t.write_text(line))
+        os.replace(tmp, path)
+
+
+def _checksum_path(path: Path) -> Path:
+    return path.with_name(path.name + CHECKSUM_SUFFIX)
+
+
+def _checksum_of(path: Path) -> str | None:
+    """The SHA-256 (hex) that ``path``'s checksum file gives, or None without one."""
+    try:
+        text = _checksum_path(path).read_text(errors="replace")
+    except FileNotFoundError:
+        return None
+    return text.split()[0] if text.split() else ""
+
+
+def _publish(path: Path, write: Callable[[Path], object]) -> None:
+    """Write ``path`` whole or not at all, through a temporary file that no other process
+    uses (:func:`_staging`), renamed over ``path`` once written."""
+    with _staging(path) as tmp:
+        write(tmp)
+        os.replace(tmp, path)
+
+
+@contextmanager
+def _staging(path: Path) -> Iterator[Path]:
+    """A temporary name for ``path`` that no other process uses, ``.NAME.PID-RANDOM.tmp``
+    beside it, removed when the block ends; an OS error on it names ``path`` instead."""
+    tmp = path.with_name(f".{path.name}.{os.getpid()}-{secrets.token_hex(4)}.tmp")
+    try:
+        yield tmp
+    except OSError as exc:
+        if exc.filename is None or os.fsdecode(exc.filename) == str(tmp):
+            reason = exc.strerror or _one_line(exc)
+            raise OSError(exc.errno, reason, str(path)) from None
+        raise
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+def _is_stale_temporary(name: str) -> bool:
+    """Whether ``name`` is a temporary file of :func:`_staging` whose process has ended."""
+    match = _TEMPORARY.match(name)
+    if match is None:
+        return False
+    pid = int(match.group(1))
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return True
+    except OSError:  # it runs, under another user
+        return False
+    return False
+
+
+def _free_name(folder: Path, name: str) -> Path:
+    """``folder/name``, or ``folder/STEM.N.SUFFIX`` with the first N whose name and checksum
+    name are both free."""
+    stem, dot, suffix = name.partition(".")
+    target, n = folder / name, 0
+    while target.exists() or _checksum_path(target).exists():
+        n += 1
+        target = folder / f"{stem}.{n}{dot}{suffix}"
+    return target
+
+
+def _one_line(exc: BaseException) -> str:
+    text = " ".join(str(exc).split()) or type(exc).__name__
+    return text if len(text) <= 120 else text[:117] + "..."
+
+
+if sys.platform == "win32":
+    import msvcrt
+
+    def _try_lock(fd: int) -> bool:
+        try:
+            msvcrt.locking(fd, msvcrt.LK_NBLCK, 1)
+        except OSError:
+            return False
+        return True
+
+else:
+    import fcntl
+
+    def _try_lock(fd: int) -> bool:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            return False
+        return True
+
+
+def _lock_holder(fd: int) -> str:
+    """`` (process PID)`` as the lock file names its holder, or nothing."""
+    try:
+        text = os.pread(fd, 32, 0).decode().strip()
+    except (OSError, UnicodeDecodeError):
+        return ""
+    return f" (process {text})" if text.isdigit() else ""
 
 
 def _differences(held: object, new: object) -> str:
@@ -311,24 +709,42 @@ _UNIT_SUFFIX = {"theta": "_deg", "omega": "_deg_s"}
 
 def json_key(grid_key: str) -> str:
     """Name of a grid key in ``summary.json``: ``theta_wing`` -> ``theta_wing_deg`` and
-    ``omega_wing`` -> ``omega_wing_deg_s``."""
+    ``omega_wing`` -> ``omega_wing_deg_s``.
+
+    Parameters
+    ----------
+    grid_key : str
+        A grid key (``theta_...`` or ``omega_...``).
+    """
     return grid_key + _UNIT_SUFFIX[grid_key.split("_")[0]]
 
 
 @dataclass(frozen=True)
 class CellSummary:
-    """Aggregates of one cell's trials (SPEC 8). SI units; None where undefined.
+    """Aggregates of one cell's trials (docs/protocols.md). SI units; None where undefined.
 
-    * ``p_right``: mean righting score (SPEC 7) over the trials that did not error;
-    * ``t_*_mean``: means over the trials where the time is defined (those that righted,
-      for t_right; SPEC 7), errors excluded;
-    * ``t_right_sd``: sample standard deviation (ddof = 1) of the same t_right values; None
-      with fewer than two of them;
-    * ``beta_mean``: mean heading change over the trials where it is defined.
+    Attributes
+    ----------
+    keys : tuple of (str, float)
+        The cell's grid coordinates (rad, rad/s).
+    n_trials : int
+        Rows in the cell, errors included.
+    p_right : float or None
+        Mean righting score over the trials that did not error.
+    t_right_mean, t_rise_mean, t_fall_mean : float or None
+        Means over the trials where the time is defined (those that righted, for t_right),
+        errors excluded (s).
+    t_right_sd : float or None
+        Sample standard deviation (ddof = 1) of the same t_right values (s); None with fewer
+        than two of them.
+    beta_mean : float or None
+        Mean heading change over the trials where it is defined (rad).
+    outcomes : mapping of str to int
+        Count of each of :data:`OUTCOME_KEYS`.
     """
 
-    keys: tuple[tuple[str, float], ...]  # grid coordinates (rad, rad/s)
-    n_trials: int  # -, rows in the cell, errors included
+    keys: tuple[tuple[str, float], ...]  # rad, rad/s
+    n_trials: int  # -
     p_right: float | None  # -
     t_right_mean: float | None  # s
     t_right_sd: float | None  # s
@@ -338,13 +754,33 @@ class CellSummary:
     outcomes: Mapping[str, int]  # count of each of OUTCOME_KEYS
 
     def key(self, name: str) -> float:
-        """The cell's coordinate ``name`` (rad or rad/s)."""
+        """The cell's coordinate ``name`` (rad or rad/s).
+
+        Parameters
+        ----------
+        name : str
+            A grid key of the sweep.
+        """
         return dict(self.keys)[name]
 
 
 @dataclass(frozen=True)
 class SweepSummary:
-    """Per-cell aggregates of a sweep (SPEC 8), the input of the sweep figures."""
+    """Per-cell aggregates of a sweep (docs/protocols.md), the input of the sweep figures.
+
+    Attributes
+    ----------
+    experiment : str
+        The experiment's name.
+    preset : str
+        The morphology's name.
+    trials_per_cell : int
+        Trials planned per cell.
+    grid_keys : tuple of str
+        The two grid keys, e.g. ``("theta_wing", "omega_wing")``.
+    cells : tuple of CellSummary
+        Every cell, in the experiment's cell order.
+    """
 
     experiment: str
     preset: str
@@ -353,14 +789,23 @@ class SweepSummary:
     cells: tuple[CellSummary, ...]
 
     def axis(self, name: str) -> np.ndarray:
-        """Sorted distinct values of grid key ``name`` (rad or rad/s), shape (n,)."""
+        """Sorted distinct values of grid key ``name`` (rad or rad/s), shape (n,).
+
+        Parameters
+        ----------
+        name : str
+            One of :attr:`grid_keys`.
+        """
         return np.array(sorted({c.key(name) for c in self.cells}))
 
     def values(self, quantity: str) -> np.ndarray:
         """``quantity`` of every cell, in cell order, NaN where undefined; shape (n_cells,).
 
-        ``quantity`` is a :class:`CellSummary` field (``p_right``, ``t_right_mean``, ...) or
-        ``outcome:NAME`` for the count of outcome NAME.
+        Parameters
+        ----------
+        quantity : str
+            A :class:`CellSummary` field (``p_right``, ``t_right_mean``, ...) or
+            ``outcome:NAME`` for the count of outcome NAME.
         """
         if quantity.startswith("outcome:"):
             name = quantity.split(":", 1)[1]
@@ -380,6 +825,11 @@ class SweepSummary:
 
         ``x0`` and ``x1`` are :meth:`axis` of the first and second grid key; cells missing
         from the grid are NaN.
+
+        Parameters
+        ----------
+        quantity : str
+            As for :meth:`values`.
         """
         k0, k1 = self.grid_keys
         x0, x1 = self.axis(k0), self.axis(k1)
@@ -416,7 +866,13 @@ class SweepSummary:
 
     @classmethod
     def from_dict(cls, doc: Mapping[str, Any]) -> SweepSummary:
-        """Inverse of :meth:`to_dict` (``doc`` as parsed from JSON)."""
+        """Inverse of :meth:`to_dict`.
+
+        Parameters
+        ----------
+        doc : mapping
+            A ``summary.json`` document, as parsed from JSON.
+        """
         json_keys = list(doc["grid_keys"])
         names = tuple(k.rsplit("_deg", 1)[0] for k in json_keys)
         cells = []
@@ -455,8 +911,12 @@ def _mean(x: np.ndarray) -> float | None:
 def summarise(table: pa.Table, config: ExperimentConfig) -> SweepSummary:
     """Aggregate a results table cell by cell (definitions in :class:`CellSummary`).
 
-    ``table`` has :data:`SCHEMA`'s columns (rows of any order); cells of ``config`` without
-    rows get ``n_trials = 0`` and undefined aggregates.
+    Parameters
+    ----------
+    table : pyarrow.Table
+        Rows of :data:`SCHEMA`, in any order.
+    config : ExperimentConfig
+        The sweep; its cells without rows get ``n_trials = 0`` and undefined aggregates.
     """
     cell = table.column("cell").to_numpy()
     outcome = np.array(table.column("outcome").to_pylist(), dtype=object)

@@ -9,7 +9,9 @@ Geometry conventions (docs/conventions.md), body frame B: x anterior, y left, z 
 the anterior-ventral edge of the body box. The body box spans x in [-l_body, 0], y in
 [-w_body/2, w_body/2] and z in [0, h_body]; the shell is the dorsal half (z >= z_rim) of an
 ellipsoid with semi-axes (L/2, W/2, eps*L), centred at (L/2 - D, 0, z_rim) and truncated by the
-plane x = 0; the left wing is its y >= 0 half, the right wing its y <= 0 half.
+plane x = 0; the left wing is its y >= 0 half, the right wing its y <= 0 half. Each wing opens
+about a hinge, by default the lateral axis through (x_hinge, 0, z_hinge); ``wing_axis`` and
+``wing_pivot`` move and tilt it (docs/roll.md).
 """
 
 from __future__ import annotations
@@ -25,15 +27,72 @@ import numpy as np
 from selfright.errors import InputError, check_finite, check_range
 
 G = 9.81
-"""Gravitational acceleration (m/s^2), SPEC 4."""
+"""Gravitational acceleration (m/s^2), docs/falling.md."""
 
 
 @dataclass(frozen=True)
 class Morphology:
-    """A winged self-righting robot or animal (SPEC 2). All values SI.
+    """A winged self-righting robot or animal (docs/morphology.md). All values SI.
 
     Derived masses: ``m_wing = mu * m_total / 2`` for each wing and
-    ``m_body = (1 - mu) * m_total``.
+    ``m_body = (1 - mu) * m_total``. Lengths and points are in the body frame B (x anterior,
+    y left, z dorsal, origin at the anterior-ventral edge of the body box; docs/conventions.md).
+    The ranges are :data:`RANGES`; construction and :meth:`replace` validate every field and
+    raise :class:`~selfright.errors.InputError` naming the first bad one.
+
+    Attributes
+    ----------
+    name : str
+        What the robot or animal is called; non-empty.
+    m_total : float
+        Total mass, body plus both wings (kg), in [1e-4, 100].
+    mu : float
+        Wing mass fraction ``m_wings / m_total`` (-), in [0, 1).
+    l_body, w_body, h_body : float
+        Body box length along x, width along y and height along z (m), each in [1e-3, 10].
+    L, W : float
+        Full length along x and full width along y of the shell's ellipsoid (m), each in
+        [1e-3, 10].
+    eps : float
+        Shell height above its rim over ``L`` (-), in (0, 2]; ``eps * L`` is the z semi-axis.
+    D : float
+        x distance from the origin back to the shell's rear vertex (m), in (0, L].
+    z_rim : float
+        z of the shell's rim plane (m), in [-10, 10].
+    x_hinge, z_hinge : float
+        x and z of the wings' hinge axis (m), each in [-10, 10].
+    theta_wing_max : float
+        Joint limit of each wing's opening (rad), in (0, pi].
+    roll_per_pitch : float
+        Wing roll per unit of wing pitch (-), in [-2, 2]; 0: the wings only pitch (docs/roll.md).
+    roll_axis_y : float
+        Lateral offset of each wing's roll axis from the sagittal plane (m), in [-10, 10].
+    com_body : tuple of 3 float or None
+        Body CoM ``(x, y, z)`` in B (m), inside the body box; None: the box centre.
+    inertia_body : tuple of 3 float or None
+        Principal inertia ``(Ixx, Iyy, Izz)`` of the body about its CoM (kg m^2), each in
+        (0, 100]; None: the uniform box's.
+    L_pivot : float or None
+        CoM-to-pivot distance of the falling model (m), in [1e-3, 10]; None: the falling
+        model cannot be used (docs/falling.md).
+    I_pitch : float or None
+        Pitch inertia about the CoM for the falling model (kg m^2), in (0, 100]; None as for
+        ``L_pivot``.
+    friction : float
+        Sliding friction coefficient against the ground (-), in (0, 10] (docs/simulation.md).
+    servo_kp : float
+        Position-servo stiffness of each wing hinge (N m/rad), in (0, 1e6].
+    servo_damping : float
+        Hinge damping (N m s/rad), in [0, 1e3].
+    servo_torque_max : float
+        Servo torque limit (N m), in (0, 1e6].
+    wing_axis : tuple of 3 float or None
+        Direction in B of the left wing's opening hinge (-), any nonzero vector, normalised on
+        construction; the right wing's is its mirror image. None: +y, the lateral pitch axis
+        (docs/roll.md).
+    wing_pivot : tuple of 3 float or None
+        A point in B on the left wing's hinge (m), x and z in [-L, L], y in [-W/2, W/2];
+        None: ``(x_hinge, 0, z_hinge)``.
     """
 
     name: str
@@ -54,14 +113,24 @@ class Morphology:
     roll_axis_y: float = 0.0  # m, lateral offset of each wing's roll axis from the sagittal plane
     com_body: tuple[float, float, float] | None = None  # m, body CoM in B; None: box centre
     inertia_body: tuple[float, float, float] | None = None  # kg m^2, principal, about body CoM
-    L_pivot: float | None = None  # m, CoM-to-pivot distance of the falling model (SPEC 4)
-    I_pitch: float | None = None  # kg m^2, pitch inertia about the CoM (SPEC 4)
-    friction: float = 0.8  # -, sliding friction coefficient against the ground (SPEC 6)
-    servo_kp: float = 2.0  # N m / rad, position-servo stiffness (SPEC 6)
-    servo_damping: float = 0.02  # N m s / rad, hinge damping (SPEC 6)
-    servo_torque_max: float = 0.25  # N m, servo torque limit (SPEC 6)
+    L_pivot: float | None = None  # m, CoM-to-pivot distance of the falling model (docs/falling.md)
+    I_pitch: float | None = None  # kg m^2, pitch inertia about the CoM (docs/falling.md)
+    friction: float = 0.8  # -, sliding friction coefficient against the ground (docs/simulation.md)
+    servo_kp: float = 2.0  # N m / rad, position-servo stiffness (docs/simulation.md)
+    servo_damping: float = 0.02  # N m s / rad, hinge damping (docs/simulation.md)
+    servo_torque_max: float = 0.25  # N m, servo torque limit (docs/simulation.md)
+    # The wing joint's opening hinge (docs/roll.md), the left wing's; the right wing's is its
+    # mirror image (geometry.shape.wing_hinge). wing_axis: its direction in B, normalised on
+    # construction; None is +y, the lateral pitch axis. wing_pivot: a point on it in B, x and z
+    # within [-L, L], y within [-W/2, W/2]; None is (x_hinge, 0, z_hinge).
+    wing_axis: tuple[float, float, float] | None = None  # -, unit vector in B
+    wing_pivot: tuple[float, float, float] | None = None  # m, point in B
 
     def __post_init__(self) -> None:
+        if self.wing_axis is not None:
+            object.__setattr__(self, "wing_axis", unit_wing_axis(self.wing_axis))
+        if self.wing_pivot is not None:
+            object.__setattr__(self, "wing_pivot", _vector3("wing_pivot", self.wing_pivot, "m"))
         validate(self)
 
     @property
@@ -104,10 +173,13 @@ class Morphology:
         return dataclasses.replace(self, **changes)  # type: ignore[arg-type]
 
 
-# Valid ranges: (lower, upper, lower open, upper open, unit). Used for validation and docs.
-_LENGTH = (0.0, None, True, False, "m")
+# Valid ranges: (lower, upper, lower open, upper open, unit). Used for validation and docs
+# (docs/morphology.md, docs/inputs.md). The bounds are physical: 0.1 g to 100 kg, 1 mm to 10 m,
+# which keeps every model's arithmetic far from overflow and from the floor of MuJoCo's masses.
+_LENGTH = (1e-3, 10.0, False, False, "m")
+_POSITION = (-10.0, 10.0, False, False, "m")
 RANGES: dict[str, tuple[float | None, float | None, bool, bool, str]] = {
-    "m_total": (0.0, None, True, False, "kg"),
+    "m_total": (1e-4, 100.0, False, False, "kg"),
     "mu": (0.0, 1.0, False, True, ""),
     "l_body": _LENGTH,
     "w_body": _LENGTH,
@@ -115,24 +187,32 @@ RANGES: dict[str, tuple[float | None, float | None, bool, bool, str]] = {
     "L": _LENGTH,
     "W": _LENGTH,
     "eps": (0.0, 2.0, True, False, ""),
-    "D": _LENGTH,
-    "z_rim": (None, None, False, False, "m"),
-    "x_hinge": (None, None, False, False, "m"),
-    "z_hinge": (None, None, False, False, "m"),
+    "D": (0.0, 10.0, True, False, "m"),
+    "z_rim": _POSITION,
+    "x_hinge": _POSITION,
+    "z_hinge": _POSITION,
     "theta_wing_max": (0.0, math.pi, True, False, "rad"),
     "roll_per_pitch": (-2.0, 2.0, False, False, ""),
-    "roll_axis_y": (None, None, False, False, "m"),
+    "roll_axis_y": _POSITION,
     "L_pivot": _LENGTH,
-    "I_pitch": (0.0, None, True, False, "kg m^2"),
+    "I_pitch": (0.0, 100.0, True, False, "kg m^2"),
     "friction": (0.0, 10.0, True, False, ""),
-    "servo_kp": (0.0, None, True, False, "N m/rad"),
-    "servo_damping": (0.0, None, False, False, "N m s/rad"),
-    "servo_torque_max": (0.0, None, True, False, "N m"),
+    "servo_kp": (0.0, 1e6, True, False, "N m/rad"),
+    "servo_damping": (0.0, 1e3, False, False, "N m s/rad"),
+    "servo_torque_max": (0.0, 1e6, True, False, "N m"),
 }
+INERTIA_BODY_MAX = 100.0
+"""Largest principal inertia of the body (kg m^2) that ``inertia_body`` may give."""
 
 
 def validate(m: Morphology) -> None:
-    """Check every field of ``m`` (SPEC 9); raise :class:`InputError` naming the first bad one."""
+    """Check every field of ``m`` (docs/inputs.md); raise :class:`InputError` naming the first bad one.
+
+    Parameters
+    ----------
+    m : Morphology
+        The morphology to check against :data:`RANGES` and the cross-field rules.
+    """
     if not isinstance(m.name, str) or not m.name:
         raise InputError("name must be a non-empty string")
     for name, (lo, hi, lo_open, hi_open, unit) in RANGES.items():
@@ -149,15 +229,68 @@ def validate(m: Morphology) -> None:
         box_hi = (0.0, m.w_body / 2, m.h_body)
         for axis, v, a, b in zip("xyz", m.com_body, box_lo, box_hi, strict=True):
             check_range(f"com_body_{axis}", v, a, b, unit="m")
+    if m.wing_pivot is not None:
+        pivot_lo = (-m.L, -m.W / 2, -m.L)
+        pivot_hi = (m.L, m.W / 2, m.L)
+        for axis, v, a, b in zip("xyz", m.wing_pivot, pivot_lo, pivot_hi, strict=True):
+            check_range(f"wing_pivot_{axis}", v, a, b, unit="m")
     if m.inertia_body is not None:
         if len(m.inertia_body) != 3:
             raise InputError("inertia_body must have 3 components (Ixx, Iyy, Izz) in kg m^2")
         for axis, v in zip(("xx", "yy", "zz"), m.inertia_body, strict=True):
-            check_range(f"inertia_body_{axis}", v, 0.0, None, lo_open=True, unit="kg m^2")
+            check_range(
+                f"inertia_body_{axis}", v, 0.0, INERTIA_BODY_MAX, lo_open=True, unit="kg m^2"
+            )
+
+
+def _vector3(name: str, value: object, unit: str = "") -> tuple[float, float, float]:
+    """``value`` as a tuple of 3 finite floats; :class:`InputError` naming ``name`` if not."""
+    try:
+        items = list(value)  # type: ignore[call-overload]
+    except TypeError:
+        raise InputError(f"{name} must have 3 components (x, y, z), got {value!r}") from None
+    if len(items) != 3:
+        raise InputError(f"{name} must have 3 components (x, y, z), got {len(items)}")
+    x, y, z = (check_finite(f"{name}_{a}", v, unit) for a, v in zip("xyz", items, strict=True))
+    return x, y, z
+
+
+WING_AXIS_MIN_NORM = 1e-9
+"""The shortest wing_axis accepted before it is normalised (docs/roll.md)."""
+
+
+def unit_wing_axis(axis: object) -> tuple[float, float, float]:
+    """The wing hinge's direction ``axis`` (3 finite components) scaled to unit length.
+
+    An axis already within 1e-12 of unit length is kept as given, so that normalising is
+    idempotent and a morphology file's values read back unchanged (docs/roll.md).
+
+    Parameters
+    ----------
+    axis : sequence of 3 float
+        Direction ``(x, y, z)`` in the body frame B, any length of at least
+        :data:`WING_AXIS_MIN_NORM`.
+
+    Raises
+    ------
+    InputError
+        If ``axis`` does not have 3 finite components or is shorter than
+        :data:`WING_AXIS_MIN_NORM`.
+    """
+    x, y, z = _vector3("wing_axis", axis)
+    norm = math.sqrt(x * x + y * y + z * z)
+    if not norm >= WING_AXIS_MIN_NORM:
+        raise InputError(
+            f"wing_axis must be a nonzero direction (norm >= {WING_AXIS_MIN_NORM:g}), "
+            f"got norm {norm:g}"
+        )
+    if abs(norm - 1.0) <= 1e-12:
+        return x, y, z
+    return x / norm, y / norm, z / norm
 
 
 # ---------------------------------------------------------------------------------------------
-# Morphology files (SPEC 9): TOML with the unit in every key name.
+# Morphology files (docs/inputs.md): TOML with the unit in every key name.
 
 _TOML_KEYS: dict[str, tuple[str, float]] = {
     # field: (key in the file, factor from file unit to SI)
@@ -184,6 +317,8 @@ _TOML_KEYS: dict[str, tuple[str, float]] = {
     "servo_kp": ("servo_kp_N_m_per_rad", 1.0),
     "servo_damping": ("servo_damping_N_m_s_per_rad", 1.0),
     "servo_torque_max": ("servo_torque_max_N_m", 1.0),
+    "wing_axis": ("wing_axis", 1.0),
+    "wing_pivot": ("wing_pivot_m", 1.0),
 }
 _OPTIONAL = {
     "roll_per_pitch",
@@ -196,11 +331,19 @@ _OPTIONAL = {
     "servo_kp",
     "servo_damping",
     "servo_torque_max",
+    "wing_axis",
+    "wing_pivot",
 }
 
 
 def to_toml_dict(m: Morphology) -> dict[str, object]:
-    """The morphology as a TOML-ready dict, units in the key names (SPEC 9)."""
+    """The morphology as a TOML-ready dict, units in the key names (docs/inputs.md).
+
+    Parameters
+    ----------
+    m : Morphology
+        The morphology; fields that are None are left out, ``theta_wing_max`` goes in deg.
+    """
     out: dict[str, object] = {"name": m.name}
     for f in fields(m):
         if f.name == "name":
@@ -217,14 +360,36 @@ def to_toml_dict(m: Morphology) -> dict[str, object]:
 
 
 def write_toml(m: Morphology, path: str | Path) -> None:
-    """Write ``m`` as a morphology file that :func:`read_toml` reads back."""
+    """Write ``m`` as a morphology file that :func:`read_toml` reads back.
+
+    Parameters
+    ----------
+    m : Morphology
+        The morphology to write.
+    path : str or Path
+        The TOML file to write; it is replaced if it exists.
+    """
     import tomli_w
 
     Path(path).write_text(tomli_w.dumps(to_toml_dict(m)))
 
 
 def from_toml_dict(data: dict[str, object], source: str = "morphology file") -> Morphology:
-    """Build and validate a morphology from a dict with unit-suffixed keys."""
+    """Build and validate a morphology from a dict with unit-suffixed keys.
+
+    Parameters
+    ----------
+    data : dict
+        A parsed morphology file: ``name`` and the unit-suffixed keys of docs/inputs.md
+        (``m_total_kg``, ``theta_wing_max_deg``, ...); optional keys may be left out.
+    source : str
+        Where ``data`` came from, named in error messages; its stem is the default ``name``.
+
+    Raises
+    ------
+    InputError
+        On an unknown or missing key, or a value that is not finite or out of range.
+    """
     by_key = {key: (name, factor) for name, (key, factor) in _TOML_KEYS.items()}
     unknown = sorted(set(data) - set(by_key) - {"name"})
     if unknown:
@@ -239,7 +404,7 @@ def from_toml_dict(data: dict[str, object], source: str = "morphology file") -> 
                 continue
             raise InputError(f"{source}: missing key {key!r}")
         value = data[key]
-        if name in ("com_body", "inertia_body"):
+        if name in ("com_body", "inertia_body", "wing_axis", "wing_pivot"):
             if not isinstance(value, list) or len(value) != 3:
                 raise InputError(f"{source}: {key} must be a list of 3 numbers")
             kwargs[name] = tuple(check_finite(key, v) * factor for v in value)
@@ -249,7 +414,13 @@ def from_toml_dict(data: dict[str, object], source: str = "morphology file") -> 
 
 
 def read_toml(path: str | Path) -> Morphology:
-    """Read and validate a morphology file (SPEC 9)."""
+    """Read and validate a morphology file (docs/inputs.md).
+
+    Parameters
+    ----------
+    path : str or Path
+        A TOML morphology file in the format of :func:`from_toml_dict`.
+    """
     p = Path(path)
     try:
         data = tomllib.loads(p.read_text())

@@ -18,9 +18,13 @@ The angle conventions, all in rad inside the package (the table gives degrees):
 * **elevation**: ``asin(a_W . Z)`` of a body axis a, in [-90, 90] (:func:`axis_elevation`).
 * **(pitch, roll)**: the landscape's state, ``R = R_y(p) R_x(r)``, world-up in B
   ``n = (-sin p, cos p sin r, cos p cos r)`` (:func:`pitch_roll_matrix`, :func:`up_direction`).
+* **body roll**: the landscape's roll of any orientation, ``atan2(y_B.Z, z_B.Z)`` in
+  (-180, 180] (:func:`roll_body`, :func:`roll_from_up`): +-180 upside down, +90 on the right
+  side (the left side up), -90 on the left side.
 * **falling angle**: from nose-down vertical toward upright, in [0, 90].
 * **heading**: the azimuth of x_B projected on the ground, ``atan2(x_B.Y, x_B.X)``.
-* **theta_wing**: a wing's pitch about its hinge, ``R_y`` then the coupled roll ``R_x``.
+* **theta_wing**: a wing's opening about its hinge, ``R_y`` (or Rodrigues' rotation about an
+  oblique hinge axis, docs/roll.md), then the coupled roll ``R_x``.
 * **trial variation**: ``q = q_Z(yaw) q0 q_y(pitch) q_x(roll)`` on the settled pose.
 
 =================  ===========  ==============  ===========  ===================================
@@ -36,7 +40,10 @@ elevation of z_B   -90          0               +90          trials.analysis (it
 falling angle      -            0               +90          models.falling
 heading            -            -               -            trials.analysis, models.landscape,
                                                              sim.rollout
-theta_wing         -            -               -            geometry.shape (rot_y, rot_x)
+body roll          +-180        any             0            trials.analysis
+                                                             (roll_body_final)
+theta_wing         -            -               -            geometry.shape (rot_y or
+                                                             rodrigues, rot_x)
 trial variation    -            -               -            sim.rollout (MuJoCo quaternions)
 =================  ===========  ==============  ===========  ===================================
 
@@ -81,6 +88,8 @@ __all__ = [
     "quat_wxyz_to_xyzw",
     "quat_xyzw_to_wxyz",
     "rodrigues",
+    "roll_body",
+    "roll_from_up",
     "rot_x",
     "rot_y",
     "rot_z",
@@ -122,6 +131,11 @@ def rot_x(angle: ArrayLike) -> np.ndarray:
 
     .. math:: R_x(a) = \\begin{pmatrix} 1 & 0 & 0 \\\\ 0 & \\cos a & -\\sin a \\\\
               0 & \\sin a & \\cos a \\end{pmatrix}
+
+    Parameters
+    ----------
+    angle : float or array_like, shape (...)
+        Rotation angle (rad); a scalar uses ``math`` (exact arithmetic), an array numpy.
     """
     return _axis_matrix(angle, lambda c, s: [[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
 
@@ -133,6 +147,11 @@ def rot_y(angle: ArrayLike) -> np.ndarray:
 
     .. math:: R_y(a) = \\begin{pmatrix} \\cos a & 0 & \\sin a \\\\ 0 & 1 & 0 \\\\
               -\\sin a & 0 & \\cos a \\end{pmatrix}
+
+    Parameters
+    ----------
+    angle : float or array_like, shape (...)
+        Rotation angle (rad), as for :func:`rot_x`.
     """
     return _axis_matrix(angle, lambda c, s: [[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
 
@@ -142,6 +161,11 @@ def rot_z(angle: ArrayLike) -> np.ndarray:
 
     .. math:: R_z(a) = \\begin{pmatrix} \\cos a & -\\sin a & 0 \\\\ \\sin a & \\cos a & 0 \\\\
               0 & 0 & 1 \\end{pmatrix}
+
+    Parameters
+    ----------
+    angle : float or array_like, shape (...)
+        Rotation angle (rad), as for :func:`rot_x`.
     """
     return _axis_matrix(angle, lambda c, s: [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
@@ -180,6 +204,11 @@ def pitch_roll_matrix(pitch: float, roll: float) -> np.ndarray:
 
     Pitch about the body's y axis, then roll about its x axis: ``R = R_y(p) R_x(r)``. Its last
     row is :func:`up_direction`; yaw does not change the landscape and is 0 here.
+
+    Parameters
+    ----------
+    pitch, roll : float
+        The landscape state (rad); upright is (0, 0), upside down (0, +-pi).
     """
     return rot_y(pitch) @ rot_x(roll)
 
@@ -188,8 +217,12 @@ def up_direction(pitch: ArrayLike, roll: ArrayLike) -> np.ndarray:
     """World-up direction in the body frame, ``n = (-sin p, cos p sin r, cos p cos r)``.
 
     The last row of :func:`pitch_roll_matrix`: upright (0, 0) gives +z, upside down (0, +-180
-    deg) gives -z. ``pitch`` and ``roll`` (rad) broadcast together; the result has their shape
-    + (3,).
+    deg) gives -z.
+
+    Parameters
+    ----------
+    pitch, roll : float or array_like
+        Landscape states (rad), broadcast together; the result has their shape + (3,).
     """
     p, r = np.broadcast_arrays(np.asarray(pitch, dtype=float), np.asarray(roll, dtype=float))
     cp = np.cos(p)
@@ -203,8 +236,14 @@ def wrap_angle(angle: np.ndarray, half_turn: float = ...) -> np.ndarray: ...
 def wrap_angle(angle: Any, half_turn: float = math.pi) -> Any:
     """``angle`` wrapped to [-half_turn, half_turn): ``(a + h) % 2h - h``.
 
-    ``half_turn`` is pi for radians; the figures pass 180 for their degree axes. Python floats
-    stay Python floats, arrays stay arrays.
+    Python floats stay Python floats, arrays stay arrays.
+
+    Parameters
+    ----------
+    angle : float or ndarray
+        Angles, in the unit of ``half_turn``.
+    half_turn : float
+        Half a turn in that unit: pi for radians, 180 for the figures' degree axes.
     """
     return (angle + half_turn) % (2.0 * half_turn) - half_turn
 
@@ -219,7 +258,14 @@ def pitch_roll_copy(pitch: Any, roll: Any, half_turn: float = math.pi) -> tuple[
     """The other copy of a landscape state on the pitch-roll torus: ``(180 - p, r + 180)``.
 
     Both copies are the same orientation (the same :func:`up_direction`); the result is wrapped
-    to [-180, 180) (``half_turn`` = pi for radians, 180 for degrees).
+    to [-180, 180) deg.
+
+    Parameters
+    ----------
+    pitch, roll : float or ndarray
+        Landscape states, in the unit of ``half_turn``, of the same shape.
+    half_turn : float
+        Half a turn: pi for radians, 180 for degrees.
     """
     return (
         wrap_angle(half_turn - pitch, half_turn),
@@ -238,10 +284,50 @@ def theta_body_from_up(up: ArrayLike) -> np.ndarray:
 
     -pi/2 upside down, 0 nose-down vertical, +pi/2 upright. Ill-defined when the body lies on
     its side (n_x = n_z = 0). Returns shape (...).
+
+    Parameters
+    ----------
+    up : array_like, shape (..., 3)
+        World-up directions n in B (-), need not be unit vectors.
     """
     n = np.asarray(up, dtype=float)
     theta = np.arctan2(n[..., 2], -n[..., 0])
     return np.where(theta == -math.pi, math.pi, theta)  # atan2(-0.0, -1) is -pi
+
+
+def roll_from_up(up: ArrayLike) -> np.ndarray:
+    """Body roll (rad) from the world-up direction in B, shape (..., 3): the landscape's roll.
+
+    .. math:: r = \\operatorname{atan2}(n_y, n_z) \\in (-\\pi, \\pi]
+
+    For the landscape's states, ``n = (-sin p, cos p sin r, cos p cos r)`` with
+    ``|p| <= pi/2``, it returns r (:func:`up_direction`). 0 upright, pi upside down (-0.0
+    there gives pi too), +pi/2 on the right side (world up along +y_B, the left side up),
+    -pi/2 on the left side. Ill-defined on the head or the tail (n_y = n_z = 0). Returns shape
+    (...).
+
+    Parameters
+    ----------
+    up : array_like, shape (..., 3)
+        World-up directions n in B (-), need not be unit vectors.
+    """
+    n = np.asarray(up, dtype=float)
+    roll = np.arctan2(n[..., 1], n[..., 2])
+    return np.where(roll == -math.pi, math.pi, roll)  # atan2(-0.0, -1) is -pi
+
+
+def roll_body(matrix: ArrayLike) -> np.ndarray:
+    """Body roll atan2(y_B . Z, z_B . Z) (rad) of rotations (..., 3, 3), B to W.
+
+    :func:`roll_from_up` of the matrices' last rows: the landscape's roll of any orientation
+    (docs/conventions.md). Returns shape (...).
+
+    Parameters
+    ----------
+    matrix : array_like, shape (..., 3, 3)
+        Rotation matrices, B to W.
+    """
+    return roll_from_up(np.asarray(matrix, dtype=float)[..., 2, :])
 
 
 def theta_body(matrix: ArrayLike) -> np.ndarray:
@@ -250,6 +336,11 @@ def theta_body(matrix: ArrayLike) -> np.ndarray:
     Unlike the elevation :func:`axis_elevation` of z_B, it tells a start tilted 10 deg
     nose-down from upside down (-80 deg) from one tilted 10 deg nose-up (-100 deg). It equals
     the planar theta_body when the motion is planar. Returns shape (...).
+
+    Parameters
+    ----------
+    matrix : array_like, shape (..., 3, 3)
+        Rotation matrices, B to W.
     """
     return theta_body_from_up(np.asarray(matrix, dtype=float)[..., 2, :])
 
@@ -267,6 +358,7 @@ def axis_elevation(matrix: ArrayLike, axis: int) -> np.ndarray:
     matrix : array_like, shape (n, 3, 3)
         Rotations, B to W.
     axis : int
+        The body axis: 0 x, 1 y, 2 z.
 
     Returns
     -------
@@ -314,6 +406,11 @@ def sagittal_up(theta_body: ArrayLike) -> np.ndarray:
 
     The x and z components of :func:`up_direction` for a sagittal pose. Returns
     ``theta_body``'s shape + (2,).
+
+    Parameters
+    ----------
+    theta_body : float or array_like
+        Planar pitch (rad): -pi/2 upside down, 0 nose-down vertical, +pi/2 upright.
     """
     th = np.asarray(theta_body, dtype=float)
     return np.stack([-np.cos(th), np.sin(th)], axis=-1)
@@ -323,7 +420,12 @@ def theta_body_from_sagittal_up(up_x: ArrayLike, up_z: ArrayLike) -> np.ndarray:
     """Planar theta_body (rad) at which the world-up direction is (``up_x``, ``up_z``) in B.
 
     The inverse of :func:`sagittal_up`, ``atan2(u_z, -u_x)``; the vector need not be a unit
-    one. ``up_x`` and ``up_z`` broadcast together.
+    one.
+
+    Parameters
+    ----------
+    up_x, up_z : float or array_like
+        x and z components of world up in B (-), broadcast together.
     """
     return np.arctan2(up_z, -np.asarray(up_x, dtype=float))
 
@@ -334,6 +436,11 @@ def theta_body_from_pitch_roll(pitch: ArrayLike, roll: ArrayLike) -> np.ndarray:
     For the sagittal states it is the planar angle: ``pi/2 - p`` at roll 0 and ``p - pi/2`` at
     roll +-pi (so upside down (0, +-pi) gives -pi/2). Elsewhere it is the signed pitch of
     :func:`theta_body`.
+
+    Parameters
+    ----------
+    pitch, roll : float or array_like
+        Landscape states (rad), broadcast together.
     """
     return theta_body_from_up(up_direction(pitch, roll))
 
@@ -344,6 +451,11 @@ def pitch_roll_from_theta_body(theta_body: ArrayLike) -> tuple[np.ndarray, np.nd
     On the landscape's half grid, pitch in [-pi/2, pi/2]: ``(pi/2 - theta, 0)`` for
     theta >= 0 and ``(theta + pi/2, -pi)`` for theta < 0, so upside down (-pi/2) is (0, -pi),
     the start of the landscape's barrier search. Shapes follow ``theta_body``.
+
+    Parameters
+    ----------
+    theta_body : float or array_like
+        Planar pitch (rad), finite, in (-pi, pi].
     """
     th = check_finite_array("theta_body", theta_body, "rad")
     if np.any(th <= -math.pi) or np.any(th > math.pi):
@@ -360,6 +472,11 @@ def falling_angle_from_theta_body(theta_body: ArrayLike) -> np.ndarray:
     The falling model measures its angle from nose-down vertical (0) toward upright (pi/2),
     the same way as theta_body, so the two are equal on the model's range [0, pi/2]; this
     checks the range and returns the values unchanged.
+
+    Parameters
+    ----------
+    theta_body : float or array_like
+        Planar pitch (rad), in [0, pi/2].
     """
     th = check_finite_array("theta_body", theta_body, "rad")
     if np.any(th < 0.0) or np.any(th > HALF_PI):
@@ -371,6 +488,11 @@ def theta_body_from_falling_angle(angle: ArrayLike) -> np.ndarray:
     """Planar theta_body (rad) of the falling model's angle from vertical (rad, [0, pi/2]).
 
     The inverse of :func:`falling_angle_from_theta_body` (both are the identity on the range).
+
+    Parameters
+    ----------
+    angle : float or array_like
+        Falling angle (rad), from nose-down vertical (0) toward upright, in [0, pi/2].
     """
     th = check_finite_array("angle", angle, "rad")
     if np.any(th < 0.0) or np.any(th > HALF_PI):
@@ -398,6 +520,7 @@ def quat_to_matrix(quat: ArrayLike) -> np.ndarray:
     Parameters
     ----------
     quat : array_like, shape (..., 4)
+        Unit quaternions ``(w, x, y, z)``.
 
     Returns
     -------
@@ -416,7 +539,12 @@ def quat_to_matrix(quat: ArrayLike) -> np.ndarray:
 def quat_multiply(a: ArrayLike, b: ArrayLike) -> np.ndarray:
     """Quaternion products ``a b`` (``(w, x, y, z)``) by MuJoCo's ``mju_mulQuat``.
 
-    ``a b`` rotates by b first, then by a. Shapes (..., 4) broadcast together.
+    ``a b`` rotates by b first, then by a.
+
+    Parameters
+    ----------
+    a, b : array_like, shape (..., 4)
+        Quaternions ``(w, x, y, z)``, broadcast together.
     """
     import mujoco
 
@@ -436,7 +564,9 @@ def axis_angle_quat(axis: ArrayLike, angle: ArrayLike) -> np.ndarray:
     Parameters
     ----------
     axis : array_like, shape (3,)
+        Unit rotation axis k (not normalised here).
     angle : float or array_like, shape (...)
+        Rotation angles t (rad).
 
     Returns
     -------
@@ -455,13 +585,25 @@ def axis_angle_quat(axis: ArrayLike, angle: ArrayLike) -> np.ndarray:
 
 
 def quat_wxyz_to_xyzw(quat: ArrayLike) -> np.ndarray:
-    """MuJoCo's scalar-first quaternions ``(w, x, y, z)`` in scalar-last order, (..., 4)."""
+    """MuJoCo's scalar-first quaternions ``(w, x, y, z)`` in scalar-last order, (..., 4).
+
+    Parameters
+    ----------
+    quat : array_like, shape (..., 4)
+        Quaternions ``(w, x, y, z)``.
+    """
     q = _quat_array("quat", quat)
     return np.concatenate([q[..., 1:], q[..., :1]], axis=-1)
 
 
 def quat_xyzw_to_wxyz(quat: ArrayLike) -> np.ndarray:
-    """Scalar-last quaternions ``(x, y, z, w)`` in MuJoCo's scalar-first order, (..., 4)."""
+    """Scalar-last quaternions ``(x, y, z, w)`` in MuJoCo's scalar-first order, (..., 4).
+
+    Parameters
+    ----------
+    quat : array_like, shape (..., 4)
+        Quaternions ``(x, y, z, w)``.
+    """
     q = _quat_array("quat", quat)
     return np.concatenate([q[..., 3:], q[..., :3]], axis=-1)
 
@@ -469,13 +611,22 @@ def quat_xyzw_to_wxyz(quat: ArrayLike) -> np.ndarray:
 def rotation_from_quat(quat: ArrayLike) -> Rotation:
     """scipy :class:`~scipy.spatial.transform.Rotation` of quaternions ``(w, x, y, z)``.
 
-    scipy normalises them. ``quat`` has shape (4,) (one rotation) or (n, 4).
+    Parameters
+    ----------
+    quat : array_like, shape (4,) or (n, 4)
+        Quaternions ``(w, x, y, z)``, one rotation or n; scipy normalises them.
     """
     return Rotation.from_quat(quat, scalar_first=True)
 
 
 def quat_from_rotation(rotation: Rotation) -> np.ndarray:
-    """The quaternions ``(w, x, y, z)`` of a scipy rotation, shape (4,) or (n, 4)."""
+    """The quaternions ``(w, x, y, z)`` of a scipy rotation, shape (4,) or (n, 4).
+
+    Parameters
+    ----------
+    rotation : scipy.spatial.transform.Rotation
+        One rotation or a stack of n.
+    """
     return rotation.as_quat(scalar_first=True)
 
 
@@ -484,6 +635,11 @@ def matrix_to_quat(matrix: ArrayLike) -> np.ndarray:
 
     The sign of each quaternion is scipy's choice; ``q`` and ``-q`` are the same rotation.
     Returns shape (..., 4).
+
+    Parameters
+    ----------
+    matrix : array_like, shape (..., 3, 3)
+        Rotation matrices.
     """
     m = np.asarray(matrix, dtype=float)
     if m.ndim < 2 or m.shape[-2:] != (3, 3):

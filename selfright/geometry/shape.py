@@ -25,14 +25,19 @@ the anterior-ventral edge of the body box.
 
   with psi from the cut at x = 0 (psi_0) to the rear vertex (pi) and phi from the rim (0) to
   the dorsal ridge on the sagittal plane (pi/2).
-* Wing joint: the wing pitches by theta about the lateral axis through the hinge
-  H = (x_hinge, 0, z_hinge) (a positive angle lifts the rear end dorsally), and rolls by
-  roll_per_pitch * theta about a fore-aft axis through P = (x_hinge, +-roll_axis_y, z_hinge)
-  that pitches with the wing (pitch is the outer joint, roll the inner one, as in the MuJoCo
-  model). Positive roll is right-handed about +x for the left wing and about -x for the right
-  wing, so that it lifts the outer rim. A wing point p at theta = 0 moves to
+* Wing joint: the wing opens by theta about its hinge, the unit axis a through the pivot Q of
+  :func:`wing_hinge` (by default the lateral axis +y through H = (x_hinge, 0, z_hinge): a
+  positive angle lifts the rear end dorsally; ``Morphology.wing_axis`` and ``wing_pivot`` give
+  an oblique hinge, docs/roll.md), and rolls by roll_per_pitch * theta about a fore-aft axis
+  through P = (x_hinge, +-roll_axis_y, z_hinge) that turns with the wing (the hinge is the
+  outer joint, roll the inner one, as in the MuJoCo model). Positive roll is right-handed
+  about +x for the left wing and about -x for the right wing, so that it lifts the outer rim.
+  The right wing's hinge is the mirror image of the left one's in the sagittal plane. A wing
+  point p at theta = 0 moves to
 
-  .. math:: p' = H + R_y(\\theta)\\,[P + R_{\\pm x}(k\\theta)(p - P) - H].
+  .. math:: p' = Q + R_a(\\theta)\\,[P + R_{\\pm x}(k\\theta)(p - P) - Q],
+
+  with R_a Rodrigues' rotation about a (R_y for the default hinge).
 """
 
 from __future__ import annotations
@@ -45,7 +50,7 @@ import numpy as np
 
 from selfright.errors import InputError, check_range
 from selfright.geometry.morphology import Morphology
-from selfright.geometry.orientation import rot_x, rot_y
+from selfright.geometry.orientation import rodrigues, rot_x, rot_y
 
 N_PSI = 32
 """Samples of each wing shell along it (psi), for the landscape and the simulation alike.
@@ -111,7 +116,10 @@ def shell_surface(m: Morphology, side: str, psi: np.ndarray, phi: np.ndarray) ->
 
     Parameters
     ----------
+    m : Morphology
+        The shell's geometry (``L``, ``W``, ``eps``, ``D``, ``z_rim``).
     side : {"left", "right"}
+        Which wing: the y >= 0 half of the shell or the y <= 0 half.
     psi : ndarray, shape (n_psi,)
         Angles along the shell (rad), in [psi_0, pi] (from the cut at x = 0 to the rear vertex).
     phi : ndarray, shape (n_phi,)
@@ -170,6 +178,13 @@ def sagittal_section(m: Morphology, n_arc: int = N_ARC) -> SagittalSection:
     (finer than the 3D shell; see :data:`N_ARC`). The wings' CoM is that of the 3D thin shell
     (both halves), projected on the sagittal plane, so that the planar and 3D models share one
     mass distribution.
+
+    Parameters
+    ----------
+    m : Morphology
+        The morphology.
+    n_arc : int
+        Samples of the arc, >= 3.
     """
     if n_arc < 3:
         raise InputError(f"n_arc must be an integer >= 3, got {n_arc}")
@@ -207,7 +222,10 @@ def wing_shell_mesh(
 
     Parameters
     ----------
+    m : Morphology
+        The shell's geometry.
     side : {"left", "right"}
+        Which wing.
     n_psi, n_phi : int
         Samples along the shell (psi, from the cut at x = 0 to the rear vertex) and around it
         (phi, from the rim to the dorsal ridge), each uniform and including both ends.
@@ -232,7 +250,17 @@ def wing_shell_mesh(
 
 @dataclass(frozen=True)
 class MassProperties:
-    """Mass, CoM (m, in B) and inertia tensor about the CoM (kg m^2, in B) of a rigid part."""
+    """Mass, CoM and inertia tensor about the CoM of a rigid part, in the body frame B.
+
+    Attributes
+    ----------
+    mass : float
+        Mass (kg).
+    com : ndarray, shape (3,)
+        Centre of mass in B (m).
+    inertia : ndarray, shape (3, 3)
+        Inertia tensor about ``com``, axes of B (kg m^2).
+    """
 
     mass: float
     com: np.ndarray
@@ -248,6 +276,13 @@ def wing_mass_properties(m: Morphology, side: str = "both") -> MassProperties:
 
     .. math:: I = \\operatorname{tr}(S)\\,\\mathbb{1} - S, \\quad
               S = \\frac{m}{A}\\int (r - \\bar r)(r - \\bar r)^T\\,dA
+
+    Parameters
+    ----------
+    m : Morphology
+        The shell's geometry and ``m_wing``.
+    side : {"both", "left", "right"}
+        One wing, or both together (mass ``2 * m_wing``).
     """
     if side not in (*_SIDES, "both"):
         raise InputError(f"side must be 'left', 'right' or 'both', got {side!r}")
@@ -294,10 +329,57 @@ def _wing_mass_properties_cached(
     return MassProperties(mass=mass, com=com, inertia=inertia)
 
 
+def wing_hinge(m: Morphology, side: str) -> tuple[np.ndarray, np.ndarray]:
+    """The opening hinge of wing ``side``: its unit axis and a point on it (pivot), in B.
+
+    The one definition of the hinge, which :func:`wing_pose` (so the landscape) and the MuJoCo
+    model's opening joint both take (docs/roll.md). The left wing's axis is
+    ``m.wing_axis`` (default +y, the lateral pitch axis) and its pivot ``m.wing_pivot``
+    (default H = (x_hinge, 0, z_hinge)). The right wing's hinge is their mirror image in the
+    sagittal plane y -> -y: the pivot as the point (px, -py, pz) and the axis as the axial
+    vector (-ax, ay, -az), so that equal openings of the two wings are mirror images of each
+    other.
+
+    Parameters
+    ----------
+    m : Morphology
+        The morphology.
+    side : {"left", "right"}
+        Which wing.
+
+    Returns
+    -------
+    axis : ndarray, shape (3,)
+        Unit vector (-).
+    pivot : ndarray, shape (3,)
+        Point (m).
+    """
+    sgn = _check_side(side)
+    axis = np.array([0.0, 1.0, 0.0]) if m.wing_axis is None else np.array(m.wing_axis)
+    if m.wing_pivot is None:
+        pivot = np.array([m.x_hinge, 0.0, m.z_hinge])
+    else:
+        pivot = np.array(m.wing_pivot)
+    if sgn < 0.0:  # 0.0 - v, not -v: no negative zeros (they would change the model's text)
+        axis = np.array([0.0 - axis[0], axis[1], 0.0 - axis[2]])
+        pivot = np.array([pivot[0], 0.0 - pivot[1], pivot[2]])
+    return axis, pivot
+
+
 def wing_pose(m: Morphology, side: str, theta: float) -> tuple[np.ndarray, np.ndarray]:
     """Rigid transform of a wing opened by ``theta`` (rad): ``p' = R @ p + t``.
 
-    The transform of the module docstring: pitch about the hinge, then the coupled roll.
+    The transform of the module docstring: the turn about the hinge of :func:`wing_hinge`,
+    then the coupled roll.
+
+    Parameters
+    ----------
+    m : Morphology
+        The morphology.
+    side : {"left", "right"}
+        Which wing.
+    theta : float
+        Opening angle (rad), in [0, ``m.theta_wing_max``].
 
     Returns
     -------
@@ -308,9 +390,12 @@ def wing_pose(m: Morphology, side: str, theta: float) -> tuple[np.ndarray, np.nd
     theta = check_range(
         f"theta_{side[0].upper()}", theta, -1e-12, m.theta_wing_max + 1e-12, unit="rad"
     )
-    H = np.array([m.x_hinge, 0.0, m.z_hinge])
+    axis, H = wing_hinge(m, side)
     P = np.array([m.x_hinge, sgn * m.roll_axis_y, m.z_hinge])
-    Rp = rot_y(theta)
+    if m.wing_axis is None:
+        Rp = rot_y(theta)  # the lateral axis, by the exact arithmetic of rot_y
+    else:
+        Rp = rodrigues(axis, math.sin(theta), math.cos(theta))
     Rr = rot_x(sgn * m.roll_per_pitch * theta)
     R = Rp @ Rr
     t = H + Rp @ (P - Rr @ P - H)
@@ -318,7 +403,13 @@ def wing_pose(m: Morphology, side: str, theta: float) -> tuple[np.ndarray, np.nd
 
 
 def body_box_corners(m: Morphology) -> np.ndarray:
-    """The 8 corners of the body box in B (m), shape (8, 3)."""
+    """The 8 corners of the body box in B (m), shape (8, 3).
+
+    Parameters
+    ----------
+    m : Morphology
+        Its ``l_body``, ``w_body`` and ``h_body`` give the box.
+    """
     xs = (-m.l_body, 0.0)
     ys = (-m.w_body / 2.0, m.w_body / 2.0)
     zs = (0.0, m.h_body)
@@ -332,6 +423,15 @@ def shape_points(
 
     The same points as the simulation's collision geometry (its body box and its wing meshes,
     :func:`wing_shell_mesh`) at these wing angles.
+
+    Parameters
+    ----------
+    m : Morphology
+        The morphology.
+    theta_L, theta_R : float
+        Opening angles of the left and right wings (rad), each in [0, ``m.theta_wing_max``].
+    n_psi, n_phi : int
+        Samples of each wing shell along and around it, as in :func:`wing_shell_mesh`.
 
     Returns
     -------
@@ -348,7 +448,15 @@ def shape_points(
 
 
 def total_com(m: Morphology, theta_L: float, theta_R: float) -> np.ndarray:
-    """CoM of the whole robot at wing angles (theta_L, theta_R), in B (m), shape (3,)."""
+    """CoM of the whole robot at wing angles (theta_L, theta_R), in B (m), shape (3,).
+
+    Parameters
+    ----------
+    m : Morphology
+        The morphology.
+    theta_L, theta_R : float
+        Opening angles of the left and right wings (rad), each in [0, ``m.theta_wing_max``].
+    """
     c = m.m_body * m.body_com
     for side, theta in (("left", theta_L), ("right", theta_R)):
         props = wing_mass_properties(m, side)

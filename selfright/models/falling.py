@@ -28,6 +28,7 @@ from scipy.optimize import brentq
 from selfright.errors import (
     InputError,
     check_choice,
+    check_finite,
     check_finite_array,
     check_positive_int,
     check_range,
@@ -42,6 +43,15 @@ METHODS = ("euler", "accurate", "exact")
 HALF_PI = math.pi / 2.0
 EULER_MAX_STEPS = 5_000_000
 """Forward Euler refuses time steps that would need more steps than this."""
+CURVE_MAX_POINTS = 100_000
+"""Most falls of one :func:`fall_time_curve` or :func:`fall_time_family` (docs/inputs.md): about
+3 s exact, 2 minutes accurate."""
+CURVE_MAX_EULER_STEPS = 10 * EULER_MAX_STEPS
+"""Most Euler steps of all the falls of one curve or family together, about 5 s
+(docs/inputs.md)."""
+OMEGA_WING_MAX = 100.0
+"""Largest opening speed (rad/s, about 5730 deg/s) of :func:`opening_power`, as of a simulated
+trial (docs/inputs.md)."""
 
 
 @dataclass(frozen=True)
@@ -74,7 +84,14 @@ class FallingModel:
 
 
 def falling_model(m: Morphology) -> FallingModel:
-    """The falling model of morphology ``m``; it needs ``L_pivot`` and ``I_pitch``."""
+    """The falling model of morphology ``m``; it needs ``L_pivot`` and ``I_pitch``.
+
+    Parameters
+    ----------
+    m : Morphology
+        Its ``m_total``, ``L_pivot`` and ``I_pitch`` give the model; :class:`InputError` when
+        either of the last two is None.
+    """
     if m.L_pivot is None or m.I_pitch is None:
         raise InputError(
             f"morphology {m.name!r} has no L_pivot/I_pitch, which the falling model needs "
@@ -202,6 +219,15 @@ def fall_time_exact(model: FallingModel, theta0: float, omega0: float) -> FallRe
     sqrt 2: the 1/sqrt singularity of a start from rest and the logarithmic growth near the
     separatrix become a finite, longer range of w. On the separatrix (E = 0),
     ``t = (1 / sqrt k) [ln(x / (1 + sqrt(1 - x^2)))]`` between the two ends.
+
+    Parameters
+    ----------
+    model : FallingModel
+        The pendulum.
+    theta0 : float
+        Initial angle from vertical (rad), in [0, pi/2].
+    omega0 : float
+        Initial angular speed (rad/s), in [-1000, 1000]; positive toward upright.
     """
     theta0, omega0, done = _start(model, theta0, omega0, "exact")
     if done is not None:
@@ -255,6 +281,14 @@ def fall_time_accurate(model: FallingModel, theta0: float, omega0: float) -> Fal
 
     DOP853 with rtol = 1e-12 and an absolute tolerance of 1e-12 times the size of the start
     (theta0 or omega0 / sqrt(k), at most 1).
+
+    Parameters
+    ----------
+    model : FallingModel
+        The pendulum.
+    theta0, omega0 : float
+        Initial state as for :func:`fall_time_exact`; ``theta0`` or ``omega0 / sqrt(k)``
+        must be >= 1e-250.
     """
     theta0, omega0, done = _start(model, theta0, omega0, "accurate")
     if done is not None:
@@ -302,6 +336,16 @@ def fall_time_euler(
 
     ``theta += omega dt; omega += k sin(theta_old) dt``; the crossing of 90 deg is
     interpolated linearly within the last step. First-order accurate in ``dt``.
+
+    Parameters
+    ----------
+    model : FallingModel
+        The pendulum.
+    theta0, omega0 : float
+        Initial state as for :func:`fall_time_exact`.
+    dt : float
+        Time step (s), in (0, 0.1], and large enough for at most :data:`EULER_MAX_STEPS`
+        steps.
     """
     theta0, omega0 = _check_state(theta0, omega0)
     dt = check_range("dt", dt, 0.0, 0.1, lo_open=True, unit="s")
@@ -355,7 +399,16 @@ def fall_time(
 ) -> FallResult:
     """t_fall from (theta0 (rad), omega0 (rad/s)) by ``method`` (one of :data:`METHODS`).
 
-    ``dt`` (s) is the Euler time step; the other methods ignore it.
+    Parameters
+    ----------
+    model : FallingModel
+        The pendulum.
+    theta0, omega0 : float
+        Initial state as for :func:`fall_time_exact`.
+    method : {"exact", "accurate", "euler"}
+        :func:`fall_time_exact`, :func:`fall_time_accurate` or :func:`fall_time_euler`.
+    dt : float
+        Euler time step (s); the other methods ignore it.
     """
     check_choice("method", method, METHODS)
     if method == "euler":
@@ -373,6 +426,17 @@ def omega0_for_fall_time(
     The inverse of the falling model by root finding (brentq) on the exact quadrature, which falls
     monotonically with omega0. Reachable times lie between t_fall(omega_max) and
     t_fall(0) (the fall from rest at theta0, unbounded at theta0 = 0).
+
+    Parameters
+    ----------
+    model : FallingModel
+        The pendulum.
+    t_fall : float
+        Target falling time (s), > 0 and within the reachable range.
+    theta0 : float
+        Initial angle from vertical (rad), in [0, pi/2).
+    omega_max : float
+        Upper end of the search (rad/s), in (0, 1000].
     """
     t_fall = check_range("t_fall", t_fall, 0.0, None, lo_open=True, unit="s")
     theta0, _ = _check_state(theta0, 0.0)
@@ -420,14 +484,15 @@ class FallCurve:
     Attributes
     ----------
     theta0 : float
-        rad.
+        Initial angle from vertical (rad).
     omega0 : ndarray, shape (n,)
-        rad/s.
+        Initial angular speeds (rad/s).
     t_fall : ndarray, shape (n,)
-        s (inf where it never falls).
+        Falling time of each (s); inf where it never falls.
     method : str
+        The integrator, one of :data:`METHODS`.
     dt : float or None
-        Euler time step (s).
+        Euler time step (s); None for the other methods.
     """
 
     theta0: float
@@ -444,8 +509,26 @@ def fall_time_curve(
     method: str = "exact",
     dt: float = 1e-4,
 ) -> FallCurve:
-    """t_fall at each omega0 (rad/s, shape (n,)) from ``theta0`` (rad) by ``method``."""
+    """t_fall at each omega0 (rad/s, shape (n,)) from ``theta0`` (rad) by ``method``.
+
+    At most :data:`CURVE_MAX_POINTS` falls, and with Euler at most
+    :data:`CURVE_MAX_EULER_STEPS` steps in all.
+
+    Parameters
+    ----------
+    model : FallingModel
+        The pendulum.
+    omega0 : sequence of float or ndarray, shape (n,)
+        Initial angular speeds (rad/s), each in [-1000, 1000].
+    theta0 : float
+        Initial angle from vertical (rad), in [0, pi/2].
+    method : {"exact", "accurate", "euler"}
+        The integrator, as for :func:`fall_time`.
+    dt : float
+        Euler time step (s), in (0, 0.1]; the other methods ignore it.
+    """
     w = np.atleast_1d(check_finite_array("omega0", omega0, "rad/s"))
+    _check_curve_size(model, w, np.atleast_1d(float(check_finite("theta0", theta0))), method, dt)
     t = np.array([fall_time(model, theta0, float(x), method, dt).t_fall for x in w])
     return FallCurve(
         theta0=float(theta0),
@@ -463,9 +546,53 @@ def fall_time_family(
     method: str = "exact",
     dt: float = 1e-4,
 ) -> list[FallCurve]:
-    """One :class:`FallCurve` per theta0 (rad), the partial passive falls of Fig. 7c."""
+    """One :class:`FallCurve` per theta0 (rad), the partial passive falls of Fig. 7c.
+
+    At most :data:`CURVE_MAX_POINTS` falls in all (and Euler steps as in
+    :func:`fall_time_curve`).
+
+    Parameters
+    ----------
+    model : FallingModel
+        The pendulum.
+    omega0 : sequence of float or ndarray, shape (n,)
+        Initial angular speeds of every curve (rad/s).
+    theta0 : sequence of float or ndarray, shape (n_curves,)
+        Initial angle of each curve (rad), each in [0, pi/2].
+    method, dt
+        As for :func:`fall_time_curve`.
+    """
     th = np.atleast_1d(check_finite_array("theta0", theta0, "rad"))
+    w = np.atleast_1d(check_finite_array("omega0", omega0, "rad/s"))
+    _check_curve_size(model, w, th, method, dt)
     return [fall_time_curve(model, omega0, float(t), method, dt) for t in th]
+
+
+def _check_curve_size(
+    model: FallingModel, omega0: np.ndarray, theta0: np.ndarray, method: str, dt: float
+) -> None:
+    """Refuse a curve or family beyond :data:`CURVE_MAX_POINTS` falls or, with Euler, beyond
+    :data:`CURVE_MAX_EULER_STEPS` steps (estimated from the exact fall times)."""
+    check_choice("method", method, METHODS)
+    n = omega0.size * theta0.size
+    if n > CURVE_MAX_POINTS:
+        raise InputError(
+            f"a fall-time curve of {omega0.size} omega0 x {theta0.size} theta0 = {n} falls "
+            f"exceeds the limit of {CURVE_MAX_POINTS} falls: use fewer values"
+        )
+    if method != "euler":
+        return
+    dt = check_range("dt", dt, 0.0, 0.1, lo_open=True, unit="s")
+    steps = 0.0
+    for th in theta0:
+        for w in omega0:
+            t = fall_time_exact(model, float(th), float(w)).t_fall
+            steps += min(t / dt, EULER_MAX_STEPS) if math.isfinite(t) else EULER_MAX_STEPS
+    if steps > CURVE_MAX_EULER_STEPS:
+        raise InputError(
+            f"the Euler falls of this curve need about {steps:.3g} steps of dt = {dt:g} s; "
+            f"the limit is {CURVE_MAX_EULER_STEPS:.3g}: use a larger dt or fewer values"
+        )
 
 
 # ---------------------------------------------------------------------------------------------
@@ -522,6 +649,15 @@ def wing_kinetic_energy(m: Morphology, theta: float, omega: float) -> float:
     Each wing (a thin shell) turns about the fixed point where its roll axis meets the pitch
     axis, with angular velocity ``omega (e_y + R_y(theta) (+-k e_x))`` in the body frame
     (k = roll_per_pitch); the body is held still.
+
+    Parameters
+    ----------
+    m : Morphology
+        The wings' shells, masses and joint.
+    theta : float
+        Opening angle of each wing (rad), in [0, ``m.theta_wing_max``].
+    omega : float
+        Opening rate of each wing (rad/s).
     """
     total = 0.0
     for side, sgn in (("left", 1.0), ("right", -1.0)):
@@ -569,15 +705,30 @@ def opening_power(
       is work the servos do; drops (falling to another resting state) return nothing.
     * Dissipation (friction, servo losses) and the wings' weight moment about the hinge, which
       is part of the lift, are not counted separately.
+
+    Parameters
+    ----------
+    m : Morphology
+        The robot.
+    theta_wing : float
+        Opening of each wing (rad), in (0, ``m.theta_wing_max``].
+    omega_wing : float
+        Average opening speed (rad/s), in (0, :data:`OMEGA_WING_MAX`].
+    ramp_fraction : float
+        Both ramps' share of the opening time (-), in (0, 1).
+    n_steps : int
+        Steps of the quasi-static lift, in [1, 100000] (docs/inputs.md).
     """
     from selfright.models.landscape import overturned_track
 
     theta_wing = check_range(
         "theta_wing", theta_wing, 0.0, m.theta_wing_max, lo_open=True, unit="rad"
     )
-    omega_wing = check_range("omega_wing", omega_wing, 0.0, None, lo_open=True, unit="rad/s")
+    omega_wing = check_range(
+        "omega_wing", omega_wing, 0.0, OMEGA_WING_MAX, lo_open=True, unit="rad/s"
+    )
     f = check_range("ramp_fraction", ramp_fraction, 0.0, 1.0, lo_open=True, hi_open=True)
-    n_steps = check_positive_int("n_steps", n_steps, lo=1)
+    n_steps = check_positive_int("n_steps", n_steps, lo=1, hi=100_000)
     T, t_a, w_peak = trapezoid_timing(theta_wing, omega_wing, f)
     theta_a = 0.5 * w_peak * t_a
     ke = wing_kinetic_energy(m, theta_a, w_peak)

@@ -30,7 +30,14 @@ import numpy as np
 from scipy.optimize import minimize_scalar
 from scipy.spatial import ConvexHull, QhullError
 
-from selfright.errors import InputError, check_finite_array, check_positive_int, check_range
+from selfright.errors import (
+    MEMORY_BUDGET,
+    InputError,
+    check_finite_array,
+    check_memory,
+    check_positive_int,
+    check_range,
+)
 from selfright.geometry.morphology import G, Morphology
 from selfright.geometry.orientation import (
     UPSIDE_DOWN,
@@ -43,6 +50,22 @@ from selfright.geometry.orientation import (
 from selfright.geometry.shape import N_PHI, N_PSI, shape_points, total_com
 
 DEG = math.pi / 180.0
+
+SEMI_AXIS_RANGE = (1e-4, 10.0)
+"""Valid range (m) of an ellipsoid's semi-axes, closed (docs/inputs.md): 0.1 mm to 10 m, the
+scales of animals and robots. Far outside it the heights overflow or lose every digit of the
+barrier (a semi-axis of 1e20 cm gave a barrier of 0)."""
+MIN_DEPTH_MAX = 1.0
+"""Largest ``min_depth`` (m) of :func:`energy_landscape` (docs/inputs.md)."""
+N_SAMPLES_MAX = 1_000_000
+"""Most rotation samples of :func:`heading_barrier` (docs/inputs.md)."""
+BYTES_PER_CELL = 320
+"""Peak memory (bytes) of :func:`energy_landscape` per cell of its half grid: about 280
+measured (0.25 and 0.125 deg grids), with a margin (docs/inputs.md)."""
+BYTES_PER_RAY_SAMPLE = 80
+"""Memory (bytes) of the ray-casting estimate per ray and sample along it."""
+BYTES_PER_SHAPE_POINT = 200
+"""Memory (bytes) per sampled surface point while a shape's hull is built."""
 
 # ---------------------------------------------------------------------------------------------
 # The ellipsoid heading model
@@ -78,7 +101,14 @@ class HeadingBarrier:
 def ellipsoid_support(a: float, b: float, c: float, n: np.ndarray) -> np.ndarray:
     """Support function ``h(n) = sqrt(a^2 n_x^2 + b^2 n_y^2 + c^2 n_z^2)`` (m).
 
-    ``n`` has shape (..., 3) (unit vectors in the body frame); the result has shape (...).
+    The height of the centre of an ellipsoid resting on the ground with world up ``n``.
+
+    Parameters
+    ----------
+    a, b, c : float
+        Semi-axes along x, y and z of the body frame (m).
+    n : array_like, shape (..., 3)
+        Unit directions in the body frame; the result has shape (...).
     """
     n = np.asarray(n, dtype=float)
     return np.sqrt((a * n[..., 0]) ** 2 + (b * n[..., 1]) ** 2 + (c * n[..., 2]) ** 2)
@@ -87,9 +117,16 @@ def ellipsoid_support(a: float, b: float, c: float, n: np.ndarray) -> np.ndarray
 def heading_rotation(beta: float, t: np.ndarray) -> np.ndarray:
     """Body orientations ``R(t) = R_u(t) R_x(pi)`` of the heading model (docs/landscape.md).
 
-    The body starts upside down with heading 0 and turns by ``t`` (rad, shape (n,)) about the
-    horizontal world axis ``u`` at ``beta / 2`` from its initial fore-aft axis. Returns the
-    world-from-body rotations, shape (n, 3, 3).
+    The body starts upside down with heading 0 and turns by ``t`` about the horizontal world
+    axis ``u`` at ``beta / 2`` from its initial fore-aft axis. Returns the world-from-body
+    rotations, shape (n, 3, 3).
+
+    Parameters
+    ----------
+    beta : float
+        Heading change of the half turn (rad).
+    t : float or array_like, shape (n,)
+        Rotation angles about ``u`` (rad); pi completes the half turn.
     """
     t = np.atleast_1d(np.asarray(t, dtype=float))
     u = np.array([math.cos(beta / 2.0), math.sin(beta / 2.0), 0.0])
@@ -97,15 +134,24 @@ def heading_rotation(beta: float, t: np.ndarray) -> np.ndarray:
 
 
 def _check_semi_axes(a: float, b: float, c: float) -> tuple[float, float, float]:
+    lo, hi = SEMI_AXIS_RANGE
     return (
-        check_range("a", a, 0.0, None, lo_open=True, unit="m"),
-        check_range("b", b, 0.0, None, lo_open=True, unit="m"),
-        check_range("c", c, 0.0, None, lo_open=True, unit="m"),
+        check_range("a", a, lo, hi, unit="m"),
+        check_range("b", b, lo, hi, unit="m"),
+        check_range("c", c, lo, hi, unit="m"),
     )
 
 
 def heading_barrier_closed_form(a: float, b: float, c: float, beta: np.ndarray) -> np.ndarray:
-    """Closed-form dz(beta) (m) of the heading model (docs/landscape.md); ``beta`` in rad."""
+    """Closed-form dz(beta) (m) of the heading model (docs/landscape.md).
+
+    Parameters
+    ----------
+    a, b, c : float
+        Semi-axes (fore-aft, lateral, dorso-ventral) of the ellipsoid (m); not checked.
+    beta : array_like, shape (n,)
+        Heading changes (rad); the result has the same shape.
+    """
     beta = np.asarray(beta, dtype=float)
     top = np.sqrt((a * np.sin(beta / 2.0)) ** 2 + (b * np.cos(beta / 2.0)) ** 2)
     return np.maximum(top, c) - c
@@ -122,11 +168,12 @@ def heading_barrier(
     Parameters
     ----------
     a, b, c : float
-        Semi-axes (m), > 0 (docs/landscape.md on why the study's values are semi-axes).
+        Semi-axes (m), in :data:`SEMI_AXIS_RANGE` (docs/landscape.md on why the study's values
+        are semi-axes).
     beta : array_like, shape (n,)
         Heading changes (rad), in [0, 2 pi].
     n_samples : int
-        Samples of the rotation, >= 3.
+        Samples of the rotation, in [3, :data:`N_SAMPLES_MAX`].
     """
     a, b, c = _check_semi_axes(a, b, c)
     betas = np.atleast_1d(check_finite_array("beta", beta, "rad")).astype(float)
@@ -134,7 +181,7 @@ def heading_barrier(
         raise InputError("beta must be a 1-D array of heading changes in rad")
     for x in betas:
         check_range("beta", x, 0.0, 2.0 * math.pi, unit="rad")
-    n_samples = check_positive_int("n_samples", n_samples, lo=3)
+    n_samples = check_positive_int("n_samples", n_samples, lo=3, hi=N_SAMPLES_MAX)
     t = np.linspace(0.0, math.pi, n_samples)
     Z = np.array([0.0, 0.0, 1.0])
     dz = np.empty(betas.size)
@@ -197,10 +244,15 @@ class Shape:
 
 
 def hull_vertices(points: np.ndarray) -> np.ndarray:
-    """The vertices of the convex hull of ``points`` (shape (n, 3)), shape (k, 3).
+    """The vertices of the convex hull of ``points``, shape (k, 3).
 
     A flat or degenerate point set has no 3D hull; it is returned whole, which gives the same
     support function.
+
+    Parameters
+    ----------
+    points : ndarray, shape (n, 3)
+        Points (m).
     """
     try:
         return points[ConvexHull(points).vertices]
@@ -211,9 +263,19 @@ def hull_vertices(points: np.ndarray) -> np.ndarray:
 def point_shape(
     points: np.ndarray, com: np.ndarray, mass: float = 1.0, label: str = "points"
 ) -> Shape:
-    """A :class:`Shape` from any point set (m, shape (n, 3)) and its CoM (m, shape (3,)).
+    """A :class:`Shape` from any point set and its CoM; only the hull's vertices are kept.
 
-    The CoM must lie inside the points' convex hull (else the CoM could sit below the ground).
+    Parameters
+    ----------
+    points : array_like, shape (n, 3)
+        Surface points in the body frame (m), finite, n >= 1.
+    com : array_like, shape (3,)
+        Centre of mass in the body frame (m), inside the points' convex hull (else the CoM
+        could sit below the ground).
+    mass : float
+        Total mass (kg), > 0.
+    label : str
+        What the shape is, for figures and reports.
     """
     pts = check_finite_array("points", points, "m")
     if pts.ndim != 2 or pts.shape[1] != 3 or pts.shape[0] < 1:
@@ -245,10 +307,26 @@ def robot_shape(
     The points are :func:`~selfright.geometry.shape.shape_points` (body box and both wing
     shells, ``n_psi`` x ``n_phi`` samples each; by default the simulation's own sampling, so
     that the landscape's hull is the simulated robot's collision hull), the CoM
-    :func:`~selfright.geometry.shape.total_com`. Wing angles must lie in [0, theta_wing_max].
+    :func:`~selfright.geometry.shape.total_com`.
+
+    Parameters
+    ----------
+    m : Morphology
+        The robot.
+    theta_L, theta_R : float
+        Opening angles of the left and right wings (rad), each in [0, ``m.theta_wing_max``].
+    n_psi, n_phi : int
+        Samples of each wing shell along and around it, each >= 1.
     """
     for name, th in (("theta_L", theta_L), ("theta_R", theta_R)):
         check_range(name, th, 0.0, m.theta_wing_max, unit="rad")
+    n_psi = check_positive_int("n_psi", n_psi, lo=1)
+    n_phi = check_positive_int("n_phi", n_phi, lo=1)
+    check_memory(
+        f"n_psi = {n_psi} by n_phi = {n_phi} needs {2 * n_psi * n_phi} wing points",
+        BYTES_PER_SHAPE_POINT * 2.0 * n_psi * n_phi,
+        "use fewer samples",
+    )
     pts = shape_points(m, theta_L, theta_R, n_psi, n_phi)
     label = f"{m.name}, theta_L = {theta_L / DEG:g} deg, theta_R = {theta_R / DEG:g} deg"
     return Shape(
@@ -262,13 +340,29 @@ def ellipsoid_shape(
     """A uniform ellipsoid with semi-axes a, b, c (m) centred on its CoM, as a sampled surface.
 
     The surface is sampled on a latitude-longitude grid of ``n_lat + 1`` x ``n_lon`` points
-    (``n_lon`` a multiple of 4, ``n_lat`` even) that contains the six ends of the axes.
+    that contains the six ends of the axes.
+
+    Parameters
+    ----------
+    a, b, c : float
+        Semi-axes along x, y and z (m), each in :data:`SEMI_AXIS_RANGE`.
+    mass : float
+        Total mass (kg), > 0.
+    n_lat : int
+        Latitude intervals from pole to pole, even, >= 2.
+    n_lon : int
+        Longitudes, a multiple of 4, >= 4.
     """
     a, b, c = _check_semi_axes(a, b, c)
     n_lat = check_positive_int("n_lat", n_lat, lo=2)
     n_lon = check_positive_int("n_lon", n_lon, lo=4)
     if n_lat % 2 or n_lon % 4:
         raise InputError("n_lat must be even and n_lon a multiple of 4")
+    check_memory(
+        f"n_lat = {n_lat} by n_lon = {n_lon} needs {(n_lat + 1) * n_lon} surface points",
+        BYTES_PER_SHAPE_POINT * (n_lat + 1.0) * n_lon,
+        "use fewer samples",
+    )
     u = np.linspace(0.0, math.pi, n_lat + 1)
     v = 2.0 * math.pi * np.arange(n_lon) / n_lon
     U, V = np.meshgrid(u, v, indexing="ij")
@@ -291,7 +385,12 @@ def ellipsoid_shape(
 def com_height(shape: Shape, pitch: np.ndarray, roll: np.ndarray) -> np.ndarray:
     """CoM height above the ground (m), ``z = n.c - min_i n.p_i`` (docs/landscape.md).
 
-    ``pitch`` and ``roll`` (rad) broadcast together; the result has their shape.
+    Parameters
+    ----------
+    shape : Shape
+        The body resting on the ground.
+    pitch, roll : float or array_like
+        Landscape states (rad), broadcast together; the result has their shape.
     """
     n = up_direction(pitch, roll)
     flat = n.reshape(-1, 3)
@@ -392,11 +491,63 @@ class _SphereGrid:
 def _grid_size(resolution: float) -> int:
     res = check_range("resolution", resolution, 0.0, 30.0 * DEG, lo_open=True, unit="rad")
     q = 90.0 * DEG / res
+    if not q < 1e15:  # far past any memory budget, where q has no exact integer value
+        return 4 * int(min(q, 1e300))
     if abs(q - round(q)) > 1e-6:
         raise InputError(
             f"resolution must divide 90 deg (e.g. 1, 2, 3, 5 deg), got {res / DEG:g} deg"
         )
     return 4 * round(q)
+
+
+def _count(n: int) -> str:
+    return str(n) if n < 10**12 else f"{float(n):.3g}" if n < 10**300 else "1e300+"
+
+
+def landscape_memory(n: int, n_rays: int) -> float:
+    """Estimated peak memory (bytes) of :func:`energy_landscape` (docs/inputs.md).
+
+    Parameters
+    ----------
+    n : int
+        Cells per turn of the grid (``n / 2 + 1`` pitch rows of the half grid).
+    n_rays : int
+        Rays of the ray-casting estimate.
+    """
+    return BYTES_PER_CELL * (n // 2 + 1.0) * n + BYTES_PER_RAY_SAMPLE * float(n_rays) * (n + 1)
+
+
+def check_resolution(resolution: float, n_rays: int = 360, name: str = "resolution") -> int:
+    """The cells per turn of the landscape grid of step ``resolution`` (rad), checked.
+
+    The step must lie in (0, 30] deg and divide 90 deg, and the grid's memory
+    (:func:`landscape_memory`) must fit :data:`selfright.errors.MEMORY_BUDGET`; else
+    :class:`InputError`, naming ``name`` and the finest step that fits.
+
+    Parameters
+    ----------
+    resolution : float
+        Grid step (rad).
+    n_rays : int
+        Rays of the ray-casting estimate, >= 1.
+    name : str
+        The parameter's name in the message (the CLI gives its flag).
+    """
+    n = _grid_size(resolution)
+    if landscape_memory(n, n_rays) > MEMORY_BUDGET:
+        # The finest grid n = 4 q that fits: the positive root of landscape_memory(4 q) = budget.
+        qa = 8.0 * BYTES_PER_CELL
+        qb = 4.0 * BYTES_PER_CELL + 4.0 * BYTES_PER_RAY_SAMPLE * n_rays
+        qc = BYTES_PER_RAY_SAMPLE * float(n_rays) - MEMORY_BUDGET
+        q = max(1, int((-qb + math.sqrt(max(qb * qb - 4.0 * qa * qc, 0.0))) / (2.0 * qa)))
+        while q > 1 and landscape_memory(4 * q, n_rays) > MEMORY_BUDGET:
+            q -= 1
+        check_memory(
+            f"{name} {resolution / DEG:g} deg needs a {_count(n)} x {_count(n // 2 + 1)} grid",
+            landscape_memory(n, n_rays),
+            f"use a resolution >= {90.0 / q:.4g} deg (90/{q})",
+        )
+    return n
 
 
 @lru_cache(maxsize=8)
@@ -636,23 +787,26 @@ def energy_landscape(
     Parameters
     ----------
     shape : Shape
+        The body: its hull's points and CoM.
     resolution : float
-        Grid step (rad), dividing 90 deg, at most 30 deg.
+        Grid step (rad), dividing 90 deg, at most 30 deg; the grid's memory must fit
+        :data:`selfright.errors.MEMORY_BUDGET` (:func:`check_resolution`).
     n_rays : int
         Rays of the ray-casting estimate, evenly spread over the directions of the plane.
     min_depth : float
         Basins whose minimum lies at most this far (m) below the pass into a deeper basin are
         merged into it (persistence), so that the shallow basins that the facets of a sampled
         shell form (micrometres deep at the default sampling) are not counted as resting
-        states. 0 keeps every grid minimum (exact plateaus are merged even then).
+        states. 0 keeps every grid minimum (exact plateaus are merged even then); at most
+        :data:`MIN_DEPTH_MAX`.
 
     Returns
     -------
     Landscape
     """
-    n = _grid_size(resolution)
     n_rays = check_positive_int("n_rays", n_rays, lo=1)
-    min_depth = check_range("min_depth", min_depth, 0.0, None, unit="m")
+    n = check_resolution(resolution, n_rays)
+    min_depth = check_range("min_depth", min_depth, 0.0, MIN_DEPTH_MAX, unit="m")
     grid = _sphere_grid(n)
     z = _grid_heights(shape, grid)
     bs = _basins(z, grid, min_depth)
@@ -809,11 +963,13 @@ class BarrierGrid:
     Attributes
     ----------
     theta_L, theta_R : ndarray, shapes (nL,), (nR,)
+        Wing angles of the grid's rows and columns (rad).
     barrier, escape_barrier, ray_barrier, heading_change : ndarray, shape (nL, nR)
         As in :class:`Landscape`, for the robot at each pair of wing angles.
     resolution : float
         Landscape grid step (rad).
     label : str
+        The morphology's name.
     """
 
     theta_L: np.ndarray
@@ -835,8 +991,18 @@ def barrier_grid(
 ) -> BarrierGrid:
     """The landscape barrier of ``m`` at every (theta_L, theta_R) (rad) (docs/landscape.md).
 
-    Each cell is one :func:`energy_landscape` at ``resolution`` (rad) of
-    :func:`robot_shape`. Shapes (nL,), (nR,) in; arrays of shape (nL, nR) out.
+    Each cell is one :func:`energy_landscape` of :func:`robot_shape`.
+
+    Parameters
+    ----------
+    m : Morphology
+        The robot.
+    theta_L, theta_R : array_like, shapes (nL,), (nR,)
+        Wing angles of the left and right wings (rad), each in [0, ``m.theta_wing_max``].
+    resolution : float
+        Landscape grid step (rad), as for :func:`energy_landscape`.
+    progress : bool
+        Show a progress bar on the terminal (:func:`selfright.progress.track`).
     """
     from selfright.progress import track
 
@@ -898,6 +1064,15 @@ def overturned_track(
     (0, -180) at the first angle); the minimum is then refined off the grid by a Nelder-Mead
     search on :func:`com_height`. When a resting state vanishes the robot falls into the next
     basin and is followed there.
+
+    Parameters
+    ----------
+    m : Morphology
+        The robot.
+    theta_wing : array_like, shape (k,)
+        Wing angles of both wings (rad), increasing, each in [0, ``m.theta_wing_max``].
+    resolution : float
+        Step of the landscape grid (rad), in (0, 30] deg and dividing 90 deg.
     """
     from scipy.optimize import minimize
 

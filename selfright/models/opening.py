@@ -1,4 +1,4 @@
-"""Wing-opening commands (SPEC 6): trapezoidal speed profiles and the asymmetric rule.
+"""Wing-opening commands (docs/simulation.md): trapezoidal speed profiles and the asymmetric rule.
 
 A wing opens from 0 to ``theta`` in the actuation time ``T = theta / omega``, so that its
 average speed is the commanded ``omega``. Its speed ramps up linearly, cruises at
@@ -21,10 +21,10 @@ import numpy as np
 from selfright.errors import InputError, check_finite, check_range
 
 OMEGA_ASYMMETRIC = 125.0 * math.pi / 180.0
-"""Speed of the wing with the larger opening in asymmetric trials (rad/s), SPEC 6."""
+"""Speed of the wing with the larger opening in asymmetric trials (rad/s), docs/simulation.md."""
 
 RAMP_FRACTION = 0.1
-"""Fraction of the actuation time spent accelerating plus decelerating (SPEC 6)."""
+"""Fraction of the actuation time spent accelerating plus decelerating (docs/simulation.md)."""
 
 
 def _check_profile(theta: float, omega: float, ramp_fraction: float) -> tuple[float, float, float]:
@@ -38,14 +38,31 @@ def trapezoid_timing(
     theta: float, omega: float, ramp_fraction: float = RAMP_FRACTION
 ) -> tuple[float, float, float]:
     """Actuation time ``T`` (s), ramp time ``t_a`` (s) and cruise speed ``omega_peak`` (rad/s)
-    of a trapezoidal opening by ``theta`` (rad) at average speed ``omega`` (rad/s) (module
-    docstring). ``theta`` must be > 0."""
+    of a trapezoidal opening (module docstring); the inputs are not checked.
+
+    Parameters
+    ----------
+    theta : float
+        Target opening (rad), > 0.
+    omega : float
+        Average opening speed (rad/s), > 0.
+    ramp_fraction : float
+        Share of ``T`` spent in the two ramps, in [0, 1].
+    """
     T = theta / omega
     return T, 0.5 * ramp_fraction * T, omega / (1.0 - 0.5 * ramp_fraction)
 
 
 def actuation_time(theta: float, omega: float) -> float:
-    """Time (s) to open by ``theta`` (rad) at the average speed ``omega`` (rad/s): theta/omega."""
+    """Time (s) to open by ``theta`` (rad) at the average speed ``omega`` (rad/s): theta/omega.
+
+    Parameters
+    ----------
+    theta : float
+        Target opening (rad), >= 0; 0 gives 0 s.
+    omega : float
+        Average opening speed (rad/s), > 0 (any value >= 0 when ``theta`` is 0).
+    """
     theta, omega, _ = _check_profile(theta, omega, RAMP_FRACTION)
     return 0.0 if theta == 0.0 else theta / omega
 
@@ -108,6 +125,13 @@ def opening_speed(
 ) -> np.ndarray:
     """Commanded wing speed (rad/s) at times ``t`` (s): the derivative of :func:`opening_angle`.
 
+    Parameters
+    ----------
+    t : array_like, shape (n,)
+        Times (s).
+    theta, omega, t_start, ramp_fraction
+        The opening, as for :func:`opening_angle`.
+
     Returns
     -------
     ndarray, shape (n,)
@@ -131,10 +155,17 @@ def opening_speed(
 def asymmetric_speeds(
     theta_left: float, theta_right: float, omega_max: float = OMEGA_ASYMMETRIC
 ) -> tuple[float, float]:
-    """Opening speeds (rad/s) so that both wings start and stop together (SPEC 6).
+    """Opening speeds (rad/s) so that both wings start and stop together (docs/simulation.md).
 
     The wing with the larger opening moves at ``omega_max``; the other at
     ``omega_max * theta_small / theta_large``, so that theta_L / omega_L = theta_R / omega_R.
+
+    Parameters
+    ----------
+    theta_left, theta_right : float
+        Openings of the two wings (rad), each >= 0, not both 0.
+    omega_max : float
+        Speed of the wing with the larger opening (rad/s), > 0.
 
     Returns
     -------

@@ -28,8 +28,10 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from selfright.errors import (
+    MEMORY_BUDGET,
     InputError,
     check_finite_array,
+    check_memory,
     check_positive_int,
     check_range,
 )
@@ -67,6 +69,12 @@ TOL_ANGLE = 1e-12
 _TWO_PI = 2.0 * math.pi
 _SHEAR = 2.0**-10  # sort key x + _SHEAR * z: a sheared frame with no ties but duplicates
 _GEOMETRY_CHUNK = 16  # shell shapes per batch in the sweep (bounds memory)
+BYTES_PER_POINT = 160
+"""Peak memory (bytes) of :func:`analyse` per wing angle and outline point: about 130 measured
+(0.01 to 0.25 deg steps, 160 to 8000 arc samples), with a margin (docs/inputs.md)."""
+BYTES_PER_CELL_POINT = 16
+"""Further peak memory (bytes) of :func:`sweep_eps_mu` per (eps, mu) cell, wing angle and outline
+point: about 13 measured, with a margin (docs/inputs.md)."""
 _POP_BLOCK = 16  # stack levels tested at once in a cascade of hull pops
 _POP_BLOCK_MAX = 32  # and at most this many (the block doubles while pops go on)
 _POP_SINGLE = 4  # pops done level by level before testing blocks of levels
@@ -103,7 +111,13 @@ class StableStates:
     upright: np.ndarray
 
     def at(self, k: int) -> StableStates:
-        """The stable states at wing-angle index ``k``."""
+        """The stable states at wing-angle index ``k``.
+
+        Parameters
+        ----------
+        k : int
+            Index into the result's ``theta_wing`` grid.
+        """
         sel = self.wing_index == k
         return StableStates(*(getattr(self, f.name)[sel] for f in dataclasses.fields(self)))
 
@@ -115,10 +129,18 @@ class StableStates:
 
 @dataclass(frozen=True)
 class QuasiStaticPath:
-    """The tracked stable state at each wing angle (docs/planar.md), arrays of shape (n_wing,).
+    """The tracked stable state at each wing angle (docs/planar.md).
 
-    ``theta_body`` (rad), ``com_height`` (m), ``contact`` (index into :data:`CONTACTS`) and
-    ``upright`` (bool).
+    Attributes
+    ----------
+    theta_body : ndarray, shape (n_wing,)
+        Body pitch (rad) in (-pi, pi].
+    com_height : ndarray, shape (n_wing,)
+        CoM height above the ground (m).
+    contact : ndarray of int, shape (n_wing,)
+        Index into :data:`CONTACTS`.
+    upright : ndarray of bool, shape (n_wing,)
+        Whether the state rests on the body's underside.
     """
 
     theta_body: np.ndarray
@@ -202,13 +224,16 @@ class MorphologySweep:
     L : float
         Its shell length (m), the same for every cell.
     eps : ndarray, shape (n_eps,)
+        Shell height ratios (-), increasing.
     mu : ndarray, shape (n_mu,)
+        Wing mass ratios (-).
     theta_req : ndarray, shape (n_eps, n_mu)
-        rad; NaN where the path never rights up to the end of the grid.
+        Wing angle needed to right (rad); NaN where the path never rights up to the end of
+        the grid.
     dz_min, dz_shell : ndarray, shape (n_eps, n_mu)
-        m.
+        As in :class:`PlanarResult` (m).
     dz_limit : float
-        rad.
+        Upper end of the dz_min range (rad).
     """
 
     name: str
@@ -253,8 +278,18 @@ class MorphologySweep:
 class SideView:
     """The outlines at one wing angle, in body (x, z) coordinates (m), for a side view.
 
-    ``body`` (4, 2) and ``wing`` (n_arc + 1, 2) are closed polygons (first point not repeated),
-    ``hull`` (n_hull, 2) their convex hull, counter-clockwise, and ``com`` (2,) the CoM.
+    Attributes
+    ----------
+    theta_wing : float
+        Wing angle (rad).
+    body : ndarray, shape (4, 2)
+        Body rectangle, a closed polygon (first point not repeated).
+    wing : ndarray, shape (n_arc + 1, 2)
+        Wing outline, a closed polygon.
+    hull : ndarray, shape (n_hull, 2)
+        Convex hull of both, counter-clockwise.
+    com : ndarray, shape (2,)
+        CoM of the whole section.
     """
 
     theta_wing: float
@@ -271,18 +306,89 @@ class SideView:
 def theta_wing_grid(step: float = DEFAULT_STEP, end: float = DEFAULT_END) -> np.ndarray:
     """The wing-angle grid 0, step, 2 step, ... up to ``end`` (rad), shape (n_wing,).
 
-    ``end`` is included when it is a whole number of steps (within 1e-9 of a step).
+    Parameters
+    ----------
+    step : float
+        Grid step (rad), in (0, end].
+    end : float
+        Last wing angle (rad), in (0, pi]; included when it is a whole number of steps (within
+        1e-9 of a step).
     """
+    n = _n_steps(step, end)
+    check_memory(
+        f"theta_wing_step {step / DEG:g} deg needs {n + 1:.4g} wing angles",
+        8.0 * (n + 1),
+        "use a larger step",
+    )
+    return np.minimum(np.arange(n + 1) * step, end)  # no rounding past end
+
+
+def _n_steps(step: float, end: float) -> float:
+    """Steps of the wing-angle grid (a float, so that a tiny step cannot overflow)."""
     end = check_range("theta_wing_end", end, 0.0, math.pi, lo_open=True, unit="rad")
     step = check_range("theta_wing_step", step, 0.0, end, lo_open=True, unit="rad")
-    n = int(math.floor(end / step + 1e-9))
-    return np.minimum(np.arange(n + 1) * step, end)  # no rounding past end
+    return math.floor(end / step + 1e-9)
+
+
+def _round_up(x: float) -> float:
+    """``x`` > 0 rounded up to 3 significant digits (a limit that still holds when printed)."""
+    scale = 10.0 ** (math.floor(math.log10(x)) - 2)
+    return math.ceil(x / scale * (1.0 - 1e-12)) * scale
+
+
+def check_size(
+    n_arc: int,
+    step: float,
+    end: float = DEFAULT_END,
+    n_cells: int = 1,
+    name: str = "theta_wing_step",
+) -> None:
+    """Refuse an analysis whose memory would exceed :data:`selfright.errors.MEMORY_BUDGET`.
+
+    The estimate is ``n_wing * n_points * (BYTES_PER_POINT + BYTES_PER_CELL_POINT * n_cells)``
+    with ``n_wing`` wing angles of ``step`` (rad) up to ``end``, ``n_points = n_arc + 5`` outline
+    points and ``n_cells`` (eps, mu) cells (1 for :func:`analyse`). The message names ``name``
+    and the smallest step that fits.
+
+    Parameters
+    ----------
+    n_arc : int
+        Samples of the wing's arc.
+    step, end : float
+        Wing-angle grid (rad), as :func:`theta_wing_grid` takes it.
+    n_cells : int
+        (eps, mu) cells of a sweep.
+    name : str
+        The step's name in the message (the CLI gives its flag).
+    """
+    n_wing = _n_steps(step, end) + 1.0
+    per_angle = (n_arc + 5.0) * (BYTES_PER_POINT + BYTES_PER_CELL_POINT * float(n_cells))
+    need = n_wing * per_angle
+    if need > MEMORY_BUDGET:
+        fits = math.floor(MEMORY_BUDGET / per_angle) - 1
+        others = "fewer arc samples" + (" or eps and mu values" if n_cells > 1 else "")
+        step_min = end / fits / DEG if fits >= 1 else math.inf
+        advice = (
+            f"use a step >= {_round_up(step_min):.3g} deg, or {others}"
+            if step_min <= end / DEG
+            else f"use {others}"
+        )
+        count = f"{int(n_wing)}" if n_wing < 1e12 else f"{n_wing:.3g}"
+        what = f"{name} {step / DEG:g} deg needs {count} wing angles x {n_arc + 5} points"
+        check_memory(what + (f" x {n_cells} cells" if n_cells > 1 else ""), need, advice)
 
 
 def eps_grid(eps_min: float, eps_max: float, eps_step: float) -> np.ndarray:
     """eps_min, eps_min + step, ... up to eps_max (within 1e-9 of a step), shape (n_eps,).
 
     Values are rounded to 12 decimals, so that 0.02 + 15 * 0.01 is 0.17.
+
+    Parameters
+    ----------
+    eps_min, eps_max : float
+        First and last shell height ratio (-), each in (0, 2], ``eps_max >= eps_min``.
+    eps_step : float
+        Step (-), > 0; at most 10000 values.
     """
     lo = check_range("eps_min", eps_min, 0.0, 2.0, lo_open=True)
     hi = check_range("eps_max", eps_max, 0.0, 2.0, lo_open=True)
@@ -316,6 +422,7 @@ def analyse(
         Upper end (rad) of the range of dz_min, in [0, end].
     """
     n_arc = check_positive_int("n_arc", n_arc, lo=3, hi=100_000)
+    check_size(n_arc, step, end)
     return analyse_section(
         sagittal_section(m, n_arc),
         theta_wing_grid(step, end),
@@ -338,8 +445,22 @@ def analyse_section(
 ) -> PlanarResult:
     """The analysis of a given sagittal section (docs/planar.md), for example a bare rectangle.
 
-    ``theta_wing`` (rad, shape (n_wing,)) must start at 0 and increase strictly; default
-    :func:`theta_wing_grid`. The body's underside is the segment ``body[0]``-``body[1]``.
+    The body's underside is the segment ``body[0]``-``body[1]``.
+
+    Parameters
+    ----------
+    section : SagittalSection
+        The outlines and masses.
+    theta_wing : ndarray, shape (n_wing,), optional
+        Wing-angle grid (rad), from 0, strictly increasing; default :func:`theta_wing_grid`.
+    dz_limit : float
+        Upper end (rad) of the range of dz_min, in [0, ``theta_wing[-1]``].
+    name : str
+        Name of the result.
+    eps, mu : float
+        Shell height and wing mass ratios recorded in the result; NaN when unknown.
+    n_arc : int, optional
+        Arc samples recorded in the result; default ``len(section.wing) - 1``.
     """
     _check_section(section)
     grid = _check_grid(theta_wing)
@@ -384,10 +505,14 @@ def sweep_eps_mu(
 
     Parameters
     ----------
+    m : Morphology
+        The morphology varied.
     eps_values : array, shape (n_eps,)
         Strictly increasing; default 0.02 to 0.30 by 0.01.
     mu_values : array, shape (n_mu,)
         Distinct values in [0, 1); default 0.05, 0.1, 0.2, 0.3, 0.4, 0.5.
+    n_arc, step, end, dz_limit
+        As for :func:`analyse`.
     progress : bool
         Show a progress bar over the shell shapes (on a terminal only).
     """
@@ -398,6 +523,7 @@ def sweep_eps_mu(
     if len(np.unique(mus)) != len(mus):
         raise InputError("mu values must be distinct")
     n_arc = check_positive_int("n_arc", n_arc, lo=3, hi=100_000)
+    check_size(n_arc, step, end, n_cells=len(eps) * len(mus))
     grid = theta_wing_grid(step, end)
     dz_limit = check_range("dz_limit", dz_limit, 0.0, float(grid[-1]) + 1e-12, unit="rad")
     # Validate every cell before computing any (each replace checks eps and mu).
@@ -439,7 +565,17 @@ def sweep_eps_mu(
 def side_views(
     m: Morphology | SagittalSection, theta_wing: object, n_arc: int = DEFAULT_N_ARC
 ) -> list[SideView]:
-    """Body, wing, hull and CoM at the wing angles ``theta_wing`` (rad, any shape), for plots."""
+    """Body, wing, hull and CoM at the wing angles ``theta_wing``, for plots.
+
+    Parameters
+    ----------
+    m : Morphology or SagittalSection
+        The robot, or its section as given.
+    theta_wing : float or array_like
+        Wing angles (rad), any shape (flattened), each in [0, pi].
+    n_arc : int
+        Arc samples of the section made from a morphology, in [3, 100000].
+    """
     section = (
         _check_section(m)
         if isinstance(m, SagittalSection)

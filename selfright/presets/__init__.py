@@ -214,7 +214,13 @@ def from_toml_document(
 
 
 def read(path: str | Path) -> Preset:
-    """Read and validate a preset file or a morphology file (module docstring)."""
+    """Read and validate a preset file or a morphology file (module docstring).
+
+    Parameters
+    ----------
+    path : str or Path
+        A TOML file: a morphology, optionally with the preset tables.
+    """
     p = Path(path)
     try:
         doc = tomllib.loads(p.read_text())
@@ -226,14 +232,26 @@ def read(path: str | Path) -> Preset:
 
 
 def preset_text(name: str) -> str:
-    """The text of the packaged file of preset ``name``, comments included."""
+    """The text of the packaged file of preset ``name``, comments included.
+
+    Parameters
+    ----------
+    name : str
+        One of :data:`NAMES`.
+    """
     check_choice("preset", name, NAMES)
     return resources.files(__name__).joinpath(f"{name}.toml").read_text(encoding="utf-8")
 
 
 @cache
 def load(name: str) -> Preset:
-    """The packaged preset ``name``; raises :class:`~selfright.errors.InputError` if unknown."""
+    """The packaged preset ``name``; raises :class:`~selfright.errors.InputError` if unknown.
+
+    Parameters
+    ----------
+    name : str
+        One of :data:`NAMES`.
+    """
     doc = tomllib.loads(preset_text(name))
     preset = from_toml_document(doc, source=f"preset file {name}.toml", complete=True)
     if preset.name != name:
@@ -243,23 +261,46 @@ def load(name: str) -> Preset:
 
 def get(name: str) -> Morphology:
     """The morphology of preset ``name``; raises :class:`~selfright.errors.InputError` if
-    unknown."""
+    unknown.
+
+    Parameters
+    ----------
+    name : str
+        One of :data:`NAMES`.
+    """
     return load(name).morphology
 
 
 def variation(name: str) -> Variation:
-    """The trial-to-trial variation of preset ``name`` (docs/simulation.md)."""
+    """The trial-to-trial variation of preset ``name`` (docs/simulation.md).
+
+    Parameters
+    ----------
+    name : str
+        One of :data:`NAMES`.
+    """
     return load(name).variation
 
 
 def provenance(name: str) -> dict[str, Source]:
     """Where each field of preset ``name``'s morphology comes from: "study", "assumed" or
-    "fitted"."""
+    "fitted".
+
+    Parameters
+    ----------
+    name : str
+        One of :data:`NAMES`.
+    """
     return dict(load(name).provenance)
 
 
 def parameter_table(name: str) -> dict[str, dict[str, object]]:
     """Every parameter of preset ``name`` with its provenance, as ``selfright presets`` lists it.
+
+    Parameters
+    ----------
+    name : str
+        One of :data:`NAMES`.
 
     Returns
     -------
@@ -288,7 +329,13 @@ def parameter_table(name: str) -> dict[str, dict[str, object]]:
 
 def default_variation(m: Morphology) -> Variation:
     """The variation of the preset that ``m`` is named after (variants made with
-    :meth:`Morphology.replace` keep it), else :data:`ASSUMED_VARIATION`."""
+    :meth:`Morphology.replace` keep it), else :data:`ASSUMED_VARIATION`.
+
+    Parameters
+    ----------
+    m : Morphology
+        Any morphology; only its ``name`` is used.
+    """
     return variation(m.name) if m.name in NAMES else ASSUMED_VARIATION
 
 
@@ -344,6 +391,7 @@ def to_toml(
     Parameters
     ----------
     preset : Preset
+        The preset, or a morphology file's contents.
     comments : mapping of str to str, optional
         A comment for the line of a key: ``"m_total_kg"`` at the top level,
         ``"variation.pitch_rad"``, ``"provenance.mu"`` or ``"provenance.variation.yaw_rad"``.
@@ -382,7 +430,17 @@ def write(
     comments: Mapping[str, str] | None = None,
     header: Sequence[str] = (),
 ) -> None:
-    """Write ``preset`` as a preset file (:func:`to_toml`), atomically."""
+    """Write ``preset`` as a preset file (:func:`to_toml`), atomically.
+
+    Parameters
+    ----------
+    preset : Preset
+        The preset to write.
+    path : str or Path
+        The file; replaced whole, or left as it was on failure.
+    comments, header
+        Line comments and header lines, as for :func:`to_toml`.
+    """
     from selfright.atomic import write_atomic
 
     write_atomic(Path(path), to_toml(preset, comments, header))
@@ -400,8 +458,16 @@ _WARNED: set[tuple[str, str, str]] = set()
 
 
 def mujoco_mismatch(preset: Preset, running: str | None = None) -> str | None:
-    """Why ``preset`` may not reproduce its calibration on MuJoCo ``running`` (default: the
-    imported release), or None if it was calibrated on that release or has no fitted values."""
+    """Why ``preset`` may not reproduce its calibration on MuJoCo ``running``, or None if it
+    was calibrated on that release or has no fitted values.
+
+    Parameters
+    ----------
+    preset : Preset
+        The preset, with the release of its calibration.
+    running : str, optional
+        The MuJoCo release to compare with; default the imported one.
+    """
     if preset.mujoco_version is None:
         return None
     if running is None:
@@ -419,7 +485,13 @@ def mujoco_mismatch(preset: Preset, running: str | None = None) -> str | None:
 
 def warn_mujoco_mismatch(preset: Preset, running: str | None = None) -> str | None:
     """:func:`mujoco_mismatch`, issued once per process and release pair as a
-    :class:`MujocoVersionWarning`; returns the message (None if the releases agree)."""
+    :class:`MujocoVersionWarning`; returns the message (None if the releases agree).
+
+    Parameters
+    ----------
+    preset, running
+        As for :func:`mujoco_mismatch`.
+    """
     if running is None:
         import mujoco
 

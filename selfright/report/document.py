@@ -20,7 +20,8 @@ from pathlib import Path
 
 from matplotlib.figure import Figure
 
-from selfright.atomic import write_atomic
+from selfright.atomic import write_atomic, written_folders
+from selfright.errors import InputError
 from selfright.report import figures
 
 REPORT_MD = "report.md"
@@ -35,7 +36,17 @@ _HTML_STYLE = (
 
 @dataclass(frozen=True)
 class Headline:
-    """One number of the report's headline table, with the command that computes it."""
+    """One number of the report's headline table, with the command that computes it.
+
+    Attributes
+    ----------
+    quantity : str
+        What the number is, in words.
+    value : str
+        The number formatted with its unit (degrees, cm, mm, mW: the report is an edge).
+    command : str
+        The ``selfright`` command line that gives the same number.
+    """
 
     quantity: str
     value: str  # formatted, with its unit (degrees, cm, mm, mW: the report is an edge)
@@ -49,6 +60,15 @@ class ReportFigure:
     ``draw`` makes the matplotlib figure from result objects when the report is written; it
     is None for an image that the step which made it has already written (the rendered frame
     strip of the simulation).
+
+    Attributes
+    ----------
+    file_name : str
+        The PNG's bare file name in the report folder.
+    caption : str
+        The caption (Markdown), also the image's alternative text.
+    draw : callable returning Figure, optional
+        Makes the figure; None for an image already written.
     """
 
     file_name: str
@@ -58,7 +78,19 @@ class ReportFigure:
 
 @dataclass(frozen=True)
 class Section:
-    """A part of the report: its title, text (Markdown), figures and headline numbers."""
+    """A part of the report: its title, text (Markdown), figures and headline numbers.
+
+    Attributes
+    ----------
+    title : str
+        The section's heading.
+    text : str
+        Its body (Markdown).
+    figures : tuple of ReportFigure
+        Shown after the text, in order.
+    headlines : tuple of Headline
+        Its rows of the headline table at the top of the report.
+    """
 
     title: str
     text: str = ""
@@ -70,6 +102,17 @@ def save_figures(section: Section, folder: Path) -> list[Path]:
     """Draw every figure of ``section`` that has a ``draw`` and save it into ``folder``.
 
     Each figure is drawn, written whole and closed before the next one is drawn.
+
+    Parameters
+    ----------
+    section : Section
+    folder : Path
+        An existing folder, the report's (or its staging folder).
+
+    Returns
+    -------
+    list of Path
+        The PNG files written, in the order of ``section.figures``.
     """
     return [
         figures.save(fig.draw(), folder / fig.file_name)
@@ -79,7 +122,16 @@ def save_figures(section: Section, folder: Path) -> list[Path]:
 
 
 def markdown(sections: Sequence[Section], quick: bool) -> str:
-    """The report as Markdown: the headline table of every section, then each section."""
+    """The report as Markdown: the headline table of every section, then each section.
+
+    Parameters
+    ----------
+    sections : sequence of Section
+        In the report's order.
+    quick : bool
+        Whether the report comes from ``selfright reproduce --quick`` (reduced grids and
+        trials); the report then says so at the top.
+    """
     lines = ["# selfright report", ""]
     if quick:
         lines += ["*Quick run (`selfright reproduce --quick`): reduced grids and trials.*", ""]
@@ -98,7 +150,15 @@ def markdown(sections: Sequence[Section], quick: bool) -> str:
 
 
 def html(markdown_text: str, folder: Path) -> str:
-    """One HTML page of ``markdown_text``, each PNG it links (in ``folder``) inlined."""
+    """One HTML page of ``markdown_text``, each PNG it links (in ``folder``) inlined.
+
+    Parameters
+    ----------
+    markdown_text : str
+        The report as :func:`markdown` gives it.
+    folder : Path
+        The folder that holds the PNG files the text links by bare name.
+    """
     import markdown as markdown_lib
 
     body = markdown_lib.markdown(markdown_text, extensions=["tables"])
@@ -118,6 +178,19 @@ def write_report(folder: Path, sections: Sequence[Section], quick: bool) -> tupl
     """Write ``report.md`` and ``report.html`` of ``sections`` into ``folder``.
 
     The figures must be in ``folder`` already (:func:`save_figures`): the HTML inlines them.
+
+    Parameters
+    ----------
+    folder : Path
+        An existing folder.
+    sections : sequence of Section
+        In the report's order.
+    quick : bool
+        As for :func:`markdown`.
+
+    Returns
+    -------
+    (report_md, report_html) : tuple of Path
     """
     text = markdown(sections, quick)
     md_path = write_atomic(folder / REPORT_MD, text)
@@ -129,17 +202,27 @@ def staged_folder(out: Path) -> Iterator[Path]:
     """Yield a new temporary folder beside ``out``; on success, move its contents into ``out``.
 
     Entries of ``out`` with the same names are replaced (folders as a whole); others are
-    kept. On an error nothing in ``out`` changes. The temporary folder is removed either way.
+    kept. On an error nothing in ``out`` changes, and missing folders above ``out`` that were
+    made for it are removed again. The temporary folder is removed either way. An ``out``
+    that is an existing file raises :class:`~selfright.errors.InputError` at once, before
+    any work.
+
+    Parameters
+    ----------
+    out : Path
+        The report folder; it and the folders above it are made if missing.
     """
-    out.parent.mkdir(parents=True, exist_ok=True)
-    work = Path(tempfile.mkdtemp(prefix=".selfright-report-", dir=out.parent))
-    try:
-        yield work
-        out.mkdir(exist_ok=True)
-        for item in work.iterdir():
-            target = out / item.name
-            if target.is_dir():
-                shutil.rmtree(target)
-            item.replace(target)
-    finally:
-        shutil.rmtree(work, ignore_errors=True)
+    if out.exists() and not out.is_dir():
+        raise InputError(f"the report folder {str(out)!r} is an existing file, not a folder")
+    with written_folders([out.parent]):
+        work = Path(tempfile.mkdtemp(prefix=".selfright-report-", dir=out.parent))
+        try:
+            yield work
+            out.mkdir(exist_ok=True)
+            for item in work.iterdir():
+                target = out / item.name
+                if target.is_dir():
+                    shutil.rmtree(target)
+                item.replace(target)
+        finally:
+            shutil.rmtree(work, ignore_errors=True)

@@ -93,7 +93,13 @@ def _falling_headlines(f: FallingFindings) -> list[Headline]:
 
 
 def falling_section(f: FallingFindings) -> Section:
-    """The section: Figs. 7b and 7c, the pendulum constant, Euler's error and opening power."""
+    """The section: Figs. 7b and 7c, the pendulum constant, Euler's error and opening power.
+
+    Parameters
+    ----------
+    f : FallingFindings
+        The falling-model results to show.
+    """
     report_figures = (
         ReportFigure(
             "fig7b_fall_time.png",
@@ -107,7 +113,7 @@ def falling_section(f: FallingFindings) -> Section:
         ),
     )
     return Section(
-        title="Falling-phase model (SPEC 4)",
+        title="Falling-phase model",
         text=_falling_text(f),
         figures=report_figures,
         headlines=tuple(_falling_headlines(f)),

@@ -2,7 +2,7 @@
 
 Figures never compute physics: they take the results of the analyses and return a matplotlib
 :class:`~matplotlib.figure.Figure`, so that tests can check a figure's data without pixels.
-Axes are labelled in degrees and centimetres (SPEC 1: degrees only at the edges).
+Axes are labelled in degrees and centimetres (docs/conventions.md: degrees only at the edges).
 """
 
 from __future__ import annotations
@@ -37,7 +37,22 @@ CONTACT_COLOURS = {"wing": "tab:blue", "body": "tab:orange", "body+wing": "tab:g
 
 
 def save(fig: Figure, path: str | Path, dpi: int = 120) -> Path:
-    """Save ``fig`` as PNG at ``path`` (written whole, then renamed) and close it."""
+    """Save ``fig`` as PNG at ``path`` (written whole, then renamed) and close it.
+
+    Parameters
+    ----------
+    fig : Figure
+        Closed afterwards, even on an error.
+    path : str or path
+        The PNG file; missing folders above it are made.
+    dpi : int
+        Resolution (dots per inch).
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     try:
@@ -48,12 +63,18 @@ def save(fig: Figure, path: str | Path, dpi: int = 120) -> Path:
     return path
 
 
+def _plain(text: str) -> str:
+    """``text`` (a morphology's name) shown as it is: a ``$`` would start matplotlib's math
+    text, which may fail to parse, so every one is escaped."""
+    return text.replace("$", r"\$")
+
+
 def _deg(x: npt.ArrayLike) -> np.ndarray:
     return np.degrees(np.asarray(x, dtype=float))
 
 
 # ---------------------------------------------------------------------------------------------
-# Planar quasi-static analysis (SPEC 3): side views, Fig. 8f, Fig. 8g, Fig. 9.
+# Planar quasi-static analysis (docs/planar.md): side views, Fig. 8f, Fig. 8g, Fig. 9.
 
 
 def side_view(views: Sequence[SideView], title: str = "") -> Figure:
@@ -63,6 +84,8 @@ def side_view(views: Sequence[SideView], title: str = "") -> Figure:
     ----------
     views : sequence of selfright.models.planar.SideView
         One panel each, from :func:`selfright.models.planar.side_views`.
+    title : str
+        The figure's title; empty for none.
     """
     n = max(len(views), 1)
     fig, axes = plt.subplots(1, n, figsize=(3.2 * n, 3.2), squeeze=False, constrained_layout=True)
@@ -85,7 +108,7 @@ def side_view(views: Sequence[SideView], title: str = "") -> Figure:
         handles, labels = axes[0][0].get_legend_handles_labels()
         fig.legend(handles, labels, loc="outside lower center", ncol=4, fontsize=8)
     if title:
-        fig.suptitle(title)
+        fig.suptitle(_plain(title))
     return fig
 
 
@@ -134,7 +157,7 @@ def stable_state_map(result: PlanarResult) -> Figure:
     ax.set_ylim(-180.0, 180.0)
     ax.set_yticks(np.arange(-180, 181, 45))
     ax.legend(fontsize=7, markerscale=4, loc="lower right")
-    ax.set_title(f"{result.name}: stable states (Fig. 8f)")
+    ax.set_title(f"{_plain(result.name)}: stable states (Fig. 8f)")
     return fig
 
 
@@ -174,7 +197,7 @@ def com_height_curves(result: PlanarResult) -> Figure:
     ax.set_xlim(tw[0], tw[-1])
     ax.set_ylim(bottom=0.0)
     ax.legend(fontsize=7)
-    ax.set_title(f"{result.name}: CoM heights (Fig. 8g)")
+    ax.set_title(f"{_plain(result.name)}: CoM heights (Fig. 8g)")
     return fig
 
 
@@ -204,12 +227,14 @@ def morphology_sweep(
             i, j = int(at_eps[0]), int(at_mu[0])
             for ax, y in ((ax_a, _deg(sweep.theta_req[i, j])), (ax_b, sweep.dz_min_over_L[i, j])):
                 ax.plot(m.eps, y, "k*", ms=11)
-                ax.annotate(name, (m.eps, y), xytext=(5, 5), textcoords="offset points", fontsize=8)
+                ax.annotate(
+                    _plain(name), (m.eps, y), xytext=(5, 5), textcoords="offset points", fontsize=8
+                )
         else:
             for ax in (ax_a, ax_b):
                 ax.axvline(m.eps, color="0.5", ls=":", lw=1.0)
                 ax.annotate(
-                    name,
+                    _plain(name),
                     (m.eps, 0.98),
                     xycoords=("data", "axes fraction"),
                     rotation=90,
@@ -229,12 +254,12 @@ def morphology_sweep(
     )
     ax_b.set_ylim(bottom=0.0)
     ax_b.legend(title=r"$\mu$", fontsize=7)
-    fig.suptitle(f"Morphology sweep of {sweep.name} (Fig. 9)")
+    fig.suptitle(f"Morphology sweep of {_plain(sweep.name)} (Fig. 9)")
     return fig
 
 
 def theta_body_series(series_list: Sequence[PoseSeries], labels: Sequence[str]) -> Figure:
-    """Fig. 3c: theta_body(t) of a set of trials (SPEC 7).
+    """Fig. 3c: theta_body(t) of a set of trials (docs/trials.md).
 
     Parameters
     ----------
@@ -267,7 +292,7 @@ def theta_body_series(series_list: Sequence[PoseSeries], labels: Sequence[str]) 
 
 
 # ---------------------------------------------------------------------------------------------
-# Experiment sweeps (SPEC 8): maps over the grid of a store.SweepSummary.
+# Experiment sweeps (docs/protocols.md): maps over the grid of a store.SweepSummary.
 
 _SWEEP_AXIS_LABELS = {
     "theta_wing": r"$\theta_\mathrm{wing}$ (deg)",
@@ -331,42 +356,62 @@ def _sweep_map(
 def sweep_p_right_map(summary: SweepSummary) -> Figure:
     """Righting probability over the grid (Figs. 4a, 5a; Fig. 10b for the asymmetric sweep).
 
-    ``summary``: a :class:`selfright.store.SweepSummary`.
+    Parameters
+    ----------
+    summary : selfright.experiments.store.SweepSummary
+        A sweep's per-cell aggregates; its ``p_right`` is drawn.
     """
     fig, ax = plt.subplots(figsize=(5.5, 4.2))
     _, _, z = summary.grid("p_right")
     _sweep_map(ax, summary, z, r"$P_\mathrm{right}$", "viridis", ".2f", 0.0, 1.0)
     ax.set_title(
-        f"{summary.preset}: {summary.experiment} sweep, {summary.trials_per_cell} trials/cell"
+        f"{_plain(summary.preset)}: {summary.experiment} sweep, "
+        f"{summary.trials_per_cell} trials/cell"
     )
     return fig
 
 
 def sweep_t_right_map(summary: SweepSummary) -> Figure:
-    """Mean righting time t_right (s) over the grid, righted trials only (Figs. 4b, 5b)."""
+    """Mean righting time t_right (s) over the grid, righted trials only (Figs. 4b, 5b).
+
+    Parameters
+    ----------
+    summary : selfright.experiments.store.SweepSummary
+        A sweep's per-cell aggregates; its ``t_right_mean`` is drawn.
+    """
     fig, ax = plt.subplots(figsize=(5.5, 4.2))
     _, _, z = summary.grid("t_right_mean")
     _sweep_map(ax, summary, z, r"mean $t_\mathrm{right}$ (s)", "magma_r", ".2f")
-    ax.set_title(f"{summary.preset}: mean righting time")
+    ax.set_title(f"{_plain(summary.preset)}: mean righting time")
     return fig
 
 
 def sweep_beta_map(summary: SweepSummary) -> Figure:
-    """Mean heading change beta (deg) over the grid (Fig. 12c)."""
+    """Mean heading change beta (deg) over the grid (Fig. 12c).
+
+    Parameters
+    ----------
+    summary : selfright.experiments.store.SweepSummary
+        A sweep's per-cell aggregates; its ``beta_mean`` (rad) is drawn.
+    """
     fig, ax = plt.subplots(figsize=(5.5, 4.2))
     _, _, z = summary.grid("beta_mean")
     _sweep_map(ax, summary, _deg(z), r"mean $\beta$ (deg)", "cividis", ".0f", 0.0, 180.0)
-    ax.set_title(f"{summary.preset}: mean heading change")
+    ax.set_title(f"{_plain(summary.preset)}: mean heading change")
     return fig
 
 
 def sweep_dz_map(summary: SweepSummary, dz: np.ndarray) -> Figure:
     """Barrier dz (cm) of the ellipsoid heading model at each cell's mean beta (Fig. 11c).
 
-    ``dz`` (m) has the grid's shape ``(len(axis0), len(axis1))``, as
-    :meth:`selfright.store.SweepSummary.grid` lays it out; the heading model computes it
-    (:func:`selfright.landscape.heading_barrier` at the finite cells of ``grid("beta_mean")``,
-    NaN elsewhere).
+    Parameters
+    ----------
+    summary : selfright.experiments.store.SweepSummary
+        A sweep's per-cell aggregates, for the grid and the title.
+    dz : ndarray, shape (n0, n1)
+        Barrier (m) on the grid of ``summary.grid("beta_mean")`` (n0, n1: values of the first
+        and second grid key): :func:`selfright.models.landscape.heading_barrier` at the cells'
+        finite mean beta, NaN elsewhere.
     """
     from selfright.errors import InputError
 
@@ -376,12 +421,18 @@ def sweep_dz_map(summary: SweepSummary, dz: np.ndarray) -> Figure:
         raise InputError(f"dz must have the sweep grid's shape {beta.shape}, got {dz.shape}")
     fig, ax = plt.subplots(figsize=(5.5, 4.2))
     _sweep_map(ax, summary, dz * 100.0, r"$\Delta z$ at mean $\beta$ (cm)", "plasma", ".1f")
-    ax.set_title(f"{summary.preset}: heading-model barrier")
+    ax.set_title(f"{_plain(summary.preset)}: heading-model barrier")
     return fig
 
 
 def sweep_outcome_counts(summary: SweepSummary) -> Figure:
-    """Number of trials of each outcome in each cell, one map per outcome (SPEC 8)."""
+    """Number of trials of each outcome in each cell, one map per outcome (docs/protocols.md).
+
+    Parameters
+    ----------
+    summary : selfright.experiments.store.SweepSummary
+        A sweep's per-cell aggregates; its ``outcome:NAME`` counts are drawn.
+    """
     fig, axes = plt.subplots(
         1, len(SWEEP_OUTCOMES), figsize=(4.0 * len(SWEEP_OUTCOMES), 3.6), constrained_layout=True
     )
@@ -389,8 +440,95 @@ def sweep_outcome_counts(summary: SweepSummary) -> Figure:
         _, _, z = summary.grid(f"outcome:{outcome}")
         _sweep_map(ax, summary, z, "trials", "Blues", ".0f", 0.0, float(summary.trials_per_cell))
         ax.set_title(outcome.replace("_", "-"))
-    fig.suptitle(f"{summary.preset}: {summary.experiment} sweep outcomes")
+    fig.suptitle(f"{_plain(summary.preset)}: {summary.experiment} sweep outcomes")
     return fig
+
+
+OUTCOME_GLYPH = (
+    # (outcome, colour, quadrant (column, row) of the cell glyph: 0 left/bottom, 1 right/top)
+    ("success", "tab:green", (0, 1)),
+    ("over_righting", "tab:orange", (1, 1)),
+    ("under_righting", "tab:purple", (0, 0)),
+    ("failure", "tab:red", (1, 0)),
+)
+"""The four outcomes of the outcome map (:func:`sweep_outcome_map`), their colours and places."""
+
+
+def sweep_outcome_map(summary: SweepSummary) -> Figure:
+    """The outcome map beside the P_right map (docs/roll.md; Fig. 10b for P_right).
+
+    Left: P_right per cell (as :func:`sweep_p_right_map`). Right: each cell is a 2 x 2 glyph
+    of the four outcomes (success top left, over-righting top right, under-righting bottom
+    left, failure bottom right, :data:`OUTCOME_GLYPH`), each quadrant shaded in its outcome's
+    colour by its share of the cell's trials (errors included in the total) and labelled with
+    its count; a cross marks a cell with error trials. Every quadrant's rectangle and label
+    carry the gid ``"<outcome> <i> <j>"`` and every cross ``"error <i> <j>"`` (i, j: the
+    cell's indices along the first and second grid key), so that the figure's data can be read
+    back without pixels.
+
+    Parameters
+    ----------
+    summary : selfright.experiments.store.SweepSummary
+        A sweep's per-cell aggregates.
+    """
+    wide = max(len(summary.axis(k)) for k in summary.grid_keys) > 6
+    size = (13.0, 5.4) if wide else (11.5, 4.6)
+    fig, (ax_p, ax_o) = plt.subplots(1, 2, figsize=size, constrained_layout=True)
+    _, _, p_right = summary.grid("p_right")
+    _sweep_map(ax_p, summary, p_right, r"$P_\mathrm{right}$", "viridis", ".2f", 0.0, 1.0)
+    ax_p.set_title(r"$P_\mathrm{right}$")
+    _outcome_glyphs(ax_o, summary)
+    fig.suptitle(
+        f"{summary.preset}: {summary.experiment} sweep, {summary.trials_per_cell} trials/cell"
+    )
+    return fig
+
+
+def _outcome_glyphs(ax: Axes, summary: SweepSummary) -> None:
+    """The right panel of :func:`sweep_outcome_map`: one 2 x 2 outcome glyph per cell."""
+    from matplotlib.artist import Artist
+    from matplotlib.patches import Patch, Rectangle
+
+    k0, k1 = summary.grid_keys
+    y, x = _deg(summary.axis(k0)), _deg(summary.axis(k1))
+    ye, xe = _cell_edges(y), _cell_edges(x)
+    _, _, n = summary.grid("n_trials")
+    _, _, errors = summary.grid("outcome:error")
+    counts = {name: summary.grid(f"outcome:{name}")[2] for name, _, _ in OUTCOME_GLYPH}
+    size = float(np.clip(72.0 / max(n.shape), 5.0, 9.0))  # labels fit the quadrants
+    halo = [patheffects.withStroke(linewidth=2, foreground="white")]
+    for i, j in np.ndindex(n.shape):
+        w, h = (xe[j + 1] - xe[j]) / 2.0, (ye[i + 1] - ye[i]) / 2.0
+        for name, colour, (col, row) in OUTCOME_GLYPH:
+            c = counts[name][i, j]
+            share = float(c / n[i, j]) if np.isfinite(c) and n[i, j] > 0 else 0.0
+            x0, y0 = xe[j] + col * w, ye[i] + row * h
+            rect = Rectangle((x0, y0), w, h, facecolor=colour, alpha=share, lw=0)
+            rect.set_gid(f"{name} {i} {j}")
+            ax.add_patch(rect)
+            if c > 0:
+                label = ax.text(x0 + w / 2, y0 + h / 2, f"{c:.0f}", ha="center", va="center")
+                label.set(fontsize=size, gid=f"{name} {i} {j}", path_effects=halo)
+        if errors[i, j] > 0:
+            (mark,) = ax.plot(x[j], y[i], "kx", ms=size * 0.8, mew=1.0)
+            mark.set_gid(f"error {i} {j}")
+    mid_x, mid_y = (xe[:-1] + xe[1:]) / 2.0, (ye[:-1] + ye[1:]) / 2.0
+    ax.vlines(mid_x, ye[0], ye[-1], colors="0.8", lw=0.5)  # the quadrants of each glyph
+    ax.hlines(mid_y, xe[0], xe[-1], colors="0.8", lw=0.5)
+    ax.vlines(xe, ye[0], ye[-1], colors="0.35", lw=1.0)  # the cells
+    ax.hlines(ye, xe[0], xe[-1], colors="0.35", lw=1.0)
+    ax.set(xlim=(xe[0], xe[-1]), ylim=(ye[0], ye[-1]), xticks=x, yticks=y)
+    ax.set_xlabel(_SWEEP_AXIS_LABELS.get(k1, k1))
+    ax.set_ylabel(_SWEEP_AXIS_LABELS.get(k0, k0))
+    ax.set_title("outcomes: trials per cell")
+    place = {(0, 1): "top left", (1, 1): "top right", (0, 0): "bottom left", (1, 0): "bottom right"}
+    handles: list[Artist] = [
+        Patch(facecolor=colour, label=f"{name.replace('_', '-')} ({place[where]})")
+        for name, colour, where in OUTCOME_GLYPH
+    ]
+    if np.nansum(errors) > 0:
+        handles += ax.plot([], [], "kx", label="error trials in the cell")
+    ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7)
 
 
 def sweep_rise_fall(summary: SweepSummary) -> Figure:
@@ -398,6 +536,12 @@ def sweep_rise_fall(summary: SweepSummary) -> Figure:
 
     Each panel carries the reference curve :math:`t = C / \\omega_\\mathrm{wing}` with C the
     least-squares fit to all of that panel's points.
+
+    Parameters
+    ----------
+    summary : selfright.experiments.store.SweepSummary
+        A symmetric sweep's per-cell aggregates (grid keys theta_wing x omega_wing); its
+        ``t_rise_mean`` and ``t_fall_mean`` (s) are drawn.
     """
     from selfright.errors import InputError
 
@@ -424,17 +568,24 @@ def sweep_rise_fall(summary: SweepSummary) -> Figure:
             ax.plot(fine, c / fine, "k--", lw=1, label=rf"$\propto 1/\omega$ (C = {c:.0f} deg)")
         ax.set_xlabel(_SWEEP_AXIS_LABELS["omega_wing"])
         ax.set_ylabel(f"mean {name} (s)")
-        ax.set_title(f"{summary.preset}: {name}")
+        ax.set_title(f"{_plain(summary.preset)}: {name}")
     axes[0].legend(title=r"$\theta_\mathrm{wing}$", fontsize=7)
     return fig
 
 
 # ---------------------------------------------------------------------------------------------
-# Falling model (SPEC 4) and energy landscapes (SPEC 5)
+# Falling model (docs/falling.md) and energy landscapes (docs/landscape.md)
 
 
 def fall_time_omega(curves: Sequence[FallCurve]) -> Figure:
-    """Fig. 7b: t_fall against omega0 for the entire passive fall, one line per integrator."""
+    """Fig. 7b: t_fall against omega0 for the entire passive fall, one line per integrator.
+
+    Parameters
+    ----------
+    curves : sequence of selfright.models.falling.FallCurve
+        One per integrator (:data:`selfright.models.falling.METHODS`), t_fall (s) over omega0
+        (rad/s); the title lists their theta0 (0 for the entire fall).
+    """
     fig, ax = plt.subplots(figsize=(5.5, 4.0))
     styles = {"exact": "k-", "accurate": "C0--", "euler": "C3:"}
     for c in curves:
@@ -454,7 +605,13 @@ def fall_time_omega(curves: Sequence[FallCurve]) -> Figure:
 
 
 def fall_time_theta0_family(curves: Sequence[FallCurve]) -> Figure:
-    """Fig. 7c: t_fall against omega0, one curve per initial angle theta0 (partial falls)."""
+    """Fig. 7c: t_fall against omega0, one curve per initial angle theta0 (partial falls).
+
+    Parameters
+    ----------
+    curves : sequence of selfright.models.falling.FallCurve
+        One per theta0, t_fall (s) over omega0 (rad/s).
+    """
     fig, ax = plt.subplots(figsize=(5.5, 4.0))
     colours = plt.cm.viridis(np.linspace(0.0, 0.9, max(len(curves), 1)))
     for c, colour in zip(curves, colours, strict=False):
@@ -468,7 +625,13 @@ def fall_time_theta0_family(curves: Sequence[FallCurve]) -> Figure:
 
 
 def heading_barrier_curve(result: HeadingBarrier) -> Figure:
-    """Fig. 11b: the ellipsoid's barrier dz (cm) against the heading change beta (deg)."""
+    """Fig. 11b: the ellipsoid's barrier dz (cm) against the heading change beta (deg).
+
+    Parameters
+    ----------
+    result : selfright.models.landscape.HeadingBarrier
+        The heading model over beta: support-function and closed-form dz (m).
+    """
     fig, ax = plt.subplots(figsize=(5.5, 4.0))
     beta = _deg(result.beta)
     ax.plot(beta, result.dz_closed_form * 100.0, "k-", lw=1, label="closed form")
@@ -508,10 +671,15 @@ def _continuous_copy(p: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarr
 
 
 def landscape_map(ls: Landscape) -> Figure:
-    """Heat map of the CoM height over pitch and roll with the minima, saddle and path (SPEC 5b).
+    """Heat map of the CoM height over pitch and roll with the minima, saddle and path (docs/landscape.md).
 
     Every orientation appears twice on the torus, at (p, r) and (180 - p, r + 180); the
     minima are drawn at both, the path through whichever copy keeps it continuous.
+
+    Parameters
+    ----------
+    ls : selfright.models.landscape.Landscape
+        The landscape: CoM height (m) over the pitch x roll grid, its minima, saddle and path.
     """
     fig, ax = plt.subplots(figsize=(6.4, 5.0))
     res = float(_deg(ls.resolution))
@@ -546,7 +714,7 @@ def landscape_map(ls: Landscape) -> Figure:
     ax.set_xlabel("pitch (deg)")
     ax.set_ylabel("roll (deg)")
     ax.set_title(
-        f"{ls.label}\nbarrier {ls.barrier * 1e3:.3g} mm, heading change "
+        f"{_plain(ls.label)}\nbarrier {ls.barrier * 1e3:.3g} mm, heading change "
         f"{float(_deg(ls.heading_change)):.0f} deg",
         fontsize=9,
     )
@@ -563,7 +731,13 @@ def _centred_edges(x: np.ndarray) -> np.ndarray:
 
 
 def landscape_barrier_map(grid: BarrierGrid) -> Figure:
-    """The landscape barrier (mm) and the path's heading change over theta_L x theta_R."""
+    """The landscape barrier (mm) and the path's heading change over theta_L x theta_R.
+
+    Parameters
+    ----------
+    grid : selfright.models.landscape.BarrierGrid
+        Barrier (m) and heading change (rad) over the wing openings theta_L x theta_R (rad).
+    """
     fig, axes = plt.subplots(1, 2, figsize=(11.0, 4.4), constrained_layout=True)
     tl, tr = _deg(grid.theta_L), _deg(grid.theta_R)
     edges_l, edges_r = _centred_edges(tl), _centred_edges(tr)
@@ -578,7 +752,7 @@ def landscape_barrier_map(grid: BarrierGrid) -> Figure:
         ax.set_ylabel(r"$\theta_L$ (deg)")
         ax.set_aspect("equal")
     axes[0].set_title(
-        f"{grid.label}: landscape barrier ({float(_deg(grid.resolution)):g} deg grid)"
+        f"{_plain(grid.label)}: landscape barrier ({float(_deg(grid.resolution)):g} deg grid)"
     )
-    axes[1].set_title(f"{grid.label}: heading change")
+    axes[1].set_title(f"{_plain(grid.label)}: heading change")
     return fig

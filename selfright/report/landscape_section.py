@@ -27,7 +27,17 @@ MAP_WING_ANGLES_DEG = (0.0, 75.0)
 
 @dataclass(frozen=True)
 class WingRollRow:
-    """The robot's landscape at one symmetric wing angle, with and without its wing roll."""
+    """The robot's landscape at one symmetric wing angle, with and without its wing roll.
+
+    Attributes
+    ----------
+    theta_wing_deg : float
+        Opening of both wings (deg), the table's row label.
+    with_roll : Landscape
+        The landscape at the preset's ``roll_per_pitch``.
+    without_roll : Landscape
+        The landscape with ``roll_per_pitch = 0``.
+    """
 
     theta_wing_deg: float  # deg, both wings: the table's row label
     with_roll: Landscape  # at the preset's roll_per_pitch
@@ -61,7 +71,13 @@ class LandscapeFindings:
     grid: BarrierGrid
 
     def row(self, theta_wing_deg: float) -> WingRollRow:
-        """The row of the table at ``theta_wing_deg``."""
+        """The row of the table at ``theta_wing_deg``.
+
+        Parameters
+        ----------
+        theta_wing_deg : float
+            One of :data:`WING_ROLL_ANGLES_DEG` (deg), matched exactly.
+        """
         return next(r for r in self.wing_roll if r.theta_wing_deg == theta_wing_deg)
 
 
@@ -152,7 +168,7 @@ def _landscape_text(f: LandscapeFindings) -> str:
     ell, b, c = f.ellipsoid, f.heading.b, f.heading.c
     return "\n".join(
         [
-            "The heading model takes a, b, c as semi-axes, as SPEC 5a names them (its identities "
+            "The heading model takes a, b, c as semi-axes, as docs/heading.md names them (its identities "
             "dz(180 deg) = a - c and dz(0) = b - c hold only for semi-axes), with the study's values "
             "18, 13 and 3 cm; dz scales with the three lengths, so the curve's shape is the same for "
             "a robot-sized ellipsoid (9, 6.5, 3 cm). The numerical maximum of the support function "
@@ -163,7 +179,7 @@ def _landscape_text(f: LandscapeFindings) -> str:
             f"barrier to upright {ell.barrier * 100:.4g} cm (b - c = {(b - c) * 100:.4g} cm), "
             f"heading change {math.degrees(ell.heading_change):.0f} deg (rolling).",
             "",
-            f"**Wing roll (SPEC 3.8).** The landscape barrier of {f.name} from its upside-down "
+            f"**Wing roll.** The landscape barrier of {f.name} from its upside-down "
             "basin to upright, with the preset's roll coupling and with the wings pitching only:",
             "",
             *_wing_roll_table(f.wing_roll),
@@ -178,7 +194,13 @@ def _landscape_text(f: LandscapeFindings) -> str:
 
 
 def landscape_section(f: LandscapeFindings) -> Section:
-    """The section: Fig. 11b, the robot's landscape maps, the wing-roll table, the grid."""
+    """The section: Fig. 11b, the robot's landscape maps, the wing-roll table, the grid.
+
+    Parameters
+    ----------
+    f : LandscapeFindings
+        The landscape results to show.
+    """
     report_figures = [
         ReportFigure(
             "fig11b_heading_model.png",
@@ -189,7 +211,7 @@ def landscape_section(f: LandscapeFindings) -> Section:
         _grid_figure(f),
     ]
     return Section(
-        title="Energy landscapes in 3D (SPEC 5)",
+        title="Energy landscapes in 3D",
         text=_landscape_text(f),
         figures=tuple(report_figures),
         headlines=tuple(_landscape_headlines(f)),

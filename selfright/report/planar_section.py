@@ -51,7 +51,13 @@ class PlanarFindings:
 
 
 def side_view_angles(result: PlanarResult) -> list[float]:
-    """Wing angles (deg) of a preset's side-view figure: 0, 45, 90 and theta_req if any."""
+    """Wing angles (deg) of a preset's side-view figure: 0, 45, 90 and theta_req if any.
+
+    Parameters
+    ----------
+    result : PlanarResult
+        The preset's planar analysis; its ``theta_req`` (rad) is added, rounded to 0.01 deg.
+    """
     angles = [0.0, 45.0, 90.0]
     if result.theta_req is not None:
         angles.append(round(math.degrees(result.theta_req), 2))
@@ -59,7 +65,15 @@ def side_view_angles(result: PlanarResult) -> list[float]:
 
 
 def planar_headlines(res: PlanarResult, name: str) -> list[Headline]:
-    """theta_req, dz_min, dz_shell and dz_shell / dz_min of one planar result."""
+    """theta_req, dz_min, dz_shell and dz_shell / dz_min of one planar result.
+
+    Parameters
+    ----------
+    res : PlanarResult
+        The preset's planar analysis.
+    name : str
+        The preset, named in the rows and in their ``selfright statics`` command.
+    """
     cmd = f"selfright statics --preset {name} --json"
     tr = res.theta_req
     theta = "never (up to 180 deg)" if tr is None else f"{math.degrees(tr):.2f} deg"
@@ -107,6 +121,17 @@ def sweep_trend(sweep: MorphologySweep) -> tuple[str, list[str]]:
     """How theta_req moves over the sweep, and the mu values (text) that never right.
 
     A cell that never rights up to 180 deg counts as theta_req beyond 180 deg.
+
+    Parameters
+    ----------
+    sweep : MorphologySweep
+        The (eps, mu) sweep; its ``theta_req`` (rad, NaN: never) has shape (n_eps, n_mu).
+
+    Returns
+    -------
+    (trend, never) : tuple of str and list of str
+        The trend in words (``"falls with eps and rises with mu"``), and the mu values,
+        formatted, whose whole column never rights.
     """
     never = [f"{u:g}" for j, u in enumerate(sweep.mu) if np.isnan(sweep.theta_req[:, j]).all()]
     tr = np.where(np.isnan(sweep.theta_req), np.inf, sweep.theta_req)
@@ -151,7 +176,13 @@ def _planar_text(f: PlanarFindings) -> str:
 
 
 def planar_section(f: PlanarFindings) -> Section:
-    """The section: per preset a side view, Figs. 8f and 8g and four headlines; then Fig. 9."""
+    """The section: per preset a side view, Figs. 8f and 8g and four headlines; then Fig. 9.
+
+    Parameters
+    ----------
+    f : PlanarFindings
+        The planar results to show.
+    """
     report_figures: list[ReportFigure] = []
     headlines: list[Headline] = []
     for name in f.results:
@@ -165,7 +196,7 @@ def planar_section(f: PlanarFindings) -> Section:
         )
     )
     return Section(
-        title="Planar quasi-static analysis (SPEC 3)",
+        title="Planar quasi-static analysis",
         text=_planar_text(f),
         figures=tuple(report_figures),
         headlines=tuple(headlines),

@@ -84,7 +84,13 @@ def _degrees_text(x: float | None, spec: str) -> str:
 
 
 def righting_boundary(f: SimulationFindings) -> dict[int, int | None]:
-    """Per opening speed (deg/s), the smallest scanned wing angle (deg) that rights, or None."""
+    """Per opening speed (deg/s), the smallest scanned wing angle (deg) that rights, or None.
+
+    Parameters
+    ----------
+    f : SimulationFindings
+        Its ``scan``; a trial rights when its outcome is ``success``.
+    """
     return {
         w: next((t for t in f.thetas if f.scan[(t, w)].metrics.outcome == "success"), None)
         for w in f.omegas
@@ -93,7 +99,13 @@ def righting_boundary(f: SimulationFindings) -> dict[int, int | None]:
 
 def servo_tracking(trial: TrialResult) -> tuple[float, float]:
     """The largest lag (rad) of the wings behind their command while opening, and the largest
-    servo torque (N m) of the whole trial."""
+    servo torque (N m) of the whole trial.
+
+    Parameters
+    ----------
+    trial : TrialResult
+        A simulated trial; the lag is taken over ``[t_open_start, t_open_end]``.
+    """
     t = trial.series.t
     opening = (t >= trial.series.t_open_start) & (t <= trial.series.t_open_end)
     lag = float(np.max(trial.wing_command[opening] - trial.wing_angle[opening]))
@@ -173,7 +185,7 @@ def _simulation_text(f: SimulationFindings) -> str:
             f"the opening {'n/a' if power is None else format(power * 1e3, '.0f')} mW."
             f"{strip_note}",
             "",
-            f"**Symmetric scan without variation** ({name}, SPEC 8 starting values). SPEC 8's "
+            f"**Symmetric scan without variation** ({name}, docs/protocols.md starting values). docs/protocols.md's "
             "exploration found righting from about 55 deg at 25 deg/s and about 48 deg at "
             "125 deg/s; this model:",
             "",
@@ -181,7 +193,7 @@ def _simulation_text(f: SimulationFindings) -> str:
             "",
             _failed_text(list(f.scan.values())),
             "",
-            "**Slow opening against the planar analysis (SPEC 3.8).** The planar section carries "
+            "**Slow opening against the planar analysis.** The planar section carries "
             "no roll; the simulation has the full 3D shape:",
             "",
             *_slow_table(f.slow),
@@ -195,7 +207,7 @@ def _slow_headline(f: SimulationFindings, k: float, c: SlowOpeningComparison) ->
     source = (
         f"--preset {f.name}"
         if k == f.morphology.roll_per_pitch
-        else f"--morphology FILE.toml (from `selfright presets --export {f.name}` with "
+        else f"--morphology FILE.toml (FILE.toml: selfright presets --export {f.name} with "
         f"roll_per_pitch = {k:g})"
     )
     theta_cmd = math.degrees(c.theta_sim) if c.theta_sim is not None else 75.0
@@ -237,7 +249,13 @@ def _simulation_headlines(f: SimulationFindings) -> list[Headline]:
 
 
 def simulation_section(f: SimulationFindings) -> Section:
-    """The section: the model, Fig. 3c, the frame strip, the scan and the slow openings."""
+    """The section: the model, Fig. 3c, the frame strip, the scan and the slow openings.
+
+    Parameters
+    ----------
+    f : SimulationFindings
+        The simulated trials to show.
+    """
     labels = [f"{t} deg" for t in f.fig3c]
     report_figures = [
         ReportFigure(
@@ -249,7 +267,7 @@ def simulation_section(f: SimulationFindings) -> Section:
     if not isinstance(f.frame_strip, str):
         report_figures.append(f.frame_strip)
     return Section(
-        title="3D dynamic simulation (SPEC 6)",
+        title="3D dynamic simulation",
         text=_simulation_text(f),
         figures=tuple(report_figures),
         headlines=tuple(_simulation_headlines(f)),

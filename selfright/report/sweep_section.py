@@ -67,6 +67,16 @@ def p_right_boundary(summary: SweepSummary) -> dict[float, float | None]:
 
     For each omega_wing, the smallest grid theta_wing such that P_right >= 0.5 there and at
     every larger theta_wing of the grid; None where no such theta exists.
+
+    Parameters
+    ----------
+    summary : SweepSummary
+        A symmetric sweep's per-cell aggregates (grid keys theta_wing x omega_wing).
+
+    Returns
+    -------
+    dict of float to float or None
+        omega_wing (rad/s) to the boundary theta_wing (rad).
     """
     thetas, omegas, p = summary.grid("p_right")
     out: dict[float, float | None] = {}
@@ -102,6 +112,12 @@ def _plots(run: SweepRun) -> list[tuple[SummaryFigure, str, str]]:
     dz_map = partial(figures.sweep_dz_map, dz=run.heading_dz)
     return [
         (figures.sweep_p_right_map, "p_right", "P_right (Fig. 10b)"),
+        (
+            figures.sweep_outcome_map,
+            "outcome_map",
+            "outcome map: the counts of the four outcomes in each cell beside P_right "
+            "(docs/roll.md)",
+        ),
         (figures.sweep_beta_map, "beta", "mean heading change beta (Fig. 12c)"),
         (dz_map, "dz", "dz of the ellipsoid heading model at the mean beta (Fig. 11c)"),
         (figures.sweep_outcome_counts, "outcomes", "outcome counts"),
@@ -186,12 +202,25 @@ def calibration_text(
 ) -> str:
     """The subsection checking the physical robot's observations on the calibrated preset.
 
-    ``evaluation`` is the symmetric protocol at ``trials_per_cell`` trials per cell (root
-    seed 0); ``fitted`` names the fitted parameters.
+    Parameters
+    ----------
+    evaluation : Evaluation
+        The observations evaluated on the symmetric protocol (root seed 0).
+    trials_per_cell : int
+        Trials per cell of that protocol, >= 1.
+    fitted : sequence of str
+        Names of the fitted parameters.
+    preset : str
+        The calibrated preset.
+
+    Returns
+    -------
+    str
+        The subsection (Markdown), headed ``### Calibration of <preset>``.
     """
     return "\n".join(
         [
-            f"### Calibration of {preset} (SPEC 8)",
+            f"### Calibration of {preset}",
             "",
             f"The fitted parameters ({', '.join(fitted)}) are stored in the preset file "
             f"`selfright/presets/{preset}.toml`, each marked `fitted`; they were fitted by "
@@ -210,7 +239,15 @@ def calibration_text(
 
 
 def sweep_section(runs: Sequence[SweepRun], calibration: str) -> Section:
-    """The section: per sweep its maps and headlines, the runs' notes, then ``calibration``."""
+    """The section: per sweep its maps and headlines, the runs' notes, then ``calibration``.
+
+    Parameters
+    ----------
+    runs : sequence of SweepRun
+        The finished sweeps, in the report's order.
+    calibration : str
+        The calibration subsection (:func:`calibration_text`), appended to the text.
+    """
     report_figures: list[ReportFigure] = []
     headlines: list[Headline] = []
     for run in runs:
@@ -227,7 +264,7 @@ def sweep_section(runs: Sequence[SweepRun], calibration: str) -> Section:
         + calibration
     )
     return Section(
-        title="Experiments on the simulation (SPEC 8)",
+        title="Experiments on the simulation",
         text=text,
         figures=tuple(report_figures),
         headlines=tuple(headlines),

@@ -1,7 +1,7 @@
-"""Virtual motion capture of a simulated trial (SPEC 7): the files ``selfright analyze`` reads.
+"""Virtual motion capture of a simulated trial (docs/trials.md): the files ``selfright analyze`` reads.
 
 A simulated trial's body pose is resampled at a camera's frame rate (100 frames/s, the
-study's), body-fixed markers (:func:`selfright.tracking.body_markers`: four corners of the body
+study's), body-fixed markers (:func:`selfright.trials.tracking.body_markers`: four corners of the body
 box, not coplanar) are placed along it with optional Gaussian noise, and written as a
 DLTdv-style ``xyzpts.csv`` plus its marker-definition JSON ``<stem>.markers.json`` beside it.
 Frame 0 of the CSV is the first simulated sample (t = 0); the opening starts at
@@ -62,7 +62,7 @@ def virtual_tracking(
     seed: int = 0,
     fps: float = CAMERA_FPS,
 ) -> VirtualTracking:
-    """Place virtual body markers along a simulated trial (SPEC 7).
+    """Place virtual body markers along a simulated trial (docs/trials.md).
 
     Parameters
     ----------
@@ -90,7 +90,13 @@ def virtual_tracking(
 
 
 def marker_definition_path(csv_path: str | Path) -> Path:
-    """The marker-definition file that goes with a marker CSV: ``<stem>.markers.json``."""
+    """The marker-definition file that goes with a marker CSV: ``<stem>.markers.json``.
+
+    Parameters
+    ----------
+    csv_path : str or path
+        The marker CSV (``xyzpts.csv``); the definition lies in the same folder.
+    """
     p = Path(csv_path)
     return p.with_name(f"{p.stem}.markers.json")
 
@@ -99,6 +105,16 @@ def write_virtual_tracking(
     vt: VirtualTracking, csv_path: str | Path, definition_path: str | Path | None = None
 ) -> tuple[Path, Path]:
     """Write the marker CSV and its definition (default ``<stem>.markers.json``), atomically.
+
+    Parameters
+    ----------
+    vt : VirtualTracking
+        The markers to write (positions in W, m).
+    csv_path : str or path
+        The DLTdv-style ``xyzpts.csv`` to write; its folder must exist.
+    definition_path : str or path, optional
+        The marker-definition JSON (positions in B, m). Default:
+        :func:`marker_definition_path` of ``csv_path``.
 
     Returns
     -------

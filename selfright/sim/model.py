@@ -13,10 +13,13 @@ the anterior-ventral edge of the body box):
 * ``wing_left`` and ``wing_right``: each a mesh geom whose vertices are its half-shell's
   samples (:func:`selfright.geometry.shape.wing_shell_mesh`, the points the landscape uses);
   MuJoCo collides and draws their convex hull. Each wing body has its origin at B's origin and
-  two hinges applied in order, which is MuJoCo's joint composition: first the pitch hinge about
-  +y through H = (x_hinge, 0, z_hinge) (outer), then the roll hinge about +x (left) or -x
-  (right) through P = (x_hinge, +-roll_axis_y, z_hinge), carried by the pitch (inner). This is
-  the transform of :func:`selfright.geometry.shape.wing_pose`. The roll follows the pitch
+  two hinges applied in order, which is MuJoCo's joint composition: first the opening hinge
+  ``pitch_<side>`` about the axis through the pivot of
+  :func:`selfright.geometry.shape.wing_hinge` (outer; by default +y through
+  H = (x_hinge, 0, z_hinge), an oblique axis for ``Morphology.wing_axis``, docs/roll.md), then
+  the roll hinge about +x (left) or -x (right) through P = (x_hinge, +-roll_axis_y, z_hinge),
+  carried by the opening (inner). This is the transform of
+  :func:`selfright.geometry.shape.wing_pose`. The roll follows the pitch
   through an equality constraint ``roll = roll_per_pitch * pitch``, so one servo drives both,
   as the robot's linkage did. Mass properties are the thin-shell ones of
   :func:`selfright.geometry.shape.wing_mass_properties`, set explicitly (``inertiafromgeom`` is
@@ -60,7 +63,13 @@ import numpy as np
 
 from selfright.errors import InputError, check_positive_int, check_range
 from selfright.geometry.morphology import G, Morphology
-from selfright.geometry.shape import N_PHI, N_PSI, wing_mass_properties, wing_shell_mesh
+from selfright.geometry.shape import (
+    N_PHI,
+    N_PSI,
+    wing_hinge,
+    wing_mass_properties,
+    wing_shell_mesh,
+)
 
 SIDES = ("left", "right")
 """Wing order of the model: actuators, pitch joints and controls are (left, right)."""
@@ -68,6 +77,16 @@ PARTS = ("body", "wing_left", "wing_right")
 """The model's rigid bodies, in the order of their kinetic-energy sensors."""
 CONTACT_GEOMS = ("body_box", "wing_left", "wing_right")
 """The robot's geoms, in the order of their ground-contact sensors ``touch_<geom>``."""
+
+WING_MASS_FLOOR = 1e-6
+"""Smallest wing mass in the model, as a fraction of the body mass. MuJoCo needs a positive mass
+and inertia on a body with joints, so a lighter wing (``mu = 0`` included: wings of negligible
+mass) gets this mass, with its shell's inertia, in the model only (docs/inputs.md)."""
+WING_ARMATURE = 20.0
+"""Armature of the hinges of a wing at :data:`WING_MASS_FLOOR`, in units of
+``servo_kp * timestep**2`` (kg m^2): a joint-space inertia that keeps the explicit servo
+stable (its natural frequency times the step is 0.22) without adding mass, so the body feels
+only the wings' shape. Without it such a wing diverges within 0.1 s."""
 
 _ROBOT_CONTACT = (2, 1)  # (contype, conaffinity) of robot geoms: they touch the ground only
 _GROUND_CONTACT = (1, 2)  # (contype, conaffinity) of the ground
@@ -125,6 +144,13 @@ DEFAULT_OPTIONS = SimOptions()
 def wing_hull_points(m: Morphology, side: str, options: SimOptions = DEFAULT_OPTIONS) -> np.ndarray:
     """The points of one wing whose convex hull is its collision geometry, in B at theta = 0.
 
+    Parameters
+    ----------
+    m : Morphology
+    side : {"left", "right"}
+    options : SimOptions
+        Its ``n_psi`` and ``n_phi`` set the sampling.
+
     Returns
     -------
     ndarray, shape (n_psi * n_phi, 3)
@@ -142,6 +168,12 @@ def model_spec(m: Morphology, options: SimOptions = DEFAULT_OPTIONS) -> mujoco.M
     """The model of ``m`` as a fresh, uncompiled ``mujoco.MjSpec`` (structure: module docstring).
 
     The spec is the caller's to modify; :func:`build_model` compiles an unmodified one.
+
+    Parameters
+    ----------
+    m : Morphology
+    options : SimOptions
+        Time step, solver settings and the wings' shell sampling.
     """
     spec = mujoco.MjSpec()
     spec.modelname = f"selfright {m.name}"
@@ -152,6 +184,7 @@ def model_spec(m: Morphology, options: SimOptions = DEFAULT_OPTIONS) -> mujoco.M
     body = _add_world(spec, m)
     for side in SIDES:
         _add_wing(body, m, side)
+    _floor_negligible_wings(spec, m, options)
     _add_coupling(spec, m, options)
     _add_servos(spec, m)
     _add_sensors(spec)
@@ -285,11 +318,12 @@ def _add_wing(body: mujoco.MjsBody, m: Morphology, side: str) -> None:
         inertia[0, 2],
         inertia[1, 2],
     ]
+    hinge_axis, hinge_pivot = wing_hinge(m, side)
     wing.add_joint(
         name=f"pitch_{side}",
         type=mujoco.mjtJoint.mjJNT_HINGE,
-        pos=[m.x_hinge, 0.0, m.z_hinge],
-        axis=[0.0, 1.0, 0.0],
+        pos=hinge_pivot.tolist(),
+        axis=hinge_axis.tolist(),
         range=[0.0, m.theta_wing_max],
         damping=m.servo_damping,
     )
@@ -307,6 +341,23 @@ def _add_wing(body: mujoco.MjsBody, m: Morphology, side: str) -> None:
         conaffinity=_ROBOT_CONTACT[1],
         rgba=_WING_RGBA[side],
     )
+
+
+def _floor_negligible_wings(spec: mujoco.MjSpec, m: Morphology, o: SimOptions) -> None:
+    """Wings lighter than :data:`WING_MASS_FLOOR` of the body get that mass (their shell's
+    inertia scaled) and the hinge armature :data:`WING_ARMATURE`; heavier wings are untouched."""
+    floor = WING_MASS_FLOOR * m.m_body
+    if m.m_wing >= floor:
+        return
+    floored = m.replace(mu=2.0 * floor / m.m_total)
+    for side in SIDES:
+        props = wing_mass_properties(floored, side)
+        i = props.inertia
+        wing = spec.body(f"wing_{side}")
+        wing.ipos, wing.mass = props.com, props.mass
+        wing.fullinertia = [i[0, 0], i[1, 1], i[2, 2], i[0, 1], i[0, 2], i[1, 2]]
+        for joint in (f"pitch_{side}", f"roll_{side}"):
+            spec.joint(joint).armature = WING_ARMATURE * m.servo_kp * o.timestep**2
 
 
 def _add_coupling(spec: mujoco.MjSpec, m: Morphology, o: SimOptions) -> None:
@@ -377,6 +428,11 @@ def build_model(m: Morphology, options: SimOptions = DEFAULT_OPTIONS) -> mujoco.
     """Compile the MuJoCo model of ``m`` from :func:`model_spec`.
 
     Returns a fresh copy each time (compiled models are cached), so callers may modify it.
+
+    Parameters
+    ----------
+    m : Morphology
+    options : SimOptions
     """
     return copy.copy(_compiled(m, options))
 
@@ -391,6 +447,11 @@ def to_mjcf(m: Morphology, options: SimOptions = DEFAULT_OPTIONS) -> str:
 
     Numbers are written with 17 significant digits, so the text compiles to the same model as
     :func:`build_model`, bit for bit (MuJoCo's writer rounds to 6 digits by default).
+
+    Parameters
+    ----------
+    m : Morphology
+    options : SimOptions
 
     Returns
     -------
@@ -459,6 +520,11 @@ def model_hash(m: Morphology, options: SimOptions = DEFAULT_OPTIONS) -> str:
     The text is the full-precision MJCF of the model, so two models with the same hash compile
     to the same MuJoCo model; it is a function of ``m``, ``options`` and MuJoCo's XML writer
     (the store records the MuJoCo version beside it).
+
+    Parameters
+    ----------
+    m : Morphology
+    options : SimOptions
     """
     return hashlib.sha256(to_mjcf(m, options).encode()).hexdigest()
 
@@ -481,6 +547,13 @@ class SensorLayout:
 
     @classmethod
     def of(cls, model: mujoco.MjModel) -> SensorLayout:
+        """The layout of ``model``'s sensors.
+
+        Parameters
+        ----------
+        model : mujoco.MjModel
+            A compiled model (any model, not only :func:`build_model`'s).
+        """
         columns = {}
         for i in range(model.nsensor):
             sensor = model.sensor(i)
@@ -490,6 +563,14 @@ class SensorLayout:
 
     def read(self, sensordata: np.ndarray, *names: str) -> np.ndarray:
         """The named sensors' values, side by side, from ``sensordata`` (n, nsensordata).
+
+        Parameters
+        ----------
+        sensordata : array_like, shape (n, nsensordata)
+            Rows of ``mjData.sensordata``, one per recorded step (as ``mujoco.rollout``
+            returns them); the units are each sensor's own.
+        *names : str
+            Sensor names (keys of :attr:`columns`); an unknown name raises ``KeyError``.
 
         Returns
         -------
@@ -505,13 +586,20 @@ class SensorLayout:
 
 
 def kinetic_energy(model: mujoco.MjModel, sensordata: np.ndarray) -> np.ndarray:
-    """Kinetic energy (J) from the model's part sensors, shape (n,) for (n, nsensordata).
+    """Kinetic energy (J) from the model's part sensors, shape (n,).
 
     .. math:: T = \\sum_b \\tfrac{1}{2} m_b |v_b|^2
               + \\tfrac{1}{2} (R_b^T\\omega_b)^T I_b (R_b^T\\omega_b)
 
     with each part's CoM velocity v_b, angular velocity omega_b and principal axes R_b
     (sensors ``v_<part>``, ``w_<part>``, ``q_<part>``).
+
+    Parameters
+    ----------
+    model : mujoco.MjModel
+        A model of :func:`build_model` (its bodies' masses and principal inertias are used).
+    sensordata : ndarray, shape (n, nsensordata)
+        The model's sensor values at n states.
     """
     layout = SensorLayout.of(model)
     parts = np.stack([layout.read(sensordata, f"v_{b}", f"w_{b}", f"q_{b}") for b in PARTS], 1)
@@ -528,7 +616,25 @@ def kinetic_energy(model: mujoco.MjModel, sensordata: np.ndarray) -> np.ndarray:
 
 @dataclass(frozen=True)
 class ModelIndex:
-    """Addresses in a compiled model (ids and qpos/qvel offsets), looked up once."""
+    """Addresses in a compiled model (ids and qpos/qvel offsets), looked up once.
+
+    Attributes
+    ----------
+    body : int
+        Id of the body ``body`` (the body box, with the free joint).
+    wing : tuple of int
+        Body ids of the wings (left, right).
+    geom_body : int
+        Geom id of the body box.
+    geom_wing : tuple of int
+        Geom ids of the wing shells (left, right).
+    geom_ground : int
+        Geom id of the ground plane.
+    qpos_pitch, qpos_roll : tuple of int
+        ``qpos`` addresses of the pitch and roll hinges (left, right).
+    dof_pitch : tuple of int
+        ``qvel`` (dof) addresses of the pitch hinges (left, right).
+    """
 
     body: int
     wing: tuple[int, int]
@@ -541,6 +647,14 @@ class ModelIndex:
 
     @classmethod
     def of(cls, model: mujoco.MjModel) -> ModelIndex:
+        """The addresses of ``model``.
+
+        Parameters
+        ----------
+        model : mujoco.MjModel
+            A model of :func:`build_model` (its elements are found by name).
+        """
+
         def jid(name: str) -> int:
             return mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
 

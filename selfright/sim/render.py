@@ -4,13 +4,12 @@ Rendering uses MuJoCo's OpenGL renderer without a display (docs/simulation.md). 
 real H.264 MP4 files written by imageio-ffmpeg. Every file is written to a temporary name in
 its folder and renamed when complete, so a failure leaves no partial file.
 
-Choosing the OpenGL backend
----------------------------
-MuJoCo's Python bindings read ``MUJOCO_GL`` once, when ``mujoco`` is imported (its
-``rendering.classic.gl_context`` module binds ``GLContext`` to the EGL, OSMesa or GLFW class
-then), and ``mujoco.Renderer`` creates a context of that class. The EGL and OSMesa modules
-also fix PyOpenGL's platform for the whole process, so a backend that fails to load cannot be
-followed by another one in the same process. Hence:
+The OpenGL backend (docs/simulation.md#rendering). MuJoCo's Python bindings read
+``MUJOCO_GL`` once, when ``mujoco`` is imported (its ``rendering.classic.gl_context`` module
+binds ``GLContext`` to the EGL, OSMesa or GLFW class then), and ``mujoco.Renderer`` creates a
+context of that class. The EGL and OSMesa modules also fix PyOpenGL's platform for the whole
+process, so a backend that fails to load cannot be followed by another one in the same
+process. Hence:
 
 * ``MUJOCO_GL`` set by the user is used as it is, never probed or replaced; if it cannot
   create a context, :class:`RenderError` says that the value came from the environment.
@@ -376,7 +375,15 @@ def render_frames(
 
 
 def frame_strip(frames: Sequence[np.ndarray], gap: int = 4) -> np.ndarray:
-    """Frames side by side with white gaps, for the report, shape (h, n*w + (n-1)*gap, 3)."""
+    """Frames side by side with white gaps, for the report, shape (h, n*w + (n-1)*gap, 3).
+
+    Parameters
+    ----------
+    frames : sequence of ndarray
+        n >= 1 RGB images, each of shape (h, w, 3) uint8, all of the same height h.
+    gap : int
+        Width (pixels) of the white gap between neighbours, >= 0.
+    """
     if not frames:
         raise InputError("frames must not be empty")
     h = frames[0].shape[0]
@@ -399,7 +406,25 @@ def _check_target(path: Path, suffix: str) -> Path:
 
 
 def write_png(path: str | Path, image: np.ndarray) -> Path:
-    """Write an RGB image (h, w, 3) uint8 as PNG, atomically."""
+    """Write an RGB image as PNG, atomically.
+
+    Parameters
+    ----------
+    path : str or path
+        Output ``.png`` file; its folder must exist.
+    image : ndarray, shape (h, w, 3)
+        RGB pixels, converted to uint8.
+
+    Returns
+    -------
+    Path
+        ``path``.
+
+    Raises
+    ------
+    RenderError
+        If imageio (the ``video`` extra) is not installed.
+    """
     try:
         import imageio.v3 as iio
     except ModuleNotFoundError:
@@ -414,7 +439,22 @@ def write_png(path: str | Path, image: np.ndarray) -> Path:
 
 
 def video_times(result: TrialResult, fps: float = 50.0, speed: float = 1.0) -> np.ndarray:
-    """Times (s) of the video frames of a trial played at ``speed`` times real time."""
+    """Times (s) of the video frames of a trial played at ``speed`` times real time.
+
+    Parameters
+    ----------
+    result : TrialResult
+        The trial; its recorded times ``result.series.t`` span the video.
+    fps : float
+        Video frame rate (frames/s), in [1, 240].
+    speed : float
+        Playback speed relative to real time, in [0.01, 100].
+
+    Returns
+    -------
+    ndarray, shape (n_frames,)
+        From the first recorded time to the last, ``speed / fps`` apart.
+    """
     fps = check_range("fps", fps, 1.0, 240.0, unit="frames/s")
     speed = check_range("speed", speed, 0.01, 100.0)
     t = result.series.t
@@ -435,14 +475,25 @@ def write_video(
 
     Parameters
     ----------
-    path : path
+    path : str or path
         Output ``.mp4`` file; its folder must exist.
+    m : Morphology
+        The morphology the trial ran on.
+    result : TrialResult
     fps : float
-        Video frame rate (frames/s).
+        Video frame rate (frames/s), in [1, 240].
     speed : float
-        Playback speed relative to real time (0.25 = four times slower).
+        Playback speed relative to real time (0.25 = four times slower), in [0.01, 100].
     width, height : int
-        Pixels; even numbers are best for H.264 (odd ones are rounded up by the encoder).
+        Pixels, at most 1280 x 960; even numbers are best for H.264 (odd ones are rounded up
+        by the encoder).
+    options : SimOptions
+        The options the trial ran with.
+
+    Returns
+    -------
+    Path
+        ``path``.
     """
     try:
         import imageio.v2 as iio

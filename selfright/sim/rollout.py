@@ -14,7 +14,7 @@ A trial runs in three parts.
    lowered back onto the ground; friction is scaled; each servo's start is delayed and its speed
    scaled. All draws come from ``numpy.random.default_rng(seed)``.
 3. **Opening**: the wings follow their trapezoidal commands
-   (:func:`selfright.sim.command.opening_angle`), precomputed for every step, through
+   (:func:`selfright.models.opening.opening_angle`), precomputed for every step, through
    MuJoCo's native batched rollout (``mujoco.rollout``), in segments of
    :data:`SEGMENT_DURATION`. After each segment, a trial stops when it is at rest (every body
    speed below :data:`REST_SPEED` for :data:`REST_WINDOW` after the commands ended) or when
@@ -125,6 +125,12 @@ def settle(m: Morphology, options: SimOptions = DEFAULT_OPTIONS) -> Settled:
 
     The method is that of the module docstring. A failure is reported in
     :attr:`Settled.error`, not raised.
+
+    Parameters
+    ----------
+    m : Morphology
+    options : SimOptions
+        The model's options; each (``m``, ``options``) pair is settled once per process.
     """
     return _settle_cached(m, options)
 
@@ -196,6 +202,13 @@ def initial_state(
     and by ``yaw`` about the vertical, then moved vertically so that its lowest point is as
     deep as in the settled pose. Velocities are zero.
 
+    Parameters
+    ----------
+    m : Morphology
+    sample : VariationSample
+        The trial's draw; its ``pitch``, ``roll`` and ``yaw`` (rad) are used here.
+    options : SimOptions
+
     Returns
     -------
     ndarray, shape (nstate,)
@@ -251,7 +264,13 @@ class TrialPlan:
     t_limit: float
 
     def commands(self, t: np.ndarray) -> np.ndarray:
-        """Servo commands (rad) at times ``t`` (s), shape (n, 2): (left, right)."""
+        """Servo commands (rad) at times ``t`` (s), shape (n, 2): (left, right).
+
+        Parameters
+        ----------
+        t : ndarray, shape (n,)
+            Times (s) from the start of the trial.
+        """
         thetas = (self.spec.theta_left, self.spec.theta_right)
         return np.stack(
             [
@@ -268,7 +287,18 @@ def plan_trial(
     options: SimOptions = DEFAULT_OPTIONS,
     base: mujoco.MjModel | None = None,
 ) -> TrialPlan:
-    """Draw a trial's variation and set up its model, initial state and commands."""
+    """Draw a trial's variation and set up its model, initial state and commands.
+
+    Parameters
+    ----------
+    m : Morphology
+    spec : TrialSpec
+        Wing angles within ``[0, m.theta_wing_max]``; its ``seed`` draws the variation.
+    options : SimOptions
+    base : mujoco.MjModel, optional
+        The compiled model of ``m`` and ``options`` (:func:`build_model`), to skip compiling
+        it again; it is copied, never modified, when the friction is scaled.
+    """
     spec.check_for(m)
     base = build_model(m, options) if base is None else base
     sample = spec.variation.draw(spec.seed)

@@ -1,9 +1,9 @@
-"""Very slow openings in the 3D simulation against the planar quasi-static analysis (SPEC 3, 6).
+"""Very slow openings in the 3D simulation against the planar quasi-static analysis (docs/planar.md, docs/simulation.md).
 
 At a very slow opening the robot's motion is nearly quasi-static until it tips, so the smallest
 wing opening at which the simulation rights should approach the quasi-static requirement. The
-planar analysis (:func:`selfright.planar.analyse`) takes the sagittal section, which carries no
-wing roll (SPEC 3.8); the simulation has the full 3D shape with its coupled roll. The comparison
+planar analysis (:func:`selfright.models.planar.analyse`) takes the sagittal section, which carries no
+wing roll (docs/planar.md); the simulation has the full 3D shape with its coupled roll. The comparison
 is a finding of the report, not a test target: the two models are never forced to agree.
 
 Method. Symmetric trials without variation open to each target angle at ``omega`` (5 deg/s by
@@ -29,7 +29,7 @@ DEG = math.pi / 180.0
 
 @dataclass(frozen=True)
 class SlowOpeningComparison:
-    """Smallest righting opening at a slow speed, simulated and planar (SPEC 3, 6).
+    """Smallest righting opening at a slow speed, simulated and planar (docs/planar.md, docs/simulation.md).
 
     Attributes
     ----------

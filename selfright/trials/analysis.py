@@ -40,6 +40,7 @@ JSON_KEYS = (
     "omega_body_vertical_rad_s",
     "mean_power_W",
     "theta_body_final_deg",
+    "roll_body_final_deg",
     "error",
 )
 """The keys of :meth:`TrialMetrics.to_json`, in order."""
@@ -67,6 +68,25 @@ class PoseSeries:
     ``t`` strictly increasing with at least 2 samples, and ``t_open_start <= t_open_end``. A series
     with ``error`` set (a diverged or NaN simulation, docs/simulation.md) is taken as it is: its
     metrics are undefined and :func:`analyse` reports the error.
+
+    Attributes
+    ----------
+    t : ndarray, shape (n,)
+        Sample times (s), strictly increasing.
+    position : ndarray, shape (n, 3)
+        Origin of the body frame B in the world frame W (m, Z up).
+    quat : ndarray, shape (n, 4)
+        Body orientation, B to W, scalar first (w, x, y, z); need not be normalised.
+    t_open_start, t_open_end : float
+        Start and end of the wing opening (s, on the clock of ``t``).
+    com : ndarray, shape (n, 3), optional
+        Whole-robot CoM in W (m), if known.
+    kinetic, potential : ndarray, shape (n,), optional
+        Total kinetic and gravitational potential energy (J), if known.
+    power : ndarray, shape (n,), optional
+        Total actuator mechanical power (W), if known.
+    error : str, optional
+        Health error (non-finite state, divergence, solver warning): the metrics are undefined.
     """
 
     t: np.ndarray  # (n,) s, strictly increasing
@@ -134,6 +154,22 @@ class Thresholds:
 
     A cone is the largest angle between an axis and the vertical that still counts as "along
     the vertical".
+
+    Attributes
+    ----------
+    upright : float
+        Success cone of the dorsal axis about +Z (rad), in (0, pi/2).
+    side : float
+        Cone of the lateral axis about the vertical, either sense, for "on its side" (rad),
+        in (0, pi/2).
+    parallel : float
+        Largest fore-aft elevation that counts as horizontal, for beta (rad), in (0, pi/2).
+    through_upright : float
+        Dorsal cone about +Z that counts as having passed through upright (rad), in (0, pi/2).
+    theta_rise : float
+        theta_body that ends the rise, ``t_vertical`` (rad), in (-pi/2, pi/2).
+    theta_fall : float
+        theta_body that ends the fall (rad), in (theta_rise, pi/2].
     """
 
     upright: float = math.radians(30.0)  # rad, success cone of the dorsal axis
@@ -167,7 +203,42 @@ class Thresholds:
 
 @dataclass(frozen=True)
 class TrialMetrics:
-    """Outcome and metrics of one trial (docs/trials.md). SI units; ``None`` where undefined."""
+    """Outcome and metrics of one trial (docs/trials.md). SI units; ``None`` where undefined.
+
+    Attributes
+    ----------
+    outcome : str
+        One of :data:`OUTCOMES`.
+    p_right : float or None
+        Righting score (:data:`P_RIGHT`): 1, 0.5 or 0; None for an error.
+    t_rise : float or None
+        From the opening start to theta_body = 0 (s); success only.
+    t_fall : float or None
+        From theta_body = 0 to 85 deg (s); success only.
+    t_right : float or None
+        ``t_rise + t_fall`` (s); success only.
+    beta : float or None
+        Heading change (rad), in [0, pi].
+    omega_body_vertical : float or None
+        d theta_body / dt when the body passes vertical (rad/s).
+    mean_power : float or None
+        Mean positive actuator power over the opening (W).
+    theta_body_final : float or None
+        theta_body of the final, settled posture (rad), in [-pi/2, pi/2].
+    peak_com_height : float or None
+        Highest CoM height from the opening start on (m).
+    error : str or None
+        The trial's health error, if any.
+    kinetic_injected : float or None
+        Peak kinetic energy from the opening start to vertical (J).
+    theta_body_start : float or None
+        theta_body at the opening start (rad).
+    t_vertical : float or None
+        Time (s, on the series' clock) at which the body first passes vertical.
+    roll_body_final : float or None
+        Body roll of the final posture (rad), in (-pi, pi], the landscape's convention
+        (docs/roll.md).
+    """
 
     outcome: str  # one of OUTCOMES
     p_right: float | None  # -, righting score: 1, 0.5, 0.5 or 0 (None for an error)
@@ -183,10 +254,17 @@ class TrialMetrics:
     kinetic_injected: float | None = None  # J, peak kinetic energy from opening to vertical
     theta_body_start: float | None = None  # rad, theta_body at the opening start
     t_vertical: float | None = None  # s, absolute time the body first passes vertical
+    roll_body_final: float | None = None  # rad, body roll of the final posture, in (-pi, pi]
 
     @classmethod
     def errored(cls, error: str) -> TrialMetrics:
-        """The metrics of an unhealthy trial: outcome ``error`` and nothing else defined."""
+        """The metrics of an unhealthy trial: outcome ``error`` and nothing else defined.
+
+        Parameters
+        ----------
+        error : str
+            The health error, kept in :attr:`TrialMetrics.error`.
+        """
         return cls("error", None, None, None, None, None, None, None, None, None, str(error))
 
     def to_json(self) -> dict[str, object]:
@@ -212,6 +290,7 @@ class TrialMetrics:
             "omega_body_vertical_rad_s": num(self.omega_body_vertical),
             "mean_power_W": num(self.mean_power),
             "theta_body_final_deg": deg(self.theta_body_final),
+            "roll_body_final_deg": deg(self.roll_body_final),
             "error": self.error,
         }
 
@@ -398,13 +477,16 @@ def analyse(
     vertical (:func:`_omega_vertical`); the heading change beta (:func:`_heading_change`); the
     mean positive actuator power over the opening (:func:`_mean_power`); the peak CoM height
     from t0 on; the kinetic energy injected before vertical (:func:`_kinetic_injected`); and
-    theta_body at t0 and at the end. Crossing times are interpolated linearly between the
+    theta_body at t0 and at the end, and the body roll at the end
+    (:func:`selfright.geometry.orientation.roll_body`: +-pi upside down, +-pi/2 on a side, 0
+    upright). Crossing times are interpolated linearly between the
     samples that bracket them; a metric whose inputs are missing is None.
 
     Parameters
     ----------
     series : PoseSeries
-        The trial. If ``series.error`` is set, every metric is None and the outcome is ``error``.
+        The trial. If ``series.error`` is set, every metric is None and the outcome is ``error``;
+        else ``series.t_open_start`` must lie within ``series.t`` (docs/inputs.md).
     thresholds : Thresholds
         Cones and levels of the classification and metrics (rad).
     omega_window : float
@@ -419,6 +501,8 @@ def analyse(
     if series.error is not None:
         return TrialMetrics.errored(series.error)
     t = series.t
+    # An opening outside the record would be clipped into it silently (docs/trials.md).
+    check_range("t_open_start", series.t_open_start, float(t[0]), float(t[-1]), unit="s")
     rot = series.rotation
     theta = _elevation(rot, 2)
     outcome = classify_outcome(series.quat, thresholds)
@@ -446,6 +530,7 @@ def analyse(
         kinetic_injected=_kinetic_injected(series, t_start, t_vert),
         theta_body_start=float(np.interp(t_start, t, theta)),
         t_vertical=t_vert,
+        roll_body_final=float(orientation.roll_body(rot[-1].as_matrix())),
     )
 
 
@@ -548,6 +633,13 @@ def resample(series: PoseSeries, fps: float) -> PoseSeries:
     frames are ``t[0] + k / fps`` for every k with the time not past ``t[-1]``; at least two frames
     must result. Use it to write virtual markers at a camera's frame rate (the study's cameras:
     100 frames/s).
+
+    Parameters
+    ----------
+    series : PoseSeries
+        A healthy series (``error`` None).
+    fps : float
+        Frame rate (frames/s), > 0.
     """
     if series.error is not None:
         raise InputError("cannot resample a series with a health error")

@@ -78,6 +78,11 @@ class Variation:
 
         The same number of values is drawn in the same order whatever the magnitudes, so a
         seed means the same relative draw for any :class:`Variation`.
+
+        Parameters
+        ----------
+        seed : int
+            The trial's seed, >= 0.
         """
         seed = check_positive_int("seed", seed, lo=0)
         u = np.random.default_rng(seed).uniform(-1.0, 1.0, size=8)
@@ -96,7 +101,21 @@ class Variation:
 
 @dataclass(frozen=True)
 class VariationSample:
-    """One trial's drawn variation: angles (rad), factors (-), delays (s), per wing (L, R)."""
+    """One trial's drawn variation (:meth:`Variation.draw`).
+
+    Attributes
+    ----------
+    pitch, roll : float
+        Rotation of the settled pose about y_B and x_B, through the CoM (rad).
+    yaw : float
+        Rotation about the vertical (rad).
+    friction_scale : float
+        Factor on every geom's sliding friction (-), in [0.5, 1.5].
+    delay : tuple of float
+        Servo start delay of the (left, right) wing (s), >= 0.
+    speed_scale : tuple of float
+        Factor on the mean opening speed of the (left, right) wing (-), in [0.5, 1.5].
+    """
 
     pitch: float
     roll: float
@@ -119,7 +138,13 @@ VARIATION_TOML_KEYS: dict[str, str] = {
 
 
 def variation_to_toml_dict(v: Variation) -> dict[str, float]:
-    """The variation as a TOML-ready ``[variation]`` table, units in the key names."""
+    """The variation as a TOML-ready ``[variation]`` table, units in the key names.
+
+    Parameters
+    ----------
+    v : Variation
+        Written with the keys of :data:`VARIATION_TOML_KEYS`.
+    """
     return {VARIATION_TOML_KEYS[f.name]: float(getattr(v, f.name)) for f in fields(v)}
 
 
@@ -130,6 +155,15 @@ def variation_from_toml_dict(
 
     Keys that the table leaves out keep their value in ``base``. Raises :class:`InputError`
     on an unknown key or a value out of range.
+
+    Parameters
+    ----------
+    data : mapping of str to number
+        The table: keys of :data:`VARIATION_TOML_KEYS` (units in the names) to values.
+    base : Variation
+        The values of the keys that ``data`` leaves out.
+    source : str
+        What the table comes from (a file name), named in error messages.
     """
     by_key = {key: name for name, key in VARIATION_TOML_KEYS.items()}
     unknown = sorted(set(data) - set(by_key))
@@ -152,9 +186,21 @@ def variation_from_toml_dict(
 class TrialSpec:
     """One simulated trial (docs/simulation.md). Angles in rad, speeds in rad/s, times in s.
 
-    ``omega`` must be > 0 for a wing that opens; a wing with ``theta = 0`` may have speed 0.
-    ``duration`` is the time simulated after the opening starts (at most; the trial stops
-    earlier once at rest).
+    Attributes
+    ----------
+    theta_left, theta_right : float
+        Final opening of the left and right wing (rad), in [0, pi]; at most the morphology's
+        ``theta_wing_max`` (:meth:`check_for`).
+    omega_left, omega_right : float
+        Mean opening speed of each wing (rad/s), in (0, 100]; a wing with ``theta = 0`` may
+        have speed 0.
+    seed : int
+        Seed of the trial's variation draw (:meth:`Variation.draw`), >= 0.
+    variation : Variation
+        Magnitudes of the trial-to-trial variation.
+    duration : float
+        Time simulated after the opening starts (s), in (0, 600]; at most: the trial stops
+        earlier once at rest.
     """
 
     theta_left: float
@@ -178,7 +224,13 @@ class TrialSpec:
         check_range("duration", self.duration, 0.0, 600.0, lo_open=True, unit="s")
 
     def check_for(self, m: Morphology) -> None:
-        """Check the wing angles against the joint limit of ``m`` (docs/morphology.md)."""
+        """Check the wing angles against the joint limit of ``m`` (docs/morphology.md).
+
+        Parameters
+        ----------
+        m : Morphology
+            Its ``theta_wing_max`` (rad) bounds ``theta_left`` and ``theta_right``.
+        """
         for side, theta in (("left", self.theta_left), ("right", self.theta_right)):
             check_range(f"theta_{side}", theta, 0.0, m.theta_wing_max, unit="rad")
 

@@ -1,4 +1,4 @@
-"""Tracked trials: marker files, the rigid fit, and virtual markers (SPEC 7).
+"""Tracked trials: marker files, the rigid fit, and virtual markers (docs/trials.md).
 
 A tracked trial is two files and a frame rate:
 
@@ -7,7 +7,7 @@ A tracked trial is two files and a frame rate:
   or ``NaN`` means the marker was not seen in that frame. A marker's name is its column prefix
   (``pt1``); every marker needs all three columns, and at least 3 markers are needed.
 * **Marker definition**, a JSON file that gives each marker's position in the body frame B
-  (SPEC 1)::
+  (docs/conventions.md)::
 
       {
         "format": "selfright-markers/1",
@@ -72,6 +72,28 @@ FORMAT = "selfright-markers/1"
 GAPS = ("interpolate", "drop")
 """What to do with frames that cannot be fitted."""
 
+FPS_MAX = 1e6
+"""Highest frame rate (frames/s) accepted, a high-speed camera's (docs/inputs.md)."""
+
+SCALE_TOLERANCE = 2.0
+"""Largest factor between the tracked inter-marker distances (median over frames) and the
+marker definition's, either way, before the units are called wrong (docs/inputs.md)."""
+
+RMS_MAX_FRACTION = 0.25
+"""Largest median RMS residual of the rigid fit, as a fraction of the marker set's size (the
+RMS distance of the defined markers from their centroid), before the markers are called a
+mismatch of the definition (docs/inputs.md)."""
+
+_UNIT_MISTAKES = {
+    3: "mm data declared as m",
+    2: "cm data declared as m",
+    1: "mm data declared as cm",
+    -1: "cm data declared as mm",
+    -2: "m data declared as cm",
+    -3: "m data declared as mm",
+}
+"""The unit mistake that makes the tracked distances 10**k times the definition's."""
+
 _DEFINITION_KEYS = ("format", "description", "units", "xyzpts_units", "markers")
 _COLUMN = re.compile(r"^(?P<name>.+)_(?P<axis>[XYZ])$")
 _NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.\-]*$")
@@ -80,7 +102,16 @@ _COLLINEAR_RTOL = 1e-6
 
 @dataclass(frozen=True, eq=False)  # holds arrays, so == is identity
 class MarkerDefinition:
-    """Marker positions in the body frame (SPEC 7), read from a marker-definition file."""
+    """Marker positions in the body frame (docs/trials.md), read from a marker-definition file.
+
+    Attributes
+    ----------
+    body_positions : dict of str to ndarray, shape (3,)
+        Each marker's position in B (m), in file order.
+    xyzpts_scale : float
+        Metres per unit of the xyzpts coordinates (the file's ``xyzpts_units``): 1, 0.01 or
+        0.001.
+    """
 
     body_positions: dict[str, np.ndarray]  # m, each (3,), in B, in file order
     xyzpts_scale: float = 1.0  # m per unit of the xyzpts coordinates
@@ -91,6 +122,19 @@ class RigidFit:
     """Per-frame least-squares rigid fits of body markers to observed ones.
 
     Unfitted frames hold NaN in ``quat``, ``position`` and ``rms_residual``.
+
+    Attributes
+    ----------
+    quat : ndarray, shape (n_frames, 4)
+        Body orientation, B to W, scalar first (w, x, y, z).
+    position : ndarray, shape (n_frames, 3)
+        Body-frame origin in W (m).
+    rms_residual : ndarray, shape (n_frames,)
+        ``sqrt(mean over markers of |fit - observed|^2)`` (m).
+    n_markers_used : ndarray of int, shape (n_frames,)
+        Markers with three finite coordinates in each frame.
+    fitted : ndarray of bool, shape (n_frames,)
+        Whether each frame could be fitted (3 or more markers, not on one line).
     """
 
     quat: np.ndarray  # (n_frames, 4) -, B to W, scalar first; NaN where unfitted
@@ -107,7 +151,21 @@ class RigidFit:
 
 @dataclass(frozen=True, eq=False)  # holds arrays, so == is identity
 class TrackedTrial:
-    """A tracked trial's pose series and its fit report (SPEC 7)."""
+    """A tracked trial's pose series and its fit report (docs/trials.md).
+
+    Attributes
+    ----------
+    series : PoseSeries
+        The pose of every kept frame, for :func:`selfright.trials.analysis.analyse`.
+    fit : RigidFit
+        The fit of every frame of the file.
+    frames : ndarray of int, shape (n,)
+        The file frame of each sample of ``series``.
+    interpolated_frames : tuple of int
+        Unfitted frames whose pose was interpolated (``gaps="interpolate"``).
+    dropped_frames : tuple of int
+        Unfitted frames left out of ``series``.
+    """
 
     series: PoseSeries  # the pose of every kept frame, for trial.analyse
     fit: RigidFit  # per-frame fit of every frame of the file
@@ -134,7 +192,7 @@ def _read_text(path: str | Path, what: str) -> tuple[Path, str]:
 
 
 def read_xyzpts(path: str | Path) -> tuple[tuple[str, ...], np.ndarray]:
-    """Read a DLTdv-style ``xyzpts.csv`` (SPEC 7).
+    """Read a DLTdv-style ``xyzpts.csv`` (docs/trials.md).
 
     Parameters
     ----------
@@ -257,6 +315,11 @@ def _collinear(points: np.ndarray) -> bool:
 def read_marker_definition(path: str | Path) -> MarkerDefinition:
     """Read a marker-definition JSON file (format in the module docstring).
 
+    Parameters
+    ----------
+    path : str or path
+        The JSON file.
+
     Returns
     -------
     MarkerDefinition
@@ -372,7 +435,7 @@ def pose_series_from_markers(
     t_first_frame: float = 0.0,
     gaps: str = "interpolate",
 ) -> TrackedTrial:
-    """Fit every frame of a marker trajectory and return the trial's pose series (SPEC 7).
+    """Fit every frame of a marker trajectory and return the trial's pose series (docs/trials.md).
 
     Parameters
     ----------
@@ -383,9 +446,10 @@ def pose_series_from_markers(
     body_positions : mapping of str to (3,) array_like
         Marker positions in B (m).
     fps : float
-        Frame rate (frames/s), finite and > 0.
+        Frame rate (frames/s), in (0, :data:`FPS_MAX`].
     t_open_start, t_open_end : float, optional
-        Opening interval (s, on the frames' time base). Defaults: the first frame; the start.
+        Opening interval (s, on the frames' time base), within the recording: from the first to
+        the last frame. Defaults: the first frame; the start.
     t_first_frame : float
         Time of frame 0 (s).
     gaps : {"interpolate", "drop"}
@@ -394,8 +458,10 @@ def pose_series_from_markers(
     Returns
     -------
     TrackedTrial
+        Markers that do not match the definition (:func:`check_marker_scale`) raise
+        :class:`InputError`, naming the likely unit mistake.
     """
-    fps = check_range("fps", fps, 0.0, None, lo_open=True, unit="frames/s")
+    fps = check_range("fps", fps, 0.0, FPS_MAX, lo_open=True, unit="frames/s")
     t_first = check_finite("t_first_frame", t_first_frame, "s")
     check_choice("gaps", gaps, GAPS)
     world = np.asarray(markers_world, dtype=float)
@@ -418,7 +484,9 @@ def pose_series_from_markers(
             f"only {good.size} frame(s) have 3 or more markers not on one line; "
             "the trial needs at least 2 fitted frames"
         )
+    check_marker_scale(world, body, fit)
     t_all = t_first + np.arange(world.shape[0]) / fps
+    start, end = _opening_times(t_open_start, t_open_end, float(t_all[0]), float(t_all[-1]))
     if gaps == "interpolate":
         frames = np.arange(good[0], good[-1] + 1)
     else:
@@ -431,10 +499,69 @@ def pose_series_from_markers(
     quat = orientation.quat_from_rotation(rot)
     quat[np.isin(frames, good)] = fit.quat[frames[np.isin(frames, good)]]
     position = np.column_stack([np.interp(t, t_all[good], fit.position[good, j]) for j in range(3)])
-    start = t_all[0] if t_open_start is None else check_finite("t_open_start", t_open_start, "s")
-    end = start if t_open_end is None else check_finite("t_open_end", t_open_end, "s")
     series = PoseSeries(t=t, position=position, quat=quat, t_open_start=start, t_open_end=end)
     return TrackedTrial(series, fit, frames, interpolated, dropped)
+
+
+def _opening_times(
+    t_open_start: float | None, t_open_end: float | None, t_first: float, t_last: float
+) -> tuple[float, float]:
+    """The opening interval (s), checked to lie within the recording [t_first, t_last]."""
+    start = t_first
+    if t_open_start is not None:
+        start = check_range("t_open_start", t_open_start, t_first, t_last, unit="s")
+    if t_open_end is None:
+        return start, start
+    return start, check_range("t_open_end", t_open_end, start, t_last, unit="s")
+
+
+def check_marker_scale(world: np.ndarray, body: np.ndarray, fit: RigidFit) -> None:
+    """Refuse tracked markers whose scale or fit does not match their definition.
+
+    Parameters
+    ----------
+    world : ndarray, shape (n_frames, n_markers, 3)
+        Observed positions (m, as declared), NaN where missing.
+    body : ndarray, shape (n_markers, 3)
+        The definition's positions in B (m).
+    fit : RigidFit
+        :func:`fit_rigid` of the two.
+
+    Raises
+    ------
+    InputError
+        If the median tracked distance between two markers is more than
+        :data:`SCALE_TOLERANCE` times the defined one (or less than its inverse), naming the
+        likely unit mistake when the factor is near a power of ten (1000: mm data declared
+        as m); or if the median RMS residual exceeds :data:`RMS_MAX_FRACTION` of the marker
+        set's size.
+    """
+    i, j = np.triu_indices(body.shape[0], k=1)
+    defined = np.linalg.norm(body[i] - body[j], axis=1)
+    keep = defined > 0.0
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # a pair never seen together: NaN
+        tracked = np.nanmedian(np.linalg.norm(world[:, i] - world[:, j], axis=2), axis=0)
+    ratios = tracked[keep] / defined[keep]
+    ratios = ratios[np.isfinite(ratios)]
+    factor = float(np.median(ratios)) if ratios.size else 1.0
+    if not 1.0 / SCALE_TOLERANCE <= factor <= SCALE_TOLERANCE:
+        k = round(math.log10(factor)) if factor > 0.0 else 0
+        likely = _UNIT_MISTAKES.get(k) if abs(math.log10(max(factor, 1e-300)) - k) < 0.2 else None
+        hint = f"likely {likely}" if likely else "the markers do not match the definition"
+        raise InputError(
+            f"the tracked distances between markers are {factor:.4g} times the marker "
+            f"definition's: {hint}; check units and xyzpts_units in the marker definition"
+        )
+    size = math.sqrt(float(np.mean(np.sum((body - body.mean(axis=0)) ** 2, axis=1))))
+    rms = float(np.median(fit.rms_residual[fit.fitted]))
+    if rms > RMS_MAX_FRACTION * size:
+        raise InputError(
+            f"the rigid fit's median RMS residual, {rms * 1e3:.4g} mm, is "
+            f"{100 * rms / size:.3g}% of the marker set's size ({size * 1e3:.4g} mm), more than "
+            f"{100 * RMS_MAX_FRACTION:g}%: the markers do not move as the marker definition "
+            "says (marker names, positions or units)"
+        )
 
 
 def read_tracking(
@@ -447,12 +574,32 @@ def read_tracking(
     t_first_frame: float = 0.0,
     gaps: str = "interpolate",
 ) -> TrackedTrial:
-    """Read a tracked trial from its files and fit its poses (SPEC 7).
+    """Read a tracked trial from its files and fit its poses (docs/trials.md).
 
-    The xyzpts coordinates are scaled to metres by the definition's ``xyzpts_units``. The other
-    parameters are those of :func:`pose_series_from_markers`.
+    The xyzpts coordinates are scaled to metres by the definition's ``xyzpts_units``.
+
+    Parameters
+    ----------
+    xyzpts_path : str or path
+        The DLTdv-style marker CSV (module docstring), coordinates in W.
+    marker_definition_path : str or path
+        The marker-definition JSON (module docstring), positions in B.
+    fps : float
+        Frame rate (frames/s), in (0, :data:`FPS_MAX`].
+    t_open_start, t_open_end : float, optional
+        Opening interval (s, on the frames' time base), within the recording. Defaults: the
+        first frame; the start.
+    t_first_frame : float
+        Time of frame 0 (s).
+    gaps : {"interpolate", "drop"}
+        What to do with unfitted frames (module docstring).
+
+    Returns
+    -------
+    TrackedTrial
+        As :func:`pose_series_from_markers` returns it.
     """
-    fps = check_range("fps", fps, 0.0, None, lo_open=True, unit="frames/s")
+    fps = check_range("fps", fps, 0.0, FPS_MAX, lo_open=True, unit="frames/s")
     names, positions = read_xyzpts(xyzpts_path)
     definition = read_marker_definition(marker_definition_path)
     return pose_series_from_markers(
@@ -473,7 +620,7 @@ def virtual_markers(
     noise_std: float = 0.0,
     seed: int = 0,
 ) -> np.ndarray:
-    """World positions of body-fixed markers along a pose series, with optional noise (SPEC 7).
+    """World positions of body-fixed markers along a pose series, with optional noise (docs/trials.md).
 
     .. math:: w_{k,i} = R_k b_i + p_k + \\epsilon_{k,i}, \\quad
               \\epsilon \\sim \\mathcal{N}(0, \\sigma^2 I_3)
@@ -481,7 +628,7 @@ def virtual_markers(
     Parameters
     ----------
     series : PoseSeries
-        The trial, one marker frame per sample (see :func:`selfright.trial.resample` for a
+        The trial, one marker frame per sample (see :func:`selfright.trials.analysis.resample` for a
         camera's frame rate).
     body_positions : mapping of str to (3,) array_like
         Marker positions in B (m); 3 or more, not on one line.
@@ -521,7 +668,7 @@ def _format(x: float) -> str:
 
 
 def write_xyzpts(path: str | Path, marker_positions_world: object, names: Sequence[str]) -> Path:
-    """Write marker trajectories as a DLTdv-style ``xyzpts.csv`` (SPEC 7), atomically.
+    """Write marker trajectories as a DLTdv-style ``xyzpts.csv`` (docs/trials.md), atomically.
 
     Parameters
     ----------
@@ -589,6 +736,11 @@ def body_markers(m: Morphology) -> dict[str, np.ndarray]:
     Three on the dorsal face of the box (front left, front right, rear left) and one at the rear
     right of its ventral face, named ``pt1`` to ``pt4``: a marker set for virtual tracking that
     the wings never carry.
+
+    Parameters
+    ----------
+    m : Morphology
+        Its body box (``l_body``, ``w_body``, ``h_body``, m) places the markers.
     """
     if not isinstance(m, Morphology):
         raise InputError(f"m must be a Morphology, got {type(m).__name__}")
