@@ -202,3 +202,19 @@ def test_valid_grids_are_kept_in_order(values):
 def test_repeated_grid_values_are_refused():
     with pytest.raises(InputError, match="distinct"):
         experiments.check_grid("theta_wing", [40 * DEG, math.radians(40.0)], 0.0, 1.3, "rad")
+
+
+def test_code_digest_sees_code_but_not_docstrings():
+    from selfright.experiments.protocols import _code_without_docstrings
+
+    base = 'def f(x):\n    """Double x."""\n    return 2 * x  # twice\n'
+    reworded = 'def f(x):\n    """Twice x, in other words."""\n    return 2 * x\n'
+    changed = 'def f(x):\n    """Double x."""\n    return 3 * x\n'
+    assert _code_without_docstrings(base) == _code_without_docstrings(reworded)
+    assert _code_without_docstrings(base) != _code_without_docstrings(changed)
+
+
+def test_code_digest_covers_the_shape_and_orientation_modules():
+    assert {"selfright.geometry.shape", "selfright.geometry.orientation"} <= set(
+        experiments.RESULT_MODULES
+    )

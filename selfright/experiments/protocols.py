@@ -25,6 +25,7 @@ results of two documents whose :func:`fingerprint` differ.
 
 from __future__ import annotations
 
+import ast
 import dataclasses
 import hashlib
 import importlib
@@ -72,6 +73,8 @@ once at rest (docs/simulation.md); 1.5 s covers the fall and the rocking after i
 
 RESULT_MODULES = (
     "selfright.geometry.morphology",
+    "selfright.geometry.shape",
+    "selfright.geometry.orientation",
     "selfright.trials.analysis",
     "selfright.sim.model",
     "selfright.models.opening",
@@ -81,18 +84,39 @@ RESULT_MODULES = (
 """The modules whose code computes a trial's result."""
 
 
+def _code_without_docstrings(source: str) -> bytes:
+    """The syntax tree of ``source`` with its docstrings removed, as text: comments, layout
+    and documentation do not change results, so they do not change the digest either."""
+    tree = ast.parse(source)
+    for node in ast.walk(tree):
+        body = getattr(node, "body", None)
+        if (
+            isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef))
+            and body
+            and isinstance(body[0], ast.Expr)
+            and isinstance(body[0].value, ast.Constant)
+            and isinstance(body[0].value.value, str)
+        ):
+            node.body = body[1:] or [ast.Pass()]
+    return ast.dump(tree).encode()
+
+
 def _source_digest() -> str:
     h = hashlib.sha256()
     for name in RESULT_MODULES:
         path = getattr(importlib.import_module(name), "__file__", None)
         h.update(name.encode())
-        h.update(Path(path).read_bytes() if path and path.endswith(".py") else b"?")
+        if path and path.endswith(".py"):
+            h.update(_code_without_docstrings(Path(path).read_text()))
+        else:
+            h.update(b"?")
     return h.hexdigest()
 
 
 CODE_DIGEST = _source_digest()
-"""SHA-256 of the source of :data:`RESULT_MODULES` as imported: results computed by other code
-are never mixed with these (the fingerprint and the Dask workers' check carry it)."""
+"""SHA-256 of the code of :data:`RESULT_MODULES` as imported (their syntax trees without
+docstrings): results computed by other code are never mixed with these (the fingerprint and
+the Dask workers' check carry it)."""
 
 
 def _default_variation(morphology: Morphology) -> Variation:
