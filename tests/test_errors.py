@@ -1,4 +1,4 @@
-"""Input validation helpers (docs/inputs.md): one-line messages naming the parameter and its range."""
+"""Input validation checks (docs/inputs.md): one-line messages naming the parameter and its range."""
 
 from __future__ import annotations
 
