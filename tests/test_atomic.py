@@ -3,12 +3,9 @@
 from __future__ import annotations
 
 import pytest
+from bad_input import listing
 
 from selfright.atomic import staged, staged_files, temporary_path, write_atomic, written_folders
-
-
-def _listing(root):
-    return sorted(str(p.relative_to(root)) for p in root.rglob("*"))
 
 
 def test_the_staging_name_is_hidden_beside_the_target_and_keeps_the_suffix(tmp_path):
@@ -21,7 +18,7 @@ def test_a_failed_write_leaves_the_old_file_and_no_staging_file(tmp_path):
     with pytest.raises(RuntimeError), staged(target) as tmp:
         tmp.write_text("half")
         raise RuntimeError
-    assert _listing(tmp_path) == ["t.txt"] and target.read_text() == "old"
+    assert listing(tmp_path) == ["t.txt"] and target.read_text() == "old"
 
 
 def test_a_staging_file_left_by_a_killed_write_goes_at_the_next_write(tmp_path):
@@ -29,10 +26,10 @@ def test_a_staging_file_left_by_a_killed_write_goes_at_the_next_write(tmp_path):
     temporary_path(target).write_text("left by SIGKILL")
     with pytest.raises(RuntimeError), staged(target):
         raise RuntimeError  # even a failed next write removes it
-    assert _listing(tmp_path) == []
+    assert listing(tmp_path) == []
     temporary_path(target).write_text("left by SIGKILL")
     write_atomic(target, "new")
-    assert _listing(tmp_path) == ["t.txt"] and target.read_text() == "new"
+    assert listing(tmp_path) == ["t.txt"] and target.read_text() == "new"
 
 
 def test_a_group_replaces_all_its_targets_or_none(tmp_path):
@@ -45,7 +42,7 @@ def test_a_group_replaces_all_its_targets_or_none(tmp_path):
         ta.write_text("3")
         raise OSError(27, "File too large")
     assert (a.read_text(), b.read_text()) == ("1", "2")
-    assert _listing(tmp_path) == ["a.csv", "b.json"]
+    assert listing(tmp_path) == ["a.csv", "b.json"]
 
 
 def test_a_group_with_a_folder_as_target_renames_nothing(tmp_path):
@@ -54,7 +51,7 @@ def test_a_group_with_a_folder_as_target_renames_nothing(tmp_path):
     with pytest.raises(IsADirectoryError), staged_files([a, b]) as (ta, tb):
         ta.write_text("1")
         tb.write_text("2")
-    assert _listing(tmp_path) == ["b.json"]
+    assert listing(tmp_path) == ["b.json"]
 
 
 def test_folders_made_for_a_failed_write_are_removed_again(tmp_path):
@@ -62,7 +59,7 @@ def test_folders_made_for_a_failed_write_are_removed_again(tmp_path):
     with pytest.raises(RuntimeError), written_folders([tmp_path / "x/y/z", tmp_path / "kept/w"]):
         assert (tmp_path / "x/y/z").is_dir() and (tmp_path / "kept/w").is_dir()
         raise RuntimeError
-    assert _listing(tmp_path) == ["kept"]
+    assert listing(tmp_path) == ["kept"]
     with written_folders([tmp_path / "x/y/z"]):
         (tmp_path / "x/y/z/f").write_text("done")
     assert (tmp_path / "x/y/z/f").read_text() == "done"
@@ -72,4 +69,4 @@ def test_a_folder_that_is_not_empty_is_kept(tmp_path):
     with pytest.raises(RuntimeError), written_folders([tmp_path / "x"]):
         (tmp_path / "x" / "other").write_text("someone else's")
         raise RuntimeError
-    assert _listing(tmp_path) == ["x", "x/other"]
+    assert listing(tmp_path) == ["x", "x/other"]

@@ -25,6 +25,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 import pytest
+from bad_input import assert_one_error_line, listing
 from typer.testing import CliRunner
 
 from selfright import presets
@@ -65,11 +66,6 @@ def _cannot_create_in(folder: str) -> bool:
 
 needs_sys = pytest.mark.skipif(not _cannot_create_in("/sys"), reason="needs Linux's /sys")
 needs_proc = pytest.mark.skipif(not _cannot_create_in("/proc"), reason="needs Linux's /proc")
-
-
-def listing(root: Path) -> list[str]:
-    """Every path under ``root``, hidden ones included, relative and sorted."""
-    return sorted(str(p.relative_to(root)) for p in root.rglob("*"))
 
 
 def _file(tmp: Path) -> Path:
@@ -352,22 +348,13 @@ KERNEL_CASES: dict[str, tuple[Build, str]] = {
 }
 
 
-def _assert_one_error_line(exit_code: int, stderr: str, message: str) -> None:
-    assert exit_code == 2, stderr
-    lines = stderr.strip().splitlines()
-    assert len(lines) == 1, stderr
-    assert lines[0].startswith("error: ")
-    assert message in lines[0]
-    assert "Traceback" not in stderr
-
-
 @pytest.mark.parametrize("kind", list(CASES))
 def test_bad_path_is_one_error_line_and_leaves_no_file(tmp_path, kind):
     build, message = CASES[kind]
     args = build(tmp_path)
     before = listing(tmp_path)
     res = runner.invoke(app, args)
-    _assert_one_error_line(res.exit_code, res.stderr, message)
+    assert_one_error_line(res.exit_code, res.stderr, message)
     assert res.stdout == ""
     assert listing(tmp_path) == before
 
@@ -379,7 +366,7 @@ def test_bad_path_is_one_error_line_and_leaves_no_file(tmp_path, kind):
 def test_kernel_folders_nobody_can_write_into_are_refused(tmp_path, kind):
     build, message = KERNEL_CASES[kind]
     res = runner.invoke(app, build(tmp_path))
-    _assert_one_error_line(res.exit_code, res.stderr, message)
+    assert_one_error_line(res.exit_code, res.stderr, message)
     assert not Path("/sys/selfright-test").exists()
     assert not Path("/sys/selfright-test.toml").exists()
 
@@ -439,7 +426,7 @@ def test_full_disk_is_one_error_line_and_leaves_no_file(tmp_path, kind, font_cac
         preexec_fn=_limit_file_size,
         timeout=300,
     )
-    _assert_one_error_line(proc.returncode, proc.stderr, message)
+    assert_one_error_line(proc.returncode, proc.stderr, message)
     assert listing(tmp_path) == before
 
 

@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import tomli_w
+from bad_input import assert_one_error_line, listing
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
@@ -44,10 +45,6 @@ runner = CliRunner()
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 ROBOT = presets.get("robot-83g")
 SIM = ["--theta-wing-deg", "60", "--omega-wing-deg-s", "125"]
-
-
-def _listing(folder: Path) -> list[str]:
-    return sorted(str(p.relative_to(folder)) for p in folder.rglob("*"))
 
 
 def _morphology_file(folder: Path, name: str, **keys: object) -> Path:
@@ -298,15 +295,12 @@ def test_a_bad_value_exits_2_with_one_line_and_leaves_no_file(tmp_path, monkeypa
             args = [
                 str(_morphology_file(tmp_path, name[1:], **keys)) if a == name else a for a in args
             ]
-    before = _listing(tmp_path)
+    before = listing(tmp_path)
     started = time.perf_counter()
     res = runner.invoke(app, [*args, "--json"])
-    assert res.exit_code == 2, (res.exit_code, res.stdout, res.stderr)
-    assert res.stdout == ""
-    message = res.stderr.strip()
-    assert message.startswith("error: ") and "\n" not in message, message
-    assert fragment in message, message
-    assert _listing(tmp_path) == before
+    assert_one_error_line(res.exit_code, res.stderr, fragment)
+    assert res.stdout == "", res.stdout
+    assert listing(tmp_path) == before
     assert time.perf_counter() - started < 20.0  # refused up front, not after the work
 
 

@@ -11,6 +11,7 @@ import time
 
 import pyarrow.parquet as pq
 import pytest
+from bad_input import listing
 from typer.testing import CliRunner
 
 from selfright.cli.app import app
@@ -18,10 +19,6 @@ from selfright.cli.app import app
 runner = CliRunner()
 
 SMALL = ["--theta-deg", "40,70", "--omega-deg-s", "125", "--trials", "2", "--hold-s", "0.3"]
-
-
-def _listing(path):
-    return sorted(str(p.relative_to(path)) for p in path.rglob("*"))
 
 
 def test_sweep_json_prints_the_summary_it_writes(tmp_path):
@@ -217,4 +214,4 @@ def test_resume_after_sigkill_finishes_without_recomputing(tmp_path):
     assert a.num_rows == 16 and len(set(a.column("trial_key").to_pylist())) == 16
     assert a.equals(b)
     assert (killed / "summary.json").read_text() == (fresh / "summary.json").read_text()
-    assert _listing(killed) == _listing(fresh)
+    assert listing(killed) == listing(fresh)

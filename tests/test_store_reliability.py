@@ -19,6 +19,7 @@ import warnings
 import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
+from bad_input import listing
 from typer.testing import CliRunner
 
 from selfright import presets
@@ -62,10 +63,6 @@ def _with_parts(reference, out, cuts=(0, 2, 4, 6), config=None):
 
 def _repairs(record):
     return [w for w in record if issubclass(w.category, store.StoreRepairWarning)]
-
-
-def _listing(path):
-    return sorted(str(p.relative_to(path)) for p in path.rglob("*"))
 
 
 def _flip(data, i):
@@ -227,7 +224,7 @@ def test_a_checksum_without_its_part_is_ignored_and_cleared(reference, tmp_path)
         res = runners.run_sweep(_config(), out)
     assert (res.n_reused, res.n_computed) == (4, 2)
     assert res.table.equals(reference.table)
-    assert _listing(out) == _listing(reference.directory)
+    assert listing(out) == listing(reference.directory)
 
 
 def test_a_half_created_folder_is_repaired(reference, tmp_path):
@@ -419,7 +416,7 @@ def test_a_failed_first_write_leaves_a_folder_the_next_run_repairs(cli_reference
     err = failed.stderr.read()
     assert err.startswith("error: ") and err.count("\n") == 1, err
     assert "config.json" in err and "File too large" in err
-    assert _listing(out) == [".lock"]
+    assert listing(out) == [".lock"]
     rerun = _sweep_process(out)
     assert rerun.wait(timeout=300) == 0, rerun.stderr.read()
     assert pq.read_table(out / "trials.parquet").equals(
