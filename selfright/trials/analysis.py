@@ -27,6 +27,16 @@ from selfright.geometry import orientation
 OUTCOMES = ("success", "over_righting", "under_righting", "failure", "error")
 """Every value :attr:`TrialMetrics.outcome` can take (docs/trials.md)."""
 
+END_STATES = ("upright", "tilted_on_wings", "on_side", "not_righted")
+"""Every value :attr:`TrialMetrics.end_state` can take besides None (docs/trials.md): the
+final posture in more detail than the outcome, which it refines and never changes."""
+
+THETA_FALL_DEFAULT = math.radians(85.0)
+"""theta_body that ends the fall (rad), the study's 85 deg (:attr:`Thresholds.theta_fall`)."""
+
+UPRIGHT_CONE_DEFAULT = math.radians(30.0)
+"""Success cone of the dorsal axis about +Z (rad), the study's 30 deg (:attr:`Thresholds.upright`)."""
+
 P_RIGHT = {"success": 1.0, "over_righting": 0.5, "under_righting": 0.5, "failure": 0.0}
 """Righting score of each outcome, the study's scoring (docs/trials.md). An error trial has none."""
 
@@ -42,6 +52,7 @@ JSON_KEYS = (
     "theta_body_final_deg",
     "roll_body_final_deg",
     "error",
+    "end_state",
 )
 """The keys of :meth:`TrialMetrics.to_json`, in order."""
 
@@ -158,7 +169,8 @@ class Thresholds:
     Attributes
     ----------
     upright : float
-        Success cone of the dorsal axis about +Z (rad), in (0, pi/2).
+        Success cone of the dorsal axis about +Z (rad), in (0, pi/2); default
+        :data:`UPRIGHT_CONE_DEFAULT`, the study's 30 deg.
     side : float
         Cone of the lateral axis about the vertical, either sense, for "on its side" (rad),
         in (0, pi/2).
@@ -169,15 +181,17 @@ class Thresholds:
     theta_rise : float
         theta_body that ends the rise, ``t_vertical`` (rad), in (-pi/2, pi/2).
     theta_fall : float
-        theta_body that ends the fall (rad), in (theta_rise, pi/2].
+        theta_body that ends the fall (rad), in (theta_rise, pi/2]; default
+        :data:`THETA_FALL_DEFAULT`, the study's 85 deg. A success that settles below it is
+        ``tilted_on_wings`` (:func:`classify_end_state`).
     """
 
-    upright: float = math.radians(30.0)  # rad, success cone of the dorsal axis
+    upright: float = UPRIGHT_CONE_DEFAULT  # rad, success cone of the dorsal axis
     side: float = math.radians(30.0)  # rad, cone of the lateral axis for "on its side"
     parallel: float = math.radians(2.0)  # rad, |fore-aft elevation| that counts as horizontal
     through_upright: float = math.radians(30.0)  # rad, dorsal cone that counts as passing upright
     theta_rise: float = 0.0  # rad, theta_body that ends the rise (vertical)
-    theta_fall: float = math.radians(85.0)  # rad, theta_body that ends the fall
+    theta_fall: float = THETA_FALL_DEFAULT  # rad, theta_body that ends the fall
 
     def __post_init__(self) -> None:
         for name in ("upright", "side", "through_upright"):
@@ -238,6 +252,9 @@ class TrialMetrics:
     roll_body_final : float or None
         Body roll of the final posture (rad), in (-pi, pi], the landscape's convention
         (docs/roll.md).
+    end_state : str or None
+        The final posture, one of :data:`END_STATES` (:func:`classify_end_state`); None for an
+        error.
     """
 
     outcome: str  # one of OUTCOMES
@@ -255,6 +272,7 @@ class TrialMetrics:
     theta_body_start: float | None = None  # rad, theta_body at the opening start
     t_vertical: float | None = None  # s, absolute time the body first passes vertical
     roll_body_final: float | None = None  # rad, body roll of the final posture, in (-pi, pi]
+    end_state: str | None = None  # one of END_STATES (None for an error)
 
     @classmethod
     def errored(cls, error: str) -> TrialMetrics:
@@ -292,6 +310,7 @@ class TrialMetrics:
             "theta_body_final_deg": deg(self.theta_body_final),
             "roll_body_final_deg": deg(self.roll_body_final),
             "error": self.error,
+            "end_state": self.end_state,
         }
 
 
@@ -398,6 +417,36 @@ def classify_outcome(quat: object, thresholds: Thresholds = Thresholds()) -> str
     return "failure"
 
 
+def classify_end_state(quat: object, thresholds: Thresholds = Thresholds()) -> str:
+    """The final posture of a trial, a refinement of its outcome (docs/trials.md).
+
+    * ``upright``: a ``success`` whose final theta_body is at least ``thresholds.theta_fall``
+      (85 deg);
+    * ``tilted_on_wings``: a ``success`` that settles below ``thresholds.theta_fall``, resting
+      tilted on its open wings (about 70 deg): its fall never ends, so t_fall and t_right are
+      undefined;
+    * ``on_side``: an ``over_righting`` or ``under_righting``;
+    * ``not_righted``: a ``failure``.
+
+    Parameters
+    ----------
+    quat : array_like, shape (n, 4)
+        The trial's orientations, scalar first.
+    thresholds : Thresholds
+        Cones and levels in rad.
+
+    Returns
+    -------
+    str
+        One of :data:`END_STATES`.
+    """
+    outcome = classify_outcome(quat, thresholds)
+    if outcome == "success":
+        final = float(_elevation(_rotation(quat)[-1:], 2)[0])
+        return "upright" if final >= thresholds.theta_fall else "tilted_on_wings"
+    return "on_side" if outcome in ("over_righting", "under_righting") else "not_righted"
+
+
 def _first_rise(t: np.ndarray, y: np.ndarray, level: float, t_from: float) -> float | None:
     """First time >= t_from at which the linearly interpolated ``y`` rises to ``level``.
 
@@ -479,7 +528,7 @@ def analyse(
     from t0 on; the kinetic energy injected before vertical (:func:`_kinetic_injected`); and
     theta_body at t0 and at the end, and the body roll at the end
     (:func:`selfright.geometry.orientation.roll_body`: +-pi upside down, +-pi/2 on a side, 0
-    upright). Crossing times are interpolated linearly between the
+    upright); and the end state (:func:`classify_end_state`). Crossing times are interpolated linearly between the
     samples that bracket them; a metric whose inputs are missing is None.
 
     Parameters
@@ -531,6 +580,7 @@ def analyse(
         theta_body_start=float(np.interp(t_start, t, theta)),
         t_vertical=t_vert,
         roll_body_final=float(orientation.roll_body(rot[-1].as_matrix())),
+        end_state=classify_end_state(series.quat, thresholds),
     )
 
 

@@ -20,7 +20,10 @@ A tracked trial is two files and a frame rate:
   ``xyzpts_units`` (optional, default: ``units``) is the unit of the xyzpts coordinates, that is
   of the DLT calibration. ``format`` and ``description`` are optional; other keys are refused, to
   catch typos. At least 3 markers, not all on one line, are required. Every marker of the CSV must
-  be defined; defined markers absent from the CSV are unused.
+  be defined or listed under ``"extra"`` (tracked points that take no part in the fit); defined
+  markers absent from the CSV are unused. For a body that bends, ``"frame"`` replaces
+  ``"markers"``: a midline or 3-point body frame built from named points
+  (:mod:`selfright.trials.body_frames`, docs/tracking.md), with ``xyzpts_units`` required.
 * **Frame rate** ``fps`` (frames/s). Frame k is at time ``t_first_frame + k / fps``
   (``t_first_frame`` = 0 s by default). The opening starts at ``t_open_start``, by default the first
   frame, and ends at ``t_open_end``, by default when it starts: tracked data carry no actuator
@@ -62,6 +65,13 @@ from selfright.errors import InputError, check_choice, check_finite, check_range
 from selfright.geometry import orientation
 from selfright.geometry.morphology import Morphology
 from selfright.trials.analysis import PoseSeries
+from selfright.trials.body_frames import (
+    FRAME_TYPES,
+    BodyFrame,
+    MidlineFrame,
+    PointsFrame,
+    frame_poses,
+)
 
 UNITS = {"m": 1.0, "cm": 0.01, "mm": 0.001}
 """Length units the marker definition accepts, in metres per unit."""
@@ -94,7 +104,11 @@ _UNIT_MISTAKES = {
 }
 """The unit mistake that makes the tracked distances 10**k times the definition's."""
 
-_DEFINITION_KEYS = ("format", "description", "units", "xyzpts_units", "markers")
+_DEFINITION_KEYS = ("format", "description", "units", "xyzpts_units", "markers", "frame", "extra")
+_FRAME_KEYS = {
+    "midline": ("type", "anterior", "posterior", "mid", "dorsal"),
+    "points": ("type", "origin", "anterior", "left"),
+}
 _COLUMN = re.compile(r"^(?P<name>.+)_(?P<axis>[XYZ])$")
 _NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.\-]*$")
 _COLLINEAR_RTOL = 1e-6
@@ -107,14 +121,20 @@ class MarkerDefinition:
     Attributes
     ----------
     body_positions : dict of str to ndarray, shape (3,)
-        Each marker's position in B (m), in file order.
+        Each marker's position in B (m), in file order; empty for a definition by ``frame``.
     xyzpts_scale : float
         Metres per unit of the xyzpts coordinates (the file's ``xyzpts_units``): 1, 0.01 or
         0.001.
+    frame : MidlineFrame or PointsFrame or None
+        The body frame built from points (docs/tracking.md), instead of a rigid fit.
+    extra : tuple of str
+        Tracked points that take no part in the pose (legs, wings).
     """
 
     body_positions: dict[str, np.ndarray]  # m, each (3,), in B, in file order
     xyzpts_scale: float = 1.0  # m per unit of the xyzpts coordinates
+    frame: BodyFrame | None = None  # a body frame from points instead of a rigid fit
+    extra: tuple[str, ...] = ()  # tracked points that take no part in the pose
 
 
 @dataclass(frozen=True, eq=False)  # holds arrays, so == is identity
@@ -165,6 +185,9 @@ class TrackedTrial:
         Unfitted frames whose pose was interpolated (``gaps="interpolate"``).
     dropped_frames : tuple of int
         Unfitted frames left out of ``series``.
+    body_frame : str
+        How the poses were found: ``rigid`` (the Kabsch fit), or a frame built from points,
+        ``midline`` or ``points`` (docs/tracking.md); for the latter ``fit.rms_residual`` is 0.
     """
 
     series: PoseSeries  # the pose of every kept frame, for trial.analyse
@@ -172,6 +195,7 @@ class TrackedTrial:
     frames: np.ndarray  # (n,) int, the file frame of each series sample
     interpolated_frames: tuple[int, ...]  # unfitted frames whose pose was interpolated
     dropped_frames: tuple[int, ...]  # unfitted frames left out of the series
+    body_frame: str = "rigid"  # "rigid" (Kabsch fit), "midline" or "points" (docs/tracking.md)
 
     @property
     def unfitted_frames(self) -> tuple[int, ...]:
@@ -191,13 +215,16 @@ def _read_text(path: str | Path, what: str) -> tuple[Path, str]:
         raise InputError(f"{what} {path} cannot be read as text ({type(exc).__name__})") from None
 
 
-def read_xyzpts(path: str | Path) -> tuple[tuple[str, ...], np.ndarray]:
+def read_xyzpts(path: str | Path, *, min_markers: int = 3) -> tuple[tuple[str, ...], np.ndarray]:
     """Read a DLTdv-style ``xyzpts.csv`` (docs/trials.md).
 
     Parameters
     ----------
     path : path
         The CSV file: header ``<name>_X,<name>_Y,<name>_Z,...`` and one row per frame.
+    min_markers : int
+        Fewest markers the file may hold: 3 for a rigid fit, 2 for a midline body frame
+        (docs/tracking.md).
 
     Returns
     -------
@@ -210,7 +237,7 @@ def read_xyzpts(path: str | Path) -> tuple[tuple[str, ...], np.ndarray]:
     ------
     InputError
         Empty file, no data rows, a header column not of the form ``<name>_X|Y|Z``, a duplicated
-        or missing column, fewer than 3 markers, a row with the wrong number of cells, a blank
+        or missing column, fewer than ``min_markers`` markers, a row with the wrong number of cells, a blank
         row between frames, or a non-numeric or infinite cell.
     """
     path, text = _read_text(path, "xyzpts file")
@@ -236,8 +263,11 @@ def read_xyzpts(path: str | Path) -> tuple[tuple[str, ...], np.ndarray]:
         for axis in "XYZ":
             if axis not in axes:
                 raise InputError(f"xyzpts header lacks column {name}_{axis}")
-    if len(columns) < 3:
-        raise InputError(f"xyzpts file has {len(columns)} marker(s); a rigid fit needs at least 3")
+    if len(columns) < min_markers:
+        raise InputError(
+            f"xyzpts file has {len(columns)} marker(s); a "
+            f"{'rigid fit' if min_markers >= 3 else 'body frame'} needs at least {min_markers}"
+        )
     data = rows[1:]
     if not data:
         raise InputError(f"xyzpts file {path.name} has a header but no data rows")
@@ -329,7 +359,8 @@ def read_marker_definition(path: str | Path) -> MarkerDefinition:
     ------
     InputError
         Not JSON, not an object, an unknown key, a missing or unknown unit, fewer than 3 markers,
-        a position that is not 3 finite numbers, or all markers on one line.
+        a position that is not 3 finite numbers, or all markers on one line; a ``frame`` with
+        an unknown type or key, or beside ``markers``; an ``extra`` point also defined.
     """
     path, text = _read_text(path, "marker definition")
     if not text.strip():
@@ -349,13 +380,77 @@ def read_marker_definition(path: str | Path) -> MarkerDefinition:
             f"marker definition has unknown key {unknown[0]!r}; valid keys: "
             f"{', '.join(_DEFINITION_KEYS)}"
         )
+    extra = _extra(data.get("extra", []))
+    if "frame" in data:
+        return _frame_definition(data, extra)
     scale = _unit(data, "units", None)
     units = data["units"]
     xyz_scale = _unit(data, "xyzpts_units", units)
     if "markers" not in data:
-        raise InputError("marker definition lacks the key 'markers'")
+        raise InputError("marker definition lacks the key 'markers' (or a 'frame')")
     positions = _body_positions(data["markers"], "marker definition markers")
-    return MarkerDefinition({k: v * scale for k, v in positions.items()}, xyz_scale)
+    both = [n for n in extra if n in positions]
+    if both:
+        raise InputError(f"marker definition: {both[0]} is both a marker and an extra point")
+    return MarkerDefinition({k: v * scale for k, v in positions.items()}, xyz_scale, None, extra)
+
+
+def _extra(value: object) -> tuple[str, ...]:
+    """The definition's ``extra`` list: unique point names."""
+    if isinstance(value, (str, bytes)) or not isinstance(value, Sequence):
+        raise InputError("marker definition extra must be a list of point names")
+    for name in value:
+        if not isinstance(name, str) or not _NAME.match(name):
+            raise InputError(
+                f"marker definition extra: point name {name!r} must be letters, digits, '_', "
+                "'.' or '-', starting with a letter or digit"
+            )
+    if len(set(value)) != len(value):
+        raise InputError("marker definition extra lists a point twice")
+    return tuple(value)
+
+
+def _frame_definition(data: Mapping[str, object], extra: tuple[str, ...]) -> MarkerDefinition:
+    """A definition by ``frame`` (docs/tracking.md): a midline or a 3-point body frame."""
+    if "markers" in data:
+        raise InputError("marker definition gives both 'markers' and 'frame'; give one")
+    if "units" not in data and "xyzpts_units" not in data:
+        raise InputError(
+            f"marker definition lacks the key 'xyzpts_units' (one of {', '.join(UNITS)})"
+        )
+    if "units" in data:
+        _unit(data, "units", None)
+    units = data.get("units")
+    xyz_scale = _unit(data, "xyzpts_units", units if isinstance(units, str) else None)
+    spec = data["frame"]
+    if not isinstance(spec, Mapping) or spec.get("type") not in FRAME_TYPES:
+        raise InputError(
+            f"marker definition frame must be an object with type one of {', '.join(FRAME_TYPES)}"
+        )
+    kind = str(spec["type"])
+    unknown = sorted(set(spec) - set(_FRAME_KEYS[kind]))
+    if unknown:
+        raise InputError(
+            f"marker definition frame has unknown key {unknown[0]!r}; valid keys for "
+            f"{kind}: {', '.join(_FRAME_KEYS[kind])}"
+        )
+    for key in _FRAME_KEYS[kind][1:]:
+        value = spec.get(key)
+        if key in ("mid", "dorsal") and value is None:
+            continue
+        if not isinstance(value, str) or (key != "dorsal" and not _NAME.match(value)):
+            raise InputError(f"marker definition frame {key} must name a tracked point")
+    frame: BodyFrame
+    if kind == "midline":
+        frame = MidlineFrame(
+            spec["anterior"], spec["posterior"], spec.get("mid"), spec.get("dorsal", "vertical")
+        )
+    else:
+        frame = PointsFrame(spec["origin"], spec["anterior"], spec["left"])
+    both = [n for n in extra if n in frame.points]
+    if both:
+        raise InputError(f"marker definition: {both[0]} is both a frame point and an extra point")
+    return MarkerDefinition({}, xyz_scale, frame, extra)
 
 
 def fit_rigid(markers_world: object, markers_body: object) -> RigidFit:
@@ -478,14 +573,31 @@ def pose_series_from_markers(
         )
     body = np.array([np.asarray(body_positions[n], dtype=float) for n in names])
     fit = fit_rigid(world, body)
-    good = np.nonzero(fit.fitted)[0]
-    if good.size < 2:
-        raise InputError(
-            f"only {good.size} frame(s) have 3 or more markers not on one line; "
-            "the trial needs at least 2 fitted frames"
-        )
+    _check_fitted_frames(fit, "3 or more markers not on one line")
     check_marker_scale(world, body, fit)
-    t_all = t_first + np.arange(world.shape[0]) / fps
+    return _tracked_trial(fit, fps, t_first, t_open_start, t_open_end, gaps, "rigid")
+
+
+def _check_fitted_frames(fit: RigidFit, what: str) -> None:
+    good = int(np.count_nonzero(fit.fitted))
+    if good < 2:
+        raise InputError(
+            f"only {good} frame(s) have {what}; the trial needs at least 2 fitted frames"
+        )
+
+
+def _tracked_trial(
+    fit: RigidFit,
+    fps: float,
+    t_first: float,
+    t_open_start: float | None,
+    t_open_end: float | None,
+    gaps: str,
+    body_frame: str,
+) -> TrackedTrial:
+    """The pose series of the fitted frames, gaps interpolated or dropped (module docstring)."""
+    good = np.nonzero(fit.fitted)[0]
+    t_all = t_first + np.arange(len(fit.fitted)) / fps
     start, end = _opening_times(t_open_start, t_open_end, float(t_all[0]), float(t_all[-1]))
     if gaps == "interpolate":
         frames = np.arange(good[0], good[-1] + 1)
@@ -500,7 +612,64 @@ def pose_series_from_markers(
     quat[np.isin(frames, good)] = fit.quat[frames[np.isin(frames, good)]]
     position = np.column_stack([np.interp(t, t_all[good], fit.position[good, j]) for j in range(3)])
     series = PoseSeries(t=t, position=position, quat=quat, t_open_start=start, t_open_end=end)
-    return TrackedTrial(series, fit, frames, interpolated, dropped)
+    return TrackedTrial(series, fit, frames, interpolated, dropped, body_frame)
+
+
+def pose_series_from_frame(
+    markers_world: object,
+    names: Sequence[str],
+    frame: BodyFrame,
+    fps: float,
+    *,
+    t_open_start: float | None = None,
+    t_open_end: float | None = None,
+    t_first_frame: float = 0.0,
+    gaps: str = "interpolate",
+) -> TrackedTrial:
+    """The pose series of a body frame built from tracked points (docs/tracking.md).
+
+    Parameters
+    ----------
+    markers_world : array_like, shape (n_frames, n_markers, 3)
+        Tracked points in W (m), NaN where missing.
+    names : sequence of str, length n_markers
+        Their names; the frame's points must be among them, other points are ignored.
+    frame : MidlineFrame or PointsFrame
+        How the body frame is built (:mod:`selfright.trials.body_frames`).
+    fps : float
+        Frame rate (frames/s), in (0, :data:`FPS_MAX`].
+    t_open_start, t_open_end : float, optional
+        Opening interval (s), as for :func:`pose_series_from_markers`.
+    t_first_frame : float
+        Time of frame 0 (s).
+    gaps : {"interpolate", "drop"}
+        What to do with unfitted frames (module docstring).
+
+    Returns
+    -------
+    TrackedTrial
+        ``fit.rms_residual`` is 0 in every fitted frame: a frame built from points has no
+        residual.
+    """
+    fps = check_range("fps", fps, 0.0, FPS_MAX, lo_open=True, unit="frames/s")
+    t_first = check_finite("t_first_frame", t_first_frame, "s")
+    check_choice("gaps", gaps, GAPS)
+    world = np.asarray(markers_world, dtype=float)
+    names = tuple(names)
+    if world.ndim != 3 or world.shape[1:] != (len(names), 3):
+        raise InputError(
+            f"markers_world must have shape (n_frames, {len(names)}, 3), got {world.shape}"
+        )
+    if np.any(np.isinf(world)):
+        raise InputError("markers_world must be finite or NaN (missing), got inf")
+    quat, position, fitted = frame_poses(world, names, frame)
+    index = [names.index(p) for p in frame.points]
+    used = np.all(np.isfinite(world[:, index]), axis=2).sum(axis=1)
+    rms = np.where(fitted, 0.0, np.nan)
+    fit = RigidFit(quat, position, rms, used, fitted)
+    kind = "midline" if isinstance(frame, MidlineFrame) else "points"
+    _check_fitted_frames(fit, f"the {kind} frame's points ({', '.join(frame.points)}) defined")
+    return _tracked_trial(fit, fps, t_first, t_open_start, t_open_end, gaps, kind)
 
 
 def _opening_times(
@@ -600,8 +769,31 @@ def read_tracking(
         As :func:`pose_series_from_markers` returns it.
     """
     fps = check_range("fps", fps, 0.0, FPS_MAX, lo_open=True, unit="frames/s")
-    names, positions = read_xyzpts(xyzpts_path)
+    names, positions = read_xyzpts(xyzpts_path, min_markers=1)
     definition = read_marker_definition(marker_definition_path)
+    defined = definition.frame.points if definition.frame else tuple(definition.body_positions)
+    undefined = [n for n in names if n not in defined and n not in definition.extra]
+    if undefined and definition.frame is not None:
+        raise InputError(
+            f"point {undefined[0]} of the xyzpts file is neither a frame point nor an extra "
+            "point of the marker definition"
+        )
+    keep = [i for i, n in enumerate(names) if n not in definition.extra]
+    names = tuple(names[i] for i in keep)
+    positions = positions[:, keep]
+    if definition.frame is not None:
+        return pose_series_from_frame(
+            positions * definition.xyzpts_scale,
+            names,
+            definition.frame,
+            fps,
+            t_open_start=t_open_start,
+            t_open_end=t_open_end,
+            t_first_frame=t_first_frame,
+            gaps=gaps,
+        )
+    if len(names) < 3:
+        raise InputError(f"xyzpts file has {len(names)} marker(s); a rigid fit needs at least 3")
     return pose_series_from_markers(
         positions * definition.xyzpts_scale,
         names,
@@ -667,7 +859,13 @@ def _format(x: float) -> str:
     return "NaN" if math.isnan(x) else repr(float(x))
 
 
-def write_xyzpts(path: str | Path, marker_positions_world: object, names: Sequence[str]) -> Path:
+def write_xyzpts(
+    path: str | Path,
+    marker_positions_world: object,
+    names: Sequence[str],
+    *,
+    min_markers: int = 3,
+) -> Path:
     """Write marker trajectories as a DLTdv-style ``xyzpts.csv`` (docs/trials.md), atomically.
 
     Parameters
@@ -677,7 +875,10 @@ def write_xyzpts(path: str | Path, marker_positions_world: object, names: Sequen
     marker_positions_world : array_like, shape (n_frames, n_markers, 3)
         Positions in W (m); NaN for a missing marker, written as ``NaN``.
     names : sequence of str, length n_markers
-        Unique marker names (letters, digits, ``_ . -``), 3 or more.
+        Unique marker names (letters, digits, ``_ . -``), ``min_markers`` or more.
+    min_markers : int
+        Fewest markers: 3 for a rigid fit, fewer for points a body frame is built from
+        (docs/tracking.md).
 
     Returns
     -------
@@ -693,8 +894,10 @@ def write_xyzpts(path: str | Path, marker_positions_world: object, names: Sequen
         )
     if pos.shape[1] != len(names):
         raise InputError(f"names must have one name per marker ({pos.shape[1]}), got {len(names)}")
-    if len(names) < 3:
-        raise InputError(f"names has {len(names)} marker(s); a rigid fit needs at least 3")
+    if len(names) < min_markers:
+        raise InputError(
+            f"names has {len(names)} marker(s); a rigid fit needs at least {min_markers}"
+        )
     for name in names:
         if not isinstance(name, str) or not _NAME.match(name):
             raise InputError(
