@@ -9,7 +9,13 @@
   subset of the orientations and scaled to the full torus grid, and its Dijkstra barrier search
   on the full 1-deg torus, both against the vectorised code in the same run.
 
-Usage: ``python benchmarks/bench_landscape.py [--quick]`` (quick: fewer repeats, a 7 x 7 grid).
+* An assembly of mesh parts with about 9,000 vertices (written as OBJ files to a temporary
+  folder): one 1-deg landscape (target < 0.1 s), a 201-angle wing sweep with continuation
+  (target < 30 s on 2 cores) and the barrier refined to an effective 0.05 deg (target: under 10
+  times the 1-deg landscape).
+
+Usage: ``python benchmarks/bench_landscape.py [--quick]`` (quick: fewer repeats, a 7 x 7 grid,
+a 21-angle sweep).
 """
 
 from __future__ import annotations
@@ -29,8 +35,11 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
 import landscape_reference as ref
 
 from selfright import presets
+from selfright.geometry.assembly import load_assembly
 from selfright.geometry.shape import shape_points, total_com
 from selfright.models.landscape import barrier_grid, energy_landscape, robot_shape
+from selfright.models.landscape_refine import refined_barrier
+from selfright.models.landscape_sweep import assembly_shape, landscape_sweep
 
 DEG = math.pi / 180.0
 
@@ -117,7 +126,87 @@ def main(quick: bool = False) -> dict[str, object]:
         "total_s": per * 360 * 360 + dijkstra_s,
         "ratio_to_vectorised": (per * 360 * 360 + dijkstra_s) / fast,
     }
+    doc["assembly"] = _assembly_benchmarks(repeats, 21 if quick else 201)
     return doc
+
+
+def _write_assembly(folder: Path) -> Path:
+    """A winged robot of mesh parts, about 9,000 vertices, in mm with its z axis ventral."""
+    import trimesh
+
+    def save(mesh: trimesh.Trimesh, name: str) -> None:
+        mesh.export(folder / f"{name}.obj")
+
+    shell = trimesh.creation.icosphere(subdivisions=4)
+    shell.apply_scale([60.0, 40.0, 15.0])
+    save(shell, "shell")
+    parts = ['[[part]]\nmesh = "shell.obj"\nmass_kg = 0.05\n']
+    motor = trimesh.creation.icosphere(subdivisions=4)
+    motor.apply_scale([12.0, 12.0, 6.0])
+    save(motor, "motor")
+    parts.append('[[part]]\nmesh = "motor.obj"\nmass_kg = 0.02\n')
+    inner = [
+        ("battery", [40, 30, 10], [-10, 0, 3], 0.025),
+        ("board", [50, 35, 2], [5, 0, -4], 0.01),
+    ]
+    for name, ext, at, mass in inner:
+        box = trimesh.creation.box(extents=ext)
+        box = box.subdivide().subdivide().subdivide()
+        box.apply_translation(at)
+        save(box, name)
+        parts.append(f'[[part]]\nmesh = "{name}.obj"\nmass_kg = {mass}\n')
+    for name, y in (("wing_left", -20.0), ("wing_right", 20.0)):
+        plate = trimesh.creation.box(extents=[110.0, 36.0, 3.0]).subdivide().subdivide()
+        plate = plate.subdivide().subdivide()
+        plate.apply_translation([-2.0, y, -17.0])
+        save(plate, name)
+        parts.append(
+            f'[[part]]\nmesh = "{name}.obj"\nmass_kg = 0.012\njoint = {{axis = [0, -1, 0], '
+            'origin = [50, 0, -17], variable = "wing"}\n'
+        )
+    path = folder / "robot.toml"
+    header = 'unit = "mm"\n[frame]\nanterior = "+x"\ndorsal = "-z"\n'
+    path.write_text(header + "[variables.wing]\nmin_deg = 0\nmax_deg = 90\n" + "".join(parts))
+    return path
+
+
+def _assembly_benchmarks(repeats: int, n_angles: int) -> dict[str, object]:
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        asm = load_assembly(_write_assembly(Path(tmp)))
+    shape = assembly_shape(asm, {"wing": 30.0 * DEG})
+    energy_landscape(shape)
+    land_s = _times(lambda: energy_landscape(shape), repeats)
+    shape_s = _times(lambda: assembly_shape(asm, {"wing": 30.0 * DEG}), repeats)
+    refine_s = _times(lambda: refined_barrier(shape, 0.05 * DEG, 1.0 * DEG), max(1, repeats // 3))
+    rb = refined_barrier(shape, 0.05 * DEG, 1.0 * DEG)
+    start = time.perf_counter()
+    sweep = landscape_sweep(
+        lambda v: assembly_shape(asm, v), {"wing": np.radians(np.linspace(0.0, 90.0, n_angles))}
+    )
+    sweep_s = time.perf_counter() - start
+    return {
+        "vertices": asm.n_vertices,
+        "hull_vertices": int(len(shape.points)),
+        "landscape_1deg_s_median": statistics.median(land_s),
+        "landscape_1deg_s_min": min(land_s),
+        "landscape_target_s": 0.1,
+        "assembly_shape_s_median": statistics.median(shape_s),
+        "refined_0p05deg_s_median": statistics.median(refine_s),
+        "refined_to_landscape_ratio": statistics.median(refine_s) / statistics.median(land_s),
+        "refined_target_ratio": 10.0,
+        "refined_cells": rb.cells,
+        "barrier_1deg_m": rb.coarse.barrier,
+        "barrier_0p05deg_m": rb.barrier,
+        "sweep_angles": n_angles,
+        "sweep_continue_s": sweep_s,
+        "sweep_target_s": 30.0 if n_angles == 201 else None,
+        "sweep_barrier_mm_range": [
+            float(sweep.barrier.min() * 1e3),
+            float(sweep.barrier.max() * 1e3),
+        ],
+    }
 
 
 if __name__ == "__main__":

@@ -16,12 +16,14 @@ from selfright.cli.options import (
     check_plot_folder,
     file_in,
     file_stem,
+    input_file,
     load_morphology,
+    output_file,
     writing_outputs,
 )
 from selfright.cli.output import echo_rows, emit_json
 from selfright.errors import InputError, check_finite_result, check_range
-from selfright.geometry.morphology import Morphology
+from selfright.geometry.morphology import G, Morphology
 
 if TYPE_CHECKING:
     from selfright.models.landscape import Landscape, Shape
@@ -91,6 +93,40 @@ _MinDepthOpt = Annotated[
 _PlotDirOpt = Annotated[
     Path | None, typer.Option("--plot-dir", help="Write the heat map (PNG) into this folder.")
 ]
+AssemblyOpt = Annotated[
+    Path | None,
+    typer.Option("--assembly", help="Robot assembled from mesh parts (TOML; docs/assembly.md)."),
+]
+SetOpt = Annotated[
+    list[str] | None,
+    typer.Option(
+        "--set",
+        help="Joint variable of the assembly, NAME=DEG (e.g. wing=30); repeat for several.",
+    ),
+]
+_GridOutOpt = Annotated[
+    Path | None,
+    typer.Option(
+        "--grid-out",
+        help="Write every grid cell (pitch_deg, roll_deg, z_com_m) to this Parquet file.",
+    ),
+]
+_RefineOpt = Annotated[
+    float | None,
+    typer.Option(
+        "--refine-deg",
+        help="Also refine the barrier to this effective grid step (deg), dividing "
+        "--resolution-deg, at least 0.0001 (docs/landscape.md).",
+    ),
+]
+_LabRaysOpt = Annotated[
+    float | None,
+    typer.Option(
+        "--lab-rays-mm",
+        help="Also cast rays in the study group's convention, stopping at the first peak of "
+        "at least this prominence (mm), in [0, 1000].",
+    ),
+]
 
 
 def heading(
@@ -134,30 +170,37 @@ def heading(
 def landscape(
     preset: PresetOpt = None,
     morphology: MorphologyOpt = None,
+    assembly: AssemblyOpt = None,
+    set_joint: SetOpt = None,
     theta_left_deg: _ThetaLeftOpt = None,
     theta_right_deg: _ThetaRightOpt = None,
     ellipsoid_cm: _EllipsoidOpt = None,
     roll_per_pitch: _RollPerPitchOpt = None,
     resolution_deg: _ResolutionOpt = 1.0,
     min_depth_mm: _MinDepthOpt = 0.01,
+    refine_deg: _RefineOpt = None,
+    lab_rays_mm: _LabRaysOpt = None,
     plot_dir: _PlotDirOpt = None,
+    grid_out: _GridOutOpt = None,
     json_out: JsonFlag = False,
 ) -> None:
     """Pitch-roll potential-energy landscape and its barrier to upright."""
     from selfright.models import landscape as ls_model
     from selfright.report import figures
 
-    res_deg = check_range("--resolution-deg", resolution_deg, 0.0, 30.0, lo_open=True, unit="deg")
-    if abs(90.0 / res_deg - round(90.0 / res_deg)) > 1e-6:
-        raise InputError(f"--resolution-deg must divide 90 (e.g. 1, 2, 3, 5), got {res_deg:g}")
-    ls_model.check_resolution(math.radians(res_deg), name="--resolution-deg")
+    res_deg = check_resolution_flag(resolution_deg)
     depth = check_range("--min-depth-mm", min_depth_mm, 0.0, 1e3, unit="mm") / 1e3
     check_plot_folder(plot_dir)
-    if ellipsoid_cm is not None:
-        if any(
-            x is not None
-            for x in (preset, morphology, theta_left_deg, theta_right_deg, roll_per_pitch)
-        ):
+    output_file("--grid-out", grid_out, ".parquet")
+    robot = (preset, morphology, theta_left_deg, theta_right_deg, roll_per_pitch)
+    if assembly is not None:
+        if ellipsoid_cm is not None or any(x is not None for x in robot):
+            raise InputError("give --assembly alone, not with --ellipsoid-cm or a robot")
+        shape, stem, source = assembly_source(assembly, set_joint)
+    elif set_joint:
+        raise InputError("--set poses the joints of an --assembly; give --assembly")
+    elif ellipsoid_cm is not None:
+        if any(x is not None for x in robot):
             raise InputError(
                 "give either --ellipsoid-cm or a robot (--preset/--morphology "
                 "with --theta-left-deg/--theta-right-deg), not both"
@@ -170,11 +213,8 @@ def landscape(
     doc = {**source, **_landscape_doc(ls, res_deg, depth)}
     for key in _FINITE_KEYS:
         check_finite_result(key, doc[key])
-    if plot_dir is not None:
-        target = file_in(plot_dir, f"{stem}.png")
-        with writing_outputs([("--plot-dir", target)]) as (tmp,):
-            figures.save(figures.landscape_map(ls), tmp)
-        doc["plot"] = str(target)
+    doc.update(_extras(shape, ls, refine_deg, lab_rays_mm, depth))
+    _write_outputs(ls, stem, plot_dir, grid_out, doc, figures)
     if json_out:
         emit_json(doc)
     else:
@@ -182,6 +222,153 @@ def landscape(
             (key, f"{value:.6g}" if isinstance(value, float) else str(value))
             for key, value in doc.items()
         )
+
+
+def check_resolution_flag(resolution_deg: float) -> float:
+    """``--resolution-deg``, checked: in (0, 30], dividing 90, within the memory budget.
+
+    Parameters
+    ----------
+    resolution_deg : float
+        The flag's value (deg).
+    """
+    from selfright.models import landscape as ls_model
+
+    res_deg = check_range("--resolution-deg", resolution_deg, 0.0, 30.0, lo_open=True, unit="deg")
+    if abs(90.0 / res_deg - round(90.0 / res_deg)) > 1e-6:
+        raise InputError(f"--resolution-deg must divide 90 (e.g. 1, 2, 3, 5), got {res_deg:g}")
+    ls_model.check_resolution(math.radians(res_deg), name="--resolution-deg")
+    return res_deg
+
+
+def _extras(
+    shape: Shape, ls: Landscape, refine_deg: float | None, lab_rays_mm: float | None, depth: float
+) -> dict[str, Any]:
+    """The keys of ``--refine-deg`` and ``--lab-rays-mm`` (none when not asked for)."""
+    from selfright.models.landscape_refine import RESOLUTION_MIN, refined_barrier
+    from selfright.models.ray_barrier import lab_ray_barrier
+
+    out: dict[str, Any] = {}
+    if refine_deg is not None:
+        lo = math.degrees(RESOLUTION_MIN)
+        hi = math.degrees(ls.resolution)
+        fine = check_range("--refine-deg", refine_deg, lo, hi, unit="deg")
+        if abs(hi / fine - round(hi / fine)) > 1e-6 * hi / fine:
+            raise InputError(f"--refine-deg must divide --resolution-deg, got {fine:g}")
+        rb = refined_barrier(shape, math.radians(fine), ls.resolution, min_depth=depth)
+        out.update(
+            refined_resolution_deg=fine,
+            refined_barrier_m=rb.barrier,
+            refined_barrier_J=ls.mass * G * rb.barrier,
+            refined_start_pitch_deg=math.degrees(rb.start[0]),
+            refined_start_roll_deg=math.degrees(rb.start[1]),
+            refined_saddle_pitch_deg=math.degrees(rb.saddle[0]),
+            refined_saddle_roll_deg=math.degrees(rb.saddle[1]),
+            refined_converged=rb.converged,
+        )
+    if lab_rays_mm is not None:
+        prominence = check_range("--lab-rays-mm", lab_rays_mm, 0.0, 1e3, unit="mm") / 1e3
+        lab = lab_ray_barrier(ls, prominence=prominence)
+        out.update(lab_ray_barrier_m=lab.barrier, lab_ray_prominence_m=prominence)
+    return out
+
+
+def _write_outputs(
+    ls: Landscape,
+    stem: str,
+    plot_dir: Path | None,
+    grid_out: Path | None,
+    doc: dict[str, Any],
+    figures: Any,
+) -> None:
+    """The heat map and the grid table, all or none; their paths go into ``doc``."""
+    outputs = []
+    if plot_dir is not None:
+        outputs.append(("--plot-dir", file_in(plot_dir, f"{stem}.png")))
+    if grid_out is not None:
+        outputs.append(("--grid-out", grid_out))
+    if not outputs:
+        return
+    with writing_outputs(outputs) as tmps:
+        for (flag, target), tmp in zip(outputs, tmps, strict=True):
+            if flag == "--plot-dir":
+                figures.save(figures.landscape_map(ls), tmp)
+                doc["plot"] = str(target)
+            else:
+                write_grid_table(ls, tmp)
+                doc["grid_out"] = str(target)
+
+
+def write_grid_table(ls: Landscape, path: Path) -> None:
+    """One Parquet row per cell of the landscape's torus: ``pitch_deg``, ``roll_deg``, ``z_com_m``.
+
+    Parameters
+    ----------
+    ls : Landscape
+        The landscape.
+    path : Path
+        The file to write (its folder exists).
+    """
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    P, R = np.meshgrid(np.degrees(ls.pitch), np.degrees(ls.roll), indexing="ij")
+    table = pa.table(
+        {
+            "pitch_deg": P.ravel(),
+            "roll_deg": R.ravel(),
+            "z_com_m": np.asarray(ls.z_com, dtype=float).ravel(),
+        }
+    )
+    pq.write_table(table, str(path))
+
+
+def parse_settings(flag: str, settings: list[str] | None) -> dict[str, float]:
+    """``NAME=DEG`` settings of joint variables: values by name, in rad.
+
+    Parameters
+    ----------
+    flag : str
+        The option, for messages.
+    settings : list of str or None
+        The flag's values.
+    """
+    out: dict[str, float] = {}
+    for item in settings or []:
+        name, sep, value = item.partition("=")
+        if not sep or not name.strip():
+            raise InputError(f"{flag} must be NAME=DEG (e.g. wing=30), got {item!r}")
+        try:
+            deg = float(value)
+        except ValueError:
+            raise InputError(
+                f"{flag} {name.strip()} must be a number of degrees, got {value!r}"
+            ) from None
+        out[name.strip()] = math.radians(check_range(f"{flag} {name.strip()}", deg, unit="deg"))
+    return out
+
+
+def assembly_source(path: Path, settings: list[str] | None) -> tuple[Shape, str, dict[str, Any]]:
+    """``--assembly`` and ``--set``, checked: the shape, the plot's stem and the source keys.
+
+    Parameters
+    ----------
+    path : Path
+        The assembly file.
+    settings : list of str or None
+        ``--set`` values, ``NAME=DEG``.
+    """
+    from selfright.geometry.assembly import joint_values, load_assembly
+    from selfright.models.landscape_sweep import assembly_shape
+
+    input_file("--assembly", path)
+    asm = load_assembly(path)
+    values = joint_values(asm, parse_settings("--set", settings))
+    shape = assembly_shape(asm, values)
+    joints = {k: round(math.degrees(v), 9) for k, v in values.items()}
+    stem = "landscape_" + file_stem(asm.name) + "".join(f"_{k}{v:g}" for k, v in joints.items())
+    source = {"assembly": str(path), "assembly_name": asm.name, "joints_deg": joints}
+    return shape, stem, source
 
 
 def _ellipsoid(semi_axes_cm: tuple[float, float, float]) -> tuple[Shape, str, dict[str, Any]]:

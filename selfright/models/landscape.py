@@ -33,6 +33,7 @@ from scipy.spatial import ConvexHull, QhullError
 from selfright.errors import (
     MEMORY_BUDGET,
     InputError,
+    check_finite,
     check_finite_array,
     check_memory,
     check_positive_int,
@@ -780,7 +781,11 @@ def _ray_cells(n: int, n_rays: int, i0: int, j0: int) -> tuple[np.ndarray, np.nd
 
 
 def energy_landscape(
-    shape: Shape, resolution: float = 1.0 * DEG, n_rays: int = 360, min_depth: float = 1e-5
+    shape: Shape,
+    resolution: float = 1.0 * DEG,
+    n_rays: int = 360,
+    min_depth: float = 1e-5,
+    start: tuple[float, float] | None = None,
 ) -> Landscape:
     """The pitch-roll landscape of ``shape``, its minima and its barriers (docs/landscape.md).
 
@@ -799,6 +804,9 @@ def energy_landscape(
         shell form (micrometres deep at the default sampling) are not counted as resting
         states. 0 keeps every grid minimum (exact plateaus are merged even then); at most
         :data:`MIN_DEPTH_MAX`.
+    start : (float, float) or None
+        The orientation (pitch, roll) (rad) whose basin is the start: the basin of the grid
+        cell nearest it. None: upside down, (0, -180) deg.
 
     Returns
     -------
@@ -808,20 +816,37 @@ def energy_landscape(
     n = check_resolution(resolution, n_rays)
     min_depth = check_range("min_depth", min_depth, 0.0, MIN_DEPTH_MAX, unit="m")
     grid = _sphere_grid(n)
-    z = _grid_heights(shape, grid)
+    node = (n // 4) * n if start is None else _nearest_node(grid, start)
+    return _landscape_on_grid(shape, grid, _grid_heights(shape, grid), n_rays, min_depth, node)
+
+
+def _nearest_node(grid: _SphereGrid, orientation: tuple[float, float]) -> int:
+    """The half-grid cell nearest the orientation ``(pitch, roll)`` (rad), checked finite."""
+    if len(orientation) != 2:
+        raise InputError("start must be an orientation (pitch, roll) in rad")
+    p = check_finite("start pitch", orientation[0], "rad")
+    r = check_finite("start roll", orientation[1], "rad")
+    return int(np.argmax(grid.up @ up_direction(p, r)))
+
+
+def _landscape_on_grid(
+    shape: Shape, grid: _SphereGrid, z: np.ndarray, n_rays: int, min_depth: float, node: int
+) -> Landscape:
+    """:func:`energy_landscape` from the heights ``z`` (N,) on ``grid``, starting in the basin
+    of half-grid cell ``node``."""
+    n = grid.n
     bs = _basins(z, grid, min_depth)
-    upside_down = (n // 4) * n  # (0, -180)
-    s_basin = int(bs.rep[bs.label[upside_down]])
-    t_basin = int(bs.rep[bs.label[upside_down + n // 2]])  # basin of (0, 0)
+    s_basin = int(bs.rep[bs.label[node]])
+    t_basin = int(bs.rep[bs.label[(n // 4) * n + n // 2]])  # basin of (0, 0)
     z0 = float(bs.zmin[s_basin])
     height, via = _bottleneck(bs.roots.size, bs.a, bs.b, bs.h, s_basin, z0)
     other = bs.ident != bs.ident[s_basin]
     escape = float(height[other].min()) - z0 if other.any() else math.inf
     if s_basin == t_basin:
-        # Placed upside down, it rolls to upright without a barrier: the path is its descent
+        # Placed at the start, it rolls to upright without a barrier: the path is its descent
         # line, continued over any merged shallow basin to the basin's lowest minimum.
         barrier = 0.0
-        line = _descent_line(bs.step, upside_down)
+        line = _descent_line(bs.step, node)
         nodes = line + _basin_path(bs, via, s_basin, int(bs.label[line[-1]]))[::-1][1:]
     else:
         barrier = float(height[t_basin]) - z0
@@ -1074,8 +1099,6 @@ def overturned_track(
     resolution : float
         Step of the landscape grid (rad), in (0, 30] deg and dividing 90 deg.
     """
-    from scipy.optimize import minimize
-
     th = np.atleast_1d(check_finite_array("theta_wing", theta_wing, "rad"))
     if th.ndim != 1 or np.any(np.diff(th) < 0):
         raise InputError("theta_wing must be a 1-D increasing sequence of wing angles in rad")
@@ -1083,7 +1106,6 @@ def overturned_track(
         check_range("theta_wing", x, 0.0, m.theta_wing_max, unit="rad")
     n = _grid_size(resolution)
     grid = _sphere_grid(n)
-    res = 2.0 * math.pi / n
     node = (n // 4) * n  # (0, -180)
     pitch, roll = 0.0, -math.pi
     out = np.empty((th.size, 3))
@@ -1094,26 +1116,82 @@ def overturned_track(
             # Start from the grid cell nearest the previous refined orientation.
             dots = grid.up @ up_direction(pitch, roll)
             node = int(np.argmax(dots))
-        node = int(_descent(z, grid)[1][node])
-        p0, r0 = grid.pitch[node // n], grid.roll[node % n]
-
-        def height(
-            x: np.ndarray, pts: np.ndarray = shape.points, c: np.ndarray = shape.com
-        ) -> float:
-            cp = math.cos(x[0])
-            n = np.array([-math.sin(x[0]), cp * math.sin(x[1]), cp * math.cos(x[1])])
-            return float(n @ c - (pts @ n).min())
-
-        simplex = np.array([[p0, r0], [p0 + res, r0], [p0, r0 + res]])
-        best = minimize(
-            height,
-            np.array([p0, r0]),
-            method="Nelder-Mead",
-            options={"initial_simplex": simplex, "xatol": 1e-9, "fatol": 1e-13},
-        )
-        pitch, roll = float(best.x[0]), float(best.x[1])
-        zb = float(best.fun)
-        if zb > z[node]:  # the search cannot do worse than the grid cell
-            pitch, roll, zb = float(p0), float(r0), float(z[node])
-        out[k] = pitch, roll, zb
+        out[k] = _settle(shape, grid, z, node)
+        pitch, roll = float(out[k, 0]), float(out[k, 1])
     return OverturnedTrack(theta_wing=th, pitch=out[:, 0], roll=out[:, 1], z_com=out[:, 2])
+
+
+def _settle(shape: Shape, grid: _SphereGrid, z: np.ndarray, node: int) -> np.ndarray:
+    """The resting state (pitch, roll, z_com) that half-grid cell ``node`` drains into.
+
+    Steepest descent on the grid heights ``z`` (N,), then a Nelder-Mead search on
+    :func:`com_height` from the minimum's cell, which is kept if the search does worse.
+    """
+    from scipy.optimize import minimize
+
+    n = grid.n
+    res = 2.0 * math.pi / n
+    node = int(_descent(z, grid)[1][node])
+    p0, r0 = grid.pitch[node // n], grid.roll[node % n]
+
+    def height(x: np.ndarray, pts: np.ndarray = shape.points, c: np.ndarray = shape.com) -> float:
+        cp = math.cos(x[0])
+        n = np.array([-math.sin(x[0]), cp * math.sin(x[1]), cp * math.cos(x[1])])
+        return float(n @ c - (pts @ n).min())
+
+    simplex = np.array([[p0, r0], [p0 + res, r0], [p0, r0 + res]])
+    best = minimize(
+        height,
+        np.array([p0, r0]),
+        method="Nelder-Mead",
+        options={"initial_simplex": simplex, "xatol": 1e-9, "fatol": 1e-13},
+    )
+    pitch, roll = float(best.x[0]), float(best.x[1])
+    zb = float(best.fun)
+    if zb > z[node]:  # the search cannot do worse than the grid cell
+        pitch, roll, zb = float(p0), float(r0), float(z[node])
+    return np.array([pitch, roll, zb])
+
+
+def resting_landscape(
+    shape: Shape,
+    previous: tuple[float, float] | None = None,
+    resolution: float = 1.0 * DEG,
+    n_rays: int = 360,
+    min_depth: float = 1e-5,
+) -> tuple[np.ndarray, Landscape]:
+    """Where ``shape`` comes to rest from ``previous``, and its landscape from there.
+
+    The resting state is found as :func:`overturned_track` finds it at each wing angle:
+    steepest descent on the grid from the cell nearest ``previous``, refined off the grid by a
+    Nelder-Mead search; the landscape (:func:`energy_landscape`) starts in the basin of that
+    cell. The grid heights are computed once for both (docs/landscape.md, "Start states").
+
+    Parameters
+    ----------
+    shape : Shape
+        The body.
+    previous : (float, float) or None
+        The orientation (pitch, roll) (rad) it is released in; None: upside down, exactly the
+        grid cell (0, -180) deg.
+    resolution : float
+        Grid step (rad), as for :func:`energy_landscape`.
+    n_rays : int
+        Rays of the ray-casting estimate.
+    min_depth : float
+        Basin merging depth (m), as for :func:`energy_landscape`.
+
+    Returns
+    -------
+    rest : ndarray, shape (3,)
+        (pitch, roll, z_com) of the resting state (rad, rad, m).
+    landscape : Landscape
+    """
+    n_rays = check_positive_int("n_rays", n_rays, lo=1)
+    n = check_resolution(resolution, n_rays)
+    min_depth = check_range("min_depth", min_depth, 0.0, MIN_DEPTH_MAX, unit="m")
+    grid = _sphere_grid(n)
+    node = (n // 4) * n if previous is None else _nearest_node(grid, previous)
+    z = _grid_heights(shape, grid)
+    rest = _settle(shape, grid, z, node)
+    return rest, _landscape_on_grid(shape, grid, z, n_rays, min_depth, node)
