@@ -40,7 +40,8 @@ def run_json(args: list[str]) -> object:
 def test_statics_json_has_exactly_the_keys_and_the_library_values():
     doc = run_json(["statics", "--preset", "study-planar-robot", "--json"])
     assert set(doc) == STATICS_KEYS
-    res = planar.analyse(presets.get("study-planar-robot"))
+    m = presets.get("study-planar-robot")
+    res = planar.analyse(m, dz_limit=m.theta_wing_max)  # the CLI's window: the joint limit
     assert doc["preset"] == "study-planar-robot"
     assert (doc["eps"], doc["mu"]) == (0.17, 0.2)
     assert doc["theta_req_deg"] == pytest.approx(math.degrees(res.theta_req), abs=1e-9)
@@ -121,8 +122,9 @@ def test_statics_sweep_json_and_plot(tmp_path):
         (0.2, 0.5),
     ]
     assert all(set(r) == {"eps", "mu", "theta_req_deg", "dz_min_m", "dz_shell_m"} for r in rows)
+    m = presets.get("study-planar-robot")  # the CLI's dz_min window: its joint limit
     sweep = planar.sweep_eps_mu(
-        presets.get("study-planar-robot"), [0.1, 0.15, 0.2], [0.1, 0.5], n_arc=40, step=2 * DEG
+        m, [0.1, 0.15, 0.2], [0.1, 0.5], n_arc=40, step=2 * DEG, dz_limit=m.theta_wing_max
     )
     got = np.array([np.nan if r["theta_req_deg"] is None else r["theta_req_deg"] for r in rows])
     np.testing.assert_allclose(got, np.degrees(sweep.theta_req).ravel(), atol=1e-9)

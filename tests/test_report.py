@@ -165,4 +165,6 @@ def test_quick_reproduce_writes_every_figure_it_lists_and_inlines_them(tmp_path)
     assert isinstance(headlines, list) and all(
         set(h) == {"quantity", "value", "command"} for h in headlines
     )
+    explorer_page = (out / str(result["explorer"])).read_text()
+    assert "theta-left" in explorer_page and f"]({result['explorer']})" in md
     assert sorted(p.name for p in tmp_path.iterdir()) == ["report"]

@@ -15,14 +15,38 @@ import tempfile
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
 from selfright import presets as preset_registry
 from selfright.atomic import staged_files, temporary_path, written_folders
-from selfright.errors import InputError
+from selfright.errors import InputError, check_positive_int
 from selfright.geometry.morphology import Morphology
+
+if TYPE_CHECKING:
+    from selfright.experiments.runners import Runner
+
+
+def _hide_flag_types() -> None:
+    """Show no value type (``<bool>``) for plain on/off flags in ``--help``: they take no
+    value. Typer has no setting for it, so its option class's type display is wrapped once."""
+    from typer.core import TyperOption
+
+    shown = TyperOption.display_type_rich
+    if getattr(shown, "_selfright_flags_hidden", False):
+        return
+
+    def display_type_rich(self: TyperOption, ctx: object) -> str | None:
+        if getattr(self, "is_flag", False) and not getattr(self, "count", False):
+            return None
+        return shown(self, ctx)  # type: ignore[arg-type]
+
+    display_type_rich._selfright_flags_hidden = True  # type: ignore[attr-defined]
+    TyperOption.display_type_rich = display_type_rich  # type: ignore[method-assign]
+
+
+_hide_flag_types()
 
 JsonFlag = Annotated[bool, typer.Option("--json", help="Print one JSON document on stdout.")]
 PresetOpt = Annotated[
@@ -40,6 +64,22 @@ NoVariationOpt = Annotated[
         help="Zero trial-to-trial variation (default: the preset's own; for --morphology, "
         "the file's [variation] table, else the assumed starting values).",
     ),
+]
+
+
+WorkersOpt = Annotated[
+    int | None,
+    typer.Option(
+        "--workers", help="Threads of the local runner, in [1, 256] (default: the CPU count)."
+    ),
+]
+SchedulerOpt = Annotated[
+    str | None,
+    typer.Option("--scheduler", help="Run on the Dask scheduler at tcp://HOST:PORT."),
+]
+DaskLocalOpt = Annotated[
+    int | None,
+    typer.Option("--dask-local", help="Run on a local Dask cluster of N worker processes."),
 ]
 
 
@@ -99,6 +139,37 @@ def warn_mujoco_release(p: preset_registry.Preset) -> None:
 
 MAX_WORKERS = 256
 """The most threads that ``--workers`` may ask for (the batched rollout's limit)."""
+
+
+def runner_from_flags(scheduler: str | None, dask_local: int | None, workers: int | None) -> Runner:
+    """The local runner, or a Dask one with ``--scheduler`` or ``--dask-local``, checked.
+
+    Parameters
+    ----------
+    scheduler : str or None
+        ``--scheduler``: the address ``tcp://HOST:PORT`` of a running Dask scheduler.
+    dask_local : int or None
+        ``--dask-local``: worker processes of a local Dask cluster.
+    workers : int or None
+        ``--workers``: threads of the local runner; None: the CPU count.
+    """
+    from selfright.experiments import runners
+
+    if scheduler is not None and dask_local is not None:
+        raise InputError("give either --scheduler or --dask-local, not both")
+    dask = scheduler is not None or dask_local is not None
+    if dask and workers is not None:
+        raise InputError(
+            "--workers sets the local runner's threads; Dask runs one thread per "
+            "worker, so do not give it with --scheduler or --dask-local"
+        )
+    if dask_local is not None:
+        check_positive_int("--dask-local", dask_local, lo=1, hi=MAX_WORKERS)
+    if dask:
+        return runners.DaskRunner(scheduler=scheduler, local_workers=dask_local)
+    n = min(os.cpu_count() or 1, MAX_WORKERS) if workers is None else workers
+    return runners.LocalRunner(workers=check_positive_int("--workers", n, lo=1, hi=MAX_WORKERS))
+
 
 NAME_MAX = 255
 """Bytes of one file or folder name that common file systems allow (ext4, XFS, APFS, NTFS)."""

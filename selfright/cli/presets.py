@@ -45,24 +45,43 @@ def presets(
         _print_table(rows)
 
 
+def _cell(entry: dict[str, object]) -> tuple[str, str]:
+    """A parameter's value (``4g``, lists comma-separated) and its source."""
+    v = entry["value"]
+    text = ", ".join(f"{x:.4g}" for x in v) if isinstance(v, list) else f"{v:.4g}"
+    return text, str(entry["source"])
+
+
 def _print_table(rows: dict[str, dict[str, dict[str, object]]]) -> None:
-    """One column per preset, one row per parameter: ``value (source)``."""
+    """One column per preset, one row per parameter: ``value (source)``; on a terminal too
+    narrow for that, one table per preset, so that no name is ever cut."""
     from rich.console import Console
     from rich.table import Table
 
-    table = Table(title="selfright presets (SI; angles in deg)")
-    table.add_column("parameter")
-    for name in rows:
-        table.add_column(name)
+    console = Console()
     keys = list(dict.fromkeys(k for r in rows.values() for k in r))
+    # Each preset column needs its name and a value with its source on two lines.
+    need = max(len(k) for k in keys) + 4 + sum(max(len(n), 14) + 3 for n in rows)
+    if console.width < need:
+        for name, r in rows.items():
+            table = Table(title=f"{name} (SI; angles in deg)")
+            for column in ("parameter", "value", "source"):
+                table.add_column(column, no_wrap=column != "value", overflow="fold")
+            for key in keys:
+                table.add_row(key, *(_cell(r[key]) if key in r else ("-", "")))
+            console.print(table)
+        return
+    table = Table(title="selfright presets (SI; angles in deg)")
+    table.add_column("parameter", no_wrap=True)
+    for name in rows:
+        table.add_column(name, no_wrap=False, min_width=len(name))
     for key in keys:
         cells = []
         for r in rows.values():
             if key in r:
-                v = r[key]["value"]
-                text = ", ".join(f"{x:.4g}" for x in v) if isinstance(v, list) else f"{v:.4g}"
-                cells.append(f"{text} ({r[key]['source']})")
+                text, source = _cell(r[key])
+                cells.append(f"{text} ({source})")
             else:
                 cells.append("-")
         table.add_row(key, *cells)
-    Console().print(table)
+    console.print(table)

@@ -29,14 +29,18 @@ if TYPE_CHECKING:
 
 _ThetaWingOpt = Annotated[
     float | None,
-    typer.Option("--theta-wing-deg", help="Symmetric opening of both wings (deg)."),
+    typer.Option(
+        "--theta-wing-deg",
+        help="Symmetric opening of both wings (deg); needs --omega-wing-deg-s.",
+    ),
 ]
 _OmegaWingOpt = Annotated[
     float | None,
     typer.Option(
         "--omega-wing-deg-s",
-        help="Average opening speed (deg/s); with --theta-left-deg and "
-        "--theta-right-deg, the speed of the larger opening (default 125).",
+        help="Average opening speed (deg/s), in (0, 5000]: required with --theta-wing-deg; "
+        "with --theta-left-deg and --theta-right-deg, the speed of the larger opening, "
+        "125 if not given.",
     ),
 ]
 _ThetaLeftOpt = Annotated[

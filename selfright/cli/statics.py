@@ -39,10 +39,12 @@ _StepDegOpt = Annotated[
     ),
 ]
 _DzLimitDegOpt = Annotated[
-    float,
+    float | None,
     typer.Option(
         "--dz-limit-deg",
-        help="dz_min is the minimum of dz over 0 to this wing angle (deg), in [0, 180].",
+        help="dz_min is the minimum of dz over 0 to this wing angle (deg), in [0, 180]; "
+        "default: the morphology's joint limit theta_wing_max.",
+        show_default=False,
     ),
 ]
 _EpsOpt = Annotated[
@@ -78,7 +80,7 @@ def statics(
     mu: _MuOpt = None,
     n_arc: _NArcOpt = N_ARC,
     step_deg: _StepDegOpt = 0.25,
-    dz_limit_deg: _DzLimitDegOpt = 75.0,
+    dz_limit_deg: _DzLimitDegOpt = None,
     plot_dir: _StaticsPlotDirOpt = None,
     json_out: JsonFlag = False,
 ) -> None:
@@ -86,6 +88,7 @@ def statics(
     from selfright.models import planar
 
     m = load_morphology(preset, morphology)
+    dz_limit_deg = _dz_limit_deg(m, dz_limit_deg)
     n, step, limit = _grid_flags(n_arc, step_deg, dz_limit_deg)
     planar.check_size(n, step, name="--step-deg")
     check_plot_folder(plot_dir)
@@ -132,7 +135,7 @@ def statics_sweep(
     mu: _MuListOpt = "0.05,0.1,0.2,0.3,0.4,0.5",
     n_arc: _NArcOpt = N_ARC,
     step_deg: _StepDegOpt = 0.25,
-    dz_limit_deg: _DzLimitDegOpt = 75.0,
+    dz_limit_deg: _DzLimitDegOpt = None,
     plot_dir: _SweepPlotDirOpt = None,
     json_out: JsonFlag = False,
 ) -> None:
@@ -151,7 +154,7 @@ def statics_sweep(
     step = check_range("--eps-step", eps_step, 0.0, None, lo_open=True)
     eps_values = planar.eps_grid(lo, hi, step)
     mu_values = _mu_list(mu)
-    n, wing_step, limit = _grid_flags(n_arc, step_deg, dz_limit_deg)
+    n, wing_step, limit = _grid_flags(n_arc, step_deg, _dz_limit_deg(m, dz_limit_deg))
     planar.check_size(n, wing_step, n_cells=len(eps_values) * len(mu_values), name="--step-deg")
     check_plot_folder(plot_dir)
     sweep = planar.sweep_eps_mu(
@@ -187,6 +190,11 @@ def statics_sweep(
             f"{r['eps']:6.3g} {r['mu']:5.3g} {tr:>16} {r['dz_min_m'] / m.L:9.4f} "
             f"{r['dz_shell_m'] / m.L:10.4f}"
         )
+
+
+def _dz_limit_deg(m: Morphology, dz_limit_deg: float | None) -> float:
+    """``--dz-limit-deg``, or by default the morphology's joint limit (deg)."""
+    return math.degrees(m.theta_wing_max) if dz_limit_deg is None else dz_limit_deg
 
 
 def _grid_flags(n_arc: int, step_deg: float, dz_limit_deg: float) -> tuple[int, float, float]:

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import os
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -12,20 +11,23 @@ from typing import TYPE_CHECKING, Annotated, Any
 import typer
 
 from selfright.cli.options import (
-    MAX_WORKERS,
+    DaskLocalOpt,
     JsonFlag,
     MorphologyOpt,
     NoVariationOpt,
     PresetOpt,
+    SchedulerOpt,
+    WorkersOpt,
     load_preset,
     output_folder,
+    runner_from_flags,
     warn_mujoco_release,
 )
 from selfright.cli.output import emit_json
 from selfright.errors import InputError, check_choice, check_positive_int, check_range
 
 if TYPE_CHECKING:
-    from selfright.experiments.runners import Runner, SweepResult
+    from selfright.experiments.runners import SweepResult
     from selfright.presets import Preset
 
 _ExperimentArg = Annotated[str, typer.Argument(help="Experiment: symmetric or asymmetric.")]
@@ -37,20 +39,6 @@ _TrialsOpt = Annotated[
     typer.Option("--trials", help="Trials per cell (default: the protocol's, docs/protocols.md)."),
 ]
 _SeedOpt = Annotated[int, typer.Option("--seed", help="Root seed of the trials' seeds.")]
-_WorkersOpt = Annotated[
-    int | None,
-    typer.Option(
-        "--workers", help="Threads of the local runner, in [1, 256] (default: the CPU count)."
-    ),
-]
-_SchedulerOpt = Annotated[
-    str | None,
-    typer.Option("--scheduler", help="Run on the Dask scheduler at tcp://HOST:PORT."),
-]
-_DaskLocalOpt = Annotated[
-    int | None,
-    typer.Option("--dask-local", help="Run on a local Dask cluster of N worker processes."),
-]
 _ThetaDegOpt = Annotated[
     str | None,
     typer.Option(
@@ -81,9 +69,9 @@ def sweep(
     morphology: MorphologyOpt = None,
     trials: _TrialsOpt = None,
     seed: _SeedOpt = 0,
-    workers: _WorkersOpt = None,
-    scheduler: _SchedulerOpt = None,
-    dask_local: _DaskLocalOpt = None,
+    workers: WorkersOpt = None,
+    scheduler: SchedulerOpt = None,
+    dask_local: DaskLocalOpt = None,
     theta_deg: _ThetaDegOpt = None,
     omega_deg_s: _OmegaDegSOpt = None,
     hold_s: _HoldSOpt = None,
@@ -101,7 +89,7 @@ def sweep(
         experiment, chosen, trials, seed, hold_s, theta_deg, omega_deg_s, no_variation
     )
     config = experiments.get(experiment, chosen.morphology, **options)
-    runner = _runner(scheduler, dask_local, workers)
+    runner = runner_from_flags(scheduler, dask_local, workers)
     warn_mujoco_release(chosen)
     with _repairs_as_warning_lines():
         try:
@@ -197,26 +185,6 @@ def _protocol_options(
     return options
 
 
-def _runner(scheduler: str | None, dask_local: int | None, workers: int | None) -> Runner:
-    """The local runner, or a Dask one with ``--scheduler`` or ``--dask-local``, checked."""
-    from selfright.experiments import runners
-
-    if scheduler is not None and dask_local is not None:
-        raise InputError("give either --scheduler or --dask-local, not both")
-    dask = scheduler is not None or dask_local is not None
-    if dask and workers is not None:
-        raise InputError(
-            "--workers sets the local runner's threads; Dask runs one thread per "
-            "worker, so do not give it with --scheduler or --dask-local"
-        )
-    if dask_local is not None:
-        check_positive_int("--dask-local", dask_local, lo=1, hi=MAX_WORKERS)
-    if dask:
-        return runners.DaskRunner(scheduler=scheduler, local_workers=dask_local)
-    n = min(os.cpu_count() or 1, MAX_WORKERS) if workers is None else workers
-    return runners.LocalRunner(workers=check_positive_int("--workers", n, lo=1, hi=MAX_WORKERS))
-
-
 def _print_result(result: SweepResult, out: Path, json_out: bool) -> None:
     if json_out:
         doc = result.summary.to_dict()
@@ -225,9 +193,16 @@ def _print_result(result: SweepResult, out: Path, json_out: bool) -> None:
             "n_computed": result.n_computed,
             "n_reused": result.n_reused,
             "wall_time_s": result.wall_time,
+            "n_trials": result.table.num_rows,
         }
         emit_json(doc)
     else:
+        from selfright.report.folder_summary import cell_table, text_table
+
+        typer.echo(text_table(*cell_table(result.summary)))
+        typer.echo(
+            f"see every figure of the sweep: selfright plot {out}",
+        )
         typer.echo(
             f"wrote {out / 'trials.parquet'} and {out / 'summary.json'} "
             f"({result.n_computed} trials run, {result.n_reused} reused, "

@@ -25,7 +25,7 @@ import multiprocessing
 import re
 import threading
 import time
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import ExitStack
 from dataclasses import dataclass
 from pathlib import Path
@@ -45,6 +45,9 @@ if TYPE_CHECKING:
     from distributed import Client, LocalCluster
 
 Row = dict[str, object]
+BatchFunction = Callable[[Morphology, str, Sequence[PlannedTrial], int], list[Row]]
+"""What runs one batch: ``(morphology, experiment, trials, n_threads) -> rows``; a module-level
+function, so that a Dask task can carry it (:func:`run_batch` for a sweep)."""
 
 
 def run_batch(
@@ -99,7 +102,11 @@ class Runner(Protocol):
     def __exit__(self, *exc: object) -> None: ...
 
     def run(
-        self, morphology: Morphology, experiment: str, batches: Sequence[Sequence[PlannedTrial]]
+        self,
+        morphology: Morphology,
+        experiment: str,
+        batches: Sequence[Sequence[PlannedTrial]],
+        batch_function: BatchFunction = ...,
     ) -> Iterator[list[Row]]:
         """Yield the rows of each batch as it finishes (in any order).
 
@@ -111,6 +118,8 @@ class Runner(Protocol):
             The experiment's name, as the rows record it.
         batches : sequence of sequences of PlannedTrial
             The batches, each run in one batched rollout.
+        batch_function : BatchFunction
+            What runs a batch (default :func:`run_batch`).
         """
         ...
 
@@ -153,7 +162,11 @@ class LocalRunner:
         return None
 
     def run(
-        self, morphology: Morphology, experiment: str, batches: Sequence[Sequence[PlannedTrial]]
+        self,
+        morphology: Morphology,
+        experiment: str,
+        batches: Sequence[Sequence[PlannedTrial]],
+        batch_function: BatchFunction = run_batch,
     ) -> Iterator[list[Row]]:
         """Yield each batch's rows in turn.
 
@@ -165,9 +178,11 @@ class LocalRunner:
             The experiment's name, as the rows record it.
         batches : sequence of sequences of PlannedTrial
             The batches, each run in one batched rollout on all the threads.
+        batch_function : BatchFunction
+            What runs a batch (default :func:`run_batch`).
         """
         for b in batches:
-            yield run_batch(morphology, experiment, b, n_threads=self.workers)
+            yield batch_function(morphology, experiment, b, self.workers)
 
 
 _ADDRESS = re.compile(r"^tcp://(?P<host>\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9_.-]+):(?P<port>\d{1,5})$")
@@ -390,7 +405,11 @@ class DaskRunner:
         return max(1, min(TASK_TRIALS_MAX, per_task))
 
     def run(
-        self, morphology: Morphology, experiment: str, batches: Sequence[Sequence[PlannedTrial]]
+        self,
+        morphology: Morphology,
+        experiment: str,
+        batches: Sequence[Sequence[PlannedTrial]],
+        batch_function: BatchFunction = run_batch,
     ) -> Iterator[list[Row]]:
         """Submit every batch, the morphology inside each task, and yield their rows as they
         finish. Tasks lost with a worker are run again by the scheduler; a task whose workers
@@ -404,13 +423,17 @@ class DaskRunner:
             The experiment's name, as the rows record it.
         batches : sequence of sequences of PlannedTrial
             The batches, one task each.
+        batch_function : BatchFunction
+            What runs a batch on one thread (default :func:`run_batch`).
         """
         from distributed import KilledWorker, as_completed
 
         client = self._connected()
         threads, self.stats = self.threads, None
         futures = {
-            client.submit(_run_task, morphology, experiment, list(b), pure=False): len(b)
+            client.submit(
+                _run_task, batch_function, morphology, experiment, list(b), pure=False
+            ): len(b)
             for b in batches
         }
         t0, compute, n_done = time.perf_counter(), 0.0, 0
@@ -457,11 +480,14 @@ def _start_fork_server() -> bool:
 
 
 def _run_task(
-    morphology: Morphology, experiment: str, trials: Sequence[PlannedTrial]
+    batch_function: BatchFunction,
+    morphology: Morphology,
+    experiment: str,
+    trials: Sequence[PlannedTrial],
 ) -> tuple[list[Row], float]:
-    """One Dask task: :func:`run_batch` on one thread, and its duration (s)."""
+    """One Dask task: ``batch_function`` on one thread, and its duration (s)."""
     t0 = time.perf_counter()
-    rows = run_batch(morphology, experiment, trials, 1)
+    rows = batch_function(morphology, experiment, trials, 1)
     return rows, time.perf_counter() - t0
 
 
@@ -632,7 +658,9 @@ def _compute(
     rows_iter = runner.run(config.morphology, config.experiment, batches)
     desc = f"sweep {config.experiment} {config.preset}"
     n_done = 0
-    for rows in progress_bars.track(rows_iter, desc, total=len(batches), enabled=progress):
+    for rows in progress_bars.track(
+        rows_iter, desc, total=len(pending), enabled=progress, unit="trials", weight=len
+    ):
         _check_provenance(rows, store.document)
         store.append(rows)
         n_done += len(rows)

@@ -4,8 +4,10 @@ A sweep folder ``DIR`` holds:
 
 * ``config.json``: the sweep's configuration document and its fingerprint
   (:func:`selfright.experiments.protocols.config_document`). A folder holding another
-  configuration is refused, so results of two configurations are never mixed. It is the
-  first file a sweep writes.
+  configuration is refused, so results of two configurations are never mixed; the one
+  exception is the same sweep with more trials per cell (:func:`extends`), which reuses the
+  finished trials and lists the fingerprints it grew from under ``reused_fingerprints``. It
+  is the first file a sweep writes.
 * ``parts/part-XXXX.parquet``: finished trials, one file per finished batch. A resumed sweep
   skips every trial found there.
 * ``trials.parquet``: every trial, one row each, sorted by (cell, trial), written once the
@@ -222,6 +224,7 @@ class ResultsStore:
         self.fingerprint = fingerprint(self.document)
         self._planned = {t.key: t for t in config.trials()}
         self._locked = False
+        self._reused: tuple[str, ...] = ()  # fingerprints of the smaller sweeps it extends
 
     @property
     def parts_dir(self) -> Path:
@@ -286,12 +289,18 @@ class ResultsStore:
                 raise InputError(
                     f"out folder {d} holds an unreadable config.json; use another folder"
                 ) from None
-            if held_fp != self.fingerprint:
+            reused = held.get("reused_fingerprints", [])
+            reused = reused if isinstance(reused, list) else []
+            if held_fp == self.fingerprint:
+                self._reused = tuple(str(f) for f in reused)
+                return
+            if not extends(held_doc, self.document):
                 raise InputError(
                     f"out folder {d} holds results of a different sweep "
-                    f"configuration (differs in: {_differences(held_doc, self.document)});"
-                    " use another folder"
+                    f"configuration (differs in: {_differences(held_doc, self.document)})"
+                    f"{_hint(held_doc, self.document)}; use another folder"
                 )
+            self._reused = (str(held_fp), *(str(f) for f in reused))
             return
         # No config.json: a first run that stopped before writing it left the folder as it
         # was, or with files of this configuration only (each file names its fingerprint).
@@ -309,23 +318,31 @@ class ResultsStore:
         the process dies, however it dies. Raises :class:`InputError` if another process
         holds it. The folder is checked again once the lock is held.
         """
-        self.directory.mkdir(parents=True, exist_ok=True)
-        fd = os.open(self.lock_path, os.O_RDWR | os.O_CREAT, 0o644)
+        with folder_lock(self.directory, "sweep"):
+            try:
+                self._locked = True
+                self._check_folder()
+                yield self
+            finally:
+                self._locked = False
+
+    @property
+    def accepted_fingerprints(self) -> frozenset[str]:
+        """The fingerprints whose stored trials this configuration uses: its own and those of
+        the sweeps with fewer trials per cell that it extends (docs/experiments.md)."""
+        return frozenset((self.fingerprint, *self._reused))
+
+    @property
+    def extending(self) -> bool:
+        """Whether the folder's ``config.json`` holds a sweep with fewer trials per cell, which
+        this configuration extends (``config.json`` is rewritten by :meth:`create`)."""
+        if not self.config_path.exists() or not self._reused:
+            return False
         try:
-            if not _try_lock(fd):
-                holder = _lock_holder(fd)
-                raise InputError(
-                    f"out folder {self.directory} is in use by another sweep{holder}; "
-                    "wait for it to finish or use another folder"
-                )
-            os.ftruncate(fd, 0)
-            os.write(fd, f"{os.getpid()}\n".encode())
-            self._locked = True
-            self._check_folder()
-            yield self
-        finally:
-            self._locked = False
-            os.close(fd)
+            held = json.loads(self.config_path.read_text())
+        except (OSError, ValueError):
+            return False
+        return isinstance(held, dict) and held.get("fingerprint") != self.fingerprint
 
     @property
     def locked(self) -> bool:
@@ -344,8 +361,10 @@ class ResultsStore:
         process are left alone.
         """
         self._require_lock()
-        if not self.config_path.exists():
-            doc = {"fingerprint": self.fingerprint, "config": self.document}
+        if not self.config_path.exists() or self.extending:
+            doc: dict[str, object] = {"fingerprint": self.fingerprint, "config": self.document}
+            if self._reused:
+                doc["reused_fingerprints"] = list(self._reused)
             text = json.dumps(doc, indent=2, sort_keys=True) + "\n"
             _publish(self.config_path, lambda tmp: tmp.write_text(text))
         for folder in (self.directory, self.parts_dir):
@@ -394,7 +413,7 @@ class ResultsStore:
         if not table.schema.equals(SCHEMA):
             return "foreign (its columns are not those of this release)"
         held_fp = meta.get(_META_FINGERPRINT)
-        if held_fp is None or held_fp.decode(errors="replace") != self.fingerprint:
+        if held_fp is None or held_fp.decode(errors="replace") not in self.accepted_fingerprints:
             return "foreign (it belongs to another sweep configuration)"
         mismatch = _row_mismatch(table, self._planned, self.document)
         return None if mismatch is None else f"foreign ({mismatch})"
@@ -493,6 +512,126 @@ class ResultsStore:
         text = json.dumps(summary.to_dict(), indent=2, allow_nan=False) + "\n"
         _publish(self.summary_path, lambda tmp: tmp.write_text(text))
         return self.summary_path
+
+
+@contextmanager
+def folder_lock(directory: Path, what: str) -> Iterator[None]:
+    """Hold the OS lock (``flock``) on ``directory/.lock`` for the block, creating the folder.
+
+    The lock is released when the block ends or the process dies, however it dies; a second
+    holder is refused with :class:`InputError` naming the process that holds it.
+
+    Parameters
+    ----------
+    directory : Path
+        A results folder (a sweep's or a design map's).
+    what : str
+        What writes to such a folder (``"sweep"``), for the message.
+    """
+    directory.mkdir(parents=True, exist_ok=True)
+    fd = os.open(directory / LOCK_FILE, os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        if not _try_lock(fd):
+            holder = _lock_holder(fd)
+            raise InputError(
+                f"out folder {directory} is in use by another {what}{holder}; "
+                "wait for it to finish or use another folder"
+            )
+        os.ftruncate(fd, 0)
+        os.write(fd, f"{os.getpid()}\n".encode())
+        yield
+    finally:
+        os.close(fd)
+
+
+def write_checked_table(path: Path, table: pa.Table, config_fingerprint: str) -> None:
+    """Write ``table`` whole to ``path``, with ``config_fingerprint`` in its metadata and its
+    checksum file beside it (the module docstring's rule for every Parquet file).
+
+    Parameters
+    ----------
+    path : Path
+        The Parquet file.
+    table : pyarrow.Table
+        The rows.
+    config_fingerprint : str
+        The fingerprint of the configuration the rows belong to.
+    """
+    _write_table(path, table, config_fingerprint)
+
+
+def read_checked_table(path: Path, fingerprints: frozenset[str]) -> tuple[pa.Table | None, str]:
+    """The rows of a Parquet file written by :func:`write_checked_table`, checked: its bytes
+    match its checksum and it names one of ``fingerprints``.
+
+    Parameters
+    ----------
+    path : Path
+        The Parquet file.
+    fingerprints : frozenset of str
+        The configuration fingerprints whose rows may be used.
+
+    Returns
+    -------
+    (pyarrow.Table or None, str)
+        The rows (metadata removed) and ``""``; or None and why they may not be used.
+    """
+    try:
+        data = path.read_bytes()
+        held = _checksum_of(path)
+        if held is None:
+            return None, "foreign (it has no checksum file)"
+        if held != hashlib.sha256(data).hexdigest():
+            return None, "damaged (its bytes do not match their checksum)"
+        table = pq.read_table(pa.BufferReader(data))
+    except Exception as exc:  # any error of the reader or of decoding its values
+        return None, f"damaged ({_one_line(exc)})"
+    held_fp = (table.schema.metadata or {}).get(_META_FINGERPRINT)
+    if held_fp is None or held_fp.decode(errors="replace") not in fingerprints:
+        return None, "foreign (it belongs to another configuration)"
+    return table.replace_schema_metadata(None), ""
+
+
+def publish_text(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` whole or not at all (a temporary file renamed into place).
+
+    Parameters
+    ----------
+    path : Path
+        The file.
+    text : str
+        Its content.
+    """
+    _publish(path, lambda tmp: tmp.write_text(text))
+
+
+def quarantine_file(directory: Path, path: Path, problem: str) -> Path:
+    """Move a damaged or foreign ``path`` (and its checksum file) to ``directory/quarantine``
+    and warn (:class:`StoreRepairWarning`); the folder's lock must be held.
+
+    Parameters
+    ----------
+    directory : Path
+        The results folder.
+    path : Path
+        The file, inside ``directory``.
+    problem : str
+        What is wrong with it, for the warning.
+    """
+    folder = directory / QUARANTINE
+    folder.mkdir(exist_ok=True)
+    target = _free_name(folder, path.name)
+    os.replace(path, target)
+    checksum = _checksum_path(path)
+    if checksum.exists():
+        os.replace(checksum, _checksum_path(target))
+    warnings.warn(
+        f"{path.relative_to(directory)} in {directory} is {problem}; moved to "
+        f"{target.relative_to(directory)}, its results are recomputed",
+        StoreRepairWarning,
+        stacklevel=3,
+    )
+    return target
 
 
 def read_table(directory: str | Path) -> pa.Table:
@@ -692,6 +831,40 @@ def _lock_holder(fd: int) -> str:
     except (OSError, UnicodeDecodeError):
         return ""
     return f" (process {text})" if text.isdigit() else ""
+
+
+EXTENDABLE_KEYS = frozenset({"trials_per_cell"})
+"""The keys of a configuration document that may grow when a sweep is run again: each trial's
+key and seed do not depend on them, so the finished trials stay valid (docs/experiments.md)."""
+
+
+def extends(held: object, new: object) -> bool:
+    """Whether the configuration document ``new`` extends ``held``: the same sweep with more
+    trials per cell, and nothing else changed (docs/experiments.md).
+
+    Parameters
+    ----------
+    held, new : dict
+        Configuration documents (:func:`selfright.experiments.protocols.config_document`),
+        the folder's and the one to run.
+    """
+    if not isinstance(held, dict) or not isinstance(new, dict):
+        return False
+    keys = {k for k in set(held) | set(new) if held.get(k) != new.get(k)}
+    if not keys or keys - EXTENDABLE_KEYS:
+        return False
+    before, after = held.get("trials_per_cell"), new.get("trials_per_cell")
+    return isinstance(before, int) and isinstance(after, int) and after > before
+
+
+def _hint(held: object, new: object) -> str:
+    """Why a change of the trial count alone is refused: a sweep only grows."""
+    if not isinstance(held, dict) or not isinstance(new, dict):
+        return ""
+    before, after = held.get("trials_per_cell"), new.get("trials_per_cell")
+    if isinstance(before, int) and isinstance(after, int) and after < before:
+        return f"; it holds {before} trials per cell, and a sweep can grow but not shrink"
+    return ""
 
 
 def _differences(held: object, new: object) -> str:
