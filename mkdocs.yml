@@ -58,11 +58,14 @@ nav:
       - Falling model: falling.md
       - Heading model: heading.md
       - Energy landscapes: landscape.md
+      - Robots from CAD: assembly.md
       - Wing joint and roll: roll.md
       - Simulation: simulation.md
       - Trial analysis: trials.md
+      - Tracking, cameras and IMUs: tracking.md
       - Protocols and P_right: protocols.md
       - Experiments: experiments.md
+      - Design maps: design.md
       - Calibration: calibration.md
   - Reproducing the study: reproducing.md
   - API:

@@ -31,7 +31,8 @@ def study(name: str, m: Morphology, trials: int = 3) -> dict[str, float]:
     results = run_trials(m, specs, n_threads=2)
     p_right = sum(r.metrics.p_right or 0.0 for r in results) / trials
     row = {
-        "theta_req_deg": statics.theta_req / DEG,
+        # theta_req is None where the robot never rights in the plane, even at 180 deg
+        "theta_req_deg": math.inf if statics.theta_req is None else statics.theta_req / DEG,
         "barrier_mm": barrier * 1e3,
         "p_right": p_right,
     }

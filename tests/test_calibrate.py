@@ -64,15 +64,17 @@ SD = [[None, None], [None, 0.02], [0.03, 0.01]]
 def _motion(
     cell=4, outcome="success", start=-80.0, end=90.0, angle=0.5, speed=0.01, sat=0.0, rebounded=True
 ):
+    # The start is signed (tilted toward the head); its elevation reads the same either way.
     return cal.TrialMotion(
         cell,
         outcome,
-        start * DEG,
+        -90.0 * DEG + abs(start + 90.0) * DEG,
         end * DEG,
         rebounded if outcome == "success" else None,
         angle * DEG,
         speed,
         sat,
+        start * DEG,
     )
 
 
@@ -300,7 +302,11 @@ def test_the_tiny_calibration_writes_a_complete_preset(tiny, tmp_path):
     fields = {q.field for q in cal.PARAMETERS if q.target == "morphology"}
     fields = {"com_body" if f.startswith("com_body") else f for f in fields}
     assert {k for k, v in p.provenance.items() if v == "fitted"} == fields
-    assert set(p.variation_provenance.values()) == {"fitted"}
+    var_fields = {q.field for q in cal.PARAMETERS if q.target == "variation"}
+    assert {k for k, v in p.variation_provenance.items() if v == "fitted"} == var_fields
+    # the part frictions are not a parameter of this structure: they keep the preset's value
+    assert p.variation_provenance["friction_part_scale"] == "assumed"
+    assert p.variation.friction_part_scale == 0.0
     presets.write(p, tmp_path / "fit.toml")
     assert presets.read(tmp_path / "fit.toml") == p
     doc = tomllib.loads((tmp_path / "fit.toml").read_text())

@@ -95,5 +95,5 @@ def test_outcome_map_sits_beside_the_asymmetric_p_right_map_in_the_report():
     # The figure list needs only the protocol and the heading model's dz, not a sweep result.
     run = SweepRun("asymmetric", "robot-100g", 24, None, np.zeros((2, 3)))  # type: ignore[arg-type]
     tags = [tag for _, tag, _ in _plots(run)]
-    assert tags[:2] == ["p_right", "outcome_map"]
-    assert _plots(run)[1][0] is figures.sweep_outcome_map
+    assert tags[:3] == ["study", "p_right", "outcome_map"]
+    assert _plots(run)[2][0] is figures.sweep_outcome_map

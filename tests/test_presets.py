@@ -20,8 +20,9 @@ from selfright.trials.spec import Variation
 DEG = math.pi / 180.0
 
 # Golden values: the preset tables as the package defined them in Python before they became
-# TOML files (selfright/presets/__init__.py, and the fitted class defaults of the variation in
-# selfright/sim/rollout.py), copied expression for expression. The files must give these exactly.
+# TOML files (selfright/presets/__init__.py), copied expression for expression; the fitted
+# values are those of the joint calibration (`selfright calibrate --joint`, seed 0,
+# calibration.json). The files must give these exactly.
 _ROBOT_83G = {
     "name": ("robot-83g", "study"),
     "m_total": (0.083, "study"),
@@ -34,19 +35,19 @@ _ROBOT_83G = {
     "eps": (0.17, "study"),
     "D": (0.13, "study"),
     "z_rim": (0.0, "assumed"),
-    "x_hinge": (0.0068187774657271815, "fitted"),
-    "z_hinge": (0.02888725813217461, "fitted"),
+    "x_hinge": (0.00047713302727788766, "fitted"),
+    "z_hinge": (0.026867593670636417, "fitted"),
     "theta_wing_max": (75.0 * DEG, "study"),
-    "roll_per_pitch": (0.9283849293738603, "fitted"),
-    "roll_axis_y": (0.017507953617721797, "fitted"),
-    "com_body": ((-0.05999392256978899, 0.0, 0.0082212663278915), "fitted"),
+    "roll_per_pitch": (1.0442046347260474, "fitted"),
+    "roll_axis_y": (0.0010471538538113238, "fitted"),
+    "com_body": ((-0.017738658993504935, 0.0, 0.011792734074406326), "fitted"),
     "inertia_body": (None, "assumed"),
     "L_pivot": (0.08, "study"),
     "I_pitch": (1.1e-4, "study"),
-    "friction": (0.6497467220574618, "fitted"),
-    "servo_kp": (1.8764085505157713, "fitted"),
-    "servo_damping": (0.02780026159137488, "fitted"),
-    "servo_torque_max": (0.30746301561594014, "fitted"),
+    "friction": (1.1964770375192164, "fitted"),
+    "servo_kp": (2.9270449191331864, "fitted"),
+    "servo_damping": (0.028677570509910585, "fitted"),
+    "servo_torque_max": (0.18273617649450902, "fitted"),
     "wing_axis": (None, "assumed"),  # the lateral pitch axis (docs/roll.md)
     "wing_pivot": (None, "assumed"),  # the hinge point (x_hinge, 0, z_hinge)
 }
@@ -102,15 +103,16 @@ _COCKROACH = {
     "L_pivot": (None, "assumed"),
     "I_pitch": (None, "assumed"),
 }
-_FITTED_VARIATION = (  # pitch, roll, yaw (rad), friction_scale, delay (s), speed_scale
-    0.023258116432965638,
-    0.023892515578388847,
-    0.14874487286582816,
-    0.023911360502243042,
-    0.034940506253391505,
-    0.021827460257336496,
+_FITTED_VARIATION = (  # pitch, roll, yaw (rad), friction_scale, delay (s), speed_scale,
+    0.020113114060631182,  # friction_part_scale (the last, assumed: the fit did not vary it)
+    0.04250704105917778,
+    0.0973149193550993,
+    0.12779982410371302,
+    0.03059001819044352,
+    0.036287447940558194,
+    0.0,
 )
-_ASSUMED_VARIATION = (2.0 * DEG, 2.0 * DEG, 5.0 * DEG, 0.1, 0.02, 0.05)
+_ASSUMED_VARIATION = (2.0 * DEG, 2.0 * DEG, 5.0 * DEG, 0.1, 0.02, 0.05, 0.0)
 GOLDEN = {
     "robot-83g": (_ROBOT_83G, _FITTED_VARIATION, "fitted"),
     "robot-100g": (_ROBOT_100G, _FITTED_VARIATION, "fitted"),
@@ -139,7 +141,8 @@ def test_each_preset_file_gives_the_golden_values_bit_for_bit(name):
     v = presets.variation(name)
     assert _bits(dataclasses.astuple(v)) == _bits(var)
     assert presets.load(name).variation_provenance == {
-        f.name: var_source for f in dataclasses.fields(Variation)
+        f.name: "assumed" if f.name == "friction_part_scale" else var_source
+        for f in dataclasses.fields(Variation)
     }
 
 
@@ -198,14 +201,18 @@ def test_the_assumed_variation_is_the_calibration_s_starting_point():
     from selfright import calibration as cal
 
     start = {p.field: p.start for p in cal.PARAMETERS if p.target == "variation"}
-    assert start == dataclasses.asdict(presets.ASSUMED_VARIATION)
+    assumed = dataclasses.asdict(presets.ASSUMED_VARIATION)
+    assert assumed.pop("friction_part_scale") == 0.0  # not a parameter of that calibration
+    assert start == assumed
+    joint = {p.field: p.start for p in cal.OBLIQUE_AXIS.parameters if p.target == "variation"}
+    assert {k: v for k, v in joint.items() if k != "friction_part_scale"} == assumed
 
 
 def test_fitted_presets_record_their_mujoco_release_and_fit():
     for name in ("robot-83g", "robot-100g"):
         p = presets.load(name)
         assert p.mujoco_version == "4.0.0"
-        assert "selfright calibrate" in p.note and "budget 192" in p.note
+        assert "selfright calibrate --joint" in p.note and "budget 128" in p.note
 
 
 def test_a_morphology_file_without_variation_gets_the_assumed_values(tmp_path):

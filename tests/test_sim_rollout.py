@@ -144,7 +144,11 @@ def _drop(contact: bool):
     q = np.empty(4)
     mujoco.mju_euler2Quat(q, np.array([0.7, 0.4, 0.2]), "xyz")
     data.qpos[3:7] = q
-    data.qpos[idx.qpos_pitch[0]] = data.qpos[idx.qpos_roll[0]] = 0.5
+    # The left wing starts open with its roll on the coupling (roll = roll_per_pitch * pitch):
+    # a start off it would load the soft coupling constraint, whose stored energy MuJoCo's
+    # energy sum leaves out.
+    data.qpos[idx.qpos_pitch[0]] = 0.5
+    data.qpos[idx.qpos_roll[0]] = ROBOT.roll_per_pitch * 0.5
     data.qvel[3:6] = (2.0, 1.0, -1.0)
     data.qvel[idx.dof_pitch[1]] = 3.0
     mujoco.mj_forward(model, data)
@@ -240,7 +244,15 @@ def test_variation_draws_are_seeded_and_in_range(seed):
 
 
 def test_initial_pose_perturbation():
-    v = Variation(pitch=5 * DEG, roll=0.0, yaw=0.0, friction_scale=0, delay=0, speed_scale=0)
+    v = Variation(
+        pitch=5 * DEG,
+        roll=0.0,
+        yaw=0.0,
+        friction_scale=0,
+        delay=0,
+        speed_scale=0,
+        friction_part_scale=0,
+    )
     sample = v.draw(3)
     state = R.initial_state(ROBOT, sample)
     base = R.settle(ROBOT).state
@@ -327,5 +339,5 @@ def test_bad_run_input():
     with pytest.raises(InputError, match="frame_rate"):
         R.run_trials(ROBOT, [_spec(50, 50, 50, 50)], frame_rate=10.0)
     with pytest.raises(InputError, match="variation pitch"):
-        Variation(0.5, 0.0, 0.0, 0.0, 0.0, 0.0)
+        Variation(0.5, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     assert R.run_trials(ROBOT, []) == []

@@ -30,7 +30,7 @@ def test_the_variation_has_no_defaults_of_its_own():
 
 def test_draw_is_uniform_on_the_half_widths():
     # Reference: the draw maps default_rng(seed).uniform(-1, 1, 8) onto the half-widths.
-    v = Variation(2 * DEG, 3 * DEG, 5 * DEG, 0.1, 0.02, 0.05)
+    v = Variation(2 * DEG, 3 * DEG, 5 * DEG, 0.1, 0.02, 0.05, 0.0)
     u = np.random.default_rng(7).uniform(-1.0, 1.0, size=8)
     s = v.draw(7)
     assert (s.pitch, s.roll, s.yaw) == (2 * DEG * u[0], 3 * DEG * u[1], 5 * DEG * u[2])

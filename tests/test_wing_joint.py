@@ -234,7 +234,7 @@ def test_equal_openings_are_symmetric_for_every_option():
 
 @pytest.mark.parametrize(
     "name, theta_deg",
-    [("robot-100g", (25, 45)), ("oblique", (25, 45)), ("oblique", (35, 65))],
+    [("robot-100g", (25, 35)), ("oblique", (25, 45)), ("oblique", (35, 65))],
 )
 def test_a_left_right_swap_mirrors_the_final_roll_and_keeps_the_outcome(name, theta_deg):
     """A short trial without variation and its mirror image: roll -> -roll, same outcome."""
@@ -302,4 +302,4 @@ def test_every_example_morphology_reads_and_its_twin_differs_only_in_mass(path):
     assert other.morphology == p.morphology.replace(
         name=other.name, m_total=base.m_total, mu=base.mu
     )
-    assert p.variation == presets.variation("robot-83g")
+    assert p.variation == other.variation  # the twins share one variation

@@ -4,7 +4,10 @@ The parameters that the study does not give (:mod:`~selfright.calibration.parame
 fitted so that the simulated symmetric protocol (:mod:`~selfright.calibration.evaluation`)
 reproduces the robot's observations (:mod:`~selfright.calibration.observations`, measured on
 each trial by :mod:`~selfright.calibration.motion`), by a seeded designed search
-(:mod:`~selfright.calibration.search`) that writes ``calibration.json`` and a preset file.
+(:mod:`~selfright.calibration.search`) that writes ``calibration.json`` and a preset file. The
+joint calibration (:mod:`~selfright.calibration.joint`) fits a robot and its heavier twin
+together, adding the asymmetric protocol's observations
+(:mod:`~selfright.calibration.asymmetric`).
 """
 
 from selfright.calibration.evaluation import FIT_ROOT_SEED, FIT_TRIALS, Evaluation, evaluate
@@ -35,13 +38,17 @@ from selfright.calibration.observations import (
     penalties,
 )
 from selfright.calibration.parameters import (
+    OBLIQUE_AXIS,
     PARAMETERS,
+    PITCH_THEN_ROLL,
     PRESET,
     PRIOR_WEIGHT,
     START,
     FittedParameter,
+    ParameterSet,
     apply,
     from_scaled,
+    parameter_set,
     prior,
     to_scaled,
     values_of,
@@ -73,7 +80,9 @@ __all__ = [
     "NEVER_THETA",
     "OBSERVATIONS",
     "OSCILLATION_FRACTION",
+    "OBLIQUE_AXIS",
     "PARAMETERS",
+    "PITCH_THEN_ROLL",
     "POSTURE_TOLERANCE",
     "PRESET",
     "PRIOR_WEIGHT",
@@ -91,6 +100,7 @@ __all__ = [
     "DesignPoint",
     "Evaluation",
     "FittedParameter",
+    "ParameterSet",
     "Observation",
     "ObservationCheck",
     "TrialMotion",
@@ -104,6 +114,7 @@ __all__ = [
     "local_design",
     "objective",
     "observations",
+    "parameter_set",
     "penalties",
     "prior",
     "stage_sizes",

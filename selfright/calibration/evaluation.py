@@ -13,6 +13,7 @@ from selfright.calibration.motion import TrialMotion, trial_motion
 from selfright.calibration.observations import (
     WEIGHTS,
     ObservationCheck,
+    SymmetricTargets,
     observations,
     penalties,
 )
@@ -46,6 +47,8 @@ class Evaluation:
         J_obs, the weighted sum of the penalties (-).
     wall_time : float
         Time the evaluation took (s).
+    targets : SymmetricTargets or None
+        The observations' numbers; None: the study's.
     """
 
     summary: SweepSummary
@@ -53,10 +56,11 @@ class Evaluation:
     penalties: Mapping[str, float]
     misfit: float  # J_obs
     wall_time: float  # s
+    targets: SymmetricTargets | None = None
 
     def observations(self) -> list[ObservationCheck]:
         """:func:`~selfright.calibration.observations.observations` of this evaluation."""
-        return observations(self.summary, self.motions)
+        return observations(self.summary, self.motions, self.targets)
 
     def to_dict(self) -> dict[str, object]:
         """JSON-ready: the misfit, penalties, observation table and the per-cell summary."""
@@ -79,6 +83,7 @@ def evaluate(
     omega_wing: Sequence[float] | None = None,
     n_threads: int = 1,
     weights: Mapping[str, float] = WEIGHTS,
+    targets: SymmetricTargets | None = None,
 ) -> Evaluation:
     """Run the symmetric protocol for ``m`` and ``variation`` and score it (docs/calibration.md).
 
@@ -100,6 +105,8 @@ def evaluate(
         Threads of the batched rollout.
     weights : mapping of str to float
         Weight w_k of each penalty in the misfit.
+    targets : SymmetricTargets, optional
+        The observations' numbers; default the study's robot-83g.
     """
     t0 = time.perf_counter()
     config = experiments.symmetric(
@@ -127,6 +134,6 @@ def evaluate(
     ]
     summary = summarise(rows_to_table(rows), config)
     motions = tuple(trial_motion(r, m, p.cell.index) for p, r in zip(planned, results, strict=True))
-    pen = penalties(summary, motions)
+    pen = penalties(summary, motions, targets)
     misfit = float(sum(w * pen[k] for k, w in weights.items()))
-    return Evaluation(summary, motions, pen, misfit, time.perf_counter() - t0)
+    return Evaluation(summary, motions, pen, misfit, time.perf_counter() - t0, targets)

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from selfright.experiments.protocols import DEG
+from selfright.geometry import orientation
 from selfright.geometry.morphology import Morphology
 from selfright.trials import analysis as trial_analysis
 from selfright.trials.spec import TrialResult
@@ -39,6 +40,10 @@ class TrialMotion:
         Worst wing's ``|achieved / commanded opening speed - 1|`` (-).
     saturation : float or None
         Worst wing's fraction of the opening at the torque limit (-), in [0, 1].
+    theta_body_start_signed : float or None
+        The signed theta_body at the opening's start (rad,
+        :func:`selfright.geometry.orientation.theta_body`): -80 deg is tilted 10 deg nose-down
+        from upside down, -100 deg nose-up.
     """
 
     cell: int  # -, cell index in the protocol
@@ -49,6 +54,7 @@ class TrialMotion:
     angle_error: float | None  # rad, worst wing's |final angle - target|
     speed_error: float | None  # -, worst wing's |achieved / commanded opening speed - 1|
     saturation: float | None  # -, worst wing's fraction of the opening at the torque limit
+    theta_body_start_signed: float | None = None  # rad, signed pitch at the opening start
 
 
 def _servo_tracking(result: TrialResult, m: Morphology) -> tuple[float, float, float]:
@@ -117,4 +123,14 @@ def trial_motion(result: TrialResult, m: Morphology, cell: int) -> TrialMotion:
         angle_err,
         speed_err,
         sat,
+        _signed_start(result),
     )
+
+
+def _signed_start(result: TrialResult) -> float:
+    """The signed theta_body (rad) at the opening's start, interpolated as the trial analysis
+    interpolates its elevation (docs/calibration.md)."""
+    t = result.series.t
+    t_start = min(max(result.series.t_open_start, float(t[0])), float(t[-1]))
+    signed = orientation.theta_body(orientation.quat_to_matrix(result.series.quat))
+    return float(np.interp(t_start, t, np.unwrap(signed)))

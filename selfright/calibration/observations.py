@@ -16,9 +16,9 @@ import numpy as np
 import numpy.typing as npt
 
 from selfright.calibration.motion import REBOUND, TrialMotion
-from selfright.errors import InputError
+from selfright.errors import InputError, check_range
 from selfright.experiments.protocols import DEG
-from selfright.experiments.store import SweepSummary
+from selfright.experiments.store import CellSummary, SweepSummary
 
 NEVER_THETA = 40.0 * DEG
 """At or below this opening (rad) the robot never righted."""
@@ -51,11 +51,52 @@ an observation by round-off."""
 FAILURE_VERTICAL = 20.0 * DEG
 """|theta_body| (rad) of a failed trial's final posture that counts as "nearly vertical"."""
 
+
+@dataclass(frozen=True)
+class SymmetricTargets:
+    """The numbers of the symmetric observations (docs/calibration.md); the defaults are the
+    study's robot-83g. The tolerances of the method (what "near" or "nearly" allows) stay
+    those of the module's constants.
+
+    Attributes
+    ----------
+    never_theta : float
+        At or below this opening the robot never righted (rad).
+    always_theta : float
+        At or above this opening it always righted (rad).
+    start_theta : float
+        Signed theta_body at which righted trials started (rad).
+    end_theta : float
+        theta_body at which righted trials ended (rad).
+    sd_limit : float
+        Upper limit of the SD of t_right in a cell (s).
+    """
+
+    never_theta: float = NEVER_THETA  # rad
+    always_theta: float = ALWAYS_THETA  # rad
+    start_theta: float = START_THETA  # rad
+    end_theta: float = END_THETA  # rad
+    sd_limit: float = SD_LIMIT  # s
+
+    def __post_init__(self) -> None:
+        check_range("never_theta", self.never_theta, 0.0, math.pi, unit="rad")
+        check_range("always_theta", self.always_theta, 0.0, math.pi, unit="rad")
+        if self.always_theta <= self.never_theta:
+            raise InputError(
+                f"always_theta must be greater than never_theta ({self.never_theta:g} rad), "
+                f"got {self.always_theta:g}"
+            )
+        check_range("start_theta", self.start_theta, -math.pi, math.pi, unit="rad")
+        check_range("end_theta", self.end_theta, -math.pi, math.pi, unit="rad")
+        check_range("sd_limit", self.sd_limit, 0.0, 10.0, lo_open=True, unit="s")
+
+
 WEIGHTS: Mapping[str, float] = {
     "never": 5.0,
     "always": 5.0,
     "faster": 1.0,
     "boundary_moves": 1.0,
+    "times_defined": 5.0,
     "t_right_omega": 5.0,
     "t_right_theta": 5.0,
     "t_rise_inv_omega": 1.0,
@@ -172,6 +213,8 @@ class Evidence:
         P_right (-); NaN where undefined.
     motions : tuple of TrialMotion
         Per-trial postures and servo tracking; empty without motion data.
+    targets : SymmetricTargets
+        The observations' numbers.
     """
 
     summary: SweepSummary
@@ -179,9 +222,15 @@ class Evidence:
     omega: Array  # rad/s, the speed grid, shape (n_omega,)
     p: Array  # -, P_right, shape (n_theta, n_omega); NaN where undefined
     motions: tuple[TrialMotion, ...]
+    targets: SymmetricTargets = SymmetricTargets()
 
     @classmethod
-    def of(cls, summary: SweepSummary, motions: Sequence[TrialMotion]) -> Evidence:
+    def of(
+        cls,
+        summary: SweepSummary,
+        motions: Sequence[TrialMotion],
+        targets: SymmetricTargets | None = None,
+    ) -> Evidence:
         """The evidence of ``summary`` and ``motions``.
 
         Parameters
@@ -191,6 +240,8 @@ class Evidence:
             theta_wing x omega_wing grid.
         motions : sequence of TrialMotion
             Per-trial motion measures, possibly empty.
+        targets : SymmetricTargets, optional
+            The observations' numbers; default the study's.
         """
         if tuple(summary.grid_keys) != ("theta_wing", "omega_wing"):
             raise InputError(
@@ -198,15 +249,15 @@ class Evidence:
                 f"(grid theta_wing x omega_wing), got {summary.grid_keys}"
             )
         theta, omega, p = summary.grid("p_right")
-        return cls(summary, theta, omega, p, tuple(motions))
+        return cls(summary, theta, omega, p, tuple(motions), targets or SymmetricTargets())
 
     def never_band(self) -> npt.NDArray[np.bool_]:
-        """Openings at or below :data:`NEVER_THETA`, shape (n_theta,)."""
-        return self.theta <= NEVER_THETA + ANGLE_RESOLUTION
+        """Openings at or below ``targets.never_theta``, shape (n_theta,)."""
+        return self.theta <= self.targets.never_theta + ANGLE_RESOLUTION
 
     def always_band(self) -> npt.NDArray[np.bool_]:
-        """Openings at or above :data:`ALWAYS_THETA`, shape (n_theta,)."""
-        return self.theta >= ALWAYS_THETA - ANGLE_RESOLUTION
+        """Openings at or above ``targets.always_theta``, shape (n_theta,)."""
+        return self.theta >= self.targets.always_theta - ANGLE_RESOLUTION
 
     def righted(self) -> list[TrialMotion]:
         """The trials that righted."""
@@ -416,18 +467,19 @@ class NeverRights(WeightedObservation):
             The evaluation; its P_right grid is used.
         """
         ms = self.measure(ev)
+        never = ev.targets.never_theta / DEG
         if not ms.present:
             return self._unevaluated(
-                "P_right = 0 in every cell", "rad", "no cell at or below 40 deg"
+                "P_right = 0 in every cell", "rad", f"no cell at or below {never:g} deg"
             )
         fr = ms.edge
         return self._row(
-            "P_right = 0 in every cell with theta_wing <= 40 deg; margin: lowest righting "
-            "theta_wing - 40 deg",
+            f"P_right = 0 in every cell with theta_wing <= {never:g} deg; margin: lowest "
+            f"righting theta_wing - {never:g} deg",
             fr,
             "rad",
             None if ms.shortfall is None else ms.shortfall == 0.0,
-            None if fr is None else fr - NEVER_THETA,
+            None if fr is None else fr - ev.targets.never_theta,
             "lowest theta_wing with P_right > 0 at any speed"
             if fr is not None
             else "the model never rights on this grid",
@@ -477,18 +529,20 @@ class AlwaysRights(WeightedObservation):
             The evaluation; its P_right grid is used.
         """
         ms = self.measure(ev)
+        always = ev.targets.always_theta / DEG
         if not ms.present:
             return self._unevaluated(
-                "P_right = 1 in every cell", "rad", "no cell at or above 60 deg"
+                "P_right = 1 in every cell", "rad", f"no cell at or above {always:g} deg"
             )
         lf = ms.edge
         return self._row(
-            "P_right = 1 in every cell with theta_wing >= 60 deg; margin: 60 deg - highest "
+            f"P_right = 1 in every cell with theta_wing >= {always:g} deg; margin: {always:g} "
+            "deg - highest "
             "theta_wing that fails",
             lf,
             "rad",
             None if ms.shortfall is None else ms.shortfall == 0.0,
-            None if lf is None else ALWAYS_THETA - lf,
+            None if lf is None else ev.targets.always_theta - lf,
             "highest theta_wing with P_right < 1 at any speed"
             if lf is not None
             else "the model rights in every cell",
@@ -548,7 +602,10 @@ class FasterRights(WeightedObservation):
         )
         if gain is None:
             return self._unevaluated(
-                crit, "-", "no opening strictly between 40 and 60 deg, or one speed"
+                crit,
+                "-",
+                f"no opening strictly between {ev.targets.never_theta / DEG:g} and "
+                f"{ev.targets.always_theta / DEG:g} deg, or one speed",
             )
         drops = measured_drops or 0.0
         return self._row(
@@ -848,7 +905,7 @@ class Repeatable(WeightedObservation):
         ev : Evidence
             The evaluation, as for :meth:`measure`.
         """
-        return float(sum(_excess(s, SD_LIMIT) for s in self.measure(ev)))
+        return float(sum(_excess(s, ev.targets.sd_limit) for s in self.measure(ev)))
 
     def check(self, ev: Evidence) -> ObservationCheck:
         """The row: the largest SD.
@@ -864,15 +921,78 @@ class Repeatable(WeightedObservation):
                 "needs >= 2 righted trials in a cell", "s", "no cell with two righted trials"
             )
         v = float(sd.max())
-        n_bad = int(np.sum(sd >= SD_LIMIT))
+        limit = ev.targets.sd_limit
+        n_bad = int(np.sum(sd >= limit))
         return self._row(
-            "largest SD of t_right over the cells < 0.1 s",
+            f"largest SD of t_right over the cells < {limit:g} s",
             v,
             "s",
-            v < SD_LIMIT,
-            SD_LIMIT - v,
-            f"{sd.size} cells with >= 2 righted trials; {n_bad} at or above 0.1 s",
+            v < limit,
+            limit - v,
+            f"{sd.size} cells with >= 2 righted trials; {n_bad} at or above {limit:g} s",
         )
+
+
+def _righted(cell: CellSummary) -> bool:
+    """Whether a trial of ``cell`` righted: a success among its outcome counts, or, for a
+    summary without counts, a P_right above 0."""
+    if any(cell.outcomes.values()):
+        return cell.outcomes.get("success", 0) > 0
+    return cell.p_right is not None and cell.p_right > 0.0
+
+
+@dataclass(frozen=True)
+class TimesDefined(WeightedObservation):
+    """Every cell where the robot righted has a righting time: the study measured t_right,
+    t_rise and t_fall of every successful trial, which ended lying on its back's opposite
+    (theta_body +90 deg). A model whose righted trials never reach the end of the fall
+    (theta_body 85 deg) has no times, and its time trends cannot be judged; this observation
+    keeps that from passing for a fit (docs/calibration.md).
+
+    Attributes
+    ----------
+    key, text : str
+        As for :class:`~selfright.calibration.observations.Observation`.
+    """
+
+    def measure(self, ev: Evidence) -> tuple[int, int]:
+        """The cells with a righted trial but no mean t_right, and the cells with a righted
+        trial.
+
+        Parameters
+        ----------
+        ev : Evidence
+            The evaluation; its summary's cells are used.
+        """
+        righted = [c for c in ev.summary.cells if _righted(c)]
+        return sum(c.t_right_mean is None for c in righted), len(righted)
+
+    def penalty(self, ev: Evidence) -> float:
+        """The share of the cells with a righted trial that have no t_right (-).
+
+        Parameters
+        ----------
+        ev : Evidence
+            The evaluation.
+        """
+        missing, n = self.measure(ev)
+        return missing / n if n else 0.0
+
+    def check(self, ev: Evidence) -> ObservationCheck:
+        """The row: that share, met at 0.
+
+        Parameters
+        ----------
+        ev : Evidence
+            The evaluation.
+        """
+        missing, n = self.measure(ev)
+        crit = "every cell with a righted trial has a mean t_right; value: share without"
+        if not n:
+            return self._unevaluated(crit, "-", "no cell righted")
+        share = missing / n
+        margin = -share if missing else 0.0
+        return self._row(crit, share, "-", missing == 0, margin, f"{missing} of {n} cells")
 
 
 # ---------------------------------------------------------------------------------------------
@@ -889,12 +1009,12 @@ class Posture(WeightedObservation):
         As for :class:`Observation`.
     target : float
         The posture's theta_body (rad).
-    attr : {"theta_body_start", "theta_body_final"}
+    attr : {"theta_body_start_signed", "theta_body_final"}
         The :class:`TrialMotion` field judged.
     """
 
     target: float  # rad, theta_body
-    attr: str  # TrialMotion field: "theta_body_start" or "theta_body_final"
+    attr: str  # TrialMotion field: "theta_body_start_signed" or "theta_body_final"
 
     def measure(self, ev: Evidence) -> tuple[float | None, list[float]]:
         """The mean posture of the righted trials (rad; None without motion data) and each
@@ -1113,59 +1233,83 @@ class ServoTracking(WeightedObservation):
 # ---------------------------------------------------------------------------------------------
 # The table, the penalties and the misfit
 
-OBSERVATIONS: tuple[Observation, ...] = (
-    NeverRights("never", "theta_wing <= 40 deg: never righted (25-125 deg/s)"),
-    AlwaysRights("always", "theta_wing >= 60 deg: always righted, even at 25 deg/s"),
-    FasterRights(
-        "faster", "40 < theta_wing < 60 deg: righted at faster openings, failed at slower ones"
-    ),
-    BoundaryMoves("boundary_moves", "the boundary moves to smaller theta_wing as omega_wing grows"),
-    TimeTrend("t_right_omega", "t_right fell with omega_wing at each theta_wing", "t_right", 1),
-    TimeTrend("t_right_theta", "t_right fell with theta_wing at each omega_wing", "t_right", 0),
-    RiseInverseOmega("t_rise_inv_omega", "t_rise nearly proportional to 1/omega_wing"),
-    RiseTheta("t_rise_theta", "t_rise hardly depended on theta_wing"),
-    TimeTrend("t_fall_omega", "t_fall fell with omega_wing", "t_fall", 1),
-    TimeTrend("t_fall_theta", "t_fall fell with theta_wing", "t_fall", 0),
-    Posture(
-        "start",
-        "successful trials started near theta_body = -80 deg",
-        START_THETA,
-        "theta_body_start",
-    ),
-    Posture(
-        "end", "successful trials ended at theta_body = +90 deg", END_THETA, "theta_body_final"
-    ),
-    Oscillation("oscillation", "successful trials often oscillated on impact before settling"),
-    FailurePosture(
-        "failure_posture",
-        "failed trials settled nearly vertical (theta_body about 0; the study's description)",
-    ),
-    Repeatable("sd", "trials were highly repeatable: SD of t_right < 0.1 s"),
-    ServoTracking(
-        "servo_angle",
-        "the wings reached their commanded angles",
-        "angle_error",
-        SERVO_ANGLE_TOLERANCE,
-        "rad",
-        f"worst final |wing angle - commanded| <= {SERVO_ANGLE_TOLERANCE / DEG:g} deg",
-    ),
-    ServoTracking(
-        "servo_speed",
-        "the wings reached their commanded speeds",
-        "speed_error",
-        SERVO_SPEED_TOLERANCE,
-        "-",
-        f"worst |achieved / commanded opening speed - 1| <= {SERVO_SPEED_TOLERANCE:g}",
-    ),
-    ServoTracking(
-        "servo_torque",
-        "the servos were strong enough",
-        "saturation",
-        SERVO_SATURATION_TOLERANCE,
-        "-",
-        f"worst share of the opening at the torque limit <= {SERVO_SATURATION_TOLERANCE:g}",
-    ),
-)
+
+def symmetric_observations(targets: SymmetricTargets | None = None) -> tuple[Observation, ...]:
+    """The physical robot's observations of the symmetric protocol, in the table's order, with
+    ``targets``' numbers in their words (docs/calibration.md).
+
+    Parameters
+    ----------
+    targets : SymmetricTargets, optional
+        The observations' numbers; default the study's robot-83g.
+    """
+    t = SymmetricTargets() if targets is None else targets
+    never, always = t.never_theta / DEG, t.always_theta / DEG
+    return (
+        NeverRights("never", f"theta_wing <= {never:g} deg: never righted (25-125 deg/s)"),
+        AlwaysRights("always", f"theta_wing >= {always:g} deg: always righted, even at 25 deg/s"),
+        FasterRights(
+            "faster",
+            f"{never:g} < theta_wing < {always:g} deg: righted at faster openings, failed at "
+            "slower ones",
+        ),
+        BoundaryMoves(
+            "boundary_moves", "the boundary moves to smaller theta_wing as omega_wing grows"
+        ),
+        TimesDefined("times_defined", "every righted trial had its righting times measured"),
+        TimeTrend("t_right_omega", "t_right fell with omega_wing at each theta_wing", "t_right", 1),
+        TimeTrend("t_right_theta", "t_right fell with theta_wing at each omega_wing", "t_right", 0),
+        RiseInverseOmega("t_rise_inv_omega", "t_rise nearly proportional to 1/omega_wing"),
+        RiseTheta("t_rise_theta", "t_rise hardly depended on theta_wing"),
+        TimeTrend("t_fall_omega", "t_fall fell with omega_wing", "t_fall", 1),
+        TimeTrend("t_fall_theta", "t_fall fell with theta_wing", "t_fall", 0),
+        Posture(
+            "start",
+            f"successful trials started near theta_body = {t.start_theta / DEG:g} deg, tilted "
+            "toward the head",
+            t.start_theta,
+            "theta_body_start_signed",
+        ),
+        Posture(
+            "end",
+            f"successful trials ended at theta_body = {t.end_theta / DEG:+g} deg",
+            t.end_theta,
+            "theta_body_final",
+        ),
+        Oscillation("oscillation", "successful trials often oscillated on impact before settling"),
+        FailurePosture(
+            "failure_posture",
+            "failed trials settled nearly vertical (theta_body about 0; the study's description)",
+        ),
+        Repeatable("sd", f"trials were highly repeatable: SD of t_right < {t.sd_limit:g} s"),
+        ServoTracking(
+            "servo_angle",
+            "the wings reached their commanded angles",
+            "angle_error",
+            SERVO_ANGLE_TOLERANCE,
+            "rad",
+            f"worst final |wing angle - commanded| <= {SERVO_ANGLE_TOLERANCE / DEG:g} deg",
+        ),
+        ServoTracking(
+            "servo_speed",
+            "the wings reached their commanded speeds",
+            "speed_error",
+            SERVO_SPEED_TOLERANCE,
+            "-",
+            f"worst |achieved / commanded opening speed - 1| <= {SERVO_SPEED_TOLERANCE:g}",
+        ),
+        ServoTracking(
+            "servo_torque",
+            "the servos were strong enough",
+            "saturation",
+            SERVO_SATURATION_TOLERANCE,
+            "-",
+            f"worst share of the opening at the torque limit <= {SERVO_SATURATION_TOLERANCE:g}",
+        ),
+    )
+
+
+OBSERVATIONS: tuple[Observation, ...] = symmetric_observations()
 """The physical robot's observations of the symmetric protocol, in the table's order."""
 
 WEIGHTED: tuple[WeightedObservation, ...] = tuple(
@@ -1181,7 +1325,11 @@ def _error_share(ev: Evidence) -> float:
     return n_errors / n_trials if n_trials else 0.0
 
 
-def penalties(summary: SweepSummary, motions: Sequence[TrialMotion] = ()) -> dict[str, float]:
+def penalties(
+    summary: SweepSummary,
+    motions: Sequence[TrialMotion] = (),
+    targets: SymmetricTargets | None = None,
+) -> dict[str, float]:
     """The per-observation penalties p_k of a symmetric-protocol evaluation (docs/calibration.md).
 
     Parameters
@@ -1191,16 +1339,19 @@ def penalties(summary: SweepSummary, motions: Sequence[TrialMotion] = ()) -> dic
     motions : sequence of TrialMotion
         The trials' postures and servo tracking; without them, the posture and servo penalties
         are 0.
+    targets : SymmetricTargets, optional
+        The observations' numbers; default the study's.
 
     Returns
     -------
     dict
         One non-negative, dimensionless value for each key of :data:`WEIGHTS`.
     """
-    ev = Evidence.of(summary, motions)
+    ev = Evidence.of(summary, motions, targets)
     out = dict.fromkeys(WEIGHTS, 0.0)
-    for o in WEIGHTED:
-        out[o.key] = o.penalty(ev)
+    for o in symmetric_observations(targets):
+        if isinstance(o, WeightedObservation):
+            out[o.key] = o.penalty(ev)
     out["errors"] = _error_share(ev)
     return out
 
@@ -1229,7 +1380,9 @@ def objective(
 
 
 def observations(
-    summary: SweepSummary, motions: Sequence[TrialMotion] = ()
+    summary: SweepSummary,
+    motions: Sequence[TrialMotion] = (),
+    targets: SymmetricTargets | None = None,
 ) -> list[ObservationCheck]:
     """The observation table of a symmetric-protocol evaluation.
 
@@ -1239,14 +1392,16 @@ def observations(
         Per-cell aggregates of the symmetric protocol (any sub-grid).
     motions : sequence of TrialMotion
         Per-trial postures and servo tracking; without them those rows are not evaluated.
+    targets : SymmetricTargets, optional
+        The observations' numbers; default the study's.
 
     Returns
     -------
     list of ObservationCheck
         One row per entry of :data:`OBSERVATIONS`, in its order.
     """
-    ev = Evidence.of(summary, motions)
-    return [o.check(ev) for o in OBSERVATIONS]
+    ev = Evidence.of(summary, motions, targets)
+    return [o.check(ev) for o in symmetric_observations(targets)]
 
 
 def format_table(checks: Sequence[ObservationCheck]) -> str:

@@ -18,7 +18,7 @@ from scipy.stats import qmc
 from selfright import presets as preset_registry
 from selfright import progress as progress_bars
 from selfright.calibration.evaluation import FIT_ROOT_SEED, FIT_TRIALS, Evaluation, evaluate
-from selfright.calibration.observations import WEIGHTS
+from selfright.calibration.observations import WEIGHTS, SymmetricTargets
 from selfright.calibration.parameters import (
     PARAMETERS,
     PRESET,
@@ -59,7 +59,7 @@ Array = npt.NDArray[np.float64]
 # The designs
 
 
-def global_design(n: int, seed: int) -> Array:
+def global_design(n: int, seed: int, start: npt.ArrayLike | None = None) -> Array:
     """The global stage's points in scaled units: the starting point, then the first ``n - 1``
     points of a scrambled Sobol sequence seeded by ``seed``.
 
@@ -69,6 +69,8 @@ def global_design(n: int, seed: int) -> Array:
         Points, >= 1.
     seed : int
         Seed of the Sobol scrambling, >= 0.
+    start : array_like, shape (d,), optional
+        The starting point in scaled units; default that of :data:`PARAMETERS`.
 
     Returns
     -------
@@ -77,8 +79,9 @@ def global_design(n: int, seed: int) -> Array:
     """
     n = check_positive_int("n", n, lo=1)
     seed = check_positive_int("seed", seed, lo=0)
-    d = len(PARAMETERS)
-    pts = [to_scaled(START)[None]]
+    u0 = to_scaled(START) if start is None else np.asarray(start, dtype=float)
+    d = u0.size
+    pts = [u0[None]]
     if n > 1:
         sobol = qmc.Sobol(d, scramble=True, seed=np.random.default_rng([seed, 0]))
         pts.append(sobol.random_base2(max(0, math.ceil(math.log2(n - 1))))[: n - 1])
@@ -298,11 +301,19 @@ class CalibrationResult:
             ],
         }
 
-    def to_preset(self) -> preset_registry.Preset:
+    def to_preset(self, base: preset_registry.Preset | None = None) -> preset_registry.Preset:
         """The fitted preset (docs/presets.md): the fitted values with provenance ``fitted``,
-        the others with that of the preset calibrated (none for another morphology), this
-        MuJoCo release, and a note on the objective, the design and the budget."""
-        base = preset_registry.load(PRESET) if self.morphology.name == PRESET else None
+        the others with that of ``base`` (default: the preset calibrated; none for another
+        morphology), this MuJoCo release, and a note on the objective, the design and the
+        budget.
+
+        Parameters
+        ----------
+        base : Preset, optional
+            The preset or morphology file that was calibrated.
+        """
+        if base is None and self.morphology.name == PRESET:
+            base = preset_registry.load(PRESET)
         provenance = {} if base is None else dict(base.provenance)
         var_provenance = {} if base is None else dict(base.variation_provenance)
         for p in PARAMETERS:
@@ -345,6 +356,7 @@ class _FitSettings:
     theta_wing: tuple[float, ...]  # rad
     omega_wing: tuple[float, ...]  # rad/s
     n_threads: int
+    targets: SymmetricTargets | None = None
 
     def evaluate(self, x: npt.ArrayLike, trials_per_cell: int, root_seed: int) -> Evaluation:
         """:func:`evaluate` of parameters ``x`` (SI) on this calibration's grid."""
@@ -357,6 +369,7 @@ class _FitSettings:
             theta_wing=self.theta_wing,
             omega_wing=self.omega_wing,
             n_threads=self.n_threads,
+            targets=self.targets,
         )
 
 
@@ -394,6 +407,17 @@ def _search(
     return history, evaluations
 
 
+def _check_base(base: object) -> None:
+    """Refuse a base that is not a morphology, or one with an oblique wing joint."""
+    if not isinstance(base, Morphology):
+        raise InputError("base must be a selfright Morphology")
+    if base.wing_axis is not None:
+        raise InputError(
+            "the symmetric calibration fits the pitch-then-roll wing joint; a morphology with "
+            "wing_axis is fitted by the joint calibration (selfright calibrate --joint)"
+        )
+
+
 def calibrate(
     base: Morphology | None = None,
     *,
@@ -405,6 +429,7 @@ def calibrate(
     check_trials: int | None = experiments.SYMMETRIC_TRIALS[PRESET],
     n_threads: int = 1,
     progress: bool = False,
+    targets: SymmetricTargets | None = None,
 ) -> CalibrationResult:
     """Fit :data:`~selfright.calibration.parameters.PARAMETERS` to the physical robot's
     observations (docs/calibration.md).
@@ -428,6 +453,8 @@ def calibrate(
         Rollout threads.
     progress : bool
         Draw a progress bar on a terminal.
+    targets : SymmetricTargets, optional
+        The observations' numbers (docs/calibration.md); default the study's robot-83g.
 
     Returns
     -------
@@ -435,8 +462,7 @@ def calibrate(
     """
     t_start = time.perf_counter()
     base = preset_registry.get(PRESET) if base is None else base
-    if not isinstance(base, Morphology):
-        raise InputError("base must be a selfright Morphology")
+    _check_base(base)
     budget = check_positive_int("budget", budget, lo=1)
     seed = check_positive_int("seed", seed, lo=0)
     trials_per_cell = check_positive_int("trials_per_cell", trials_per_cell, lo=1)
@@ -444,8 +470,9 @@ def calibrate(
     if check_trials is not None:
         check_trials = check_positive_int("check_trials", check_trials, lo=1)
     grid = experiments.symmetric(base, theta_wing=theta_wing, omega_wing=omega_wing)
+    root = FIT_ROOT_SEED + seed
     fit = _FitSettings(
-        base, trials_per_cell, FIT_ROOT_SEED + seed, grid.theta_wing, grid.omega_wing, n_threads
+        base, trials_per_cell, root, grid.theta_wing, grid.omega_wing, n_threads, targets
     )
     sizes = stage_sizes(budget)
     history, evaluations = _search(fit, sizes, seed, progress)

@@ -17,9 +17,14 @@ from typer.core import TyperGroup
 from selfright.cli import (
     analyze,
     calibrate,
+    design,
+    explore,
     falling,
     landscape,
+    landscape_sweep,
+    plot,
     presets,
+    reconstruct,
     reproduce,
     simulate,
     statics,
@@ -80,13 +85,18 @@ app = typer.Typer(
 app.command()(presets.presets)
 app.command()(reproduce.reproduce)
 app.command()(sweep.sweep)
+app.command()(design.design)
+app.command()(plot.plot)
 app.command()(analyze.analyze)
+app.command()(reconstruct.reconstruct)
 app.command()(simulate.simulate)
 app.command("export-mjcf")(simulate.export_mjcf)
 app.command()(falling.fall)
 app.command("opening-power")(falling.opening_power)
 app.command()(landscape.heading)
 app.command()(landscape.landscape)
+app.command("landscape-sweep")(landscape_sweep.landscape_sweep)
+app.command()(explore.explore)
 app.command()(statics.statics)
 app.command("statics-sweep")(statics.statics_sweep)
 app.command()(calibrate.calibrate)

@@ -5,20 +5,30 @@ from __future__ import annotations
 import os
 import sys
 from pathlib import Path
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any, NamedTuple
 
 import typer
+
+if TYPE_CHECKING:
+    from selfright.calibration.observation_file import ObservationSet
+    from selfright.experiments.runners import Runner
 
 from selfright import presets as preset_registry
 from selfright.cli.options import (
     MAX_WORKERS,
+    DaskLocalOpt,
     JsonFlag,
+    MorphologyOpt,
+    PresetOpt,
+    SchedulerOpt,
+    load_preset,
     output_file,
     output_folder,
+    runner_from_flags,
     writing_outputs,
 )
 from selfright.cli.output import json_text
-from selfright.errors import MAX_TRIALS, check_positive_int, check_trial_count
+from selfright.errors import MAX_TRIALS, InputError, check_positive_int, check_trial_count
 
 _BudgetOpt = Annotated[
     int | None,
@@ -65,6 +75,34 @@ _QuickOpt = Annotated[
 ]
 
 
+_ObservationsOpt = Annotated[
+    Path | None,
+    typer.Option(
+        "--observations",
+        help="Your robot's observations, a TOML file (docs/calibration.md; the study's are "
+        "examples/observations/robot-83g.toml); default the study's robot-83g and robot-100g.",
+    ),
+]
+_CheckOnlyOpt = Annotated[
+    bool,
+    typer.Option(
+        "--check-only",
+        help="With --joint: fit nothing; run the base as given on the protocols' own trials "
+        "(root seed 0) and print its observation table (a model-selection row).",
+    ),
+]
+_JointOpt = Annotated[
+    bool,
+    typer.Option(
+        "--joint",
+        help="Fit the robot (symmetric observations) and its twin with 17 g more at the "
+        "body's CoM (asymmetric observations) together, with one set of shared parameters "
+        "(default budget 128; 3 with --quick). The wing joint of the base (--preset or "
+        "--morphology, default robot-83g) picks the parameters.",
+    ),
+]
+
+
 def calibrate(
     budget: _BudgetOpt = None,
     seed: _SeedOpt = 0,
@@ -73,38 +111,90 @@ def calibrate(
     out_preset: _OutPresetOpt = None,
     workers: _WorkersOpt = None,
     quick: _QuickOpt = False,
+    joint: _JointOpt = False,
+    check_only: _CheckOnlyOpt = False,
+    observations: _ObservationsOpt = None,
+    preset: PresetOpt = None,
+    morphology: MorphologyOpt = None,
+    scheduler: SchedulerOpt = None,
+    dask_local: DaskLocalOpt = None,
     json_out: JsonFlag = False,
 ) -> None:
-    """Fit robot-83g's unknown parameters to the physical robot's observations."""
+    """Fit a robot's unknown parameters to the physical robot's observations."""
+    from selfright.calibration.observation_file import read_observations
+
+    obs = None if observations is None else read_observations(observations)
+    if check_only and not joint:
+        raise InputError("--check-only needs --joint")
+    base = load_preset(preset, morphology, default="robot-83g")
+    if joint:
+        runner = runner_from_flags(scheduler, dask_local, workers)
+        if check_only:
+            _check_joint(base, runner, obs, json_out)
+        else:
+            _calibrate_joint(
+                _JointSettings(budget, seed, trials, quick), out, base, runner, obs, json_out
+            )
+        return
+    if scheduler or dask_local:
+        raise InputError(
+            "--scheduler and --dask-local need --joint; the symmetric calibration runs on "
+            "local threads (--workers)"
+        )
+    _calibrate_symmetric(
+        _JointSettings(budget, seed, trials, quick), out, out_preset, workers, base, obs, json_out
+    )
+
+
+def _calibrate_symmetric(
+    flags: _JointSettings,
+    out: Path,
+    out_preset: Path | None,
+    workers: int | None,
+    base: preset_registry.Preset,
+    obs: ObservationSet | None,
+    json_out: bool,
+) -> None:
+    """``calibrate``: the symmetric protocol of ``base``, then calibration.json and the preset."""
     from selfright import calibration
 
     settings: dict[str, Any] = (
         dict(calibration.QUICK)
-        if quick
+        if flags.quick
         else {"budget": calibration.DEFAULT_BUDGET, "trials_per_cell": calibration.FIT_TRIALS}
     )
-    if budget is not None:
-        settings["budget"] = check_positive_int("--budget", budget, lo=1)
-    if trials is not None:
-        settings["trials_per_cell"] = check_positive_int("--trials", trials, lo=1)
+    if obs is not None and not flags.quick:
+        settings.update(theta_wing=obs.theta_wing, omega_wing=obs.omega_wing)
+    if flags.budget is not None:
+        settings["budget"] = check_positive_int("--budget", flags.budget, lo=1)
+    if flags.trials is not None:
+        settings["trials_per_cell"] = check_positive_int("--trials", flags.trials, lo=1)
     _check_trial_budget(settings)
-    check_positive_int("--seed", seed, lo=0)
+    check_positive_int("--seed", flags.seed, lo=0)
     n = min(os.cpu_count() or 1, MAX_WORKERS) if workers is None else workers
     n = check_positive_int("--workers", n, lo=1, hi=MAX_WORKERS)
     output_folder("--out", out)
     preset_file = output_file("--out-preset", out_preset, ".toml")
     preset_flag = "--out" if preset_file is None else "--out-preset"
-    preset_file = out / f"{calibration.PRESET}.toml" if preset_file is None else preset_file
-    result = calibration.calibrate(seed=seed, n_threads=n, progress=not json_out, **settings)
+    name = base.morphology.name
+    preset_file = out / f"{name}.toml" if preset_file is None else preset_file
+    result = calibration.calibrate(
+        base.morphology,
+        seed=flags.seed,
+        n_threads=n,
+        progress=not json_out,
+        targets=None if obs is None else obs.symmetric,
+        **settings,
+    )
     text = json_text(result.to_dict())
     header = [
-        f"{result.morphology.name} as fitted by `selfright calibrate` (seed {seed}); "
+        f"{name} as fitted by `selfright calibrate` (seed {flags.seed}); "
         "calibration.json has the observations and the design."
     ]
     outputs = [("--out", out / "calibration.json"), (preset_flag, preset_file)]
     with writing_outputs(outputs) as (json_tmp, preset_tmp):
         json_tmp.write_text(text)
-        preset_registry.write(result.to_preset(), preset_tmp, header=header)
+        preset_registry.write(result.to_preset(base), preset_tmp, header=header)
     if json_out:
         sys.stdout.write(text)
         return
@@ -130,3 +220,123 @@ def _check_trial_budget(settings: dict[str, Any]) -> None:
         budget * n_cells * trials,
         f"use --budget <= {max(1, MAX_TRIALS // (n_cells * trials))}",
     )
+
+
+class _JointSettings(NamedTuple):
+    """The search flags of ``calibrate --joint`` as given (None: the default)."""
+
+    budget: int | None
+    seed: int
+    trials: int | None
+    quick: bool
+
+
+def _calibrate_joint(
+    flags: _JointSettings,
+    out: Path,
+    base: preset_registry.Preset,
+    runner: Runner,
+    obs: ObservationSet | None,
+    json_out: bool,
+) -> None:
+    """``calibrate --joint``: fit, then write calibration.json and both fitted presets."""
+    from selfright import calibration
+    from selfright.calibration import joint as joint_fit
+
+    _check_asymmetric(obs)
+    grid = joint_fit.quick_grid() if flags.quick else joint_fit.JointGrid()
+    if obs is not None and not flags.quick:
+        grid = obs.joint_grid()
+    if flags.trials is not None:
+        n = check_positive_int("--trials", flags.trials, lo=1)
+        grid = joint_fit.JointGrid(grid.theta_wing, grid.omega_wing, n, grid.asymmetric_theta, n)
+    budget = joint_fit.JOINT_QUICK_BUDGET if flags.quick else joint_fit.JOINT_BUDGET
+    budget = budget if flags.budget is None else check_positive_int("--budget", flags.budget, lo=1)
+    check_trial_count(
+        f"--budget {budget} evaluations x {grid.n_trials()} trials",
+        budget * grid.n_trials(),
+        f"use --budget <= {max(1, MAX_TRIALS // grid.n_trials())}",
+    )
+    check_positive_int("--seed", flags.seed, lo=0)
+    output_folder("--out", out)
+    with runner:
+        result = joint_fit.calibrate_joint(
+            base.morphology,
+            budget=budget,
+            seed=flags.seed,
+            grid=grid,
+            check=not flags.quick,
+            runner=runner,
+            progress=not json_out,
+            **_target_options(obs),
+        )
+    light, heavy = result.to_presets(base)
+    files = [out / f"{light.morphology.name}.toml", out / f"{heavy.morphology.name}.toml"]
+    text = json_text(result.to_dict())
+    header = [f"{light.morphology.name} as fitted by `selfright calibrate --joint`."]
+    outputs = [("--out", out / "calibration.json"), ("--out", files[0]), ("--out", files[1])]
+    with writing_outputs(outputs) as (json_tmp, light_tmp, heavy_tmp):
+        json_tmp.write_text(text)
+        preset_registry.write(light, light_tmp, header=header)
+        preset_registry.write(heavy, heavy_tmp, header=header)
+    if json_out:
+        sys.stdout.write(text)
+        return
+    checks = (result.check or result.fit).observations()
+    typer.echo(calibration.format_table(checks))
+    typer.echo(
+        f"criterion {result.criterion:.4g} (misfit {result.fit.misfit:.4g}; at the start "
+        f"{result.start.misfit:.4g}); {len(result.history)} evaluations, stopped: "
+        f"{result.stopped}; wrote {out / 'calibration.json'}, {files[0]} and {files[1]} "
+        f"({result.wall_time:.1f} s)"
+    )
+
+
+def _check_joint(
+    base: preset_registry.Preset, runner: Runner, obs: ObservationSet | None, json_out: bool
+) -> None:
+    """``calibrate --joint --check-only``: the observation table of ``base`` as given."""
+    from selfright import calibration
+    from selfright.calibration import joint as joint_fit
+
+    _check_asymmetric(obs)
+    grid = joint_fit.check_grid(None if obs is None else obs.joint_grid())
+    with runner:
+        ev = joint_fit.evaluate_joint(
+            base.morphology,
+            base.variation,
+            grid=grid,
+            root_seed=0,
+            runner=runner,
+            **_target_options(obs),
+        )
+    if json_out:
+        sys.stdout.write(json_text({"preset": base.morphology.name, **ev.to_dict()}))
+        return
+    typer.echo(calibration.format_table(ev.observations()))
+    met = sum(c.met is True for c in ev.observations() if c.weighted)
+    n = sum(c.weighted for c in ev.observations())
+    typer.echo(
+        f"{base.morphology.name} and its twin: misfit {ev.misfit:.4g}; {met} of {n} weighted "
+        f"observations met ({ev.wall_time:.1f} s)"
+    )
+
+
+def _check_asymmetric(obs: ObservationSet | None) -> None:
+    """Refuse an observation file without the asymmetric observations that --joint fits."""
+    if obs is not None and obs.asymmetric is None:
+        raise InputError(
+            f"--observations {obs.source} has no [asymmetric] table; --joint needs it "
+            "(docs/calibration.md)"
+        )
+
+
+def _target_options(obs: ObservationSet | None) -> dict[str, Any]:
+    """The keyword arguments of the joint fit that ``obs`` sets."""
+    if obs is None:
+        return {}
+    return {
+        "added_mass": obs.added_mass,
+        "targets": obs.asymmetric,
+        "symmetric_targets": obs.symmetric,
+    }

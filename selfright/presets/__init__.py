@@ -60,6 +60,7 @@ ASSUMED_VARIATION = Variation(
     friction_scale=0.1,  # -
     delay=0.02,  # s
     speed_scale=0.05,  # -
+    friction_part_scale=0.0,  # -
 )
 """The assumed starting values of the trial-to-trial variation (docs/simulation.md): 2, 2 and
 5 deg of initial pitch, roll and yaw, 10 % friction, a servo delay of up to 0.02 s and 5 % servo

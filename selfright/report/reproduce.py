@@ -18,10 +18,11 @@ from pathlib import Path
 import numpy as np
 
 from selfright import calibration, presets
+from selfright.calibration.joint import asymmetric_evidence
 from selfright.experiments import protocols, runners
 from selfright.geometry.morphology import Morphology
 from selfright.models import falling, landscape, planar
-from selfright.progress import track
+from selfright.progress import steps
 from selfright.report import document
 from selfright.report.document import ReportFigure, Section
 from selfright.report.falling_section import FallingFindings, falling_section
@@ -216,6 +217,30 @@ def _sweep_run(folder: Path, experiment: str, name: str, quick: bool) -> SweepRu
     return SweepRun(experiment, name, config.n_trials, result, dz)
 
 
+EXPLORER_PRESET = "robot-100g"
+"""The robot of the report's interactive landscape explorer (the study's asymmetric robot)."""
+
+
+def _explorer_step(folder: Path, quick: bool) -> Section:
+    """The interactive landscape explorer of :data:`EXPLORER_PRESET`, one offline HTML file."""
+    from selfright.report import explorer
+
+    m = presets.get(EXPLORER_PRESET)
+    step = (15.0 if quick else 5.0) * DEG
+    data = explorer.explorer_data(m, step, explorer.RESOLUTION)
+    name = f"explorer-{EXPLORER_PRESET}.html"
+    explorer.write_explorer(data, folder / name)
+    text = (
+        f"[The landscape explorer of {EXPLORER_PRESET}]({name}) is one HTML file that works "
+        "offline: sliders set theta_L and theta_R (every "
+        f"{step / DEG:g} deg from 0 to {m.theta_wing_max / DEG:g} deg), and it shows the "
+        "pitch-roll landscape with the start, the saddle, the minimax path and the barrier, "
+        "beside a 3D view of the robot at those angles (docs/landscape.md). It is written "
+        f"by `selfright explore --preset {EXPLORER_PRESET} -o {name}`."
+    )
+    return Section("Interactive landscape explorer", text)
+
+
 def _sweep_step(folder: Path, quick: bool) -> Section:
     runs = [_sweep_run(folder, experiment, name, quick) for experiment, name in SWEEP_RUNS]
     trials = 1 if quick else 3
@@ -226,14 +251,17 @@ def _sweep_step(folder: Path, quick: bool) -> Section:
         root_seed=0,
         n_threads=2,
     )
-    fitted = [p.name for p in calibration.PARAMETERS]
-    return sweep_section(runs, calibration_text(evaluation, trials, fitted, ROBOT))
+    fitted = [p.name for p in calibration.parameter_set(presets.get(ROBOT)).parameters]
+    asym = next(r for r in runs if r.experiment == "asymmetric")
+    evidence = asymmetric_evidence(asym.result.summary, asym.result.table.to_pylist())
+    return sweep_section(runs, calibration_text(evaluation, trials, fitted, ROBOT, evidence))
 
 
 STEPS: tuple[tuple[str, Step], ...] = (
     ("planar", _planar_step),
     ("falling", _falling_step),
     ("landscape", _landscape_step),
+    ("explorer", _explorer_step),
     ("simulation", _simulation_step),
     ("experiments", _sweep_step),
 )
@@ -254,18 +282,18 @@ def reproduce(out: str | Path, quick: bool = False, progress: bool = True) -> di
     quick : bool
         Reduced grids and trials, for a check of the whole pipeline.
     progress : bool
-        Show a progress bar over the steps on a terminal.
+        Show a progress bar over the named steps on a terminal.
 
     Returns
     -------
     dict
         ``{"out": str, "headlines": [{"quantity", "value", "command"}, ...],
-        "figures": [file names]}``.
+        "figures": [file names], "explorer": file name}``.
     """
     out = Path(out)
     sections: list[Section] = []
     with document.staged_folder(out) as work:
-        for _, step in track(STEPS, description="reproduce", enabled=progress):
+        for _, step in steps(STEPS, description="reproduce", enabled=progress):
             section = step(work, quick)
             document.save_figures(section, work)
             sections.append(section)
@@ -274,4 +302,5 @@ def reproduce(out: str | Path, quick: bool = False, progress: bool = True) -> di
         "out": str(out),
         "headlines": [asdict(h) for s in sections for h in s.headlines],
         "figures": [f.file_name for s in sections for f in s.figures],
+        "explorer": f"explorer-{EXPLORER_PRESET}.html",
     }

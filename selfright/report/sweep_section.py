@@ -17,9 +17,15 @@ import pyarrow.compute as pc
 from matplotlib.figure import Figure
 
 from selfright.calibration import Evaluation, format_table
+from selfright.calibration.asymmetric import (
+    ASYMMETRIC_WEIGHTS,
+    AsymmetricEvidence,
+    asymmetric_observations,
+    asymmetric_penalties,
+)
 from selfright.experiments.runners import SweepResult
 from selfright.experiments.store import SweepSummary
-from selfright.report import figures
+from selfright.report import figures, study_maps
 from selfright.report.document import Headline, ReportFigure, Section
 
 DEG = math.pi / 180.0
@@ -98,6 +104,11 @@ def _plots(run: SweepRun) -> list[tuple[SummaryFigure, str, str]]:
     """(figure function, file tag, caption) of each figure of ``run``."""
     if run.experiment == "symmetric":
         return [
+            (
+                study_maps.study_comparison,
+                "study",
+                "P_right beside the pattern that the study reports (Figs. 4a, 5a)",
+            ),
             (figures.sweep_p_right_map, "p_right", "P_right (Figs. 4a, 5a)"),
             (figures.sweep_t_right_map, "t_right", "mean t_right (Figs. 4b, 5b)"),
             (
@@ -111,6 +122,11 @@ def _plots(run: SweepRun) -> list[tuple[SummaryFigure, str, str]]:
         raise ValueError(f"the {run.experiment} sweep of {run.preset} has no heading_dz")
     dz_map = partial(figures.sweep_dz_map, dz=run.heading_dz)
     return [
+        (
+            study_maps.study_comparison,
+            "study",
+            "P_right beside the pattern that the study reports (Fig. 10b)",
+        ),
         (figures.sweep_p_right_map, "p_right", "P_right (Fig. 10b)"),
         (
             figures.sweep_outcome_map,
@@ -198,7 +214,11 @@ def _note(run: SweepRun) -> str:
 
 
 def calibration_text(
-    evaluation: Evaluation, trials_per_cell: int, fitted: Sequence[str], preset: str = "robot-83g"
+    evaluation: Evaluation,
+    trials_per_cell: int,
+    fitted: Sequence[str],
+    preset: str = "robot-83g",
+    asymmetric: AsymmetricEvidence | None = None,
 ) -> str:
     """The subsection checking the physical robot's observations on the calibrated preset.
 
@@ -212,28 +232,44 @@ def calibration_text(
         Names of the fitted parameters.
     preset : str
         The calibrated preset.
+    asymmetric : AsymmetricEvidence, optional
+        The heavier twin's asymmetric sweep, whose observations join the table.
 
     Returns
     -------
     str
         The subsection (Markdown), headed ``### Calibration of <preset>``.
     """
+    asym_rows = [] if asymmetric is None else asymmetric_observations(asymmetric)
+    asym_note = ""
+    if asymmetric is not None:
+        pen = asymmetric_penalties(asymmetric)
+        j_asym = sum(w * pen[k] for k, w in ASYMMETRIC_WEIGHTS.items())
+        asym_note = (
+            f" The rows from `both openings > 50 deg` on are the asymmetric observations, "
+            f"judged on the {asymmetric.summary.preset} asymmetric sweep above "
+            f"({asymmetric.summary.trials_per_cell} trials per cell, root seed 0); their "
+            f"misfit is {j_asym:.4g}."
+        )
     return "\n".join(
         [
             f"### Calibration of {preset}",
             "",
             f"The fitted parameters ({', '.join(fitted)}) are stored in the preset file "
             f"`selfright/presets/{preset}.toml`, each marked `fitted`; they were fitted by "
-            "`selfright calibrate` (budget 192, seed 0) on independent trials (root seed "
-            "1). robot-100g shares them. Every other value is a prediction. The table checks every "
-            f"observation of the physical robot on the symmetric protocol ({trials_per_cell} "
-            "trial(s) per cell, root seed 0); a row that is not met is a disagreement of the "
-            "model with the robot, reported as it is.",
+            "`selfright calibrate --joint` (budget 128, seed 0) to the symmetric observations "
+            "of robot-83g and the asymmetric observations of robot-100g together, on "
+            "independent trials (root seed 1); robot-100g is robot-83g with 17 g more at the "
+            "body's CoM and shares them (docs/calibration.md). Every other value is a "
+            "prediction. The table checks every observation of the physical robot on the "
+            f"protocols' own trials (symmetric: {trials_per_cell} trial(s) per cell, root seed "
+            "0); a row that is not met is a disagreement of the model with the robot, reported "
+            "as it is.",
             "",
-            format_table(evaluation.observations()),
+            format_table([*evaluation.observations(), *asym_rows]),
             "",
-            f"Observation misfit J_obs = {evaluation.misfit:.4g} (0 when every weighted "
-            "observation is met).",
+            f"Observation misfit of the symmetric protocol J_obs = {evaluation.misfit:.4g} "
+            "(0 when every weighted observation is met)." + asym_note,
         ]
     )
 

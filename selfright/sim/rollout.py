@@ -281,6 +281,26 @@ class TrialPlan:
         )
 
 
+_FRICTION_PARTS = ("body_box", "wing_left", "wing_right")
+"""The geoms whose ground contacts :attr:`VariationSample.friction_part_scale` scales, in its
+order."""
+
+
+def _scale_part_friction(model: mujoco.MjModel, factors: tuple[float, float, float]) -> None:
+    """Scale each part's sliding friction by its factor, in place (docs/simulation.md).
+
+    MuJoCo gives a contact the larger friction of its two geoms, so the ground's is set to the
+    smallest part's: every ground contact then has exactly its part's friction.
+    """
+    if factors == (1.0, 1.0, 1.0):
+        return
+    ids = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, name) for name in _FRICTION_PARTS]
+    for i, f in zip(ids, factors, strict=True):
+        model.geom_friction[i, 0] *= f
+    ground = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "ground")
+    model.geom_friction[ground, 0] = min(model.geom_friction[i, 0] for i in ids)
+
+
 def plan_trial(
     m: Morphology,
     spec: TrialSpec,
@@ -302,9 +322,10 @@ def plan_trial(
     spec.check_for(m)
     base = build_model(m, options) if base is None else base
     sample = spec.variation.draw(spec.seed)
-    if sample.friction_scale != 1.0:
+    if sample.friction_scale != 1.0 or sample.friction_part_scale != (1.0, 1.0, 1.0):
         model = copy.copy(base)
         model.geom_friction[:, 0] *= sample.friction_scale
+        _scale_part_friction(model, sample.friction_part_scale)
     else:
         model = base
     thetas = (spec.theta_left, spec.theta_right)

@@ -51,6 +51,10 @@ class Variation:
         Servo start delay (s), drawn in U(0, delay) for each wing, valid [0, 0.5] s.
     speed_scale : float
         Relative servo speed change: omega * U(1 - s, 1 + s) for each wing (-), valid [0, 0.5].
+    friction_part_scale : float
+        Relative friction change of each part's contacts with the ground, on top of
+        ``friction_scale``: the body's, the left wing's and the right wing's friction are each
+        multiplied by U(1 - g, 1 + g) (-), valid [0, 0.5]; 0: every contact the same.
     """
 
     pitch: float  # rad
@@ -59,6 +63,7 @@ class Variation:
     friction_scale: float  # -
     delay: float  # s
     speed_scale: float  # -
+    friction_part_scale: float  # -
 
     def __post_init__(self) -> None:
         check_range("variation pitch", self.pitch, 0.0, 10.0 * DEG, unit="rad")
@@ -67,11 +72,12 @@ class Variation:
         check_range("variation friction_scale", self.friction_scale, 0.0, 0.5)
         check_range("variation delay", self.delay, 0.0, 0.5, unit="s")
         check_range("variation speed_scale", self.speed_scale, 0.0, 0.5)
+        check_range("variation friction_part_scale", self.friction_part_scale, 0.0, 0.5)
 
     @classmethod
     def none(cls) -> Variation:
         """No variation: every trial of a spec is the same."""
-        return cls(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+        return cls(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
 
     def draw(self, seed: int) -> VariationSample:
         """The variation of one trial, drawn from ``default_rng(seed)``.
@@ -85,7 +91,9 @@ class Variation:
             The trial's seed, >= 0.
         """
         seed = check_positive_int("seed", seed, lo=0)
-        u = np.random.default_rng(seed).uniform(-1.0, 1.0, size=8)
+        # The part frictions come last: the first 8 values are those of a draw of 8, so
+        # the other fields' draws do not depend on whether the part frictions vary.
+        u = np.random.default_rng(seed).uniform(-1.0, 1.0, size=11)
         return VariationSample(
             pitch=float(self.pitch * u[0]),
             roll=float(self.roll * u[1]),
@@ -95,6 +103,11 @@ class Variation:
             speed_scale=(
                 float(1.0 + self.speed_scale * u[6]),
                 float(1.0 + self.speed_scale * u[7]),
+            ),
+            friction_part_scale=(
+                float(1.0 + self.friction_part_scale * u[8]),
+                float(1.0 + self.friction_part_scale * u[9]),
+                float(1.0 + self.friction_part_scale * u[10]),
             ),
         )
 
@@ -115,6 +128,9 @@ class VariationSample:
         Servo start delay of the (left, right) wing (s), >= 0.
     speed_scale : tuple of float
         Factor on the mean opening speed of the (left, right) wing (-), in [0.5, 1.5].
+    friction_part_scale : tuple of float
+        Further factor on the sliding friction of the (body, left wing, right wing) contacts
+        with the ground (-), in [0.5, 1.5].
     """
 
     pitch: float
@@ -123,6 +139,7 @@ class VariationSample:
     friction_scale: float
     delay: tuple[float, float]
     speed_scale: tuple[float, float]
+    friction_part_scale: tuple[float, float, float] = (1.0, 1.0, 1.0)
 
 
 VARIATION_TOML_KEYS: dict[str, str] = {
@@ -133,6 +150,7 @@ VARIATION_TOML_KEYS: dict[str, str] = {
     "friction_scale": "friction_scale",
     "delay": "delay_s",
     "speed_scale": "speed_scale",
+    "friction_part_scale": "friction_part_scale",
 }
 """The TOML key of each :class:`Variation` field (SI units, so no conversion factors)."""
 

@@ -1,0 +1,682 @@
+"""The joint calibration of a robot and its heavier twin (docs/calibration.md): one set of shared
+parameters, fitted so that the lighter robot's symmetric protocol meets the symmetric
+observations and the heavier one's asymmetric protocol (the same robot with mass added to its
+body at the body's CoM) meets the asymmetric observations. Every evaluation runs through the
+sweep runner (:mod:`selfright.experiments.runners`), so a calibration runs on a Dask cluster
+as a sweep does.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Iterator, Mapping, Sequence
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+import numpy.typing as npt
+
+from selfright import presets as preset_registry
+from selfright import progress as progress_bars
+from selfright.calibration.asymmetric import (
+    ASYMMETRIC_WEIGHTS,
+    AsymmetricEvidence,
+    AsymmetricTargets,
+    AsymmetricTrial,
+    asymmetric_observations,
+    asymmetric_penalties,
+)
+from selfright.calibration.evaluation import FIT_ROOT_SEED, FIT_TRIALS, Evaluation
+from selfright.calibration.motion import TrialMotion, trial_motion
+from selfright.calibration.observations import (
+    WEIGHTS,
+    ObservationCheck,
+    SymmetricTargets,
+    penalties,
+)
+from selfright.calibration.parameters import PRIOR_WEIGHT, ParameterSet, parameter_set
+from selfright.calibration.search import (
+    LOCAL_HALF_WIDTHS,
+    DesignPoint,
+    global_design,
+    local_design,
+    stage_sizes,
+)
+from selfright.errors import InputError, check_positive_int, check_range
+from selfright.experiments import protocols as experiments
+from selfright.experiments.protocols import DEG, ExperimentConfig, PlannedTrial
+from selfright.experiments.runners import LocalRunner, Row, Runner
+from selfright.experiments.store import SweepSummary, rows_to_table, summarise, trial_row
+from selfright.geometry.morphology import Morphology
+from selfright.sim.rollout import run_trials
+from selfright.trials.spec import Variation
+
+ADDED_MASS = 0.017
+"""Mass added to the lighter robot's body at the body's CoM to make the heavier one (kg):
+robot-100g is robot-83g with 17 g more (Li, Kessens, Fearing & Full 2017, sec. 3)."""
+ASYMMETRIC_FIT_THETA = tuple(t * DEG for t in (25.0, 35.0, 45.0, 55.0, 65.0))
+"""The openings of each wing in the fit's asymmetric grid (rad): every other opening of the
+study's grid, with small (<= 45 deg) and large (> 50 deg) cells on and off the diagonal."""
+ASYMMETRIC_FIT_TRIALS = 4
+"""Trials per cell of the fit's asymmetric grid."""
+JOINT_BUDGET = 128
+"""Evaluations of a joint calibration at its default budget (each runs both protocols)."""
+STALL_TOLERANCE = 0.01
+"""A refinement stage that lowers the best criterion by less than this share stops the
+search: it has stalled."""
+JOINT_QUICK_BUDGET = 3
+"""Evaluations of a quick joint calibration (``selfright calibrate --joint --quick``)."""
+
+Array = npt.NDArray[np.float64]
+
+
+def quick_grid() -> JointGrid:
+    """The grids of a quick joint calibration, which runs the whole pipeline and fits nothing
+    meaningful (``selfright calibrate --joint --quick``, tests): symmetric 40 and 60 deg at
+    125 deg/s, asymmetric 25, 45 and 65 deg, one trial per cell."""
+    return JointGrid(
+        (40.0 * DEG, 60.0 * DEG), (125.0 * DEG,), 1, (25.0 * DEG, 45.0 * DEG, 65.0 * DEG), 1
+    )
+
+
+def heavier(m: Morphology, added_mass: float = ADDED_MASS, name: str | None = None) -> Morphology:
+    """``m`` with ``added_mass`` added to its body at the body's CoM (the wings unchanged).
+
+    Parameters
+    ----------
+    m : Morphology
+        The lighter robot.
+    added_mass : float
+        Mass added (kg), in [0, 1].
+    name : str, optional
+        The heavier robot's name; default ``m.name`` with ``83g`` replaced by ``100g`` where it
+        has it, else ``<name>-heavier``.
+    """
+    added_mass = check_range("added_mass", added_mass, 0.0, 1.0, unit="kg")
+    if name is None:
+        name = m.name.replace("83g", "100g") if "83g" in m.name else f"{m.name}-heavier"
+    total = m.m_total + added_mass
+    return m.replace(name=name, m_total=total, mu=m.mu * m.m_total / total)
+
+
+def motion_batch(
+    morphology: Morphology, experiment: str, trials: Sequence[PlannedTrial], n_threads: int = 1
+) -> list[Row]:
+    """Simulate ``trials`` in one batched rollout: each row of the results table with the
+    trial's :class:`~selfright.calibration.motion.TrialMotion` under the key ``"motion"``
+    (a :data:`~selfright.experiments.runners.BatchFunction`).
+
+    Parameters
+    ----------
+    morphology : Morphology
+        The robot.
+    experiment : str
+        The experiment's name, as the rows record it.
+    trials : sequence of PlannedTrial
+        The trials.
+    n_threads : int
+        Threads of the batched rollout, >= 1.
+    """
+    results = run_trials(morphology, [t.spec for t in trials], n_threads=n_threads)
+    rows: list[Row] = []
+    for t, r in zip(trials, results, strict=True):
+        row = trial_row(
+            t,
+            experiment,
+            morphology.name,
+            r.metrics,
+            mujoco.__version__,
+            r.model_hash,
+            t_end=float(r.series.t[-1]),
+            at_rest=r.at_rest,
+        )
+        row["motion"] = trial_motion(r, morphology, t.cell.index)
+        rows.append(row)
+    return rows
+
+
+def run_protocol(
+    config: ExperimentConfig, runner: Runner
+) -> tuple[SweepSummary, list[Row], list[TrialMotion]]:
+    """Run every trial of ``config`` through ``runner`` (nothing is stored): the summary, the
+    rows in the protocol's trial order, and their motions.
+
+    Parameters
+    ----------
+    config : ExperimentConfig
+        The protocol.
+    runner : Runner
+        A :class:`~selfright.experiments.runners.LocalRunner` or a connected
+        :class:`~selfright.experiments.runners.DaskRunner`.
+    """
+    planned = config.trials()
+    size = runner.batch_size(len(planned))
+    batches = [planned[i : i + size] for i in range(0, len(planned), size)]
+    by_key: dict[str, Row] = {}
+    for rows in runner.run(config.morphology, config.experiment, batches, motion_batch):
+        for row in rows:
+            by_key[str(row["trial_key"])] = row
+    ordered = [by_key[p.key] for p in planned]
+    motions = [r.pop("motion") for r in ordered]
+    summary = summarise(rows_to_table(ordered), config)
+    return summary, ordered, motions  # type: ignore[return-value]
+
+
+@dataclass(frozen=True)
+class JointEvaluation:
+    """One evaluation of the joint calibration: the lighter robot's symmetric protocol and the
+    heavier one's asymmetric protocol, and their misfit.
+
+    Attributes
+    ----------
+    symmetric : Evaluation
+        The symmetric protocol and its penalties (the symmetric observations).
+    asymmetric : AsymmetricEvidence
+        The asymmetric protocol as its observations see it.
+    asymmetric_penalties : dict of str to float
+        Penalty (-) of each key of
+        :data:`~selfright.calibration.asymmetric.ASYMMETRIC_WEIGHTS`.
+    misfit : float
+        J_obs of both protocols: the weighted sum of every penalty (-).
+    wall_time : float
+        Time the evaluation took (s).
+    """
+
+    symmetric: Evaluation
+    asymmetric: AsymmetricEvidence
+    asymmetric_penalties: dict[str, float]
+    misfit: float  # -
+    wall_time: float  # s
+
+    def observations(self) -> list[ObservationCheck]:
+        """Every observation's row: the symmetric ones, then the asymmetric ones."""
+        return [*self.symmetric.observations(), *asymmetric_observations(self.asymmetric)]
+
+    def to_dict(self) -> dict[str, object]:
+        """JSON-ready: the misfit, both protocols' penalties, the table and the summaries."""
+        return {
+            "misfit": self.misfit,
+            "penalties": {**self.symmetric.penalties, **self.asymmetric_penalties},
+            "observations": [c.to_dict() for c in self.observations()],
+            "symmetric_summary": self.symmetric.summary.to_dict(),
+            "asymmetric_summary": self.asymmetric.summary.to_dict(),
+            "wall_time_s": self.wall_time,
+        }
+
+
+@dataclass(frozen=True)
+class JointGrid:
+    """The grids and trial counts of a joint evaluation.
+
+    Attributes
+    ----------
+    theta_wing, omega_wing : tuple of float
+        The symmetric grid (rad, rad/s).
+    trials_per_cell : int
+        Trials per cell of the symmetric grid.
+    asymmetric_theta : tuple of float
+        The openings of each wing in the asymmetric grid (rad).
+    asymmetric_trials : int
+        Trials per cell of the asymmetric grid.
+    """
+
+    theta_wing: tuple[float, ...] = experiments.SYMMETRIC_THETA_WING
+    omega_wing: tuple[float, ...] = experiments.SYMMETRIC_OMEGA_WING
+    trials_per_cell: int = FIT_TRIALS
+    asymmetric_theta: tuple[float, ...] = ASYMMETRIC_FIT_THETA
+    asymmetric_trials: int = ASYMMETRIC_FIT_TRIALS
+
+    def n_trials(self) -> int:
+        """Trials of one evaluation."""
+        n_sym = len(self.theta_wing) * len(self.omega_wing) * self.trials_per_cell
+        return n_sym + len(self.asymmetric_theta) ** 2 * self.asymmetric_trials
+
+
+def evaluate_joint(
+    m: Morphology,
+    variation: Variation,
+    *,
+    grid: JointGrid | None = None,
+    root_seed: int = FIT_ROOT_SEED,
+    runner: Runner | None = None,
+    added_mass: float = ADDED_MASS,
+    targets: AsymmetricTargets | None = None,
+    symmetric_targets: SymmetricTargets | None = None,
+) -> JointEvaluation:
+    """Run ``m``'s symmetric protocol and its heavier twin's asymmetric protocol, and score
+    both against the observations (docs/calibration.md).
+
+    The result depends only on the arguments, not on the runner or its workers.
+
+    Parameters
+    ----------
+    m : Morphology
+        The lighter robot, with the parameter set applied.
+    variation : Variation
+        Trial-to-trial variation of both robots.
+    grid : JointGrid, optional
+        Grids and trial counts; default the fit's.
+    root_seed : int
+        Root seed of both protocols' trials.
+    runner : Runner, optional
+        Where the trials run; default one local thread.
+    added_mass : float
+        Mass added to make the heavier twin (kg).
+    targets : AsymmetricTargets, optional
+        The asymmetric observations' numbers; default the study's.
+    symmetric_targets : SymmetricTargets, optional
+        The symmetric observations' numbers; default the study's.
+    """
+    t0 = time.perf_counter()
+    grid = JointGrid() if grid is None else grid
+    runner = LocalRunner() if runner is None else runner
+    sym = experiments.symmetric(
+        m,
+        trials_per_cell=grid.trials_per_cell,
+        root_seed=root_seed,
+        theta_wing=grid.theta_wing,
+        omega_wing=grid.omega_wing,
+        variation=variation,
+    )
+    asym = experiments.asymmetric(
+        heavier(m, added_mass),
+        trials_per_cell=grid.asymmetric_trials,
+        root_seed=root_seed,
+        theta_left=grid.asymmetric_theta,
+        theta_right=grid.asymmetric_theta,
+        variation=variation,
+    )
+    sym_summary, _, sym_motions = run_protocol(sym, runner)
+    asym_summary, asym_rows, _ = run_protocol(asym, runner)
+    evidence = asymmetric_evidence(asym_summary, asym_rows, targets)
+    sym_pen = penalties(sym_summary, sym_motions, symmetric_targets)
+    asym_pen = asymmetric_penalties(evidence)
+    misfit = float(
+        sum(w * sym_pen[k] for k, w in WEIGHTS.items())
+        + sum(w * asym_pen[k] for k, w in ASYMMETRIC_WEIGHTS.items())
+    )
+    sym_misfit = float(sum(w * sym_pen[k] for k, w in WEIGHTS.items()))
+    wall = time.perf_counter() - t0
+    symmetric = Evaluation(
+        sym_summary, tuple(sym_motions), sym_pen, sym_misfit, wall, symmetric_targets
+    )
+    return JointEvaluation(symmetric, evidence, asym_pen, misfit, wall)
+
+
+def asymmetric_evidence(
+    summary: SweepSummary,
+    rows: Sequence[Mapping[str, object]],
+    targets: AsymmetricTargets | None = None,
+) -> AsymmetricEvidence:
+    """The asymmetric observations' evidence of a finished asymmetric sweep: its summary and
+    its rows (``trials.parquet`` as ``table.to_pylist()``).
+
+    Parameters
+    ----------
+    summary : SweepSummary
+        The sweep's per-cell aggregates.
+    rows : sequence of mappings
+        Its trials, with the columns ``cell``, ``outcome``, ``roll_body_final_deg`` and
+        ``theta_body_final_deg``.
+    targets : AsymmetricTargets, optional
+        The observations' numbers; default the study's.
+    """
+    trials = [
+        AsymmetricTrial(
+            int(r["cell"]),  # type: ignore[call-overload]
+            str(r["outcome"]),
+            _float_or_none(r.get("roll_body_final_deg"), DEG),
+            _float_or_none(r.get("theta_body_final_deg"), DEG),
+        )
+        for r in rows
+    ]
+    return AsymmetricEvidence.of(summary, trials, targets)
+
+
+def _float_or_none(value: object, scale: float) -> float | None:
+    """``value * scale`` as a float, None for a missing or non-finite value."""
+    if value is None:
+        return None
+    x = float(value)  # type: ignore[arg-type]
+    return x * scale if math.isfinite(x) else None
+
+
+def check_grid(grid: JointGrid | None = None) -> JointGrid:
+    """The grids of a joint check: ``grid``'s symmetric openings and speeds (default the
+    protocol's) with 3 trials per cell, and the study's asymmetric grid, theta_L, theta_R in
+    {25, 30, ..., 70} deg with 10 trials per cell.
+
+    Parameters
+    ----------
+    grid : JointGrid, optional
+        The fit's grids, whose symmetric openings and speeds the check keeps.
+    """
+    grid = JointGrid() if grid is None else grid
+    return JointGrid(
+        grid.theta_wing,
+        grid.omega_wing,
+        experiments.SYMMETRIC_TRIALS.get("robot-83g", 3),
+        experiments.ASYMMETRIC_THETA,
+        experiments.ASYMMETRIC_TRIALS,
+    )
+
+
+# ---------------------------------------------------------------------------------------------
+# The search
+
+
+@dataclass(frozen=True)
+class JointCalibrationResult:
+    """A finished joint calibration (docs/calibration.md).
+
+    Attributes
+    ----------
+    parameters : ParameterSet
+        The structure's fitted parameters.
+    morphology, heavier_morphology : Morphology
+        The fitted lighter robot and its heavier twin.
+    variation : Variation
+        The fitted trial variation, shared.
+    x : tuple of float
+        The fitted parameters (SI), in ``parameters`` order.
+    fit, start : JointEvaluation
+        The evaluations of the best point and of the starting point.
+    criterion : float
+        J at the best point (-).
+    check : JointEvaluation or None
+        The fitted model on the protocols' own trials (root seed 0); None if skipped.
+    history : tuple of DesignPoint
+        Every evaluated point, in order.
+    budget, seed : int
+        The search's settings.
+    stopped : {"budget", "stalled"}
+        Why the search stopped.
+    grid : JointGrid
+        The fit's grids and trial counts.
+    wall_time : float
+        Time the calibration took (s).
+    mujoco_version : str
+        The MuJoCo release that ran it.
+    """
+
+    parameters: ParameterSet
+    morphology: Morphology
+    heavier_morphology: Morphology
+    variation: Variation
+    x: tuple[float, ...]
+    fit: JointEvaluation
+    start: JointEvaluation
+    criterion: float
+    check: JointEvaluation | None
+    history: tuple[DesignPoint, ...]
+    budget: int
+    seed: int
+    stopped: str
+    grid: JointGrid
+    wall_time: float  # s
+    mujoco_version: str = field(default=mujoco.__version__)
+
+    def to_dict(self) -> dict[str, object]:
+        """The ``calibration.json`` document (SI values with their units; tables in degrees)."""
+        fitted = {
+            p.name: {
+                "value": float(v),
+                "unit": p.unit,
+                "start": p.start,
+                "bounds": [p.lo, p.hi],
+                "target": f"{p.target}.{p.field}",
+            }
+            for p, v in zip(self.parameters.parameters, self.x, strict=True)
+        }
+        best = self.check or self.fit
+        return {
+            "structure": self.parameters.name,
+            "presets": [self.morphology.name, self.heavier_morphology.name],
+            "fitted": fitted,
+            "objective": {
+                "formula": "J = sum_k w_k p_k (symmetric and asymmetric observations) + "
+                "lambda * mean((u - u0)^2); see docs/calibration.md",
+                "weights": {**WEIGHTS, **ASYMMETRIC_WEIGHTS},
+                "prior_weight": PRIOR_WEIGHT,
+                "criterion": self.criterion,
+                "misfit": self.fit.misfit,
+                "start_misfit": self.start.misfit,
+                "check_misfit": None if self.check is None else self.check.misfit,
+            },
+            "observations": [c.to_dict() for c in best.observations()],
+            "observations_of": "check: the protocols' own trials (root seed 0)"
+            if self.check is not None
+            else "fit: the best evaluation of the search",
+            "fit": self.fit.to_dict(),
+            "design": self._design_doc(),
+            "wall_time_s": self.wall_time,
+            "mujoco_version": self.mujoco_version,
+            "selfright_version": experiments._release(),
+        }
+
+    def _design_doc(self) -> dict[str, object]:
+        g = self.grid
+        names = [p.name for p in self.parameters.parameters]
+        return {
+            "method": "starting point + scrambled Sobol design over the bounds, then Sobol "
+            "designs in shrinking boxes around the best point; stops when a stage lowers "
+            f"the best criterion by less than {STALL_TOLERANCE:g} of it",
+            "budget": self.budget,
+            "evaluations": len(self.history),
+            "stopped": self.stopped,
+            "seed": self.seed,
+            "symmetric_grid": {
+                "theta_wing_deg": [experiments.grid_deg(t) for t in g.theta_wing],
+                "omega_wing_deg_s": [experiments.grid_deg(w) for w in g.omega_wing],
+                "trials_per_cell": g.trials_per_cell,
+            },
+            "asymmetric_grid": {
+                "theta_deg": [experiments.grid_deg(t) for t in g.asymmetric_theta],
+                "trials_per_cell": g.asymmetric_trials,
+            },
+            "points": [
+                {
+                    "stage": h.stage,
+                    "x": dict(zip(names, h.x, strict=True)),
+                    "misfit": h.misfit,
+                    "criterion": h.criterion,
+                }
+                for h in self.history
+            ],
+        }
+
+    def to_presets(
+        self, base: preset_registry.Preset | None = None
+    ) -> tuple[preset_registry.Preset, preset_registry.Preset]:
+        """The fitted lighter and heavier presets (docs/presets.md): the fitted values with
+        provenance ``fitted``, the rest as ``base`` gave them.
+
+        Parameters
+        ----------
+        base : Preset, optional
+            The preset or file calibrated, whose provenance the others keep.
+        """
+        fields_fitted = {
+            "com_body"
+            if p.field.startswith("com_body")
+            else "wing_axis"
+            if p.field.startswith("wing_axis")
+            else "wing_pivot"
+            if p.field == "wing_pivot_y"
+            else p.field
+            for p in self.parameters.parameters
+            if p.target == "morphology"
+        }
+        var_fitted = {p.field for p in self.parameters.parameters if p.target == "variation"}
+        note = (
+            f"Fitted by `selfright calibrate --joint` ({self.parameters.name} wing joint) to "
+            "the physical robot's observations of the symmetric protocol (the lighter robot) "
+            "and of the asymmetric protocol (the heavier one, 17 g more at the body's CoM), "
+            f"with one set of shared parameters (docs/calibration.md): criterion "
+            f"{self.criterion:.6g} (misfit {self.fit.misfit:.6g}, at the start "
+            f"{self.start.misfit:.6g}), {len(self.history)} evaluations (budget "
+            f"{self.budget}, stopped: {self.stopped}), seed {self.seed}. The values marked "
+            "study or assumed were held fixed."
+        )
+        out = []
+        for m in (self.morphology, self.heavier_morphology):
+            prov: dict[str, str] = {} if base is None else dict(base.provenance)
+            prov.update(dict.fromkeys(fields_fitted, "fitted"))
+            if "roll_per_pitch" in prov and self.parameters.name == "oblique-axis":
+                prov["roll_per_pitch"] = "assumed"  # 0: the oblique hinge gives the roll
+            var_prov: dict[str, str] = {} if base is None else dict(base.variation_provenance)
+            var_prov.update(dict.fromkeys(var_fitted, "fitted"))
+            out.append(
+                preset_registry.Preset(
+                    morphology=m,
+                    variation=self.variation,
+                    provenance=prov,
+                    variation_provenance=var_prov,
+                    mujoco_version=self.mujoco_version,
+                    note=note,
+                )
+            )
+        return out[0], out[1]
+
+
+@dataclass(frozen=True)
+class _JointFit:
+    """What every evaluation of one joint calibration shares: all but the parameters."""
+
+    base: Morphology
+    parameters: ParameterSet
+    grid: JointGrid
+    root_seed: int
+    runner: Runner
+    added_mass: float = ADDED_MASS
+    targets: AsymmetricTargets | None = None
+    symmetric_targets: SymmetricTargets | None = None
+
+    def evaluate(self, x: npt.ArrayLike, root_seed: int, grid: JointGrid) -> JointEvaluation:
+        m, var = self.parameters.apply(x, self.base)
+        return evaluate_joint(
+            m,
+            var,
+            grid=grid,
+            root_seed=root_seed,
+            runner=self.runner,
+            added_mass=self.added_mass,
+            targets=self.targets,
+            symmetric_targets=self.symmetric_targets,
+        )
+
+
+def _joint_search(
+    fit: _JointFit, sizes: Sequence[int], seed: int, progress: bool
+) -> tuple[list[DesignPoint], list[JointEvaluation], str]:
+    """Evaluate the stages in turn, each refinement box around the best point so far; stop
+    when the budget is spent or a refinement stage has stalled (:data:`STALL_TOLERANCE`)."""
+    ps = fit.parameters
+    history: list[DesignPoint] = []
+    evaluations: list[JointEvaluation] = []
+    stopped = ["budget"]
+
+    def points() -> Iterator[tuple[int, Array]]:
+        for u in global_design(sizes[0], seed, ps.to_scaled(ps.start)):
+            yield 0, u
+        before = min(d.criterion for d in history)
+        for stage, (n, h) in enumerate(zip(sizes[1:], LOCAL_HALF_WIDTHS, strict=False), 1):
+            best = min(history, key=lambda d: d.criterion)
+            for u in local_design(best.u, h, n, seed, stage):
+                yield stage, u
+            after = min(d.criterion for d in history)
+            last = stage == len(sizes) - 1 or stage == len(LOCAL_HALF_WIDTHS)
+            if not last and before - after < STALL_TOLERANCE * abs(before):
+                stopped[0] = "stalled"
+                return
+            before = after
+
+    desc = f"calibrate {fit.base.name} jointly"
+    for stage, u in progress_bars.track(points(), desc, total=sum(sizes), enabled=progress):
+        x = ps.from_scaled(u)
+        ev = fit.evaluate(x, fit.root_seed, fit.grid)
+        crit = ev.misfit + PRIOR_WEIGHT * ps.prior(u)
+        history.append(
+            DesignPoint(stage, tuple(map(float, u)), tuple(map(float, x)), ev.misfit, crit)
+        )
+        evaluations.append(ev)
+    return history, evaluations, stopped[0]
+
+
+def calibrate_joint(
+    base: Morphology,
+    *,
+    budget: int = JOINT_BUDGET,
+    seed: int = 0,
+    grid: JointGrid | None = None,
+    check: bool = True,
+    runner: Runner | None = None,
+    progress: bool = False,
+    added_mass: float = ADDED_MASS,
+    targets: AsymmetricTargets | None = None,
+    symmetric_targets: SymmetricTargets | None = None,
+) -> JointCalibrationResult:
+    """Fit the parameters of ``base``'s wing-joint structure
+    (:func:`~selfright.calibration.parameters.parameter_set`) to the symmetric observations of
+    ``base`` and the asymmetric observations of its heavier twin together
+    (docs/calibration.md).
+
+    Parameters
+    ----------
+    base : Morphology
+        The lighter robot; its other fields are kept, and its twin has :data:`ADDED_MASS`
+        more.
+    budget : int
+        Evaluations at most, the starting point included (>= 1).
+    seed : int
+        Seeds the designs and the fit's trials (root seed ``FIT_ROOT_SEED + seed``).
+    grid : JointGrid, optional
+        The fit's grids and trial counts.
+    check : bool
+        After the fit, run the fitted model on the protocols' own trials (root seed 0): the
+        symmetric grid with 3 trials per cell, the study's asymmetric grid with 10.
+    runner : Runner, optional
+        Where the trials run (default one local thread); a
+        :class:`~selfright.experiments.runners.DaskRunner` must be connected.
+    progress : bool
+        Draw a progress bar on a terminal.
+    added_mass : float
+        Mass that makes the heavier twin (kg).
+    targets, symmetric_targets : AsymmetricTargets, SymmetricTargets, optional
+        The observations' numbers (an observation file's); default the study's.
+    """
+    t0 = time.perf_counter()
+    if not isinstance(base, Morphology):
+        raise InputError("base must be a selfright Morphology")
+    budget = check_positive_int("budget", budget, lo=1)
+    seed = check_positive_int("seed", seed, lo=0)
+    grid = JointGrid() if grid is None else grid
+    runner = LocalRunner() if runner is None else runner
+    ps = parameter_set(base)
+    fit = _JointFit(
+        base, ps, grid, FIT_ROOT_SEED + seed, runner, added_mass, targets, symmetric_targets
+    )
+    history, evaluations, stopped = _joint_search(fit, stage_sizes(budget), seed, progress)
+    best = min(range(len(history)), key=lambda i: history[i].criterion)
+    m_fit, var_fit = ps.apply(history[best].x, base)
+    check_ev = None
+    if check:
+        check_ev = fit.evaluate(history[best].x, 0, check_grid(grid))
+    return JointCalibrationResult(
+        parameters=ps,
+        morphology=m_fit,
+        heavier_morphology=heavier(m_fit, added_mass),
+        variation=var_fit,
+        x=history[best].x,
+        fit=evaluations[best],
+        start=evaluations[0],
+        criterion=history[best].criterion,
+        check=check_ev,
+        history=tuple(history),
+        budget=budget,
+        seed=seed,
+        stopped=stopped,
+        grid=grid,
+        wall_time=time.perf_counter() - t0,
+    )
