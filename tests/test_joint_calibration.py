@@ -66,8 +66,9 @@ def _trials(outcomes):
     return [asym.AsymmetricTrial(i, o, math.pi - 0.3, -0.5) for i, o in enumerate(outcomes)]
 
 
-# The study's pattern: small symmetric 0, small asymmetric 0.5, large 1; one trial on a side.
-P_STUDY = [[0.0, 0.5, 1.0], [0.5, 0.0, 1.0], [1.0, 1.0, 1.0]]
+# The study's pattern: small symmetric 0, small asymmetric 0.5, large 1, intermediate cells
+# along the boundary; one trial on a side.
+P_STUDY = [[0.0, 0.5, 0.9], [0.5, 0.0, 0.9], [0.9, 0.9, 1.0]]
 # The pitch-then-roll presets' pattern: nothing small rights.
 P_PRESET = [[0.0, 0.0, 1.0], [0.0, 0.0, 1.0], [1.0, 1.0, 1.0]]
 
@@ -357,3 +358,19 @@ def test_own_symmetric_targets_change_the_bands_and_the_words():
     assert row.observation.startswith("theta_wing <= 50 deg")
     with pytest.raises(InputError, match="always_theta must be greater than never_theta"):
         SymmetricTargets(never_theta=60 * DEG, always_theta=50 * DEG)
+
+
+def test_the_boundary_cells_and_their_intermediate_share_by_hand():
+    # P over (theta_L, theta_R) in THETA x THETA; the cells with a neighbour of another P are
+    # the boundary: all but (25, 25) and (65, 65), 7 cells, of which only (45, 45) is in between
+    p = [[0.0, 0.0, 1.0], [0.0, 0.5, 1.0], [1.0, 1.0, 1.0]]
+    ev = asym.AsymmetricEvidence.of(_summary(p), _trials(["failure"]))
+    assert "asym_boundary_varies" not in asym.asymmetric_penalties(ev)  # reported only
+    row = next(c for c in asym.asymmetric_observations(ev) if c.key == "asym_boundary_varies")
+    assert row.detail == "1 of 7 cells" and row.met is False
+    assert row.value == pytest.approx(1 / 7) and row.margin == pytest.approx(1 / 7 - 0.5)
+    # a boundary of (65, 65) and its two neighbours, two of the three in between, meets it
+    p = [[0.5, 0.5, 0.5], [0.5, 0.5, 0.5], [0.5, 0.5, 1.0]]
+    ev = asym.AsymmetricEvidence.of(_summary(p), _trials(["failure"]))
+    row = next(c for c in asym.asymmetric_observations(ev) if c.key == "asym_boundary_varies")
+    assert row.met is True and row.detail == "2 of 3 cells"

@@ -461,6 +461,71 @@ class SideOutcomes(WeightedObservation):
 
 
 @dataclass(frozen=True)
+class BoundaryVaries(Observation):
+    """Near the righting boundary the outcome varied from trial to trial: the study ran 10
+    trials per asymmetric cell because it saw large trial-to-trial variation there, and its
+    Fig. 10b has intermediate P_right along the boundary. Reported, not fitted: the fit's 4
+    trials per cell resolve it poorly (docs/calibration.md).
+
+    Attributes
+    ----------
+    key, text : str
+        As for :class:`~selfright.calibration.observations.Observation`.
+    share : float
+        The share of the boundary cells with an intermediate P_right that meets it (-).
+    """
+
+    share: float = 0.5  # -, of the boundary cells that must be intermediate
+
+    def measure(self, ev: AsymmetricEvidence) -> tuple[int, int]:  # type: ignore[override]
+        """The boundary cells with 0 < P_right < 1, and the boundary cells: those with a
+        neighbour on the grid (one step in theta_L or theta_R) of another P_right.
+
+        Parameters
+        ----------
+        ev : AsymmetricEvidence
+            The evaluation.
+        """
+        lefts, rights = np.unique(ev.left), np.unique(ev.right)
+        grid = np.full((lefts.size, rights.size), np.nan)
+        for a, b, p in zip(ev.left, ev.right, ev.p, strict=True):
+            grid[np.searchsorted(lefts, a), np.searchsorted(rights, b)] = p
+        boundary = intermediate = 0
+        for i in range(lefts.size):
+            for j in range(rights.size):
+                p = grid[i, j]
+                if not np.isfinite(p):
+                    continue
+                near = [
+                    grid[k, m]
+                    for k, m in ((i - 1, j), (i + 1, j), (i, j - 1), (i, j + 1))
+                    if 0 <= k < lefts.size and 0 <= m < rights.size
+                ]
+                if any(np.isfinite(q) and q != p for q in near):
+                    boundary += 1
+                    intermediate += int(0.0 < p < 1.0)
+        return intermediate, boundary
+
+    def check(self, ev: AsymmetricEvidence) -> ObservationCheck:  # type: ignore[override]
+        """The row: the intermediate share of the boundary cells.
+
+        Parameters
+        ----------
+        ev : AsymmetricEvidence
+            The evaluation.
+        """
+        k, n = self.measure(ev)
+        crit = (
+            f"at least {self.share:g} of the cells at the righting boundary have "
+            "0 < P_right < 1; value: that share (reported)"
+        )
+        if not n:
+            return self._unevaluated(crit, "-", "no boundary on this grid")
+        v = k / n
+        return self._row(crit, v, "-", bool(v >= self.share), v - self.share, f"{k} of {n} cells")
+
+
+@dataclass(frozen=True)
 class FailureRoll(Observation):
     """Failed trials settled slightly pitched up and slightly rolled (reported only).
 
@@ -529,6 +594,10 @@ ASYMMETRIC_OBSERVATIONS: tuple[Observation, ...] = (
     ),
     SideOutcomes(
         "asym_side_outcomes", "four outcomes were seen: some trials under- or over-righted"
+    ),
+    BoundaryVaries(
+        "asym_boundary_varies",
+        "near the boundary the outcome varied from trial to trial (intermediate P_right)",
     ),
     FailureRoll("asym_failure_roll", "failures settled slightly pitched up and slightly rolled"),
 )
