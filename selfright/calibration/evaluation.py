@@ -7,8 +7,6 @@ import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
-import mujoco
-
 from selfright.calibration.motion import TrialMotion, trial_motion
 from selfright.calibration.observations import (
     WEIGHTS,
@@ -18,7 +16,8 @@ from selfright.calibration.observations import (
     penalties,
 )
 from selfright.experiments import protocols as experiments
-from selfright.experiments.store import SweepSummary, rows_to_table, summarise, trial_row
+from selfright.experiments.runners import result_rows
+from selfright.experiments.store import SweepSummary, rows_to_table, summarise
 from selfright.geometry.morphology import Morphology
 from selfright.sim.rollout import run_trials
 from selfright.trials.spec import Variation
@@ -119,19 +118,7 @@ def evaluate(
     )
     planned = config.trials()
     results = run_trials(m, [p.spec for p in planned], n_threads=n_threads)
-    rows = [
-        trial_row(
-            p,
-            config.experiment,
-            m.name,
-            r.metrics,
-            mujoco.__version__,
-            r.model_hash,
-            t_end=float(r.series.t[-1]),
-            at_rest=r.at_rest,
-        )
-        for p, r in zip(planned, results, strict=True)
-    ]
+    rows = result_rows(m, config.experiment, planned, results)
     summary = summarise(rows_to_table(rows), config)
     motions = tuple(trial_motion(r, m, p.cell.index) for p, r in zip(planned, results, strict=True))
     pen = penalties(summary, motions, targets)

@@ -46,8 +46,8 @@ from selfright.calibration.search import (
 from selfright.errors import InputError, check_positive_int, check_range
 from selfright.experiments import protocols as experiments
 from selfright.experiments.protocols import DEG, ExperimentConfig, PlannedTrial
-from selfright.experiments.runners import LocalRunner, Row, Runner
-from selfright.experiments.store import SweepSummary, rows_to_table, summarise, trial_row
+from selfright.experiments.runners import LocalRunner, Row, Runner, result_rows
+from selfright.experiments.store import SweepSummary, rows_to_table, summarise
 from selfright.geometry.morphology import Morphology
 from selfright.sim.rollout import run_trials
 from selfright.trials.spec import Variation
@@ -119,20 +119,9 @@ def motion_batch(
         Threads of the batched rollout, >= 1.
     """
     results = run_trials(morphology, [t.spec for t in trials], n_threads=n_threads)
-    rows: list[Row] = []
-    for t, r in zip(trials, results, strict=True):
-        row = trial_row(
-            t,
-            experiment,
-            morphology.name,
-            r.metrics,
-            mujoco.__version__,
-            r.model_hash,
-            t_end=float(r.series.t[-1]),
-            at_rest=r.at_rest,
-        )
+    rows = result_rows(morphology, experiment, trials, results)
+    for row, t, r in zip(rows, trials, results, strict=True):
         row["motion"] = trial_motion(r, morphology, t.cell.index)
-        rows.append(row)
     return rows
 
 

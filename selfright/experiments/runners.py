@@ -40,6 +40,7 @@ from selfright.experiments.protocols import CODE_DIGEST, ExperimentConfig, Plann
 from selfright.experiments.store import ResultsStore, SweepSummary, summarise, trial_row
 from selfright.geometry.morphology import Morphology
 from selfright.sim.rollout import run_trials
+from selfright.trials.spec import TrialResult
 
 if TYPE_CHECKING:
     from distributed import Client, LocalCluster
@@ -69,6 +70,28 @@ def run_batch(
         Threads of the batched rollout, >= 1.
     """
     results = run_trials(morphology, [t.spec for t in trials], n_threads=n_threads)
+    return result_rows(morphology, experiment, trials, results)
+
+
+def result_rows(
+    morphology: Morphology,
+    experiment: str,
+    trials: Sequence[PlannedTrial],
+    results: Sequence[TrialResult],
+) -> list[Row]:
+    """The table rows of simulated ``trials``, with this process's MuJoCo release.
+
+    Parameters
+    ----------
+    morphology : Morphology
+        The robot the trials simulated.
+    experiment : str
+        The experiment's name, as the rows record it.
+    trials : sequence of PlannedTrial
+        The trials.
+    results : sequence of TrialResult
+        Their results, in the same order.
+    """
     return [
         trial_row(
             t,
