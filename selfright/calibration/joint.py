@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 import mujoco
@@ -18,7 +18,6 @@ import numpy as np
 import numpy.typing as npt
 
 from selfright import presets as preset_registry
-from selfright import progress as progress_bars
 from selfright.calibration.asymmetric import (
     ASYMMETRIC_WEIGHTS,
     AsymmetricEvidence,
@@ -36,13 +35,7 @@ from selfright.calibration.observations import (
     penalties,
 )
 from selfright.calibration.parameters import PRIOR_WEIGHT, ParameterSet, parameter_set
-from selfright.calibration.search import (
-    LOCAL_HALF_WIDTHS,
-    DesignPoint,
-    global_design,
-    local_design,
-    stage_sizes,
-)
+from selfright.calibration.search import DesignPoint, designed_search, stage_sizes
 from selfright.errors import InputError, check_positive_int, check_range
 from selfright.experiments import protocols as experiments
 from selfright.experiments.protocols import DEG, ExperimentConfig, PlannedTrial
@@ -542,6 +535,21 @@ class _JointFit:
     targets: AsymmetricTargets | None = None
     symmetric_targets: SymmetricTargets | None = None
 
+    def search(
+        self, sizes: Sequence[int], seed: int, progress: bool
+    ) -> tuple[list[DesignPoint], list[JointEvaluation], str]:
+        """:func:`~selfright.calibration.search.designed_search` of this calibration, on the
+        fit's trials, stopping when a stage stalls (:data:`STALL_TOLERANCE`)."""
+        return designed_search(
+            lambda x: self.evaluate(x, self.root_seed, self.grid),
+            self.parameters,
+            sizes,
+            seed,
+            f"calibrate {self.base.name} jointly",
+            progress,
+            STALL_TOLERANCE,
+        )
+
     def evaluate(self, x: npt.ArrayLike, root_seed: int, grid: JointGrid) -> JointEvaluation:
         m, var = self.parameters.apply(x, self.base)
         return evaluate_joint(
@@ -554,43 +562,6 @@ class _JointFit:
             targets=self.targets,
             symmetric_targets=self.symmetric_targets,
         )
-
-
-def _joint_search(
-    fit: _JointFit, sizes: Sequence[int], seed: int, progress: bool
-) -> tuple[list[DesignPoint], list[JointEvaluation], str]:
-    """Evaluate the stages in turn, each refinement box around the best point so far; stop
-    when the budget is spent or a refinement stage has stalled (:data:`STALL_TOLERANCE`)."""
-    ps = fit.parameters
-    history: list[DesignPoint] = []
-    evaluations: list[JointEvaluation] = []
-    stopped = ["budget"]
-
-    def points() -> Iterator[tuple[int, Array]]:
-        for u in global_design(sizes[0], seed, ps.to_scaled(ps.start)):
-            yield 0, u
-        before = min(d.criterion for d in history)
-        for stage, (n, h) in enumerate(zip(sizes[1:], LOCAL_HALF_WIDTHS, strict=False), 1):
-            best = min(history, key=lambda d: d.criterion)
-            for u in local_design(best.u, h, n, seed, stage):
-                yield stage, u
-            after = min(d.criterion for d in history)
-            last = stage == len(sizes) - 1 or stage == len(LOCAL_HALF_WIDTHS)
-            if not last and before - after < STALL_TOLERANCE * abs(before):
-                stopped[0] = "stalled"
-                return
-            before = after
-
-    desc = f"calibrate {fit.base.name} jointly"
-    for stage, u in progress_bars.track(points(), desc, total=sum(sizes), enabled=progress):
-        x = ps.from_scaled(u)
-        ev = fit.evaluate(x, fit.root_seed, fit.grid)
-        crit = ev.misfit + PRIOR_WEIGHT * ps.prior(u)
-        history.append(
-            DesignPoint(stage, tuple(map(float, u)), tuple(map(float, x)), ev.misfit, crit)
-        )
-        evaluations.append(ev)
-    return history, evaluations, stopped[0]
 
 
 def calibrate_joint(
@@ -646,7 +617,7 @@ def calibrate_joint(
     fit = _JointFit(
         base, ps, grid, FIT_ROOT_SEED + seed, runner, added_mass, targets, symmetric_targets
     )
-    history, evaluations, stopped = _joint_search(fit, stage_sizes(budget), seed, progress)
+    history, evaluations, stopped = fit.search(stage_sizes(budget), seed, progress)
     best = min(range(len(history)), key=lambda i: history[i].criterion)
     m_fit, var_fit = ps.apply(history[best].x, base)
     check_ev = None

@@ -7,8 +7,9 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import Protocol, TypeVar
 
 import mujoco
 import numpy as np
@@ -21,12 +22,12 @@ from selfright.calibration.evaluation import FIT_ROOT_SEED, FIT_TRIALS, Evaluati
 from selfright.calibration.observations import WEIGHTS, SymmetricTargets
 from selfright.calibration.parameters import (
     PARAMETERS,
+    PITCH_THEN_ROLL,
     PRESET,
     PRIOR_WEIGHT,
     START,
+    ParameterSet,
     apply,
-    from_scaled,
-    prior,
     to_scaled,
 )
 from selfright.errors import InputError, check_positive_int
@@ -358,6 +359,20 @@ class _FitSettings:
     n_threads: int
     targets: SymmetricTargets | None = None
 
+    def search(
+        self, sizes: Sequence[int], seed: int, progress: bool
+    ) -> tuple[list[DesignPoint], list[Evaluation]]:
+        """:func:`designed_search` of this calibration, on the fit's trials."""
+        history, evaluations, _ = designed_search(
+            lambda x: self.evaluate(x, self.trials_per_cell, self.root_seed),
+            PITCH_THEN_ROLL,
+            sizes,
+            seed,
+            f"calibrate {self.base.name}",
+            progress,
+        )
+        return history, evaluations
+
     def evaluate(self, x: npt.ArrayLike, trials_per_cell: int, root_seed: int) -> Evaluation:
         """:func:`evaluate` of parameters ``x`` (SI) on this calibration's grid."""
         m, var = apply(x, self.base)
@@ -373,38 +388,82 @@ class _FitSettings:
         )
 
 
-def _search(
-    fit: _FitSettings, sizes: Sequence[int], seed: int, progress: bool
-) -> tuple[list[DesignPoint], list[Evaluation]]:
-    """Evaluate the stages of ``sizes`` in turn; each refinement box is centred on the best
-    point of the stages before it. Stops when the budget, ``sum(sizes)``, is spent."""
+class _Scored(Protocol):
+    """An evaluation as the search sees it: its misfit."""
+
+    @property
+    def misfit(self) -> float: ...
+
+
+E = TypeVar("E", bound=_Scored)
+
+
+def designed_search(
+    evaluate: Callable[[Array], E],
+    parameters: ParameterSet,
+    sizes: Sequence[int],
+    seed: int,
+    description: str,
+    progress: bool = False,
+    stall: float | None = None,
+) -> tuple[list[DesignPoint], list[E], str]:
+    """The designed search (docs/calibration.md): the starting point and a global Sobol design,
+    then a Sobol design in a shrinking box around the best point so far for each further stage
+    of ``sizes``.
+
+    Parameters
+    ----------
+    evaluate : callable
+        The evaluation of parameters x (SI, ``parameters`` order); it has a ``misfit``.
+    parameters : ParameterSet
+        The parameters, their bounds and starting values.
+    sizes : sequence of int
+        Evaluations of each stage (:func:`stage_sizes`).
+    seed : int
+        Seed of the designs.
+    description : str
+        The progress bar's label.
+    progress : bool
+        Draw a progress bar on a terminal.
+    stall : float, optional
+        Stop after a refinement stage, other than the last, that lowers the best criterion
+        by less than this share of it; None: spend the whole budget.
+
+    Returns
+    -------
+    history : list of DesignPoint
+    evaluations : list
+        The evaluation of each point of ``history``.
+    stopped : {"budget", "stalled"}
+    """
     history: list[DesignPoint] = []
-    evaluations: list[Evaluation] = []
+    evaluations: list[E] = []
+    stopped = ["budget"]
 
     def points() -> Iterator[tuple[int, Array]]:
-        for u in global_design(sizes[0], seed):
+        for u in global_design(sizes[0], seed, parameters.to_scaled(parameters.start)):
             yield 0, u
+        before = min(d.criterion for d in history)
         for stage, (n, h) in enumerate(zip(sizes[1:], LOCAL_HALF_WIDTHS, strict=False), 1):
             best = min(history, key=lambda d: d.criterion)
             for u in local_design(best.u, h, n, seed, stage):
                 yield stage, u
+            after = min(d.criterion for d in history)
+            last = stage == len(sizes) - 1 or stage == len(LOCAL_HALF_WIDTHS)
+            if stall is not None and not last and before - after < stall * abs(before):
+                stopped[0] = "stalled"
+                return
+            before = after
 
-    for stage, u in progress_bars.track(
-        points(), f"calibrate {fit.base.name}", total=sum(sizes), enabled=progress
-    ):
-        ev = fit.evaluate(from_scaled(u), fit.trials_per_cell, fit.root_seed)
-        x = from_scaled(u)
+    for stage, u in progress_bars.track(points(), description, total=sum(sizes), enabled=progress):
+        x = parameters.from_scaled(u)
+        ev = evaluate(x)
+        crit = ev.misfit + PRIOR_WEIGHT * parameters.prior(u)
         history.append(
-            DesignPoint(
-                stage,
-                tuple(map(float, u)),
-                tuple(map(float, x)),
-                ev.misfit,
-                ev.misfit + PRIOR_WEIGHT * prior(u),
-            )
+            DesignPoint(stage, tuple(map(float, u)), tuple(map(float, x)), ev.misfit, crit)
         )
         evaluations.append(ev)
-    return history, evaluations
+    return history, evaluations, stopped[0]
 
 
 def _check_base(base: object) -> None:
@@ -475,7 +534,7 @@ def calibrate(
         base, trials_per_cell, root, grid.theta_wing, grid.omega_wing, n_threads, targets
     )
     sizes = stage_sizes(budget)
-    history, evaluations = _search(fit, sizes, seed, progress)
+    history, evaluations = fit.search(sizes, seed, progress)
     best = min(range(len(history)), key=lambda i: history[i].criterion)
     m_fit, var_fit = apply(history[best].x, base)
     check = None if check_trials is None else fit.evaluate(history[best].x, check_trials, 0)
