@@ -34,7 +34,12 @@ from selfright.calibration.observations import (
     SymmetricTargets,
     penalties,
 )
-from selfright.calibration.parameters import PRIOR_WEIGHT, ParameterSet, parameter_set
+from selfright.calibration.parameters import (
+    PRIOR_WEIGHT,
+    ParameterSet,
+    fitted_document,
+    parameter_set,
+)
 from selfright.calibration.search import DesignPoint, designed_search, stage_sizes
 from selfright.errors import InputError, check_positive_int, check_range
 from selfright.experiments import protocols as experiments
@@ -401,16 +406,7 @@ class JointCalibrationResult:
 
     def to_dict(self) -> dict[str, object]:
         """The ``calibration.json`` document (SI values with their units; tables in degrees)."""
-        fitted = {
-            p.name: {
-                "value": float(v),
-                "unit": p.unit,
-                "start": p.start,
-                "bounds": [p.lo, p.hi],
-                "target": f"{p.target}.{p.field}",
-            }
-            for p, v in zip(self.parameters.parameters, self.x, strict=True)
-        }
+        fitted = fitted_document(self.parameters.parameters, self.x)
         best = self.check or self.fit
         return {
             "structure": self.parameters.name,

@@ -384,6 +384,31 @@ class ParameterSet:
         return np.array([_value_of(p, m, variation) for p in self.parameters])
 
 
+def fitted_document(
+    parameters: Sequence[FittedParameter], x: Sequence[float]
+) -> dict[str, dict[str, object]]:
+    """The ``fitted`` entry of ``calibration.json``: each parameter's value, unit, starting
+    value, bounds and target (SI).
+
+    Parameters
+    ----------
+    parameters : sequence of FittedParameter
+        The fitted parameters.
+    x : sequence of float
+        Their values (SI), in the same order.
+    """
+    return {
+        p.name: {
+            "value": float(v),
+            "unit": p.unit,
+            "start": p.start,
+            "bounds": [p.lo, p.hi],
+            "target": f"{p.target}.{p.field}",
+        }
+        for p, v in zip(parameters, x, strict=True)
+    }
+
+
 PITCH_THEN_ROLL = ParameterSet("pitch-then-roll", PARAMETERS)
 """The parameters of the pitch-then-roll joint, :data:`PARAMETERS`."""
 OBLIQUE_AXIS = ParameterSet("oblique-axis", OBLIQUE_AXIS_PARAMETERS)

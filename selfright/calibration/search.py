@@ -28,6 +28,7 @@ from selfright.calibration.parameters import (
     START,
     ParameterSet,
     apply,
+    fitted_document,
     to_scaled,
 )
 from selfright.errors import InputError, check_positive_int
@@ -223,16 +224,7 @@ class CalibrationResult:
 
     def to_dict(self) -> dict[str, object]:
         """The ``calibration.json`` document (SI values with their units; tables in degrees)."""
-        fitted = {
-            p.name: {
-                "value": float(v),
-                "unit": p.unit,
-                "start": p.start,
-                "bounds": [p.lo, p.hi],
-                "target": f"{p.target}.{p.field}",
-            }
-            for p, v in zip(PARAMETERS, self.x, strict=True)
-        }
+        fitted = fitted_document(PARAMETERS, self.x)
         obs = (self.check or self.fit).observations()
         return {
             "preset": self.morphology.name,

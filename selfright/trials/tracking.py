@@ -556,15 +556,7 @@ def pose_series_from_markers(
         Markers that do not match the definition (:func:`check_marker_scale`) raise
         :class:`InputError`, naming the likely unit mistake.
     """
-    fps = check_range("fps", fps, 0.0, FPS_MAX, lo_open=True, unit="frames/s")
-    t_first = check_finite("t_first_frame", t_first_frame, "s")
-    check_choice("gaps", gaps, GAPS)
-    world = np.asarray(markers_world, dtype=float)
-    names = tuple(names)
-    if world.ndim != 3 or world.shape[1:] != (len(names), 3):
-        raise InputError(
-            f"markers_world must have shape (n_frames, {len(names)}, 3), got {world.shape}"
-        )
+    world, names, fps, t_first = _checked_tracks(markers_world, names, fps, t_first_frame, gaps)
     unknown = [n for n in names if n not in body_positions]
     if unknown:
         raise InputError(
@@ -576,6 +568,23 @@ def pose_series_from_markers(
     _check_fitted_frames(fit, "3 or more markers not on one line")
     check_marker_scale(world, body, fit)
     return _tracked_trial(fit, fps, t_first, t_open_start, t_open_end, gaps, "rigid")
+
+
+def _checked_tracks(
+    markers_world: object, names: Sequence[str], fps: float, t_first_frame: float, gaps: str
+) -> tuple[np.ndarray, tuple[str, ...], float, float]:
+    """The tracked positions as an array of shape (n_frames, n_names, 3), the names, the frame
+    rate and the time of frame 0, each checked (:class:`InputError` otherwise)."""
+    fps = check_range("fps", fps, 0.0, FPS_MAX, lo_open=True, unit="frames/s")
+    t_first = check_finite("t_first_frame", t_first_frame, "s")
+    check_choice("gaps", gaps, GAPS)
+    world = np.asarray(markers_world, dtype=float)
+    names = tuple(names)
+    if world.ndim != 3 or world.shape[1:] != (len(names), 3):
+        raise InputError(
+            f"markers_world must have shape (n_frames, {len(names)}, 3), got {world.shape}"
+        )
+    return world, names, fps, t_first
 
 
 def _check_fitted_frames(fit: RigidFit, what: str) -> None:
@@ -651,15 +660,7 @@ def pose_series_from_frame(
         ``fit.rms_residual`` is 0 in every fitted frame: a frame built from points has no
         residual.
     """
-    fps = check_range("fps", fps, 0.0, FPS_MAX, lo_open=True, unit="frames/s")
-    t_first = check_finite("t_first_frame", t_first_frame, "s")
-    check_choice("gaps", gaps, GAPS)
-    world = np.asarray(markers_world, dtype=float)
-    names = tuple(names)
-    if world.ndim != 3 or world.shape[1:] != (len(names), 3):
-        raise InputError(
-            f"markers_world must have shape (n_frames, {len(names)}, 3), got {world.shape}"
-        )
+    world, names, fps, t_first = _checked_tracks(markers_world, names, fps, t_first_frame, gaps)
     if np.any(np.isinf(world)):
         raise InputError("markers_world must be finite or NaN (missing), got inf")
     quat, position, fitted = frame_poses(world, names, frame)
