@@ -400,7 +400,7 @@ class ResultsStore:
                 return None, "foreign (it has no checksum file)"
             if held != hashlib.sha256(data).hexdigest():
                 return None, "damaged (its bytes do not match their checksum)"
-            table = pq.read_table(pa.BufferReader(data))
+            table = parquet_table(data)
             meta = table.schema.metadata or {}
             table = table.replace_schema_metadata(None)
             problem = self._problem(table, meta)
@@ -583,7 +583,7 @@ def read_checked_table(path: Path, fingerprints: frozenset[str]) -> tuple[pa.Tab
             return None, "foreign (it has no checksum file)"
         if held != hashlib.sha256(data).hexdigest():
             return None, "damaged (its bytes do not match their checksum)"
-        table = pq.read_table(pa.BufferReader(data))
+        table = parquet_table(data)
     except Exception as exc:  # any error of the reader or of decoding its values
         return None, f"damaged ({_one_line(exc)})"
     held_fp = (table.schema.metadata or {}).get(_META_FINGERPRINT)
@@ -634,6 +634,28 @@ def quarantine_file(directory: Path, path: Path, problem: str) -> Path:
     return target
 
 
+def parquet_table(data: bytes) -> pa.Table:
+    """The table held by the Parquet bytes ``data``, decoded on the calling thread from a copy
+    that Arrow owns.
+
+    Reading from a buffer that wraps a Python object lets a worker of pyarrow's thread pool
+    hold its last reference; released while the interpreter exits, it takes the GIL, the
+    worker thread is ended inside a C++ destructor, and the process aborts ("terminate called
+    without an active exception", exit code -6) after all its work is done, about one run in
+    a few hundred. An Arrow-owned copy is released without the GIL, and ``use_threads=False``
+    keeps every reference on this thread. The tables of a sweep are small, so the copy and the
+    one thread cost nothing measurable.
+
+    Parameters
+    ----------
+    data : bytes
+        The content of a Parquet file.
+    """
+    owned = pa.allocate_buffer(len(data))
+    np.frombuffer(owned, dtype=np.uint8)[:] = np.frombuffer(data, dtype=np.uint8)
+    return pq.read_table(pa.BufferReader(owned), use_threads=False)
+
+
 def read_table(directory: str | Path) -> pa.Table:
     """``DIR/trials.parquet`` of a finished sweep, its checksum verified where it has one.
 
@@ -652,7 +674,7 @@ def read_table(directory: str | Path) -> pa.Table:
     if held is not None and held != hashlib.sha256(data).hexdigest():
         raise InputError(f"{path} is damaged (checksum mismatch); run its sweep again")
     try:
-        table = pq.read_table(pa.BufferReader(data))
+        table = parquet_table(data)
     except Exception as exc:  # any reader error: the file is not whole Parquet
         raise InputError(f"{path} is damaged ({_one_line(exc)}); run its sweep again") from None
     return table.replace_schema_metadata(None)
