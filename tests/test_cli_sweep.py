@@ -8,6 +8,7 @@ import signal
 import subprocess
 import sys
 import time
+from dataclasses import fields
 
 import pyarrow.parquet as pq
 import pytest
@@ -15,6 +16,7 @@ from bad_input import listing
 from typer.testing import CliRunner
 
 from selfright.cli.app import app
+from selfright.trials.spec import Variation
 
 runner = CliRunner()
 
@@ -108,6 +110,15 @@ def test_sweep_without_json_reports_the_files(tmp_path):
         (["symmetric", "--theta-deg", "nan"], "--theta-deg grid values must be finite"),
         (["symmetric", "--omega-deg-s", "25,0"], "--omega-deg-s grid values must be in (0, 5000]"),
         (["asymmetric", "--omega-deg-s", "25"], "--omega-deg-s applies to the symmetric"),
+        (["symmetric", "--variation", "pitch=0.01"], "unknown key 'pitch'"),
+        (["symmetric", "--variation", "pitch_rad"], "--variation must be KEY=VALUE"),
+        (["symmetric", "--variation", "pitch_rad=x"], "--variation must be KEY=VALUE"),
+        (["symmetric", "--variation", "pitch_rad=0.5"], "variation pitch must be in [0, 0.17"),
+        (["symmetric", "--variation", "delay_s=-1"], "variation delay must be in [0, 0.5] s"),
+        (
+            ["symmetric", "--variation", "roll_rad=0", "--variation", "roll_rad=0.01"],
+            "--variation sets roll_rad twice",
+        ),
     ],
 )
 def test_bad_input_exits_2_with_one_line_and_no_files(tmp_path, args, expected):
@@ -118,6 +129,23 @@ def test_bad_input_exits_2_with_one_line_and_no_files(tmp_path, args, expected):
     assert expected in res.stderr
     assert "Traceback" not in res.stderr
     assert list(tmp_path.iterdir()) == []
+
+
+def test_variation_flag_sets_one_source_on_top_of_no_variation(tmp_path):
+    """``--no-variation --variation pitch_rad=V`` varies the start pitch alone: the stored
+    configuration says so, the trials differ, and the sweep is the same when run again."""
+    args = ["sweep", "asymmetric", "--preset", "robot-100g", "--theta-deg", "45", "--trials", "2"]
+    args += ["--hold-s", "0.3", "--no-variation"]
+    tables = []
+    for name in ("a", "b"):
+        out = tmp_path / name
+        res = runner.invoke(app, [*args, "--variation", "pitch_rad=0.05", "--out", str(out)])
+        assert res.exit_code == 0, res.stderr
+        tables.append(pq.read_table(out / "trials.parquet"))
+    doc = json.loads((tmp_path / "a" / "config.json").read_text())["config"]["variation"]
+    assert doc == {f.name: 0.0 for f in fields(Variation)} | {"pitch": 0.05}
+    assert tables[0].equals(tables[1])
+    assert len(set(tables[0].column("theta_body_start_deg").to_pylist())) == 2
 
 
 def test_unreachable_scheduler_exits_2_quickly(tmp_path):

@@ -15,7 +15,9 @@ from selfright.cli.options import (
     NoVariationOpt,
     PresetOpt,
     SchedulerOpt,
+    VariationOpt,
     WorkersOpt,
+    chosen_variation,
     load_preset,
     output_folder,
     runner_from_flags,
@@ -27,6 +29,7 @@ from selfright.errors import InputError, check_positive_int, check_range
 if TYPE_CHECKING:
     from selfright.experiments.design import DesignConfig, DesignResult
     from selfright.presets import Preset
+    from selfright.trials.spec import Variation
 
 DESIGN_FIGURE = "design_map.png"
 """The map figure's file name in the design folder."""
@@ -97,6 +100,7 @@ def design(
     seed: _SeedOpt = 0,
     hold_s: _HoldOpt = 1.5,
     no_variation: NoVariationOpt = False,
+    variation: VariationOpt = None,
     dz_limit_deg: _DzLimitOpt = None,
     resolution_deg: _ResolutionOpt = 2.0,
     workers: WorkersOpt = None,
@@ -110,8 +114,8 @@ def design(
     output_folder("--out", out)
     chosen = load_preset(preset, morphology, default="study-planar-robot")
     config = _config(
-        chosen, vary, measure, theta_deg, omega_wing_deg_s, trials, seed, hold_s, no_variation,
-        dz_limit_deg, resolution_deg,
+        chosen, vary, measure, theta_deg, omega_wing_deg_s, trials, seed, hold_s,
+        chosen_variation(chosen, no_variation, variation), dz_limit_deg, resolution_deg,
     )  # fmt: skip
     runner = runner_from_flags(scheduler, dask_local, workers)
     if measure == "p_right":
@@ -140,14 +144,13 @@ def _config(
     trials: int,
     seed: int,
     hold_s: float,
-    no_variation: bool,
+    variation: Variation,
     dz_limit_deg: float | None,
     resolution_deg: float,
 ) -> DesignConfig:
     """The design map of the flags, checked (every design point too) before any work."""
     from selfright.experiments import design as designs
     from selfright.models.landscape import check_resolution
-    from selfright.trials.spec import Variation
 
     if not vary:
         raise InputError("--vary is required: FIELD=START:STOP:STEP or FIELD=V1,V2,...")
@@ -171,7 +174,7 @@ def _config(
         omega_wing=math.radians(omega_wing_deg_s),
         trials_per_cell=trials,
         root_seed=seed,
-        variation=Variation.none() if no_variation else chosen.variation,
+        variation=variation,
         hold=hold_s,
     )
     config.points()  # every design validated now, before the folder is touched

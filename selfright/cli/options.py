@@ -23,6 +23,7 @@ from selfright import presets as preset_registry
 from selfright.atomic import staged_files, temporary_path, written_folders
 from selfright.errors import InputError, check_positive_int
 from selfright.geometry.morphology import Morphology
+from selfright.trials.spec import VARIATION_TOML_KEYS, Variation, variation_from_toml_dict
 
 if TYPE_CHECKING:
     from selfright.experiments.runners import Runner
@@ -62,9 +63,58 @@ NoVariationOpt = Annotated[
     typer.Option(
         "--no-variation",
         help="Zero trial-to-trial variation (default: the preset's own; for --morphology, "
-        "the file's [variation] table, else the assumed starting values).",
+        "its variation table, else the assumed starting values).",
     ),
 ]
+
+VariationOpt = Annotated[
+    list[str] | None,
+    typer.Option(
+        "--variation",
+        help="Set one source of trial-to-trial variation, as KEY=VALUE with the key of a "
+        "morphology file's variation table (pitch_rad, roll_rad, yaw_rad, friction_scale, "
+        "delay_s, speed_scale, friction_part_scale), on top of the default or of "
+        "--no-variation; repeatable.",
+    ),
+]
+
+
+def chosen_variation(
+    chosen: preset_registry.Preset, no_variation: bool, settings: list[str] | None
+) -> Variation:
+    """The trial-to-trial variation that ``--no-variation`` and ``--variation`` choose.
+
+    The base is the preset's (or file's) own variation, or none with ``no_variation``; each
+    ``KEY=VALUE`` of ``settings`` then replaces one source, so ``--no-variation --variation
+    pitch_rad=0.035`` varies the start pitch alone (docs/simulation.md).
+
+    Parameters
+    ----------
+    chosen : Preset
+        The preset or morphology file of the command.
+    no_variation : bool
+        The value of ``--no-variation``.
+    settings : list of str or None
+        The values of ``--variation``.
+    """
+    base = Variation.none() if no_variation else chosen.variation
+    table: dict[str, object] = {}
+    for text in settings or ():
+        key, eq, value = text.partition("=")
+        key = key.strip()
+        try:
+            number = float(value)
+        except ValueError:
+            number = None
+        if not eq or number is None:
+            raise InputError(
+                f"--variation must be KEY=VALUE with a number, got {text!r}; valid keys: "
+                + ", ".join(VARIATION_TOML_KEYS.values())
+            )
+        if key in table:
+            raise InputError(f"--variation sets {key} twice")
+        table[key] = number
+    return variation_from_toml_dict(table, base, source="--variation")
 
 
 WorkersOpt = Annotated[

@@ -13,6 +13,8 @@ from selfright.cli.options import (
     MorphologyOpt,
     NoVariationOpt,
     PresetOpt,
+    VariationOpt,
+    chosen_variation,
     load_morphology,
     load_preset,
     output_file,
@@ -81,6 +83,7 @@ def simulate(
     theta_right_deg: _ThetaRightOpt = None,
     seed: _SeedOpt = 0,
     no_variation: NoVariationOpt = False,
+    variation: VariationOpt = None,
     duration_s: _DurationOpt = 3.0,
     video: _VideoOpt = None,
     png: _PngOpt = None,
@@ -96,7 +99,7 @@ def simulate(
     tried and the packages to install.
     """
     from selfright.sim.rollout import run_trials
-    from selfright.trials.spec import TrialSpec, Variation
+    from selfright.trials.spec import TrialSpec
 
     chosen = load_preset(preset, morphology)
     m = chosen.morphology
@@ -111,8 +114,9 @@ def simulate(
         from selfright.sim.markers import marker_definition_path
 
         output_file("--markers-csv", marker_definition_path(markers_csv), None)
-    variation = Variation.none() if no_variation else chosen.variation
-    spec = TrialSpec(*thetas, *omegas, seed, variation, duration_s)
+    spec = TrialSpec(
+        *thetas, *omegas, seed, chosen_variation(chosen, no_variation, variation), duration_s
+    )
     warn_mujoco_release(chosen)
     result = run_trials(m, [spec])[0]
     for key, value in result.metrics.to_json().items():

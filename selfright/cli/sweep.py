@@ -17,7 +17,9 @@ from selfright.cli.options import (
     NoVariationOpt,
     PresetOpt,
     SchedulerOpt,
+    VariationOpt,
     WorkersOpt,
+    chosen_variation,
     load_preset,
     output_folder,
     runner_from_flags,
@@ -76,6 +78,7 @@ def sweep(
     omega_deg_s: _OmegaDegSOpt = None,
     hold_s: _HoldSOpt = None,
     no_variation: NoVariationOpt = False,
+    variation: VariationOpt = None,
     json_out: JsonFlag = False,
 ) -> None:
     """Run or resume an experiment sweep into a results folder."""
@@ -85,9 +88,8 @@ def sweep(
     check_choice("experiment", experiment, experiments.EXPERIMENTS)
     output_folder("--out", out)
     chosen = load_preset(preset, morphology, default=experiments.DEFAULT_PRESET[experiment])
-    options = _protocol_options(
-        experiment, chosen, trials, seed, hold_s, theta_deg, omega_deg_s, no_variation
-    )
+    options = _protocol_options(experiment, chosen, trials, seed, hold_s, theta_deg, omega_deg_s)
+    options["variation"] = chosen_variation(chosen, no_variation, variation)
     config = experiments.get(experiment, chosen.morphology, **options)
     runner = runner_from_flags(scheduler, dask_local, workers)
     warn_mujoco_release(chosen)
@@ -150,11 +152,9 @@ def _protocol_options(
     hold_s: float | None,
     theta_deg: str | None,
     omega_deg_s: str | None,
-    no_variation: bool,
 ) -> dict[str, Any]:
-    """The flags as keyword arguments of :func:`selfright.experiments.protocols.get`, checked."""
-    from selfright.trials.spec import Variation
-
+    """The grid and run flags as keyword arguments of
+    :func:`selfright.experiments.protocols.get`, checked (the variation is set apart)."""
     if trials is not None:
         check_positive_int("--trials", trials, lo=1)
     check_positive_int("--seed", seed, lo=0)
@@ -164,7 +164,6 @@ def _protocol_options(
     options: dict[str, Any] = {"trials_per_cell": trials, "root_seed": seed}
     if hold_s is not None:
         options["hold"] = hold_s
-    options["variation"] = Variation.none() if no_variation else chosen.variation
     thetas = (
         None if theta_deg is None else _grid_flag("--theta-deg", theta_deg, theta_max_deg, "deg")
     )
