@@ -86,6 +86,7 @@ _STUDY_PLANAR_ROBOT = {
     "wing_pivot": (None, "assumed"),  # the hinge point (x_hinge, 0, z_hinge)
 }
 _S = 0.05 / 0.18
+_T = (0.0026 * 0.05) / (0.083 * 0.18)
 _COCKROACH = {
     **_STUDY_PLANAR_ROBOT,
     "name": ("cockroach", "study"),
@@ -102,6 +103,10 @@ _COCKROACH = {
     "theta_wing_max": (90.0 * DEG, "study"),
     "L_pivot": (None, "assumed"),
     "I_pitch": (None, "assumed"),
+    # the robot's servos scaled by dynamic similarity: torques by m L, times by sqrt(L)
+    "servo_kp": (2.0 * _T, "assumed"),
+    "servo_damping": (0.02 * _T * math.sqrt(_S), "assumed"),
+    "servo_torque_max": (0.25 * _T, "assumed"),
 }
 _FITTED_VARIATION = (  # pitch, roll, yaw (rad), friction_scale, delay (s), speed_scale,
     0.020113114060631182,  # friction_part_scale (the last, assumed: the fit did not vary it)

@@ -280,6 +280,21 @@ def test_unstable_servo_is_an_error_not_an_outcome():
     assert r.metrics.p_right is None
 
 
+def test_the_cockroach_preset_simulates_at_the_protocols_speeds():
+    """Its servos are the robot's scaled to 2.6 g and 5 cm (docs/presets.md); with the robot's
+    own values, 2 N m/rad on 65 mg wings, every trial diverged within 2 ms."""
+    chosen = presets.load("cockroach")
+    specs = [
+        TrialSpec(math.radians(60), math.radians(60), w, w, seed, chosen.variation, 1.0)
+        for w in (math.radians(25), math.radians(125))
+        for seed in range(2)
+    ]
+    for r in R.run_trials(chosen.morphology, specs, n_threads=2):
+        assert r.error is None
+        assert r.metrics.outcome in ("success", "failure")
+        assert r.metrics.p_right in (0.0, 1.0)
+
+
 def test_health_check_flags_divergence():
     model = build_model(ROBOT)
     corners = R.body_box_corners(ROBOT)
