@@ -393,18 +393,14 @@ class ResultsStore:
 
     def _read_checked(self, path: Path) -> tuple[pa.Table | None, str | None]:
         """The rows of ``path`` and None, or None and why they may not be used."""
+        table, unusable = _read_verified(path)
+        if table is None:
+            return None, unusable
         try:
-            data = path.read_bytes()
-            held = _checksum_of(path)
-            if held is None:
-                return None, "foreign (it has no checksum file)"
-            if held != hashlib.sha256(data).hexdigest():
-                return None, "damaged (its bytes do not match their checksum)"
-            table = parquet_table(data)
             meta = table.schema.metadata or {}
             table = table.replace_schema_metadata(None)
             problem = self._problem(table, meta)
-        except Exception as exc:  # any error of the reader or of decoding its values
+        except Exception as exc:  # any error of decoding its values
             return None, f"damaged ({_one_line(exc)})"
         return (None, problem) if problem else (table, None)
 
@@ -560,6 +556,21 @@ def write_checked_table(path: Path, table: pa.Table, config_fingerprint: str) ->
     _write_table(path, table, config_fingerprint)
 
 
+def _read_verified(path: Path) -> tuple[pa.Table | None, str]:
+    """The table of ``path``, key-value metadata kept, its bytes verified against their
+    checksum file, and ``""``; or None and why it may not be used."""
+    try:
+        data = path.read_bytes()
+        held = _checksum_of(path)
+        if held is None:
+            return None, "foreign (it has no checksum file)"
+        if held != hashlib.sha256(data).hexdigest():
+            return None, "damaged (its bytes do not match their checksum)"
+        return parquet_table(data), ""
+    except Exception as exc:  # any error of the reader or of decoding its values
+        return None, f"damaged ({_one_line(exc)})"
+
+
 def read_checked_table(path: Path, fingerprints: frozenset[str]) -> tuple[pa.Table | None, str]:
     """The rows of a Parquet file written by :func:`write_checked_table`, checked: its bytes
     match its checksum and it names one of ``fingerprints``.
@@ -576,16 +587,9 @@ def read_checked_table(path: Path, fingerprints: frozenset[str]) -> tuple[pa.Tab
     (pyarrow.Table or None, str)
         The rows (metadata removed) and ``""``; or None and why they may not be used.
     """
-    try:
-        data = path.read_bytes()
-        held = _checksum_of(path)
-        if held is None:
-            return None, "foreign (it has no checksum file)"
-        if held != hashlib.sha256(data).hexdigest():
-            return None, "damaged (its bytes do not match their checksum)"
-        table = parquet_table(data)
-    except Exception as exc:  # any error of the reader or of decoding its values
-        return None, f"damaged ({_one_line(exc)})"
+    table, problem = _read_verified(path)
+    if table is None:
+        return None, problem
     held_fp = (table.schema.metadata or {}).get(_META_FINGERPRINT)
     if held_fp is None or held_fp.decode(errors="replace") not in fingerprints:
         return None, "foreign (it belongs to another configuration)"
