@@ -90,7 +90,7 @@ def main(quick: bool = False) -> dict[str, object]:
     n = 7 if quick else 19
     thetas = np.linspace(0.0, m.theta_wing_max, n)
     start = time.perf_counter()
-    grid = barrier_grid(m, thetas, thetas, 1.0 * DEG)
+    grid = barrier_grid(m, thetas, thetas, resolution=1.0 * DEG)
     doc["barrier_grid"] = {
         "shape": [n, n],
         "resolution_deg": 1.0,
@@ -179,8 +179,11 @@ def _assembly_benchmarks(repeats: int, n_angles: int) -> dict[str, object]:
     energy_landscape(shape)
     land_s = _times(lambda: energy_landscape(shape), repeats)
     shape_s = _times(lambda: assembly_shape(asm, {"wing": 30.0 * DEG}), repeats)
-    refine_s = _times(lambda: refined_barrier(shape, 0.05 * DEG, 1.0 * DEG), max(1, repeats // 3))
-    rb = refined_barrier(shape, 0.05 * DEG, 1.0 * DEG)
+    refine_s = _times(
+        lambda: refined_barrier(shape, resolution=0.05 * DEG, coarse_resolution=1.0 * DEG),
+        max(1, repeats // 3),
+    )
+    rb = refined_barrier(shape, resolution=0.05 * DEG, coarse_resolution=1.0 * DEG)
     start = time.perf_counter()
     sweep = landscape_sweep(
         lambda v: assembly_shape(asm, v), {"wing": np.radians(np.linspace(0.0, 90.0, n_angles))}

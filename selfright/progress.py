@@ -55,6 +55,7 @@ def _columns(unit: str, show_left: bool) -> tuple[Any, ...]:
 def track(
     items: Iterable[T],
     description: str,
+    *,
     total: int | None = None,
     enabled: bool = True,
     unit: str = "",

@@ -69,7 +69,7 @@ def test_two_boxes_barrier_matches_the_closed_form(tmp_path: Path) -> None:
     """Upside down on the dorsal face, it rolls over a long edge: sqrt(B^2 + (H - zc)^2) - (H - zc)
     while the heavy ventral box keeps zc below H / 2."""
     shape = assembly_shape(load_assembly(_two_boxes(tmp_path)))
-    ls = energy_landscape(shape, 1.0 * DEG)
+    ls = energy_landscape(shape, resolution=1.0 * DEG)
     zc = (M1 * H1 / 2 + M2 * (H1 + H2 / 2)) / (M1 + M2)
     top = H1 + H2 - zc
     assert zc < top
@@ -84,9 +84,9 @@ def test_a_flipped_frame_shifts_the_landscape_by_180_deg_in_roll(tmp_path: Path)
     down = tmp_path / "down"
     up.mkdir()
     down.mkdir()
-    ls_up = energy_landscape(assembly_shape(load_assembly(_two_boxes(up))), 2.0 * DEG)
+    ls_up = energy_landscape(assembly_shape(load_assembly(_two_boxes(up))), resolution=2.0 * DEG)
     flipped = load_assembly(_two_boxes(down, dorsal="-z"))
-    ls_down = energy_landscape(assembly_shape(flipped), 2.0 * DEG)
+    ls_down = energy_landscape(assembly_shape(flipped), resolution=2.0 * DEG)
     n = len(ls_up.roll)
     # z axis ventral and the points drawn upside down: the same body, so the same landscape.
     np.testing.assert_allclose(ls_down.z_com, ls_up.z_com, atol=1e-12)
@@ -97,7 +97,7 @@ def test_a_flipped_frame_shifts_the_landscape_by_180_deg_in_roll(tmp_path: Path)
     for f in down.glob("*.*"):
         (naive / f.name).write_bytes(f.read_bytes())
     (naive / "boxes.toml").write_text(text)
-    ls_naive = energy_landscape(assembly_shape(load_assembly(naive / "boxes.toml")), 2.0 * DEG)
+    ls_naive = energy_landscape(assembly_shape(load_assembly(naive / "boxes.toml")), resolution=2.0 * DEG)
     np.testing.assert_allclose(ls_naive.z_com, np.roll(ls_up.z_com, n // 2, axis=1), atol=1e-12)
 
 
@@ -161,7 +161,7 @@ def test_the_example_assembly_loads_and_its_wings_open() -> None:
     closed, opened = posed_points(asm), posed_points(asm, {"wing": 60 * DEG})
     assert closed[:, 2].max() < 0.025  # folded wings lie on the back (body z dorsal)
     assert opened[:, 2].max() > 0.08  # the rear ends lift dorsally
-    ls = energy_landscape(assembly_shape(asm), 2.0 * DEG)
+    ls = energy_landscape(assembly_shape(asm), resolution=2.0 * DEG)
     assert ls.barrier > 0.0
     with pytest.raises(InputError, match="wing must be in"):
         posed_points(asm, {"wing": 120 * DEG})

@@ -54,7 +54,7 @@ def test_fall_json_matches_the_library(method):
         ]
     )
     model = falling_model(presets.get("robot-83g"))
-    expected = fall_time(model, math.radians(10), 2.0, method, 5e-4).t_fall
+    expected = fall_time(model, math.radians(10), 2.0, method=method, dt=5e-4).t_fall
     assert doc["t_fall_s"] == pytest.approx(expected, rel=1e-12)
     assert doc["method"] == method and doc["theta0_deg"] == 10 and doc["omega0_rad_s"] == 2
     assert doc["falls"] is True and doc["explanation"] == ""

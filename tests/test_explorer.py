@@ -48,7 +48,7 @@ def test_the_page_is_self_contained_and_holds_the_exact_barriers(data):
     assert doc["theta_deg"] == [0.0, 25.0, 50.0, 75.0]
     k = len(doc["theta_deg"])
     shape = landscape.robot_shape(data.morphology, 50 * DEG, 25 * DEG)
-    want = landscape.energy_landscape(shape, RESOLUTION).barrier
+    want = landscape.energy_landscape(shape, resolution=RESOLUTION).barrier
     assert doc["cells"][2 * k + 1]["barrier_m"] == want
     assert len(doc["heights"]) * 3 // 4 >= k * k * doc["n"] ** 2
 
@@ -99,7 +99,7 @@ def test_the_page_in_a_headless_browser_shows_the_barrier_of_the_chosen_angles(d
         assert shown.get_attribute("data-theta-left-deg") == "50"
         assert shown.get_attribute("data-theta-right-deg") == "25"
         shape = landscape.robot_shape(data.morphology, 50 * DEG, 25 * DEG)
-        want = landscape.energy_landscape(shape, RESOLUTION).barrier
+        want = landscape.energy_landscape(shape, resolution=RESOLUTION).barrier
         assert float(shown.get_attribute("data-barrier-m")) == want
         assert shown.text == f"{want * 1000:.3f} mm"
         assert shown.text != f"{data.barrier(0, 0) * 1000:.3f} mm"  # the slider did move

@@ -55,7 +55,7 @@ def test_separatrix_closed_form(model, method):
     expected = (math.log(math.tan(math.pi / 8.0)) - math.log(math.tan(theta0 / 4.0))) / math.sqrt(
         model.k
     )
-    assert fall_time(model, theta0, w0, method).t_fall == pytest.approx(expected, abs=1e-9)
+    assert fall_time(model, theta0, w0, method=method).t_fall == pytest.approx(expected, abs=1e-9)
 
 
 @pytest.mark.parametrize("omega0", [0.01, 1.0, 20.0])
@@ -88,8 +88,8 @@ CASES = [
 
 @pytest.mark.parametrize(("theta0", "omega0"), CASES)
 def test_accurate_integrator_agrees_with_the_quadrature(model, theta0, omega0):
-    exact = fall_time(model, theta0, omega0, "exact")
-    accurate = fall_time(model, theta0, omega0, "accurate")
+    exact = fall_time(model, theta0, omega0, method="exact")
+    accurate = fall_time(model, theta0, omega0, method="accurate")
     assert exact.falls and accurate.falls
     assert accurate.t_fall == pytest.approx(exact.t_fall, abs=1e-6)
 
@@ -99,14 +99,14 @@ def test_accurate_integrator_agrees_with_the_quadrature(model, theta0, omega0):
 def test_the_three_methods_agree_on_whether_and_when_it_falls(model, theta0, omega0):
     # The accurate integrator refuses starts within 1e-250 of the equilibrium (tested below).
     assume(theta0 == omega0 == 0.0 or max(theta0, abs(omega0)) > 1e-200)
-    exact = fall_time(model, theta0, omega0, "exact")
-    accurate = fall_time(model, theta0, omega0, "accurate")
+    exact = fall_time(model, theta0, omega0, method="exact")
+    accurate = fall_time(model, theta0, omega0, method="accurate")
     assert exact.falls == accurate.falls
     if exact.falls:
         assert accurate.t_fall == pytest.approx(exact.t_fall, abs=1e-6)
         # Near the turning threshold the fall takes long and Euler's error grows with it.
         if exact.t_fall < 1.0:
-            euler = fall_time(model, theta0, omega0, "euler", 1e-4)
+            euler = fall_time(model, theta0, omega0, method="euler", dt=1e-4)
             assert euler.t_fall == pytest.approx(exact.t_fall, rel=5e-3)
     else:
         assert exact.explanation and math.isinf(accurate.t_fall)
@@ -126,7 +126,7 @@ def test_euler_converges_at_first_order(model, theta0, omega0):
 @pytest.mark.parametrize("method", ["exact", "accurate", "euler"])
 def test_vertical_at_rest_never_falls_and_returns_at_once(model, method):
     start = time.perf_counter()
-    res = fall_time(model, 0.0, 0.0, method)
+    res = fall_time(model, 0.0, 0.0, method=method)
     assert time.perf_counter() - start < 1.0
     assert math.isinf(res.t_fall) and not res.falls
     assert "unstable equilibrium" in res.explanation
@@ -136,17 +136,17 @@ def test_vertical_at_rest_never_falls_and_returns_at_once(model, method):
 def test_falling_backward_never_reaches_upright(model, method):
     theta0 = 0.3
     w_back = math.sqrt(2.0 * model.k * (1.0 - math.cos(theta0)))
-    res = fall_time(model, theta0, -1.01 * w_back, method)
+    res = fall_time(model, theta0, -1.01 * w_back, method=method)
     assert math.isinf(res.t_fall) and "back past vertical" in res.explanation
-    turning = fall_time(model, theta0, -0.9 * w_back, method)
+    turning = fall_time(model, theta0, -0.9 * w_back, method=method)
     assert turning.falls
     # Turning back costs time: slower than starting from rest at theta0.
-    assert turning.t_fall > fall_time(model, theta0, 0.0, method).t_fall
+    assert turning.t_fall > fall_time(model, theta0, 0.0, method=method).t_fall
 
 
 def test_starting_upright_takes_no_time(model):
     for method in ("exact", "accurate", "euler"):
-        assert fall_time(model, math.pi / 2, 1.0, method).t_fall == 0.0
+        assert fall_time(model, math.pi / 2, 1.0, method=method).t_fall == 0.0
 
 
 def test_t_fall_decreases_with_omega0_and_with_theta0(model):
@@ -156,7 +156,7 @@ def test_t_fall_decreases_with_omega0_and_with_theta0(model):
         assert np.all(np.diff(curve.t_fall) < 0)
     assert np.all(family[0].t_fall > family[1].t_fall)
     assert np.all(family[1].t_fall > family[2].t_fall)
-    euler = fall_time_curve(model, w, 0.0, "euler", 1e-3)
+    euler = fall_time_curve(model, w, 0.0, method="euler", dt=1e-3)
     assert euler.dt == 1e-3 and family[0].dt is None
     np.testing.assert_allclose(euler.t_fall, family[0].t_fall, rtol=2e-2)
 
@@ -183,9 +183,10 @@ def test_inverse_rejects_unreachable_times(model):
 
 def test_accurate_integrator_refuses_starts_beyond_floating_point_reach(model):
     with pytest.raises(InputError, match="method 'exact'"):
-        fall_time(model, 0.0, 1e-300, "accurate")
-    assert fall_time(model, 0.0, 1e-300, "exact").t_fall == pytest.approx(
-        fall_time(model, 0.0, 1e-200, "exact").t_fall + 100 * math.log(10) / math.sqrt(model.k),
+        fall_time(model, 0.0, 1e-300, method="accurate")
+    assert fall_time(model, 0.0, 1e-300, method="exact").t_fall == pytest.approx(
+        fall_time(model, 0.0, 1e-200, method="exact").t_fall
+        + 100 * math.log(10) / math.sqrt(model.k),
         rel=1e-9,
     )
 
@@ -196,11 +197,11 @@ def test_bad_falling_input(model):
     with pytest.raises(InputError, match="omega0 must be"):
         fall_time(model, 0.0, float("inf"))
     with pytest.raises(InputError, match="unknown method"):
-        fall_time(model, 0.0, 1.0, "rk4")
+        fall_time(model, 0.0, 1.0, method="rk4")
     with pytest.raises(InputError, match="dt must be in"):
-        fall_time(model, 0.0, 1.0, "euler", 0.0)
+        fall_time(model, 0.0, 1.0, method="euler", dt=0.0)
     with pytest.raises(InputError, match="dt must be >="):
-        fall_time(model, 0.0, 1.0, "euler", 1e-9)  # would take ~3e8 steps
+        fall_time(model, 0.0, 1.0, method="euler", dt=1e-9)  # would take ~3e8 steps
     with pytest.raises(InputError, match="I_pitch must be"):
         FallingModel(m=0.083, L_pivot=0.08, I_pitch=0.0)
 

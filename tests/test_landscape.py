@@ -38,7 +38,7 @@ def ellipsoid():
 
 @pytest.fixture(scope="module")
 def ellipsoid_landscape(ellipsoid):
-    return energy_landscape(ellipsoid, 2.0 * DEG)
+    return energy_landscape(ellipsoid, resolution=2.0 * DEG)
 
 
 # --- 5a: heading model ------------------------------------------------------------------------
@@ -111,7 +111,7 @@ def test_ellipsoid_that_is_narrower_fore_aft_pitches_over_with_heading_180():
     # The path crosses the pole n = -x, where z hardly depends on roll; a finely sampled
     # surface keeps the facets' ripples from steering the descent lines there (with
     # n_lat = 48 the heading is 3 deg short of 180).
-    ls = energy_landscape(ellipsoid_shape(B, A, C, n_lat=96, n_lon=192), 3.0 * DEG)
+    ls = energy_landscape(ellipsoid_shape(B, A, C, n_lat=96, n_lon=192), resolution=3.0 * DEG)
     assert ls.barrier == pytest.approx(B - C, abs=2e-4)  # now the fore-aft semi-axis is B
     assert abs(ls.saddle[0]) == pytest.approx(math.pi / 2)  # standing on its nose or tail
     assert math.degrees(ls.heading_change) == pytest.approx(180.0, abs=1.0)
@@ -167,7 +167,7 @@ def test_vectorised_landscape_equals_the_reference_loop(case):
         shape = _random_shape(case)
     z_ref = ref.landscape_grid(shape.points, shape.com, 10.0)
     barrier, escape, z0 = ref.barrier(z_ref)
-    ls = energy_landscape(shape, 10.0 * DEG, min_depth=0.0)
+    ls = energy_landscape(shape, resolution=10.0 * DEG, min_depth=0.0)
     np.testing.assert_allclose(ls.z_com, z_ref, atol=1e-12)
     assert ls.start[2] == pytest.approx(z0, abs=1e-12)
     assert ls.barrier == pytest.approx(barrier, abs=1e-12)
@@ -216,7 +216,7 @@ def _shape_from(seed: int, n: int, scales: tuple[float, float, float]):
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 def test_barrier_invariants_over_random_convex_shapes(seed, n, scales, depth):
     shape = _shape_from(seed, n, scales)
-    ls = energy_landscape(shape, 6.0 * DEG, n_rays=90, min_depth=depth)
+    ls = energy_landscape(shape, resolution=6.0 * DEG, n_rays=90, min_depth=depth)
     assert np.all(ls.z_com >= -1e-12)
     assert ls.escape_barrier <= ls.ray_barrier + 1e-12
     assert np.all(ls.ray_peaks >= ls.escape_barrier - 1e-12)
@@ -256,7 +256,7 @@ def test_landscape_is_periodic_and_covers_the_sphere_twice(seed, n, scales, p, r
 
 
 def test_grid_landscape_holds_the_copy_symmetry():
-    ls = energy_landscape(_random_shape(7), 5.0 * DEG)
+    ls = energy_landscape(_random_shape(7), resolution=5.0 * DEG)
     n = len(ls.pitch)
     i = np.arange(n)
     copy = ls.z_com[(n // 2 - i) % n][:, (i + n // 2) % n]
@@ -269,7 +269,7 @@ def test_grid_landscape_holds_the_copy_symmetry():
 @pytest.mark.parametrize("theta_deg", [0.0, 50.0, 75.0])
 def test_symmetric_wings_give_a_roll_mirror_symmetric_landscape(theta_deg):
     th = theta_deg * DEG
-    ls = energy_landscape(robot_shape(presets.get("robot-83g"), th, th), 2.0 * DEG)
+    ls = energy_landscape(robot_shape(presets.get("robot-83g"), th, th), resolution=2.0 * DEG)
     n = len(ls.roll)
     mirror = ls.z_com[:, (-np.arange(n)) % n]
     np.testing.assert_allclose(mirror, ls.z_com, atol=1e-12)
@@ -277,8 +277,8 @@ def test_symmetric_wings_give_a_roll_mirror_symmetric_landscape(theta_deg):
 
 def test_swapping_the_wings_mirrors_the_landscape():
     m = presets.get("robot-83g")
-    a = energy_landscape(robot_shape(m, 30 * DEG, 70 * DEG), 2.0 * DEG)
-    b = energy_landscape(robot_shape(m, 70 * DEG, 30 * DEG), 2.0 * DEG)
+    a = energy_landscape(robot_shape(m, 30 * DEG, 70 * DEG), resolution=2.0 * DEG)
+    b = energy_landscape(robot_shape(m, 70 * DEG, 30 * DEG), resolution=2.0 * DEG)
     n = len(a.roll)
     np.testing.assert_allclose(b.z_com, a.z_com[:, (-np.arange(n)) % n], atol=1e-12)
     assert b.barrier == pytest.approx(a.barrier, abs=1e-12)
@@ -312,13 +312,13 @@ def test_wing_angles_beyond_the_joint_limit_are_bad_input():
 def test_bad_landscape_input():
     shape = _random_shape(0)
     with pytest.raises(InputError, match="resolution must divide 90"):
-        energy_landscape(shape, 7.0 * DEG)
+        energy_landscape(shape, resolution=7.0 * DEG)
     with pytest.raises(InputError, match="resolution must be a finite number"):
-        energy_landscape(shape, float("nan"))
+        energy_landscape(shape, resolution=float("nan"))
     with pytest.raises(InputError, match="resolution must be in"):
-        energy_landscape(shape, 45.0 * DEG)
+        energy_landscape(shape, resolution=45.0 * DEG)
     with pytest.raises(InputError, match="min_depth"):
-        energy_landscape(shape, 5.0 * DEG, min_depth=-1.0)
+        energy_landscape(shape, resolution=5.0 * DEG, min_depth=-1.0)
     with pytest.raises(InputError, match="com must lie inside"):
         point_shape(np.eye(3).tolist() + [[0, 0, 0]], [5.0, 5.0, 5.0])
     with pytest.raises(InputError, match="points must"):

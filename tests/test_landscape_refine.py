@@ -22,8 +22,8 @@ def _small_shape():
 @pytest.mark.parametrize(("fine", "coarse"), [(0.5, 1.0), (0.5, 3.0), (0.25, 2.0), (0.25, 6.0)])
 def test_refined_barrier_matches_a_brute_force_fine_grid(fine: float, coarse: float) -> None:
     shape = _small_shape()
-    brute = energy_landscape(shape, fine * DEG)
-    rb = refined_barrier(shape, fine * DEG, coarse * DEG)
+    brute = energy_landscape(shape, resolution=fine * DEG)
+    rb = refined_barrier(shape, resolution=fine * DEG, coarse_resolution=coarse * DEG)
     assert rb.converged
     assert rb.barrier == pytest.approx(brute.barrier, abs=1e-12)
     np.testing.assert_allclose(rb.start, brute.start, atol=1e-12)
@@ -36,9 +36,9 @@ def test_refined_barrier_converges() -> None:
     about the CoM, the landscape's Lipschitz bound); the refined values settle accordingly."""
     shape = _small_shape()
     radius = float(np.linalg.norm(shape.points - shape.com, axis=1).max())
-    finest = refined_barrier(shape, 0.01 * DEG, 1.0 * DEG).barrier
+    finest = refined_barrier(shape, resolution=0.01 * DEG, coarse_resolution=1.0 * DEG).barrier
     for h in (0.5, 0.2, 0.1, 0.05):
-        b = refined_barrier(shape, h * DEG, 1.0 * DEG).barrier
+        b = refined_barrier(shape, resolution=h * DEG, coarse_resolution=1.0 * DEG).barrier
         assert abs(b - finest) <= 2.0 * radius * h * DEG
 
 
@@ -55,5 +55,5 @@ def test_stage_factors_multiply_to_the_ratio() -> None:
 )
 def test_bad_refinements_are_refused(fine: float, fragment: str) -> None:
     with pytest.raises(InputError) as info:
-        refined_barrier(_small_shape(), fine * DEG, 1.0 * DEG)
+        refined_barrier(_small_shape(), resolution=fine * DEG, coarse_resolution=1.0 * DEG)
     assert fragment in str(info.value)

@@ -44,7 +44,7 @@ def test_upside_down_start_equals_the_default_landscape() -> None:
         resolution=2.0 * DEG,
     )
     for k, t in enumerate(th):
-        ls = energy_landscape(robot_shape(m, t, t), 2.0 * DEG)
+        ls = energy_landscape(robot_shape(m, t, t), resolution=2.0 * DEG)
         assert sweep.barrier[k] == ls.barrier
         assert sweep.escape_barrier[k] == ls.escape_barrier
         np.testing.assert_array_equal(sweep.saddle[k], ls.saddle)

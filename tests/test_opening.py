@@ -26,15 +26,15 @@ fractions = st.floats(0.0, 1.0)
 def test_trapezoid_reaches_target_at_average_speed_and_holds(theta, omega, f, t0):
     T = theta / omega
     t = np.linspace(t0 - 0.5, t0 + 2.0 * T + 0.5, 4001)
-    a = opening_angle(t, theta, omega, t0, f)
+    a = opening_angle(t, theta, omega, t_start=t0, ramp_fraction=f)
     assert np.all(a[t <= t0] == 0.0)
     assert np.all(a[t >= t0 + T + 1e-9] == theta)  # holds; never folds back
     assert np.all(np.diff(a) >= -1e-12)  # monotone opening
     assert np.all((a >= 0.0) & (a <= theta))
     # Average speed over the actuation time is the commanded speed (closed form theta / T).
-    assert (opening_angle(np.array([t0 + T]), theta, omega, t0, f)[0] - 0.0) / T == pytest.approx(
-        omega, rel=1e-12
-    )
+    assert (
+        opening_angle(np.array([t0 + T]), theta, omega, t_start=t0, ramp_fraction=f)[0] - 0.0
+    ) / T == pytest.approx(omega, rel=1e-12)
 
 
 @settings(max_examples=60, deadline=None)
@@ -43,13 +43,13 @@ def test_ramp_share_and_peak_speed(theta, omega, f):
     """Ramps take f*T in total; the cruise speed is omega / (1 - f/2); speed = d(angle)/dt."""
     T = theta / omega
     t = np.linspace(0.0, T, 20001)
-    v = opening_speed(t, theta, omega, 0.0, f)
+    v = opening_speed(t, theta, omega, t_start=0.0, ramp_fraction=f)
     peak = omega / (1.0 - f / 2.0)
     assert v.max() == pytest.approx(peak, rel=1e-9)
     accelerating = np.mean(np.abs(v - peak) > 1e-9 * peak)
     assert accelerating == pytest.approx(f, abs=2e-3)
     # Speed integrates to the angle (trapezoid rule; the angle is piecewise quadratic).
-    a = opening_angle(t, theta, omega, 0.0, f)
+    a = opening_angle(t, theta, omega, t_start=0.0, ramp_fraction=f)
     integral = np.concatenate([[0.0], np.cumsum(0.5 * (v[1:] + v[:-1]) * np.diff(t))])
     assert np.max(np.abs(integral - a)) < 1e-6 * theta
 

@@ -21,7 +21,7 @@ def test_upside_down_is_the_middle_of_the_lab_square() -> None:
 
 
 def test_lab_rays_of_an_ellipsoid_give_the_rolling_barrier() -> None:
-    ls = energy_landscape(ellipsoid_shape(A, B, C), 1.0 * DEG)
+    ls = energy_landscape(ellipsoid_shape(A, B, C), resolution=1.0 * DEG)
     lab = lab_ray_barrier(ls)
     np.testing.assert_allclose(lab.origin, [0.0, 0.0], atol=1e-12)
     assert lab.stopped.all()
@@ -34,7 +34,7 @@ def test_a_small_bump_near_the_start_stops_a_ray_unless_below_the_threshold() ->
     each ray stops there and the lab barrier is below 1 mm; above their prominence they are
     ignored and the barrier is the ellipsoid's again (the exact minimax barrier is never fooled
     by a bump inside the start basin)."""
-    ls = energy_landscape(ellipsoid_shape(A, B, C), 1.0 * DEG)
+    ls = energy_landscape(ellipsoid_shape(A, B, C), resolution=1.0 * DEG)
     n = len(ls.pitch)
     i0, j0 = n // 2, 0  # (0, -180) on the torus
     z = np.array(ls.z_com)

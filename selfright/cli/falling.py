@@ -86,7 +86,7 @@ def fall(
             "k_per_s2": model.k,
         }
     else:
-        res = falling.fall_time(model, theta0, omega0, method, dt)
+        res = falling.fall_time(model, theta0, omega0, method=method, dt=dt)
         doc = {
             "morphology": m.name,
             "method": method,

@@ -209,7 +209,7 @@ def landscape(
     else:
         m = load_morphology(preset, morphology)
         shape, stem, source = _robot(m, theta_left_deg, theta_right_deg, roll_per_pitch)
-    ls = ls_model.energy_landscape(shape, math.radians(res_deg), min_depth=depth)
+    ls = ls_model.energy_landscape(shape, resolution=math.radians(res_deg), min_depth=depth)
     doc = {**source, **_landscape_doc(ls, res_deg, depth)}
     for key in _FINITE_KEYS:
         check_finite_result(key, doc[key])
@@ -255,7 +255,12 @@ def _extras(
         fine = check_range("--refine-deg", refine_deg, lo, hi, unit="deg")
         if abs(hi / fine - round(hi / fine)) > 1e-6 * hi / fine:
             raise InputError(f"--refine-deg must divide --resolution-deg, got {fine:g}")
-        rb = refined_barrier(shape, math.radians(fine), ls.resolution, min_depth=depth)
+        rb = refined_barrier(
+            shape,
+            resolution=math.radians(fine),
+            coarse_resolution=ls.resolution,
+            min_depth=depth,
+        )
         out.update(
             refined_resolution_deg=fine,
             refined_barrier_m=rb.barrier,

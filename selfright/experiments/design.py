@@ -392,7 +392,7 @@ def measure_point(config: DesignConfig, point: DesignPoint, n_threads: int = 1) 
 
         theta = m.theta_wing_max if config.theta_wing is None else config.theta_wing
         shape = landscape.robot_shape(m, theta, theta)
-        return float(landscape.energy_landscape(shape, config.resolution).barrier)
+        return float(landscape.energy_landscape(shape, resolution=config.resolution).barrier)
     sweep = protocols_config(config, point)
     rows = run_batch(m, sweep.experiment, sweep.trials(), n_threads=n_threads)
     return summarise(rows_to_table(rows), sweep).cells[0].p_right

@@ -417,7 +417,7 @@ def body_box_corners(m: Morphology) -> np.ndarray:
 
 
 def shape_points(
-    m: Morphology, theta_L: float, theta_R: float, n_psi: int = N_PSI, n_phi: int = N_PHI
+    m: Morphology, theta_L: float, theta_R: float, *, n_psi: int = N_PSI, n_phi: int = N_PHI
 ) -> np.ndarray:
     """Points whose convex hull is the robot at wing angles (theta_L, theta_R), in B (m).
 

@@ -394,6 +394,7 @@ def fall_time(
     model: FallingModel,
     theta0: float = 0.0,
     omega0: float = 1.0,
+    *,
     method: str = "exact",
     dt: float = 1e-4,
 ) -> FallResult:
@@ -506,6 +507,7 @@ def fall_time_curve(
     model: FallingModel,
     omega0: Sequence[float] | np.ndarray,
     theta0: float = 0.0,
+    *,
     method: str = "exact",
     dt: float = 1e-4,
 ) -> FallCurve:
@@ -529,7 +531,7 @@ def fall_time_curve(
     """
     w = np.atleast_1d(check_finite_array("omega0", omega0, "rad/s"))
     _check_curve_size(model, w, np.atleast_1d(float(check_finite("theta0", theta0))), method, dt)
-    t = np.array([fall_time(model, theta0, float(x), method, dt).t_fall for x in w])
+    t = np.array([fall_time(model, theta0, float(x), method=method, dt=dt).t_fall for x in w])
     return FallCurve(
         theta0=float(theta0),
         omega0=w,
@@ -543,6 +545,7 @@ def fall_time_family(
     model: FallingModel,
     omega0: Sequence[float] | np.ndarray,
     theta0: Sequence[float] | np.ndarray,
+    *,
     method: str = "exact",
     dt: float = 1e-4,
 ) -> list[FallCurve]:
@@ -565,7 +568,7 @@ def fall_time_family(
     th = np.atleast_1d(check_finite_array("theta0", theta0, "rad"))
     w = np.atleast_1d(check_finite_array("omega0", omega0, "rad/s"))
     _check_curve_size(model, w, th, method, dt)
-    return [fall_time_curve(model, omega0, float(t), method, dt) for t in th]
+    return [fall_time_curve(model, omega0, float(t), method=method, dt=dt) for t in th]
 
 
 def _check_curve_size(
@@ -683,6 +686,7 @@ def opening_power(
     m: Morphology,
     theta_wing: float,
     omega_wing: float,
+    *,
     ramp_fraction: float = RAMP_FRACTION,
     n_steps: int = 16,
 ) -> OpeningPower:

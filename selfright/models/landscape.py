@@ -159,7 +159,7 @@ def heading_barrier_closed_form(a: float, b: float, c: float, beta: np.ndarray) 
 
 
 def heading_barrier(
-    a: float, b: float, c: float, beta: Sequence[float] | np.ndarray, n_samples: int = 361
+    a: float, b: float, c: float, beta: Sequence[float] | np.ndarray, *, n_samples: int = 361
 ) -> HeadingBarrier:
     """dz(beta) of the ellipsoid heading model, from the support function (the study's Fig. 11).
 
@@ -301,7 +301,7 @@ def point_shape(
 
 
 def robot_shape(
-    m: Morphology, theta_L: float, theta_R: float, n_psi: int = N_PSI, n_phi: int = N_PHI
+    m: Morphology, theta_L: float, theta_R: float, *, n_psi: int = N_PSI, n_phi: int = N_PHI
 ) -> Shape:
     """The robot at wing angles ``theta_L``, ``theta_R`` (rad) as a :class:`Shape`.
 
@@ -328,7 +328,7 @@ def robot_shape(
         BYTES_PER_SHAPE_POINT * 2.0 * n_psi * n_phi,
         "use fewer samples",
     )
-    pts = shape_points(m, theta_L, theta_R, n_psi, n_phi)
+    pts = shape_points(m, theta_L, theta_R, n_psi=n_psi, n_phi=n_phi)
     label = f"{m.name}, theta_L = {theta_L / DEG:g} deg, theta_R = {theta_R / DEG:g} deg"
     return Shape(
         points=hull_vertices(pts), com=total_com(m, theta_L, theta_R), mass=m.m_total, label=label
@@ -336,7 +336,7 @@ def robot_shape(
 
 
 def ellipsoid_shape(
-    a: float, b: float, c: float, mass: float = 1.0, n_lat: int = 48, n_lon: int = 96
+    a: float, b: float, c: float, *, mass: float = 1.0, n_lat: int = 48, n_lon: int = 96
 ) -> Shape:
     """A uniform ellipsoid with semi-axes a, b, c (m) centred on its CoM, as a sampled surface.
 
@@ -782,6 +782,7 @@ def _ray_cells(n: int, n_rays: int, i0: int, j0: int) -> tuple[np.ndarray, np.nd
 
 def energy_landscape(
     shape: Shape,
+    *,
     resolution: float = 1.0 * DEG,
     n_rays: int = 360,
     min_depth: float = 1e-5,
@@ -1011,6 +1012,7 @@ def barrier_grid(
     m: Morphology,
     theta_L: Sequence[float] | np.ndarray,
     theta_R: Sequence[float] | np.ndarray,
+    *,
     resolution: float = 2.0 * DEG,
     progress: bool = False,
 ) -> BarrierGrid:
@@ -1042,7 +1044,7 @@ def barrier_grid(
     out = {k: np.empty((tl.size, tr.size)) for k in ("b", "e", "r", "h")}
     cells = [(i, j) for i in range(tl.size) for j in range(tr.size)]
     for i, j in track(cells, description="barrier grid", enabled=progress):
-        ls = energy_landscape(robot_shape(m, float(tl[i]), float(tr[j])), resolution)
+        ls = energy_landscape(robot_shape(m, float(tl[i]), float(tr[j])), resolution=resolution)
         out["b"][i, j] = ls.barrier
         out["e"][i, j] = ls.escape_barrier
         out["r"][i, j] = ls.ray_barrier
@@ -1155,6 +1157,7 @@ def _settle(shape: Shape, grid: _SphereGrid, z: np.ndarray, node: int) -> np.nda
 
 def resting_landscape(
     shape: Shape,
+    *,
     previous: tuple[float, float] | None = None,
     resolution: float = 1.0 * DEG,
     n_rays: int = 360,

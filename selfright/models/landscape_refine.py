@@ -375,6 +375,7 @@ def check_refinement(resolution: float, coarse_resolution: float, window: int) -
 
 def refined_barrier(
     shape: Shape,
+    *,
     resolution: float = 0.05 * DEG,
     coarse_resolution: float = 1.0 * DEG,
     window: int = 3,
@@ -406,7 +407,7 @@ def refined_barrier(
     min_depth : float
         Basin merging depth (m) of the coarse landscape.
     """
-    ls = energy_landscape(shape, coarse_resolution, min_depth=min_depth, start=start)
+    ls = energy_landscape(shape, resolution=coarse_resolution, min_depth=min_depth, start=start)
     ratio = check_refinement(resolution, ls.resolution, window)
     stages = refine_stages(ratio)
     start_floor, n_start = _floor(shape, ls.start, stages, ls.resolution, window)

@@ -183,7 +183,9 @@ def landscape_sweep(
             j = i - row if i % row == 0 else i - 1
             previous = (float(starts[j, 0]), float(starts[j, 1]))
         shape = shape_at(dict(zip(names, (float(x) for x in grid[i]), strict=True)))
-        rest, ls = resting_landscape(shape, previous, resolution, n_rays, min_depth)
+        rest, ls = resting_landscape(
+            shape, previous=previous, resolution=resolution, n_rays=n_rays, min_depth=min_depth
+        )
         starts[i] = rest
         saddles[i] = ls.saddle
         out["b"][i], out["e"][i], out["r"][i] = ls.barrier, ls.escape_barrier, ls.ray_barrier

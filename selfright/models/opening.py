@@ -71,6 +71,7 @@ def opening_angle(
     t: np.ndarray,
     theta: float,
     omega: float,
+    *,
     t_start: float = 0.0,
     ramp_fraction: float = RAMP_FRACTION,
 ) -> np.ndarray:
@@ -120,6 +121,7 @@ def opening_speed(
     t: np.ndarray,
     theta: float,
     omega: float,
+    *,
     t_start: float = 0.0,
     ramp_fraction: float = RAMP_FRACTION,
 ) -> np.ndarray:

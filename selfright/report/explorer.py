@@ -120,7 +120,7 @@ def explorer_data(
     grid: list[list[landscape.Landscape]] = [[] for _ in theta]
     for i, j in track(cells, "explorer landscapes", enabled=progress, unit="landscapes"):
         shape = landscape.robot_shape(m, float(theta[i]), float(theta[j]))
-        grid[i].append(landscape.energy_landscape(shape, resolution))
+        grid[i].append(landscape.energy_landscape(shape, resolution=resolution))
     wings = {}
     for side in ("left", "right"):
         v, _ = wing_shell_mesh(m, side, *MESH)

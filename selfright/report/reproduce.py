@@ -82,17 +82,17 @@ def _falling_step(folder: Path, quick: bool) -> Section:
     model = falling.falling_model(m)
     omega = np.linspace(0.05, 10.0, 40 if quick else 200)
     curves = [
-        falling.fall_time_curve(model, omega, 0.0, "exact"),
-        falling.fall_time_curve(model, omega, 0.0, "accurate"),
-        falling.fall_time_curve(model, omega, 0.0, "euler", dt=1e-3),
+        falling.fall_time_curve(model, omega, 0.0, method="exact"),
+        falling.fall_time_curve(model, omega, 0.0, method="accurate"),
+        falling.fall_time_curve(model, omega, 0.0, method="euler", dt=1e-3),
     ]
     findings = FallingFindings(
         name=ROBOT,
         model=model,
         curves=curves,
         family=falling.fall_time_family(model, omega, np.radians([0, 10, 20, 30, 45, 60])),
-        exact=falling.fall_time(model, 0.0, 1.0, "exact"),
-        euler=falling.fall_time(model, 0.0, 1.0, "euler", 1e-3),
+        exact=falling.fall_time(model, 0.0, 1.0, method="exact"),
+        euler=falling.fall_time(model, 0.0, 1.0, method="euler", dt=1e-3),
         omega0_for_0_2_s=falling.omega0_for_fall_time(model, 0.2),
         powers={
             w: falling.opening_power(m, math.radians(60.0), math.radians(w)) for w in (25.0, 125.0)
@@ -104,7 +104,9 @@ def _falling_step(folder: Path, quick: bool) -> Section:
 def _landscape_step(folder: Path, quick: bool) -> Section:
     a, b, c = HEADING_SEMI_AXES
     heading = landscape.heading_barrier(a, b, c, np.radians(np.arange(0.0, 181.0, 5.0)))
-    ellipsoid = landscape.energy_landscape(landscape.ellipsoid_shape(a, b, c), math.radians(2.0))
+    ellipsoid = landscape.energy_landscape(
+        landscape.ellipsoid_shape(a, b, c), resolution=math.radians(2.0)
+    )
     m = presets.get(ROBOT)
     flat = m.replace(roll_per_pitch=0.0)
     rows = []
@@ -119,7 +121,7 @@ def _landscape_step(folder: Path, quick: bool) -> Section:
         )
     n_grid, res = (4, 2.0) if quick else (19, 1.0)
     thetas = np.linspace(0.0, m.theta_wing_max, n_grid)
-    grid = landscape.barrier_grid(m, thetas, thetas, math.radians(res))
+    grid = landscape.barrier_grid(m, thetas, thetas, resolution=math.radians(res))
     return landscape_section(LandscapeFindings(heading, ellipsoid, ROBOT, m, rows, grid))
 
 

@@ -117,7 +117,7 @@ class Settled:
 
 def _hull_points_closed(m: Morphology, options: SimOptions) -> np.ndarray:
     """The collision hull's points with the wings closed, in B (m): the landscape's points."""
-    return shape_points(m, 0.0, 0.0, options.n_psi, options.n_phi)
+    return shape_points(m, 0.0, 0.0, n_psi=options.n_psi, n_phi=options.n_phi)
 
 
 def settle(m: Morphology, options: SimOptions = DEFAULT_OPTIONS) -> Settled:
@@ -274,7 +274,7 @@ class TrialPlan:
         thetas = (self.spec.theta_left, self.spec.theta_right)
         return np.stack(
             [
-                opening_angle(t, th, w, ts, RAMP_FRACTION)
+                opening_angle(t, th, w, t_start=ts, ramp_fraction=RAMP_FRACTION)
                 for th, w, ts in zip(thetas, self.omega, self.t_start, strict=True)
             ],
             axis=1,
