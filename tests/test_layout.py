@@ -15,7 +15,7 @@ import pytest
 PACKAGE = Path(__file__).resolve().parents[1] / "selfright"
 
 LAYERS = [
-    {"errors", "atomic", "progress", "vary"},
+    {"errors", "atomic", "progress", "units", "vary"},
     {"geometry"},
     {"models"},
     {"trials"},

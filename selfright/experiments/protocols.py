@@ -51,8 +51,7 @@ from selfright.geometry.morphology import Morphology, to_toml_dict
 from selfright.models.opening import actuation_time, asymmetric_speeds
 from selfright.sim.model import model_hash
 from selfright.trials.spec import TrialSpec, Variation
-
-DEG = math.pi / 180.0
+from selfright.units import DEG
 
 SYMMETRIC_THETA_WING = tuple(d * DEG for d in range(40, 71, 5))
 """Symmetric protocol's openings theta_wing (rad): 40, 45, ..., 70 deg (docs/protocols.md)."""

@@ -49,8 +49,7 @@ from selfright.geometry.orientation import (
     wrap_angle,
 )
 from selfright.geometry.shape import N_PHI, N_PSI, shape_points, total_com
-
-DEG = math.pi / 180.0
+from selfright.units import DEG
 
 SEMI_AXIS_RANGE = (1e-4, 10.0)
 """Valid range (m) of an ellipsoid's semi-axes, closed (docs/inputs.md): 0.1 mm to 10 m, the

@@ -38,12 +38,12 @@ from pathlib import Path
 from selfright.errors import InputError, check_choice
 from selfright.geometry.morphology import _TOML_KEYS, Morphology, from_toml_dict, to_toml_dict
 from selfright.trials.spec import (
-    DEG,
     VARIATION_TOML_KEYS,
     Variation,
     variation_from_toml_dict,
     variation_to_toml_dict,
 )
+from selfright.units import DEG
 
 Source = str  # "study" | "assumed" | "fitted"
 

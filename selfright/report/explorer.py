@@ -25,8 +25,7 @@ import numpy as np
 from selfright.geometry.morphology import Morphology
 from selfright.geometry.shape import body_box_corners, total_com, wing_pose, wing_shell_mesh
 from selfright.models import landscape
-
-DEG = math.pi / 180.0
+from selfright.units import DEG
 
 STEP = 5.0 * DEG
 """Default wing-angle step of the sliders (rad)."""

@@ -22,11 +22,11 @@ import numpy as np
 
 from selfright.errors import InputError, check_finite, check_positive_int, check_range
 from selfright.geometry.morphology import Morphology
+from selfright.units import DEG
 
 if TYPE_CHECKING:
     from selfright.trials import analysis as trial
 
-DEG = math.pi / 180.0
 
 # ---------------------------------------------------------------------------------------------
 # Trial-to-trial variation
