@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from selfright.errors import InputError, check_finite, check_finite_array, check_range
+from selfright.geometry.shape import MassProperties
 
 UNITS = {"m": 1.0, "cm": 0.01, "mm": 0.001, "in": 0.0254}
 """Length units of an assembly file and their size in metres."""
@@ -132,25 +133,6 @@ class Assembly:
     def n_vertices(self) -> int:
         """Vertices of all the parts together."""
         return int(sum(len(p.vertices) for p in self.parts))
-
-
-@dataclass(frozen=True)
-class MassProperties:
-    """Mass, CoM and inertia of a posed assembly in the body frame (docs/assembly.md).
-
-    Attributes
-    ----------
-    mass : float
-        kg.
-    com : ndarray, shape (3,)
-        Centre of mass, body frame (m).
-    inertia : ndarray, shape (3, 3)
-        Inertia tensor about the CoM, body axes (kg m^2).
-    """
-
-    mass: float
-    com: np.ndarray
-    inertia: np.ndarray
 
 
 def axis_vector(name: str, value: object) -> np.ndarray:
