@@ -39,7 +39,8 @@ from rollout_reference import python_rollout
 from selfright import presets
 from selfright.sim import rollout as R
 from selfright.sim.model import build_model
-from selfright.trials.spec import TrialResult, TrialSpec, Variation
+from selfright.sim.trial import TrialResult, TrialSpec
+from selfright.trials.spec import Variation
 
 DEG = math.pi / 180.0
 

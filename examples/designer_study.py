@@ -15,7 +15,7 @@ import math
 from selfright import Morphology, presets
 from selfright.models import landscape, planar
 from selfright.sim.rollout import run_trials
-from selfright.trials.spec import TrialSpec
+from selfright.sim.trial import TrialSpec
 
 DEG = math.pi / 180.0
 

@@ -19,8 +19,8 @@ import numpy as np
 
 from selfright import presets
 from selfright.sim.rollout import run_trials
+from selfright.sim.trial import TrialSpec
 from selfright.trials import analysis, tracking
-from selfright.trials.spec import TrialSpec
 
 DEG = math.pi / 180.0
 FPS = 100.0  # frames/s, the study's camera

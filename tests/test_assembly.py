@@ -97,7 +97,9 @@ def test_a_flipped_frame_shifts_the_landscape_by_180_deg_in_roll(tmp_path: Path)
     for f in down.glob("*.*"):
         (naive / f.name).write_bytes(f.read_bytes())
     (naive / "boxes.toml").write_text(text)
-    ls_naive = energy_landscape(assembly_shape(load_assembly(naive / "boxes.toml")), resolution=2.0 * DEG)
+    ls_naive = energy_landscape(
+        assembly_shape(load_assembly(naive / "boxes.toml")), resolution=2.0 * DEG
+    )
     np.testing.assert_allclose(ls_naive.z_com, np.roll(ls_up.z_com, n // 2, axis=1), atol=1e-12)
 
 

@@ -242,7 +242,8 @@ def test_parameters_start_at_spec_2_and_round_trip():
 
 def test_trial_motion_detects_a_servo_too_weak_to_follow():
     from selfright.sim.rollout import run_trials
-    from selfright.trials.spec import TrialSpec, Variation
+    from selfright.sim.trial import TrialSpec
+    from selfright.trials.spec import Variation
 
     base = presets.get("robot-83g")
     spec = TrialSpec(60 * DEG, 60 * DEG, 125 * DEG, 125 * DEG, 0, Variation.none(), duration=0.8)

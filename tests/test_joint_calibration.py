@@ -34,7 +34,8 @@ from selfright.experiments.protocols import DEG
 from selfright.experiments.runners import LocalRunner
 from selfright.experiments.store import OUTCOME_KEYS, CellSummary, SweepSummary
 from selfright.sim.rollout import plan_trial
-from selfright.trials.spec import TrialSpec, Variation
+from selfright.sim.trial import TrialSpec
+from selfright.trials.spec import Variation
 
 THETA = (25.0, 45.0, 65.0)  # deg
 OBLIQUE_FILE = "examples/morphologies/robot-83g-oblique-axis.toml"

@@ -19,8 +19,9 @@ from selfright import presets
 from selfright.cli.app import app
 from selfright.errors import InputError
 from selfright.sim import rollout
+from selfright.sim.trial import TrialSpec
 from selfright.trials import orientation_series as imu
-from selfright.trials.spec import TrialSpec, Variation
+from selfright.trials.spec import Variation
 
 runner = CliRunner()
 DEG = math.pi / 180.0

@@ -8,9 +8,10 @@ from selfright import presets
 from selfright.errors import InputError
 from selfright.sim import markers
 from selfright.sim import rollout as R
+from selfright.sim.trial import TrialSpec
 from selfright.trials import analysis as trial
 from selfright.trials import tracking
-from selfright.trials.spec import TrialSpec, Variation
+from selfright.trials.spec import Variation
 
 DEG = math.pi / 180.0
 ROBOT = presets.get("robot-83g")

@@ -21,8 +21,9 @@ from selfright import presets
 from selfright.sim import render
 from selfright.sim import rollout as R
 from selfright.sim.model import ModelIndex, build_model
+from selfright.sim.trial import TrialSpec
 from selfright.trials import analysis as trial
-from selfright.trials.spec import TrialSpec, Variation
+from selfright.trials.spec import Variation
 
 DEG = math.pi / 180.0
 ROBOT = presets.get("robot-83g")
@@ -263,7 +264,8 @@ STRIP = (
     "from selfright import presets\n"
     "from selfright.report.reproduce import _frame_strip\n"
     "from selfright.sim.rollout import run_trials\n"
-    "from selfright.trials.spec import TrialSpec, Variation\n"
+    "from selfright.sim.trial import TrialSpec\n"
+    "from selfright.trials.spec import Variation\n"
     "m = presets.get('robot-83g')\n"
     "spec = TrialSpec(1.0, 1.0, 2.0, 2.0, 0, Variation.none(), 0.2)\n"
     "print(repr(_frame_strip(pathlib.Path(sys.argv[1]), m, run_trials(m, [spec])[0], 'x')))\n"

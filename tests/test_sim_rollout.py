@@ -13,8 +13,9 @@ from selfright import presets
 from selfright.errors import InputError
 from selfright.sim import rollout as R
 from selfright.sim.model import ModelIndex, build_model
+from selfright.sim.trial import TrialResult, TrialSpec
 from selfright.trials import analysis as trial
-from selfright.trials.spec import TrialResult, TrialSpec, Variation
+from selfright.trials.spec import Variation
 
 DEG = math.pi / 180.0
 ROBOT = presets.get("robot-83g")

@@ -11,7 +11,8 @@ from selfright.errors import InputError
 from selfright.models import planar
 from selfright.sim import rollout as R
 from selfright.sim.slow_opening import compare_slow_opening
-from selfright.trials.spec import TrialSpec, Variation
+from selfright.sim.trial import TrialSpec
+from selfright.trials.spec import Variation
 
 DEG = math.pi / 180.0
 ROBOT = presets.get("robot-83g")

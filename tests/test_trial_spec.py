@@ -10,9 +10,9 @@ import pytest
 
 from selfright import presets
 from selfright.errors import InputError
+from selfright.sim.trial import TrialSpec
 from selfright.trials.spec import (
     VARIATION_TOML_KEYS,
-    TrialSpec,
     Variation,
     variation_from_toml_dict,
     variation_to_toml_dict,
@@ -67,3 +67,13 @@ def test_the_spec_mirrors_and_checks_its_variation():
         TrialSpec(1.0, 1.0, 1.0, 1.0, 0, dataclasses.asdict(v), 1.0)  # type: ignore[arg-type]
     with pytest.raises(InputError, match="theta_left"):
         spec.check_for(presets.get("robot-83g").replace(theta_wing_max=50 * DEG))
+
+
+def test_the_old_import_path_of_the_trial_types_warns_and_forwards():
+    import selfright.trials.spec as old
+    from selfright.sim.trial import TrialResult, TrialSpec
+
+    with pytest.warns(DeprecationWarning, match="selfright.sim.trial"):
+        assert old.TrialSpec is TrialSpec
+    with pytest.warns(DeprecationWarning, match="selfright.sim.trial"):
+        assert old.TrialResult is TrialResult

@@ -33,7 +33,8 @@ from selfright.geometry.shape import (
 )
 from selfright.sim.model import ModelIndex, build_model, to_mjcf
 from selfright.sim.rollout import run_trials
-from selfright.trials.spec import TrialSpec, Variation
+from selfright.sim.trial import TrialSpec
+from selfright.trials.spec import Variation
 
 DEG = math.pi / 180.0
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples" / "morphologies"

@@ -15,7 +15,8 @@ from selfright import presets
 from selfright.geometry import orientation
 from selfright.models.landscape import energy_landscape, robot_shape, up_direction
 from selfright.sim.rollout import run_trials
-from selfright.trials.spec import TrialSpec, Variation
+from selfright.sim.trial import TrialSpec
+from selfright.trials.spec import Variation
 
 DEG = math.pi / 180.0
 OMEGA = 12.5 * DEG  # rad/s, the larger wing's speed

@@ -27,7 +27,7 @@ from selfright.geometry.morphology import Morphology
 
 if TYPE_CHECKING:
     from selfright.sim.markers import VirtualTracking
-    from selfright.trials.spec import TrialResult
+    from selfright.sim.trial import TrialResult
 
 _ThetaWingOpt = Annotated[
     float | None,
@@ -99,7 +99,7 @@ def simulate(
     tried and the packages to install.
     """
     from selfright.sim.rollout import run_trials
-    from selfright.trials.spec import TrialSpec
+    from selfright.sim.trial import TrialSpec
 
     chosen = load_preset(preset, morphology)
     m = chosen.morphology

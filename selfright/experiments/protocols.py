@@ -50,7 +50,8 @@ from selfright.errors import (
 from selfright.geometry.morphology import Morphology, to_toml_dict
 from selfright.models.opening import actuation_time, asymmetric_speeds
 from selfright.sim.model import model_hash
-from selfright.trials.spec import TrialSpec, Variation
+from selfright.sim.trial import TrialSpec
+from selfright.trials.spec import Variation
 from selfright.units import DEG
 
 SYMMETRIC_THETA_WING = tuple(d * DEG for d in range(40, 71, 5))
@@ -79,6 +80,7 @@ RESULT_MODULES = (
     "selfright.models.opening",
     "selfright.sim.rollout",
     "selfright.trials.spec",
+    "selfright.sim.trial",
 )
 """The modules whose code computes a trial's result."""
 

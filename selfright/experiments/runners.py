@@ -40,7 +40,7 @@ from selfright.experiments.protocols import CODE_DIGEST, ExperimentConfig, Plann
 from selfright.experiments.store import ResultsStore, SweepSummary, summarise, trial_row
 from selfright.geometry.morphology import Morphology
 from selfright.sim.rollout import run_trials
-from selfright.trials.spec import TrialResult
+from selfright.sim.trial import TrialResult
 
 if TYPE_CHECKING:
     from distributed import Client, LocalCluster

@@ -37,8 +37,9 @@ from selfright.report.simulation_section import SimulationFindings, simulation_s
 from selfright.report.sweep_section import SweepRun, calibration_text, sweep_section
 from selfright.sim import render, rollout
 from selfright.sim.slow_opening import compare_slow_opening
+from selfright.sim.trial import TrialResult, TrialSpec
 from selfright.trials.analysis import theta_body
-from selfright.trials.spec import TrialResult, TrialSpec, Variation
+from selfright.trials.spec import Variation
 
 DEG = math.pi / 180.0
 

@@ -17,8 +17,8 @@ from selfright.geometry.morphology import Morphology
 from selfright.report import figures
 from selfright.report.document import Headline, ReportFigure, Section
 from selfright.sim.slow_opening import SlowOpeningComparison
+from selfright.sim.trial import TrialResult
 from selfright.trials.analysis import TrialMetrics
-from selfright.trials.spec import TrialResult
 
 _MODEL_TEXT = (
     "The robot is a MuJoCo model generated from the morphology (`selfright export-mjcf`): "

@@ -18,9 +18,9 @@ import numpy as np
 
 from selfright.errors import InputError, check_range
 from selfright.geometry.morphology import Morphology
+from selfright.sim.trial import TrialResult
 from selfright.trials import analysis as trial
 from selfright.trials import tracking
-from selfright.trials.spec import TrialResult
 
 CAMERA_FPS = 100.0
 """Frame rate of the virtual cameras (frames/s), the study's."""

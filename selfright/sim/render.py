@@ -46,7 +46,7 @@ from selfright.atomic import staged
 from selfright.errors import InputError, check_positive_int, check_range
 from selfright.geometry.morphology import Morphology
 from selfright.sim.model import DEFAULT_OPTIONS, ModelIndex, SimOptions, build_model
-from selfright.trials.spec import TrialResult
+from selfright.sim.trial import TrialResult
 
 WIDTH, HEIGHT = 480, 360
 """Default image size (pixels)."""

@@ -27,7 +27,7 @@ Health: a trial whose state becomes non-finite, whose speeds or position diverge
 deeper than :data:`MAX_PENETRATION`), or during which MuJoCo raises a warning (the rollout
 stops stepping) gets an ``error`` string; it is neither a success nor a failure.
 
-Recordings (:class:`~selfright.trials.spec.TrialResult`) are taken every ``1 / frame_rate`` s
+Recordings (:class:`~selfright.sim.trial.TrialResult`) are taken every ``1 / frame_rate`` s
 (200 frames/s by default, finer than the study's 100): time, body pose, wing angles and
 commands, the contact state, kinetic and potential energy, servo torques and actuator power
 (sum of actuator force times pitch velocity). All but the pose come from the model's sensors
@@ -62,8 +62,9 @@ from selfright.sim.model import (
     build_model,
     kinetic_energy,
 )
+from selfright.sim.trial import TrialResult, TrialSpec
 from selfright.trials import analysis as trial
-from selfright.trials.spec import TrialResult, TrialSpec, VariationSample
+from selfright.trials.spec import VariationSample
 
 DEG = math.pi / 180.0
 FULLPHYSICS = int(mujoco.mjtState.mjSTATE_FULLPHYSICS)

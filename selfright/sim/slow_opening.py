@@ -22,7 +22,8 @@ import numpy as np
 from selfright.errors import check_range
 from selfright.geometry.morphology import Morphology
 from selfright.sim.rollout import run_trials
-from selfright.trials.spec import TrialResult, TrialSpec, Variation
+from selfright.sim.trial import TrialResult, TrialSpec
+from selfright.trials.spec import Variation
 
 DEG = math.pi / 180.0
 
