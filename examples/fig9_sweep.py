@@ -4,7 +4,7 @@ The planar analysis (docs/planar.md) of the study's planar robot over shell heig
 mass ratios mu, on a coarse grid, with the cockroach marked; it prints theta_req for each cell
 and writes the figure (the study's Fig. 9).
 
-Run: python examples/fig9_sweep.py [OUTPUT_FOLDER]
+Run: python examples/fig9_sweep.py [OUTPUT_FOLDER]  (default ./example-output)
 """
 
 from __future__ import annotations
@@ -21,6 +21,7 @@ from selfright.report import figures
 
 
 def main(out: Path) -> None:
+    print("writing into", out)
     robot = preset("study-planar-robot")
     sweep = planar.sweep_eps_mu(
         robot,

@@ -5,20 +5,24 @@ runner into a resumable results folder (docs/protocols.md); the P_right and t_ri
 study's Figs. 4a-b. Run it twice: the second run finds every trial stored and computes nothing.
 
 Run: python examples/symmetric_sweep.py [OUTPUT_FOLDER]
+
+It writes into OUTPUT_FOLDER (default ``./example-output``): the results folder ``sweep/`` and
+the two maps. A results folder of another configuration (another grid, or results of another
+MuJoCo release) is never mixed with this one: the script then says so in one line and names the
+fix.
 """
 
 from __future__ import annotations
 
-import math
 import sys
 from pathlib import Path
 
 from selfright import presets
+from selfright.errors import InputError
 from selfright.experiments import protocols
 from selfright.experiments.runners import LocalRunner, run_sweep
 from selfright.report import figures
-
-DEG = math.pi / 180.0
+from selfright.units import DEG
 
 
 def main(out: Path) -> None:
@@ -28,7 +32,15 @@ def main(out: Path) -> None:
         theta_wing=[d * DEG for d in (40, 50, 60, 70)],
         omega_wing=[d * DEG for d in (25, 125)],
     )
-    result = run_sweep(config, out / "sweep", LocalRunner(workers=2))
+    print("writing into", out)
+    try:
+        result = run_sweep(config, out / "sweep", LocalRunner(workers=2))
+    except InputError as exc:
+        print(
+            f"error: {exc}; remove that folder or give another: {sys.argv[0]} FOLDER",
+            file=sys.stderr,
+        )
+        raise SystemExit(2) from None
     print(f"{result.n_computed} trials run, {result.n_reused} reused")
     print(f"{'theta_wing (deg)':>17}{'omega_wing (deg/s)':>20}{'P_right':>9}{'t_right (s)':>13}")
     for cell in result.summary.cells:

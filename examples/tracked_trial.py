@@ -6,7 +6,7 @@ of robot-83g as a camera would see it (100 frames/s, 0.5 mm of noise, one marker
 analysed like real tracking data (docs/tutorials/biomechanist.md). The tracked metrics agree
 with the simulation's own.
 
-Run: python examples/tracked_trial.py [OUTPUT_FOLDER]
+Run: python examples/tracked_trial.py [OUTPUT_FOLDER]  (default ./example-output)
 """
 
 from __future__ import annotations
@@ -34,6 +34,7 @@ MARKERS_MM = {  # on the body box of robot-83g, in the body frame B (docs/conven
 
 
 def main(out: Path) -> None:
+    print("writing into", out)
     m = presets.get("robot-83g")
     spec = TrialSpec(60 * DEG, 60 * DEG, 125 * DEG, 125 * DEG, 1, presets.variation("robot-83g"))
     (result,) = run_trials(m, [spec])
