@@ -1,11 +1,14 @@
 """Whole-or-nothing file output: bad input or an interruption leaves no partial file.
 
-Every file the toolkit writes is first written to a hidden temporary file beside its target,
-``.<stem>.tmp<suffix>`` (so that writers which infer the format from the name still work), and
+Every file the toolkit writes is first written to a hidden staging file beside its target and
 renamed over the target once complete (a rename within one folder is atomic on POSIX file
-systems). The temporary name depends only on the target's, so a write killed without a chance
-to clean up (SIGKILL, a power cut) leaves at most that one recognisable hidden file, and the
-next write to the same path reuses it and removes it, whether that write succeeds or fails.
+systems). The staging policy is the one of :mod:`selfright.file_safety`: the name,
+``.<stem>.<pid>-<random>.tmp<suffix>``, is used by one process only, so two writers of the
+same target never share it, and it keeps the target's suffix last, so that writers which infer
+the format from the name still work. A write killed without a chance to clean up (SIGKILL, a
+power cut) leaves at most such hidden staging files, and the next write to the same path
+removes those of ended processes (and the fixed ``.<stem>.tmp<suffix>`` names of earlier
+releases), whether that write succeeds or fails.
 
 :func:`staged_files` stages several files that belong together (a CSV and its marker
 definition, the plots of one command) so that either all of them replace their targets or
@@ -17,20 +20,22 @@ from __future__ import annotations
 
 import os
 from collections.abc import Iterator, Sequence
-from contextlib import contextmanager, suppress
+from contextlib import ExitStack, contextmanager, suppress
 from pathlib import Path
+
+from selfright.file_safety import staging, staging_path
 
 
 def temporary_path(path: str | Path) -> Path:
-    """The hidden temporary file that stages ``path``: ``.<stem>.tmp<suffix>`` beside it.
+    """A fresh hidden staging name for ``path``, ``.<stem>.<pid>-<random>.tmp<suffix>``
+    beside it (:func:`selfright.file_safety.staging_path`).
 
     Parameters
     ----------
     path : str or Path
         The target file.
     """
-    path = Path(path)
-    return path.with_name(f".{path.stem}.tmp{path.suffix}")
+    return staging_path(path)
 
 
 @contextmanager
@@ -43,12 +48,9 @@ def staged(path: str | Path) -> Iterator[Path]:
         The target file; its folder must exist.
     """
     path = Path(path)
-    tmp = temporary_path(path)
-    try:
+    with staging(path) as tmp:
         yield tmp
         os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
 
 
 @contextmanager
@@ -65,17 +67,14 @@ def staged_files(paths: Sequence[str | Path]) -> Iterator[list[Path]]:
         The target files, in the order of the yielded temporary paths.
     """
     targets = [Path(p) for p in paths]
-    tmps = [temporary_path(p) for p in targets]
-    try:
+    with ExitStack() as stack:
+        tmps = [stack.enter_context(staging(p)) for p in targets]
         yield tmps
         for target in targets:
             if target.is_dir():
                 raise IsADirectoryError(21, os.strerror(21), str(target))
         for tmp, target in zip(tmps, targets, strict=True):
             os.replace(tmp, target)
-    finally:
-        for tmp in tmps:
-            tmp.unlink(missing_ok=True)
 
 
 @contextmanager

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import os
+import re
+
 import pytest
 from bad_input import listing
 
@@ -9,7 +12,20 @@ from selfright.atomic import staged, staged_files, temporary_path, write_atomic,
 
 
 def test_the_staging_name_is_hidden_beside_the_target_and_keeps_the_suffix(tmp_path):
-    assert temporary_path(tmp_path / "a" / "plot.png") == tmp_path / "a" / ".plot.tmp.png"
+    staging = temporary_path(tmp_path / "a" / "plot.png")
+    assert staging.parent == tmp_path / "a"
+    assert re.fullmatch(rf"\.plot\.{os.getpid()}-[0-9a-f]{{8}}\.tmp\.png", staging.name)
+    assert temporary_path(tmp_path / "a" / "plot.png") != staging  # one per write
+
+
+def test_two_writes_of_one_target_never_share_a_staging_file(tmp_path):
+    target = tmp_path / "t.txt"
+    with staged(target) as first, staged(target) as second:
+        assert first != second
+        first.write_text("first")
+        second.write_text("second")
+        assert first.read_text() == "first"  # the second write left the first's file alone
+    assert target.read_text() == "first" and listing(tmp_path) == ["t.txt"]
 
 
 def test_a_failed_write_leaves_the_old_file_and_no_staging_file(tmp_path):

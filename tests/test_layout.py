@@ -15,7 +15,7 @@ import pytest
 PACKAGE = Path(__file__).resolve().parents[1] / "selfright"
 
 LAYERS = [
-    {"errors", "atomic", "progress"},
+    {"errors", "atomic", "file_safety", "progress"},
     {"geometry"},
     {"models"},
     {"trials"},

@@ -534,7 +534,14 @@ def test_a_sweep_row_stores_the_final_roll_in_degrees():
         presets.get("robot-100g"), theta_left=[25 * DEG], theta_right=[45 * DEG], trials_per_cell=1
     )
     m = analyse(settle_at(20.0, -160.0))
-    row = store.trial_row(cfg.trials()[0], "asymmetric", "robot-100g", m, "0", "hash")
+    row = store.trial_row(
+        cfg.trials()[0],
+        experiment="asymmetric",
+        preset="robot-100g",
+        metrics=m,
+        mujoco_version="0",
+        model_hash="hash",
+    )
     assert row["roll_body_final_deg"] == pytest.approx(-160.0, abs=1e-9)
     assert row["theta_body_final_deg"] == pytest.approx(math.degrees(m.theta_body_final))
     table = store.rows_to_table([row])

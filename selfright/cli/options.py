@@ -20,8 +20,9 @@ from typing import TYPE_CHECKING, Annotated
 import typer
 
 from selfright import presets as preset_registry
-from selfright.atomic import staged_files, temporary_path, written_folders
+from selfright.atomic import staged_files, written_folders
 from selfright.errors import InputError, check_positive_int
+from selfright.file_safety import STAGING_ROOM, staged_target
 from selfright.geometry.morphology import Morphology
 from selfright.trials.spec import VARIATION_TOML_KEYS, Variation, variation_from_toml_dict
 
@@ -227,9 +228,10 @@ NAME_MAX = 255
 PATH_MAX = 4096
 """Bytes of a whole path that Linux allows."""
 
-_STAGING_ROOM = 24
-"""Bytes of a file name that staging needs: the hidden ``.<stem>.tmp<suffix>`` name of
-:mod:`selfright.atomic`, staged once more by some writers, and ``<stem>.markers.json``."""
+_STAGING_ROOM = 2 * STAGING_ROOM + 12
+"""Bytes of a file name that staging needs: the hidden ``.<stem>.<pid>-<random>.tmp<suffix>``
+name of :mod:`selfright.file_safety`, staged once more by some writers, and
+``<stem>.markers.json``."""
 
 STEM_MAX = 80
 """Characters of a file stem made from a morphology's name (:func:`file_stem`)."""
@@ -380,11 +382,22 @@ def _output_of(exc: OSError, outputs: Sequence[tuple[str, Path]]) -> tuple[str, 
     if exc.filename is not None:
         name = Path(os.fsdecode(exc.filename))
         for flag, path in outputs:
-            staging = temporary_path(path)
-            names = (path.name, staging.name, temporary_path(staging).name)
-            if name.parent == path.parent and name.name in names:
+            if name.parent == path.parent and _names_or_stages(name.name, path.name):
                 return flag, path
     return outputs[0]
+
+
+def _names_or_stages(name: str, target: str) -> bool:
+    """Whether the file name ``name`` is ``target`` or one of its staging files (staged once
+    or twice, :func:`selfright.file_safety.staged_target`)."""
+    for _ in range(3):
+        if name == target:
+            return True
+        staged = staged_target(name)
+        if staged is None:
+            return False
+        name = staged
+    return False
 
 
 @contextmanager

@@ -54,7 +54,7 @@ def _folder_plots(folder: Path) -> FolderPlots:
             raise InputError(f"{folder} holds an unfinished design map; run it again to finish")
         return folder_summary.design_plots(read_design(folder))
     if (folder / "config.json").exists():
-        from selfright.experiments.store import read_summary
+        from selfright.experiments.summary import read_summary
 
         if not (folder / "summary.json").exists():
             raise InputError(f"{folder} holds an unfinished sweep; run it again to finish")

@@ -38,14 +38,16 @@ from selfright.errors import InputError, check_choice, check_positive_int, check
 from selfright.experiments import protocols
 from selfright.experiments.runners import DaskRunner, LocalRunner, Runner, run_batch
 from selfright.experiments.store import (
-    folder_lock,
-    publish_text,
+    next_part_path,
+    part_files,
     quarantine_file,
     read_checked_table,
+    remove_part_files,
     rows_to_table,
-    summarise,
     write_checked_table,
 )
+from selfright.experiments.summary import summarise
+from selfright.file_safety import folder_lock, publish_text
 from selfright.geometry.morphology import Morphology, to_toml_dict
 from selfright.geometry.shape import N_ARC
 from selfright.trials.spec import Variation
@@ -477,6 +479,13 @@ def _schema(config: DesignConfig) -> pa.Schema:
 class DesignStore:
     """A design folder (module docstring) bound to one design configuration.
 
+    It is built from the results store's public parts (docs/experiments.md): the checked
+    Parquet tables (:func:`~selfright.experiments.store.write_checked_table`,
+    :func:`~selfright.experiments.store.read_checked_table`), the part files
+    (:func:`~selfright.experiments.store.next_part_path` and its siblings), quarantine
+    (:func:`~selfright.experiments.store.quarantine_file`), and the lock and staging files of
+    :mod:`selfright.file_safety`; only its schema and its configuration check are its own.
+
     Parameters
     ----------
     directory : Path
@@ -523,10 +532,8 @@ class DesignStore:
             )
 
     def _files(self) -> list[Path]:
-        parts = self.directory / "parts"
-        found = sorted(parts.glob("part-*.parquet")) if parts.is_dir() else []
         table = self.directory / self.TABLE
-        return ([table] if table.exists() else []) + found
+        return ([table] if table.exists() else []) + part_files(self.directory / "parts")
 
     def stored(self) -> dict[int, float | None]:
         """The finished points' values by index; damaged or foreign files are quarantined."""
@@ -560,10 +567,7 @@ class DesignStore:
         rows : sequence of dict
             ``{"point": index, key: value, ..., column: value}`` per point.
         """
-        parts = self.directory / "parts"
-        parts.mkdir(exist_ok=True)
-        taken = [int(p.name[5:9]) for p in parts.glob("part-*.parquet")]
-        path = parts / f"part-{1 + max(taken, default=-1):04d}.parquet"
+        path = next_part_path(self.directory / "parts")
         write_checked_table(
             path, pa.Table.from_pylist(list(rows), schema=self.schema), self.fingerprint
         )
@@ -579,13 +583,7 @@ class DesignStore:
         rows = [self.row(p, values[p.index]) for p in self.points]
         table = pa.Table.from_pylist(rows, schema=self.schema)
         write_checked_table(self.directory / self.TABLE, table, self.fingerprint)
-        parts = self.directory / "parts"
-        if parts.is_dir():
-            for p in parts.iterdir():
-                if p.name.startswith("part-"):
-                    p.unlink()
-            if not any(parts.iterdir()):
-                parts.rmdir()
+        remove_part_files(self.directory / "parts")
 
     def row(self, point: DesignPoint, value: float | None) -> dict[str, object]:
         """The table row of ``point`` with its ``value``.

@@ -37,7 +37,8 @@ import pyarrow as pa
 from selfright import progress as progress_bars
 from selfright.errors import InputError, check_positive_int, check_range
 from selfright.experiments.protocols import CODE_DIGEST, ExperimentConfig, PlannedTrial
-from selfright.experiments.store import ResultsStore, SweepSummary, summarise, trial_row
+from selfright.experiments.store import ResultsStore, trial_row
+from selfright.experiments.summary import SweepSummary, summarise
 from selfright.geometry.morphology import Morphology
 from selfright.sim.rollout import run_trials
 from selfright.trials.spec import TrialResult
@@ -95,11 +96,11 @@ def result_rows(
     return [
         trial_row(
             t,
-            experiment,
-            morphology.name,
-            r.metrics,
-            mujoco.__version__,
-            r.model_hash,
+            experiment=experiment,
+            preset=morphology.name,
+            metrics=r.metrics,
+            mujoco_version=mujoco.__version__,
+            model_hash=r.model_hash,
             t_end=float(r.series.t[-1]),
             at_rest=r.at_rest,
         )

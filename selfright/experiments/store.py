@@ -21,8 +21,9 @@ A sweep folder ``DIR`` holds:
 * ``quarantine/``: damaged or foreign files, moved aside (never deleted) when a sweep opens
   the folder; their trials are recomputed.
 
-Every file is written to a temporary file that only its process uses and renamed into place,
-so that a killed sweep leaves only whole files behind. Every Parquet file ``F`` has a checksum
+Every file is written to a staging file that only its process uses and renamed into place
+(the one staging policy of :mod:`selfright.file_safety`), so that a killed sweep leaves only
+whole files behind. Every Parquet file ``F`` has a checksum
 file ``F.sha256`` beside it (the SHA-256 of its bytes, in the format of ``sha256sum``),
 written before ``F`` itself, and carries the fingerprint of its configuration in its
 key-value metadata; its rows are checked against the configuration's trials (cell, index,
@@ -36,17 +37,12 @@ null.
 from __future__ import annotations
 
 import errno
-import hashlib
 import json
 import math
-import os
 import re
-import secrets
-import sys
 import warnings
-from collections.abc import Callable, Iterator, Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -54,6 +50,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from selfright import file_safety
 from selfright.errors import InputError
 from selfright.experiments.protocols import (
     DEG,
@@ -63,12 +60,57 @@ from selfright.experiments.protocols import (
     fingerprint,
     grid_deg,
 )
+from selfright.experiments.summary import (
+    OUTCOME_KEYS,
+    OUTCOMES,
+    CellSummary,
+    SweepSummary,
+    json_key,
+    read_summary,
+    summarise,
+)
+from selfright.file_safety import (
+    CHECKSUM_SUFFIX,
+    LOCK_FILE,
+    QUARANTINE,
+    checksum_matches,
+    folder_lock,
+    one_line,
+    publish,
+    write_checksum,
+)
 
-OUTCOMES = ("success", "over_righting", "under_righting", "failure")
-"""The outcomes of a trial that did not fail to simulate (docs/protocols.md)."""
-OUTCOME_KEYS = (*OUTCOMES, "error")
-"""Every outcome a row may carry: the four scored ones and ``error``, a trial whose simulation
-failed its health checks (docs/protocols.md, docs/simulation.md)."""
+__all__ = [
+    "CHECKSUM_SUFFIX",
+    "EXTENDABLE_KEYS",
+    "LOCK_FILE",
+    "METRIC_COLUMNS",
+    "OUTCOMES",
+    "OUTCOME_KEYS",
+    "QUARANTINE",
+    "SCHEMA",
+    "CellSummary",
+    "ResultsStore",
+    "StoreRepairWarning",
+    "SweepSummary",
+    "extends",
+    "json_key",
+    "next_part_path",
+    "parquet_table",
+    "part_files",
+    "quarantine_file",
+    "read_checked_table",
+    "read_summary",
+    "read_table",
+    "remove_part_files",
+    "rows_to_table",
+    "sort_table",
+    "summarise",
+    "trial_row",
+    "write_checked_table",
+]
+"""The store's names; the summaries (:mod:`selfright.experiments.summary`) and the lock
+(:mod:`selfright.file_safety`) are named here too, so that ``store.summarise`` still works."""
 
 METRIC_COLUMNS = (
     # (column, TrialMetrics field, factor from SI to the column's unit)
@@ -112,33 +154,39 @@ SCHEMA = pa.schema(
 """Columns of ``trials.parquet`` and of every part file."""
 
 _PART = re.compile(r"^part-(\d{4,})\.parquet$")
-_TEMPORARY = re.compile(r"^\..+\.(\d+)-[0-9a-f]{8}\.tmp$")
-"""Temporary files of :func:`_staging`: ``.NAME.PID-RANDOM.tmp``."""
-LOCK_FILE = ".lock"
-"""The file in a sweep folder that its lock is taken on."""
-QUARANTINE = "quarantine"
-"""The folder in a sweep folder that damaged and foreign files are moved to."""
-CHECKSUM_SUFFIX = ".sha256"
-"""The checksum file of a Parquet file ``F`` is ``F`` + this suffix."""
 _META_FINGERPRINT = b"selfright.fingerprint"
 
 
-def trial_row(
-    planned: PlannedTrial,
-    experiment: str,
-    preset: str,
-    metrics: object,
-    mujoco_version: str,
-    model_hash: str,
-    t_end: float | None = None,
-    at_rest: bool | None = None,
-) -> dict[str, object]:
+_TRIAL_ROW_FIELDS = (
+    "experiment",
+    "preset",
+    "metrics",
+    "mujoco_version",
+    "model_hash",
+    "t_end",
+    "at_rest",
+)
+
+
+def trial_row(planned: PlannedTrial, *args: Any, **fields: Any) -> dict[str, object]:
     """One row of the table for a finished trial (columns of :data:`SCHEMA`).
+
+    Every parameter after ``planned`` is keyword-only:
+    ``trial_row(planned, experiment=..., preset=..., metrics=..., mujoco_version=...,
+    model_hash=...)``. Passing them by position, in the order below, is deprecated: it still
+    works for one release, with a :class:`DeprecationWarning`.
 
     Parameters
     ----------
     planned : PlannedTrial
         The trial: its cell, index, key and seed.
+    *args
+        Deprecated: the keyword-only parameters by position.
+    **fields
+        The keyword-only parameters that follow.
+
+    Other Parameters
+    ----------------
     experiment : str
         The experiment's name.
     preset : str
@@ -154,6 +202,33 @@ def trial_row(
     at_rest : bool or None
         Whether it stopped at rest, rather than at its time limit or on an error.
     """
+    if args:
+        if len(args) > len(_TRIAL_ROW_FIELDS):
+            raise TypeError(f"trial_row takes at most {1 + len(_TRIAL_ROW_FIELDS)} arguments")
+        doubled = sorted(set(_TRIAL_ROW_FIELDS[: len(args)]) & set(fields))
+        if doubled:
+            raise TypeError(f"trial_row got {doubled[0]!r} both by position and by name")
+        warnings.warn(
+            "trial_row's parameters after the trial are keyword-only; passing them by "
+            "position is deprecated and stops working in the next release",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        fields = {**dict(zip(_TRIAL_ROW_FIELDS, args, strict=False)), **fields}
+    return _trial_row(planned, **fields)
+
+
+def _trial_row(
+    planned: PlannedTrial,
+    *,
+    experiment: str,
+    preset: str,
+    metrics: object,
+    mujoco_version: str,
+    model_hash: str,
+    t_end: float | None = None,
+    at_rest: bool | None = None,
+) -> dict[str, object]:
     row: dict[str, object] = {
         **_identity(planned, experiment, preset),
         "outcome": str(metrics.outcome),  # type: ignore[attr-defined]
@@ -357,8 +432,9 @@ class ResultsStore:
         """Write ``config.json`` (kept if already there), the first file of a sweep folder.
 
         A folder whose first write failed so holds nothing that a later run could not repair.
-        Temporary files of processes that no longer run are removed; those of a running
-        process are left alone.
+        Staging files that no running write uses are removed
+        (:func:`selfright.file_safety.remove_stale_staging`); those of a running process are
+        left alone.
         """
         self._require_lock()
         if not self.config_path.exists() or self.extending:
@@ -366,17 +442,13 @@ class ResultsStore:
             if self._reused:
                 doc["reused_fingerprints"] = list(self._reused)
             text = json.dumps(doc, indent=2, sort_keys=True) + "\n"
-            _publish(self.config_path, lambda tmp: tmp.write_text(text))
+            file_safety.publish_text(self.config_path, text)
         for folder in (self.directory, self.parts_dir):
-            for stale in folder.iterdir() if folder.is_dir() else ():
-                if _is_stale_temporary(stale.name):
-                    stale.unlink(missing_ok=True)
+            file_safety.remove_stale_staging(folder)
 
     def _data_files(self) -> list[Path]:
         """``trials.parquet`` (if there) and the part files, in that order."""
-        parts = []
-        if self.parts_dir.is_dir():
-            parts = sorted(p for p in self.parts_dir.iterdir() if _PART.match(p.name))
+        parts = part_files(self.parts_dir)
         return ([self.table_path] if self.table_path.exists() else []) + parts
 
     def _stored(self) -> list[tuple[Path, pa.Table]]:
@@ -401,7 +473,7 @@ class ResultsStore:
             table = table.replace_schema_metadata(None)
             problem = self._problem(table, meta)
         except Exception as exc:  # any error of decoding its values
-            return None, f"damaged ({_one_line(exc)})"
+            return None, f"damaged ({one_line(exc)})"
         return (None, problem) if problem else (table, None)
 
     def _problem(self, table: pa.Table, meta: Mapping[bytes, bytes]) -> str | None:
@@ -423,12 +495,7 @@ class ResultsStore:
                 stacklevel=4,
             )
             return
-        self.quarantine_dir.mkdir(exist_ok=True)
-        target = _free_name(self.quarantine_dir, path.name)
-        os.replace(path, target)
-        checksum = _checksum_path(path)
-        if checksum.exists():
-            os.replace(checksum, _checksum_path(target))
+        target = file_safety.quarantine(self.directory, path)
         warnings.warn(
             f"{name} in {self.directory} is {problem}; moved to "
             f"{target.relative_to(self.directory)}, its trials are recomputed",
@@ -454,11 +521,8 @@ class ResultsStore:
             Rows of finished trials (:func:`trial_row`).
         """
         self._require_lock()
-        self.parts_dir.mkdir(exist_ok=True)
-        taken = [int(m.group(1)) for p in self.parts_dir.iterdir() if (m := _PART.match(p.name))]
-        index = 1 + max(taken, default=-1)
-        path = self.parts_dir / f"part-{index:04d}.parquet"
-        _write_table(path, rows_to_table(rows), self.fingerprint)
+        path = next_part_path(self.parts_dir)
+        write_checked_table(path, rows_to_table(rows), self.fingerprint)
         return path
 
     def consolidate(self) -> pa.Table:
@@ -481,20 +545,9 @@ class ResultsStore:
             raise RuntimeError(f"{len(missing)} trials of the sweep are not stored yet")
         if [p for p, _ in stored] != [self.table_path]:
             table = sort_table(table.take(sorted(first.values())))
-            _write_table(self.table_path, table, self.fingerprint)
-        self._remove_parts()
+            write_checked_table(self.table_path, table, self.fingerprint)
+        remove_part_files(self.parts_dir)
         return table
-
-    def _remove_parts(self) -> None:
-        """Remove the part files, their checksum files (also those of parts that a kill left
-        unrenamed) and ``parts/`` itself once empty."""
-        if not self.parts_dir.is_dir():
-            return
-        for p in self.parts_dir.iterdir():
-            if _PART.match(p.name.removesuffix(CHECKSUM_SUFFIX)):
-                p.unlink()
-        if not any(self.parts_dir.iterdir()):
-            self.parts_dir.rmdir()
 
     def write_summary(self, summary: SweepSummary) -> Path:
         """Write ``summary.json`` (whole or not at all).
@@ -506,38 +559,53 @@ class ResultsStore:
         """
         self._require_lock()
         text = json.dumps(summary.to_dict(), indent=2, allow_nan=False) + "\n"
-        _publish(self.summary_path, lambda tmp: tmp.write_text(text))
+        file_safety.publish_text(self.summary_path, text)
         return self.summary_path
 
 
-@contextmanager
-def folder_lock(directory: Path, what: str) -> Iterator[None]:
-    """Hold the OS lock (``flock``) on ``directory/.lock`` for the block, creating the folder.
-
-    The lock is released when the block ends or the process dies, however it dies; a second
-    holder is refused with :class:`InputError` naming the process that holds it.
+def part_files(parts_dir: Path) -> list[Path]:
+    """The part files ``part-XXXX.parquet`` in ``parts_dir``, in order (none if it is missing).
 
     Parameters
     ----------
-    directory : Path
-        A results folder (a sweep's or a design map's).
-    what : str
-        What writes to such a folder (``"sweep"``), for the message.
+    parts_dir : Path
+        The ``parts/`` folder of a results folder.
     """
-    directory.mkdir(parents=True, exist_ok=True)
-    fd = os.open(directory / LOCK_FILE, os.O_RDWR | os.O_CREAT, 0o644)
-    try:
-        if not _try_lock(fd):
-            holder = _lock_holder(fd)
-            raise InputError(
-                f"out folder {directory} is in use by another {what}{holder}; "
-                "wait for it to finish or use another folder"
-            )
-        os.ftruncate(fd, 0)
-        os.write(fd, f"{os.getpid()}\n".encode())
-        yield
-    finally:
-        os.close(fd)
+    if not parts_dir.is_dir():
+        return []
+    return sorted(p for p in parts_dir.iterdir() if _PART.match(p.name))
+
+
+def next_part_path(parts_dir: Path) -> Path:
+    """The name of the next part file in ``parts_dir`` (made if missing): one number past the
+    highest there.
+
+    Parameters
+    ----------
+    parts_dir : Path
+        The ``parts/`` folder of a results folder.
+    """
+    parts_dir.mkdir(exist_ok=True)
+    taken = [int(m.group(1)) for p in parts_dir.iterdir() if (m := _PART.match(p.name))]
+    return parts_dir / f"part-{1 + max(taken, default=-1):04d}.parquet"
+
+
+def remove_part_files(parts_dir: Path) -> None:
+    """Remove the part files, their checksum files (also those of parts that a kill left
+    unrenamed) and ``parts_dir`` itself once empty.
+
+    Parameters
+    ----------
+    parts_dir : Path
+        The ``parts/`` folder of a results folder.
+    """
+    if not parts_dir.is_dir():
+        return
+    for p in parts_dir.iterdir():
+        if _PART.match(p.name.removesuffix(CHECKSUM_SUFFIX)):
+            p.unlink()
+    if not any(parts_dir.iterdir()):
+        parts_dir.rmdir()
 
 
 def write_checked_table(path: Path, table: pa.Table, config_fingerprint: str) -> None:
@@ -552,8 +620,19 @@ def write_checked_table(path: Path, table: pa.Table, config_fingerprint: str) ->
         The rows.
     config_fingerprint : str
         The fingerprint of the configuration the rows belong to.
+
+    Notes
+    -----
+    The checksum file comes first: a kill between the two leaves a checksum without its file
+    (ignored, and replaced by the next write), never a file without its checksum.
     """
-    _write_table(path, table, config_fingerprint)
+    meta = {_META_FINGERPRINT: config_fingerprint.encode()}
+
+    def write(tmp: Path) -> None:
+        pq.write_table(table.replace_schema_metadata(meta), tmp)
+        write_checksum(path, tmp.read_bytes())
+
+    publish(path, write)
 
 
 def _read_verified(path: Path) -> tuple[pa.Table | None, str]:
@@ -561,14 +640,14 @@ def _read_verified(path: Path) -> tuple[pa.Table | None, str]:
     checksum file, and ``""``; or None and why it may not be used."""
     try:
         data = path.read_bytes()
-        held = _checksum_of(path)
-        if held is None:
+        matches = checksum_matches(path, data)
+        if matches is None:
             return None, "foreign (it has no checksum file)"
-        if held != hashlib.sha256(data).hexdigest():
+        if not matches:
             return None, "damaged (its bytes do not match their checksum)"
         return parquet_table(data), ""
     except Exception as exc:  # any error of the reader or of decoding its values
-        return None, f"damaged ({_one_line(exc)})"
+        return None, f"damaged ({one_line(exc)})"
 
 
 def read_checked_table(path: Path, fingerprints: frozenset[str]) -> tuple[pa.Table | None, str]:
@@ -596,19 +675,6 @@ def read_checked_table(path: Path, fingerprints: frozenset[str]) -> tuple[pa.Tab
     return table.replace_schema_metadata(None), ""
 
 
-def publish_text(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` whole or not at all (a temporary file renamed into place).
-
-    Parameters
-    ----------
-    path : Path
-        The file.
-    text : str
-        Its content.
-    """
-    _publish(path, lambda tmp: tmp.write_text(text))
-
-
 def quarantine_file(directory: Path, path: Path, problem: str) -> Path:
     """Move a damaged or foreign ``path`` (and its checksum file) to ``directory/quarantine``
     and warn (:class:`StoreRepairWarning`); the folder's lock must be held.
@@ -622,13 +688,7 @@ def quarantine_file(directory: Path, path: Path, problem: str) -> Path:
     problem : str
         What is wrong with it, for the warning.
     """
-    folder = directory / QUARANTINE
-    folder.mkdir(exist_ok=True)
-    target = _free_name(folder, path.name)
-    os.replace(path, target)
-    checksum = _checksum_path(path)
-    if checksum.exists():
-        os.replace(checksum, _checksum_path(target))
+    target = file_safety.quarantine(directory, path)
     warnings.warn(
         f"{path.relative_to(directory)} in {directory} is {problem}; moved to "
         f"{target.relative_to(directory)}, its results are recomputed",
@@ -674,25 +734,13 @@ def read_table(directory: str | Path) -> pa.Table:
     if not path.is_file():
         raise FileNotFoundError(errno.ENOENT, "no finished sweep there", str(path))
     data = path.read_bytes()
-    held = _checksum_of(path)
-    if held is not None and held != hashlib.sha256(data).hexdigest():
+    if checksum_matches(path, data) is False:
         raise InputError(f"{path} is damaged (checksum mismatch); run its sweep again")
     try:
         table = parquet_table(data)
     except Exception as exc:  # any reader error: the file is not whole Parquet
-        raise InputError(f"{path} is damaged ({_one_line(exc)}); run its sweep again") from None
+        raise InputError(f"{path} is damaged ({one_line(exc)}); run its sweep again") from None
     return table.replace_schema_metadata(None)
-
-
-def read_summary(directory: str | Path) -> SweepSummary:
-    """``DIR/summary.json`` of a finished sweep.
-
-    Parameters
-    ----------
-    directory : str or Path
-        The sweep folder.
-    """
-    return SweepSummary.from_dict(json.loads((Path(directory) / "summary.json").read_text()))
 
 
 def _identity(planned: PlannedTrial, experiment: str, preset: str) -> dict[str, object]:
@@ -745,120 +793,6 @@ def _held_fingerprint(path: Path) -> str | None:
     return None if held is None else held.decode(errors="replace")
 
 
-def _write_table(path: Path, table: pa.Table, config_fingerprint: str) -> None:
-    """Write ``table`` to ``path`` with the fingerprint in its metadata, and its checksum file.
-
-    The checksum file comes first: a kill between the two leaves a checksum without its file
-    (ignored, and replaced by the next write), never a file without its checksum.
-    """
-    meta = {_META_FINGERPRINT: config_fingerprint.encode()}
-    with _staging(path) as tmp:
-        pq.write_table(table.replace_schema_metadata(meta), tmp)
-        line = f"{hashlib.sha256(tmp.read_bytes()).hexdigest()}  {path.name}\n"
-        _publish(_checksum_path(path), lambda t: t.write_text(line))
-        os.replace(tmp, path)
-
-
-def _checksum_path(path: Path) -> Path:
-    return path.with_name(path.name + CHECKSUM_SUFFIX)
-
-
-def _checksum_of(path: Path) -> str | None:
-    """The SHA-256 (hex) that ``path``'s checksum file gives, or None without one."""
-    try:
-        text = _checksum_path(path).read_text(errors="replace")
-    except FileNotFoundError:
-        return None
-    return text.split()[0] if text.split() else ""
-
-
-def _publish(path: Path, write: Callable[[Path], object]) -> None:
-    """Write ``path`` whole or not at all, through a temporary file that no other process
-    uses (:func:`_staging`), renamed over ``path`` once written."""
-    with _staging(path) as tmp:
-        write(tmp)
-        os.replace(tmp, path)
-
-
-@contextmanager
-def _staging(path: Path) -> Iterator[Path]:
-    """A temporary name for ``path`` that no other process uses, ``.NAME.PID-RANDOM.tmp``
-    beside it, removed when the block ends; an OS error on it names ``path`` instead."""
-    tmp = path.with_name(f".{path.name}.{os.getpid()}-{secrets.token_hex(4)}.tmp")
-    try:
-        yield tmp
-    except OSError as exc:
-        if exc.filename is None or os.fsdecode(exc.filename) == str(tmp):
-            reason = exc.strerror or _one_line(exc)
-            raise OSError(exc.errno, reason, str(path)) from None
-        raise
-    finally:
-        tmp.unlink(missing_ok=True)
-
-
-def _is_stale_temporary(name: str) -> bool:
-    """Whether ``name`` is a temporary file of :func:`_staging` whose process has ended."""
-    match = _TEMPORARY.match(name)
-    if match is None:
-        return False
-    pid = int(match.group(1))
-    if pid == os.getpid():
-        return True
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return True
-    except OSError:  # it runs, under another user
-        return False
-    return False
-
-
-def _free_name(folder: Path, name: str) -> Path:
-    """``folder/name``, or ``folder/STEM.N.SUFFIX`` with the first N whose name and checksum
-    name are both free."""
-    stem, dot, suffix = name.partition(".")
-    target, n = folder / name, 0
-    while target.exists() or _checksum_path(target).exists():
-        n += 1
-        target = folder / f"{stem}.{n}{dot}{suffix}"
-    return target
-
-
-def _one_line(exc: BaseException) -> str:
-    text = " ".join(str(exc).split()) or type(exc).__name__
-    return text if len(text) <= 120 else text[:117] + "..."
-
-
-if sys.platform == "win32":
-    import msvcrt
-
-    def _try_lock(fd: int) -> bool:
-        try:
-            msvcrt.locking(fd, msvcrt.LK_NBLCK, 1)
-        except OSError:
-            return False
-        return True
-
-else:
-    import fcntl
-
-    def _try_lock(fd: int) -> bool:
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            return False
-        return True
-
-
-def _lock_holder(fd: int) -> str:
-    """`` (process PID)`` as the lock file names its holder, or nothing."""
-    try:
-        text = os.pread(fd, 32, 0).decode().strip()
-    except (OSError, UnicodeDecodeError):
-        return ""
-    return f" (process {text})" if text.isdigit() else ""
-
-
 EXTENDABLE_KEYS = frozenset({"trials_per_cell"})
 """The keys of a configuration document that may grow when a sweep is run again: each trial's
 key and seed do not depend on them, so the finished trials stay valid (docs/experiments.md)."""
@@ -900,259 +834,16 @@ def _differences(held: object, new: object) -> str:
     return ", ".join(keys) if keys else "fingerprint"
 
 
-# ---------------------------------------------------------------------------------------------
-# Aggregation (summary.json)
-
-_UNIT_SUFFIX = {"theta": "_deg", "omega": "_deg_s"}
+_MOVED = {"publish_text": file_safety.publish_text}
+"""Names that moved to :mod:`selfright.file_safety`, still here (deprecated) for one release."""
 
 
-def json_key(grid_key: str) -> str:
-    """Name of a grid key in ``summary.json``: ``theta_wing`` -> ``theta_wing_deg`` and
-    ``omega_wing`` -> ``omega_wing_deg_s``.
-
-    Parameters
-    ----------
-    grid_key : str
-        A grid key (``theta_...`` or ``omega_...``).
-    """
-    return grid_key + _UNIT_SUFFIX[grid_key.split("_")[0]]
-
-
-@dataclass(frozen=True)
-class CellSummary:
-    """Aggregates of one cell's trials (docs/protocols.md). SI units; None where undefined.
-
-    Attributes
-    ----------
-    keys : tuple of (str, float)
-        The cell's grid coordinates (rad, rad/s).
-    n_trials : int
-        Rows in the cell, errors included.
-    p_right : float or None
-        Mean righting score over the trials that did not error.
-    t_right_mean, t_rise_mean, t_fall_mean : float or None
-        Means over the trials where the time is defined (those that righted, for t_right),
-        errors excluded (s).
-    t_right_sd : float or None
-        Sample standard deviation (ddof = 1) of the same t_right values (s); None with fewer
-        than two of them.
-    beta_mean : float or None
-        Mean heading change over the trials where it is defined (rad).
-    outcomes : mapping of str to int
-        Count of each of :data:`OUTCOME_KEYS`.
-    """
-
-    keys: tuple[tuple[str, float], ...]  # rad, rad/s
-    n_trials: int  # -
-    p_right: float | None  # -
-    t_right_mean: float | None  # s
-    t_right_sd: float | None  # s
-    t_rise_mean: float | None  # s
-    t_fall_mean: float | None  # s
-    beta_mean: float | None  # rad
-    outcomes: Mapping[str, int]  # count of each of OUTCOME_KEYS
-
-    def key(self, name: str) -> float:
-        """The cell's coordinate ``name`` (rad or rad/s).
-
-        Parameters
-        ----------
-        name : str
-            A grid key of the sweep.
-        """
-        return dict(self.keys)[name]
-
-
-@dataclass(frozen=True)
-class SweepSummary:
-    """Per-cell aggregates of a sweep (docs/protocols.md), the input of the sweep figures.
-
-    Attributes
-    ----------
-    experiment : str
-        The experiment's name.
-    preset : str
-        The morphology's name.
-    trials_per_cell : int
-        Trials planned per cell.
-    grid_keys : tuple of str
-        The two grid keys, e.g. ``("theta_wing", "omega_wing")``.
-    cells : tuple of CellSummary
-        Every cell, in the experiment's cell order.
-    """
-
-    experiment: str
-    preset: str
-    trials_per_cell: int
-    grid_keys: tuple[str, str]  # e.g. ("theta_wing", "omega_wing")
-    cells: tuple[CellSummary, ...]
-
-    def axis(self, name: str) -> np.ndarray:
-        """Sorted distinct values of grid key ``name`` (rad or rad/s), shape (n,).
-
-        Parameters
-        ----------
-        name : str
-            One of :attr:`grid_keys`.
-        """
-        return np.array(sorted({c.key(name) for c in self.cells}))
-
-    def values(self, quantity: str) -> np.ndarray:
-        """``quantity`` of every cell, in cell order, NaN where undefined; shape (n_cells,).
-
-        Parameters
-        ----------
-        quantity : str
-            A :class:`CellSummary` field (``p_right``, ``t_right_mean``, ...) or
-            ``outcome:NAME`` for the count of outcome NAME.
-        """
-        if quantity.startswith("outcome:"):
-            name = quantity.split(":", 1)[1]
-            if name not in OUTCOME_KEYS:
-                raise InputError(f"unknown outcome {name!r}; valid: {', '.join(OUTCOME_KEYS)}")
-            return np.array([c.outcomes.get(name, 0) for c in self.cells], dtype=float)
-        if quantity not in _FLOAT_FIELDS and quantity != "n_trials":
-            raise InputError(
-                f"unknown summary quantity {quantity!r}; valid: "
-                f"{', '.join(('n_trials', *_FLOAT_FIELDS))}, outcome:NAME"
-            )
-        vals = [getattr(c, quantity) for c in self.cells]
-        return np.array([np.nan if v is None else v for v in vals], dtype=float)
-
-    def grid(self, quantity: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``quantity`` on the grid: ``(x0, x1, Z)`` with Z of shape (len(x0), len(x1)).
-
-        ``x0`` and ``x1`` are :meth:`axis` of the first and second grid key; cells missing
-        from the grid are NaN.
-
-        Parameters
-        ----------
-        quantity : str
-            As for :meth:`values`.
-        """
-        k0, k1 = self.grid_keys
-        x0, x1 = self.axis(k0), self.axis(k1)
-        z = np.full((len(x0), len(x1)), np.nan)
-        for c, v in zip(self.cells, self.values(quantity), strict=True):
-            z[np.searchsorted(x0, c.key(k0)), np.searchsorted(x1, c.key(k1))] = v
-        return x0, x1, z
-
-    def to_dict(self) -> dict[str, object]:
-        """The ``summary.json`` document: grid keys and times in the units of their names."""
-        cells = []
-        for c in self.cells:
-            d: dict[str, object] = {json_key(k): grid_deg(v) for k, v in c.keys}
-            d.update(
-                {
-                    "n_trials": c.n_trials,
-                    "p_right": c.p_right,
-                    "t_right_mean_s": c.t_right_mean,
-                    "t_right_sd_s": c.t_right_sd,
-                    "t_rise_mean_s": c.t_rise_mean,
-                    "t_fall_mean_s": c.t_fall_mean,
-                    "beta_mean_deg": None if c.beta_mean is None else c.beta_mean / DEG,
-                    "outcomes": {k: int(c.outcomes.get(k, 0)) for k in OUTCOME_KEYS},
-                }
-            )
-            cells.append(d)
-        return {
-            "experiment": self.experiment,
-            "preset": self.preset,
-            "trials_per_cell": self.trials_per_cell,
-            "grid_keys": [json_key(k) for k in self.grid_keys],
-            "cells": cells,
-        }
-
-    @classmethod
-    def from_dict(cls, doc: Mapping[str, Any]) -> SweepSummary:
-        """Inverse of :meth:`to_dict`.
-
-        Parameters
-        ----------
-        doc : mapping
-            A ``summary.json`` document, as parsed from JSON.
-        """
-        json_keys = list(doc["grid_keys"])
-        names = tuple(k.rsplit("_deg", 1)[0] for k in json_keys)
-        cells = []
-        for d in doc["cells"]:
-            beta = d["beta_mean_deg"]
-            cells.append(
-                CellSummary(
-                    keys=tuple((n, d[j] * DEG) for n, j in zip(names, json_keys, strict=True)),
-                    n_trials=int(d["n_trials"]),
-                    p_right=d["p_right"],
-                    t_right_mean=d["t_right_mean_s"],
-                    t_right_sd=d["t_right_sd_s"],
-                    t_rise_mean=d["t_rise_mean_s"],
-                    t_fall_mean=d["t_fall_mean_s"],
-                    beta_mean=None if beta is None else beta * DEG,
-                    outcomes=dict(d["outcomes"]),
-                )
-            )
-        return cls(
-            experiment=str(doc["experiment"]),
-            preset=str(doc["preset"]),
-            trials_per_cell=int(doc["trials_per_cell"]),
-            grid_keys=names,
-            cells=tuple(cells),
+def __getattr__(name: str) -> Any:
+    if name in _MOVED:
+        warnings.warn(
+            f"selfright.experiments.store.{name} is deprecated; use selfright.file_safety.{name}",
+            DeprecationWarning,
+            stacklevel=2,
         )
-
-
-_FLOAT_FIELDS = ("p_right", "t_right_mean", "t_right_sd", "t_rise_mean", "t_fall_mean", "beta_mean")
-
-
-def _mean(x: np.ndarray) -> float | None:
-    x = x[np.isfinite(x)]
-    return float(np.mean(x)) if x.size else None
-
-
-def summarise(table: pa.Table, config: ExperimentConfig) -> SweepSummary:
-    """Aggregate a results table cell by cell (definitions in :class:`CellSummary`).
-
-    Parameters
-    ----------
-    table : pyarrow.Table
-        Rows of :data:`SCHEMA`, in any order.
-    config : ExperimentConfig
-        The sweep; its cells without rows get ``n_trials = 0`` and undefined aggregates.
-    """
-    cell = table.column("cell").to_numpy()
-    outcome = np.array(table.column("outcome").to_pylist(), dtype=object)
-
-    def col(name: str) -> np.ndarray:
-        return table.column(name).to_numpy(zero_copy_only=False).astype(float)
-
-    p_right, t_right, t_rise = col("p_right"), col("t_right_s"), col("t_rise_s")
-    t_fall, beta = col("t_fall_s"), col("beta_deg") * DEG
-    unknown = set(outcome.tolist()) - set(OUTCOME_KEYS)
-    if unknown:
-        raise InputError(
-            f"outcome must be one of {', '.join(OUTCOME_KEYS)}, got {sorted(unknown)[0]!r}"
-        )
-    cells = []
-    for c in config.cells():
-        rows = cell == c.index
-        ok = rows & (outcome != "error")
-        tr = t_right[ok]
-        tr = tr[np.isfinite(tr)]
-        cells.append(
-            CellSummary(
-                keys=c.keys,
-                n_trials=int(rows.sum()),
-                p_right=_mean(p_right[ok]),
-                t_right_mean=_mean(tr),
-                t_right_sd=float(np.std(tr, ddof=1)) if tr.size >= 2 else None,
-                t_rise_mean=_mean(t_rise[ok]),
-                t_fall_mean=_mean(t_fall[ok]),
-                beta_mean=_mean(beta[ok]),
-                outcomes={k: int(np.sum(outcome[rows] == k)) for k in OUTCOME_KEYS},
-            )
-        )
-    return SweepSummary(
-        experiment=config.experiment,
-        preset=config.preset,
-        trials_per_cell=config.trials_per_cell,
-        grid_keys=config.grid_keys,
-        cells=tuple(cells),
-    )
+        return _MOVED[name]
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

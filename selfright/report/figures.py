@@ -26,7 +26,7 @@ from selfright.atomic import staged  # noqa: E402
 from selfright.geometry.orientation import pitch_roll_copy, wrap_angle  # noqa: E402
 
 if TYPE_CHECKING:
-    from selfright.experiments.store import SweepSummary
+    from selfright.experiments.summary import SweepSummary
     from selfright.geometry.morphology import Morphology
     from selfright.models.falling import FallCurve
     from selfright.models.landscape import BarrierGrid, HeadingBarrier, Landscape
@@ -358,7 +358,7 @@ def sweep_p_right_map(summary: SweepSummary) -> Figure:
 
     Parameters
     ----------
-    summary : selfright.experiments.store.SweepSummary
+    summary : selfright.experiments.summary.SweepSummary
         A sweep's per-cell aggregates; its ``p_right`` is drawn.
     """
     fig, ax = plt.subplots(figsize=(5.5, 4.2))
@@ -376,7 +376,7 @@ def sweep_t_right_map(summary: SweepSummary) -> Figure:
 
     Parameters
     ----------
-    summary : selfright.experiments.store.SweepSummary
+    summary : selfright.experiments.summary.SweepSummary
         A sweep's per-cell aggregates; its ``t_right_mean`` is drawn.
     """
     fig, ax = plt.subplots(figsize=(5.5, 4.2))
@@ -391,7 +391,7 @@ def sweep_beta_map(summary: SweepSummary) -> Figure:
 
     Parameters
     ----------
-    summary : selfright.experiments.store.SweepSummary
+    summary : selfright.experiments.summary.SweepSummary
         A sweep's per-cell aggregates; its ``beta_mean`` (rad) is drawn.
     """
     fig, ax = plt.subplots(figsize=(5.5, 4.2))
@@ -406,7 +406,7 @@ def sweep_dz_map(summary: SweepSummary, dz: np.ndarray) -> Figure:
 
     Parameters
     ----------
-    summary : selfright.experiments.store.SweepSummary
+    summary : selfright.experiments.summary.SweepSummary
         A sweep's per-cell aggregates, for the grid and the title.
     dz : ndarray, shape (n0, n1)
         Barrier (m) on the grid of ``summary.grid("beta_mean")`` (n0, n1: values of the first
@@ -430,7 +430,7 @@ def sweep_outcome_counts(summary: SweepSummary) -> Figure:
 
     Parameters
     ----------
-    summary : selfright.experiments.store.SweepSummary
+    summary : selfright.experiments.summary.SweepSummary
         A sweep's per-cell aggregates; its ``outcome:NAME`` counts are drawn.
     """
     fig, axes = plt.subplots(
@@ -468,7 +468,7 @@ def sweep_outcome_map(summary: SweepSummary) -> Figure:
 
     Parameters
     ----------
-    summary : selfright.experiments.store.SweepSummary
+    summary : selfright.experiments.summary.SweepSummary
         A sweep's per-cell aggregates.
     """
     wide = max(len(summary.axis(k)) for k in summary.grid_keys) > 6
@@ -539,7 +539,7 @@ def sweep_rise_fall(summary: SweepSummary) -> Figure:
 
     Parameters
     ----------
-    summary : selfright.experiments.store.SweepSummary
+    summary : selfright.experiments.summary.SweepSummary
         A symmetric sweep's per-cell aggregates (grid keys theta_wing x omega_wing); its
         ``t_rise_mean`` and ``t_fall_mean`` (s) are drawn.
     """

@@ -31,7 +31,7 @@ from selfright.report.document import ReportFigure
 
 if TYPE_CHECKING:
     from selfright.experiments.design import DesignMap
-    from selfright.experiments.store import SweepSummary
+    from selfright.experiments.summary import SweepSummary
 
 SUMMARY_MD = "summary.md"
 SUMMARY_HTML = "summary.html"
@@ -74,7 +74,7 @@ def cell_table(summary: SweepSummary) -> tuple[list[str], list[list[str]]]:
     summary : SweepSummary
         A sweep's per-cell aggregates.
     """
-    from selfright.experiments.store import json_key
+    from selfright.experiments.summary import json_key
 
     header = [json_key(k) for k in summary.grid_keys]
     header += ["n_trials", "p_right", "t_right_mean_s", "beta_mean_deg", "success", "error"]

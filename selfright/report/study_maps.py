@@ -20,7 +20,7 @@ from matplotlib.figure import Figure
 
 from selfright.calibration.asymmetric import AsymmetricTargets
 from selfright.calibration.observations import ALWAYS_THETA, ANGLE_RESOLUTION, NEVER_THETA
-from selfright.experiments.store import SweepSummary
+from selfright.experiments.summary import SweepSummary
 from selfright.report import figures
 
 DEG = math.pi / 180.0

@@ -24,7 +24,7 @@ from selfright.calibration.asymmetric import (
     asymmetric_penalties,
 )
 from selfright.experiments.runners import SweepResult
-from selfright.experiments.store import SweepSummary
+from selfright.experiments.summary import SweepSummary
 from selfright.report import figures, study_maps
 from selfright.report.document import Headline, ReportFigure, Section
 
