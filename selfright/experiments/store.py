@@ -60,57 +60,21 @@ from selfright.experiments.protocols import (
     fingerprint,
     grid_deg,
 )
-from selfright.experiments.summary import (
-    OUTCOME_KEYS,
-    OUTCOMES,
-    CellSummary,
-    SweepSummary,
-    json_key,
-    read_summary,
-    summarise,
-)
-from selfright.file_safety import (
-    CHECKSUM_SUFFIX,
-    LOCK_FILE,
-    QUARANTINE,
-    checksum_matches,
-    folder_lock,
-    one_line,
-    publish,
-    write_checksum,
-)
 
-__all__ = [
-    "CHECKSUM_SUFFIX",
-    "EXTENDABLE_KEYS",
-    "LOCK_FILE",
-    "METRIC_COLUMNS",
-    "OUTCOMES",
-    "OUTCOME_KEYS",
-    "QUARANTINE",
-    "SCHEMA",
-    "CellSummary",
-    "ResultsStore",
-    "StoreRepairWarning",
-    "SweepSummary",
-    "extends",
-    "json_key",
-    "next_part_path",
-    "parquet_table",
-    "part_files",
-    "quarantine_file",
-    "read_checked_table",
-    "read_summary",
-    "read_table",
-    "remove_part_files",
-    "rows_to_table",
-    "sort_table",
-    "summarise",
-    "trial_row",
-    "write_checked_table",
-]
-"""The store's names; the summaries (:mod:`selfright.experiments.summary`) and the lock
-(:mod:`selfright.file_safety`) are named here too, so that ``store.summarise`` still works."""
+# The summaries and the names that moved to file safety stay importable from here, so that
+# ``store.summarise`` and ``store.SweepSummary`` keep working (docs/experiments.md).
+from selfright.experiments.summary import OUTCOME_KEYS as OUTCOME_KEYS
+from selfright.experiments.summary import OUTCOMES as OUTCOMES
+from selfright.experiments.summary import CellSummary as CellSummary
+from selfright.experiments.summary import SweepSummary as SweepSummary
+from selfright.experiments.summary import json_key as json_key
+from selfright.experiments.summary import read_summary as read_summary
+from selfright.experiments.summary import summarise as summarise
+from selfright.file_safety import CHECKSUM_SUFFIX as CHECKSUM_SUFFIX
+from selfright.file_safety import LOCK_FILE as LOCK_FILE
+from selfright.file_safety import QUARANTINE as QUARANTINE
+from selfright.file_safety import checksum_matches, one_line, publish, write_checksum
+from selfright.file_safety import folder_lock as folder_lock
 
 METRIC_COLUMNS = (
     # (column, TrialMetrics field, factor from SI to the column's unit)
