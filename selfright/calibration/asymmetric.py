@@ -183,7 +183,7 @@ class AsymmetricEvidence:
 
 
 @dataclass(frozen=True)
-class _PBand(WeightedObservation):
+class _PBand(WeightedObservation[AsymmetricEvidence]):
     """An observation on the mean P_right of a set of cells."""
 
     @abstractmethod
@@ -198,7 +198,7 @@ class _PBand(WeightedObservation):
     def criterion(self, ev: AsymmetricEvidence) -> str:
         """The test, in words."""
 
-    def measure(self, ev: AsymmetricEvidence) -> float | None:  # type: ignore[override]
+    def measure(self, ev: AsymmetricEvidence) -> float | None:
         """Mean P_right over the observation's cells (-).
 
         Parameters
@@ -208,7 +208,7 @@ class _PBand(WeightedObservation):
         """
         return ev.mean_p(self.cells(ev))
 
-    def penalty(self, ev: AsymmetricEvidence) -> float:  # type: ignore[override]
+    def penalty(self, ev: AsymmetricEvidence) -> float:
         """The penalty (-): the miss in units of ``p_tolerance``; 0 without a defined cell.
 
         Parameters
@@ -219,7 +219,7 @@ class _PBand(WeightedObservation):
         p = self.measure(ev)
         return 0.0 if p is None else self.judge(ev, p)[2]
 
-    def check(self, ev: AsymmetricEvidence) -> ObservationCheck:  # type: ignore[override]
+    def check(self, ev: AsymmetricEvidence) -> ObservationCheck:
         """The row: the mean P_right, met or not, and the margin.
 
         Parameters
@@ -344,7 +344,7 @@ class SmallBand(_PBand):
 
 
 @dataclass(frozen=True)
-class AsymmetryHelps(WeightedObservation):
+class AsymmetryHelps(WeightedObservation[AsymmetricEvidence]):
     """Small openings: asymmetric ones right more often than symmetric ones, by about the
     targets' difference.
 
@@ -354,7 +354,7 @@ class AsymmetryHelps(WeightedObservation):
         As for :class:`~selfright.calibration.observations.Observation`.
     """
 
-    def measure(self, ev: AsymmetricEvidence) -> tuple[float | None, int, int]:  # type: ignore[override]
+    def measure(self, ev: AsymmetricEvidence) -> tuple[float | None, int, int]:
         """The difference of the mean P_right, small asymmetric minus small symmetric (-), and
         how many small asymmetric cells exceed the symmetric mean, of how many.
 
@@ -375,7 +375,7 @@ class AsymmetryHelps(WeightedObservation):
         t = ev.targets
         return t.p_small_asymmetric - t.p_small_symmetric - t.p_tolerance
 
-    def penalty(self, ev: AsymmetricEvidence) -> float:  # type: ignore[override]
+    def penalty(self, ev: AsymmetricEvidence) -> float:
         """The shortfall of the difference below its target less ``p_tolerance``, in units of
         ``p_tolerance`` (-).
 
@@ -387,7 +387,7 @@ class AsymmetryHelps(WeightedObservation):
         d = self.measure(ev)[0]
         return 0.0 if d is None else max(0.0, self._needed(ev) - d) / ev.targets.p_tolerance
 
-    def check(self, ev: AsymmetricEvidence) -> ObservationCheck:  # type: ignore[override]
+    def check(self, ev: AsymmetricEvidence) -> ObservationCheck:
         """The row: the difference, met or not, and its margin.
 
         Parameters
@@ -407,7 +407,7 @@ class AsymmetryHelps(WeightedObservation):
 
 
 @dataclass(frozen=True)
-class SideOutcomes(WeightedObservation):
+class SideOutcomes(WeightedObservation[AsymmetricEvidence]):
     """Under-righting and over-righting were seen: some trials end on a side.
 
     Attributes
@@ -416,7 +416,7 @@ class SideOutcomes(WeightedObservation):
         As for :class:`~selfright.calibration.observations.Observation`.
     """
 
-    def measure(self, ev: AsymmetricEvidence) -> tuple[int, int, int]:  # type: ignore[override]
+    def measure(self, ev: AsymmetricEvidence) -> tuple[int, int, int]:
         """The under-righted and over-righted trials, and the trials.
 
         Parameters
@@ -428,7 +428,7 @@ class SideOutcomes(WeightedObservation):
         over = sum(t.outcome == "over_righting" for t in ev.trials)
         return under, over, len(ev.trials)
 
-    def penalty(self, ev: AsymmetricEvidence) -> float:  # type: ignore[override]
+    def penalty(self, ev: AsymmetricEvidence) -> float:
         """1 if no trial ends on a side, else 0 (-).
 
         Parameters
@@ -439,7 +439,7 @@ class SideOutcomes(WeightedObservation):
         under, over, _ = self.measure(ev)
         return 0.0 if under + over else 1.0
 
-    def check(self, ev: AsymmetricEvidence) -> ObservationCheck:  # type: ignore[override]
+    def check(self, ev: AsymmetricEvidence) -> ObservationCheck:
         """The row: the share of trials that end on a side.
 
         Parameters
@@ -461,7 +461,7 @@ class SideOutcomes(WeightedObservation):
 
 
 @dataclass(frozen=True)
-class BoundaryVaries(Observation):
+class BoundaryVaries(Observation[AsymmetricEvidence]):
     """Near the righting boundary the outcome varied from trial to trial: the study ran 10
     trials per asymmetric cell because it saw large trial-to-trial variation there, and its
     Fig. 10b has intermediate P_right along the boundary. Reported, not fitted: the fit's 4
@@ -477,7 +477,7 @@ class BoundaryVaries(Observation):
 
     share: float = 0.5  # -, of the boundary cells that must be intermediate
 
-    def measure(self, ev: AsymmetricEvidence) -> tuple[int, int]:  # type: ignore[override]
+    def measure(self, ev: AsymmetricEvidence) -> tuple[int, int]:
         """The boundary cells with 0 < P_right < 1, and the boundary cells: those with a
         neighbour on the grid (one step in theta_L or theta_R) of another P_right.
 
@@ -506,7 +506,7 @@ class BoundaryVaries(Observation):
                     intermediate += int(0.0 < p < 1.0)
         return intermediate, boundary
 
-    def check(self, ev: AsymmetricEvidence) -> ObservationCheck:  # type: ignore[override]
+    def check(self, ev: AsymmetricEvidence) -> ObservationCheck:
         """The row: the intermediate share of the boundary cells.
 
         Parameters
@@ -526,7 +526,7 @@ class BoundaryVaries(Observation):
 
 
 @dataclass(frozen=True)
-class FailureRoll(Observation):
+class FailureRoll(Observation[AsymmetricEvidence]):
     """Failed trials settled slightly pitched up and slightly rolled (reported only).
 
     Attributes
@@ -535,7 +535,7 @@ class FailureRoll(Observation):
         As for :class:`~selfright.calibration.observations.Observation`.
     """
 
-    def measure(self, ev: AsymmetricEvidence) -> tuple[float | None, float | None, int]:  # type: ignore[override]
+    def measure(self, ev: AsymmetricEvidence) -> tuple[float | None, float | None, int]:
         """Median roll away from upside down (rad) and median theta_body (rad) of the failed
         trials of the asymmetric cells, and their count.
 
@@ -559,7 +559,7 @@ class FailureRoll(Observation):
         theta = [float(t.theta_final) for t in fails]  # type: ignore[arg-type]
         return float(np.median(roll)), float(np.median(theta)), len(fails)
 
-    def check(self, ev: AsymmetricEvidence) -> ObservationCheck:  # type: ignore[override]
+    def check(self, ev: AsymmetricEvidence) -> ObservationCheck:
         """The row: the failures' median roll away from upside down, and their theta_body.
 
         Parameters
@@ -581,7 +581,7 @@ class FailureRoll(Observation):
         )
 
 
-ASYMMETRIC_OBSERVATIONS: tuple[Observation, ...] = (
+ASYMMETRIC_OBSERVATIONS: tuple[Observation[AsymmetricEvidence], ...] = (
     LargeRights(
         "asym_large", "both openings > 50 deg: P_right usually above 0.8, whatever the asymmetry"
     ),
@@ -620,7 +620,7 @@ def asymmetric_penalties(ev: AsymmetricEvidence) -> dict[str, float]:
     out = dict.fromkeys(ASYMMETRIC_WEIGHTS, 0.0)
     for o in ASYMMETRIC_OBSERVATIONS:
         if isinstance(o, WeightedObservation):
-            out[o.key] = o.penalty(ev)  # type: ignore[arg-type]
+            out[o.key] = o.penalty(ev)
     out["asym_errors"] = _error_share(ev)
     return out
 
@@ -633,4 +633,4 @@ def asymmetric_observations(ev: AsymmetricEvidence) -> list[ObservationCheck]:
     ev : AsymmetricEvidence
         The evaluation.
     """
-    return [o.check(ev) for o in ASYMMETRIC_OBSERVATIONS]  # type: ignore[arg-type]
+    return [o.check(ev) for o in ASYMMETRIC_OBSERVATIONS]

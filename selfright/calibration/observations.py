@@ -10,7 +10,7 @@ import math
 from abc import ABC, abstractmethod
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import ClassVar
+from typing import ClassVar, Generic, TypeVar
 
 import numpy as np
 import numpy.typing as npt
@@ -322,11 +322,18 @@ class ObservationCheck:
         }
 
 
+E = TypeVar("E")
+"""The evidence type that an observation is judged on: :class:`Evidence` for the symmetric
+protocol, :class:`~selfright.calibration.asymmetric.AsymmetricEvidence` for the asymmetric one;
+another protocol brings its own (docs/calibration.md)."""
+
+
 @dataclass(frozen=True)
-class Observation(ABC):
+class Observation(ABC, Generic[E]):
     """One observation of the physical robot: what it measures on an evaluation and its row of
     the observation table. On its own it is reported only; :class:`WeightedObservation` adds
-    the penalty that enters the misfit.
+    the penalty that enters the misfit. It is generic in the evidence type ``E`` it is judged
+    on, so that each protocol's observations are typed by their own evidence.
 
     Attributes
     ----------
@@ -342,23 +349,24 @@ class Observation(ABC):
     weighted: ClassVar[bool] = False
 
     @abstractmethod
-    def measure(self, ev: Evidence) -> object:
+    def measure(self, ev: E) -> object:
         """The quantity of ``ev`` that the observation is judged on (SI).
 
         Parameters
         ----------
-        ev : Evidence
-            The evaluation: its P_right grid, its summary's mean times and SDs, and its
-            trials' motions.
+        ev : E
+            The evaluation as the observations of its protocol see it (for the symmetric
+            protocol an :class:`Evidence`: its P_right grid, its summary's mean times and SDs,
+            and its trials' motions).
         """
 
     @abstractmethod
-    def check(self, ev: Evidence) -> ObservationCheck:
+    def check(self, ev: E) -> ObservationCheck:
         """The observation's row for ``ev``.
 
         Parameters
         ----------
-        ev : Evidence
+        ev : E
             The evaluation, as for :meth:`measure`.
         """
 
@@ -380,7 +388,7 @@ class Observation(ABC):
 
 
 @dataclass(frozen=True)
-class WeightedObservation(Observation):
+class WeightedObservation(Observation[E]):
     """An observation that enters the misfit with the weight ``WEIGHTS[key]``.
 
     Attributes
@@ -392,12 +400,12 @@ class WeightedObservation(Observation):
     weighted: ClassVar[bool] = True
 
     @abstractmethod
-    def penalty(self, ev: Evidence) -> float:
+    def penalty(self, ev: E) -> float:
         """The penalty p_k >= 0 (-), zero when the observation is met (docs/calibration.md).
 
         Parameters
         ----------
-        ev : Evidence
+        ev : E
             The evaluation, as for :meth:`measure`.
         """
 
@@ -426,7 +434,7 @@ class BandMeasure:
 
 
 @dataclass(frozen=True)
-class NeverRights(WeightedObservation):
+class NeverRights(WeightedObservation[Evidence]):
     """At or below :data:`NEVER_THETA` the robot never righted.
 
     Attributes
@@ -487,7 +495,7 @@ class NeverRights(WeightedObservation):
 
 
 @dataclass(frozen=True)
-class AlwaysRights(WeightedObservation):
+class AlwaysRights(WeightedObservation[Evidence]):
     """At or above :data:`ALWAYS_THETA` the robot always righted.
 
     Attributes
@@ -550,7 +558,7 @@ class AlwaysRights(WeightedObservation):
 
 
 @dataclass(frozen=True)
-class FasterRights(WeightedObservation):
+class FasterRights(WeightedObservation[Evidence]):
     """Between the bands the robot righted at faster openings and failed at slower ones.
 
     Attributes
@@ -620,7 +628,7 @@ class FasterRights(WeightedObservation):
 
 
 @dataclass(frozen=True)
-class BoundaryMoves(WeightedObservation):
+class BoundaryMoves(WeightedObservation[Evidence]):
     """The boundary between failing and righting moves to smaller openings as omega grows.
 
     Attributes
@@ -685,7 +693,7 @@ class BoundaryMoves(WeightedObservation):
 
 
 @dataclass(frozen=True)
-class TimeTrend(WeightedObservation):
+class TimeTrend(WeightedObservation[Evidence]):
     """A mean time (t_right or t_fall) falls along one axis of the grid.
 
     Attributes
@@ -751,7 +759,7 @@ class TimeTrend(WeightedObservation):
 
 
 @dataclass(frozen=True)
-class RiseInverseOmega(WeightedObservation):
+class RiseInverseOmega(WeightedObservation[Evidence]):
     """t_rise is nearly proportional to 1/omega_wing.
 
     Attributes
@@ -814,7 +822,7 @@ class RiseInverseOmega(WeightedObservation):
 
 
 @dataclass(frozen=True)
-class RiseTheta(WeightedObservation):
+class RiseTheta(WeightedObservation[Evidence]):
     """t_rise hardly depends on theta_wing.
 
     Attributes
@@ -877,7 +885,7 @@ class RiseTheta(WeightedObservation):
 
 
 @dataclass(frozen=True)
-class Repeatable(WeightedObservation):
+class Repeatable(WeightedObservation[Evidence]):
     """The trials were highly repeatable: the SD of t_right stays under :data:`SD_LIMIT`.
 
     Attributes
@@ -942,7 +950,7 @@ def _righted(cell: CellSummary) -> bool:
 
 
 @dataclass(frozen=True)
-class TimesDefined(WeightedObservation):
+class TimesDefined(WeightedObservation[Evidence]):
     """Every cell where the robot righted has a righting time: the study measured t_right,
     t_rise and t_fall of every successful trial, which ended lying on its back's opposite
     (theta_body +90 deg). A model whose righted trials never reach the end of the fall
@@ -1000,7 +1008,7 @@ class TimesDefined(WeightedObservation):
 
 
 @dataclass(frozen=True)
-class Posture(WeightedObservation):
+class Posture(WeightedObservation[Evidence]):
     """The righted trials start (end) near a body posture.
 
     Attributes
@@ -1068,7 +1076,7 @@ class Posture(WeightedObservation):
 
 
 @dataclass(frozen=True)
-class Oscillation(Observation):
+class Oscillation(Observation[Evidence]):
     """The righted trials often oscillated on impact before settling (reported only: the study
     does not quantify it).
 
@@ -1115,7 +1123,7 @@ class Oscillation(Observation):
 
 
 @dataclass(frozen=True)
-class FailurePosture(Observation):
+class FailurePosture(Observation[Evidence]):
     """The failed trials settled nearly vertical (reported only: the posture that a rigid model
     with a front hinge reaches is reported, not fitted).
 
@@ -1168,7 +1176,7 @@ class FailurePosture(Observation):
 
 
 @dataclass(frozen=True)
-class ServoTracking(WeightedObservation):
+class ServoTracking(WeightedObservation[Evidence]):
     """The worst trial's servo tracking stays within a tolerance.
 
     Attributes
@@ -1234,7 +1242,9 @@ class ServoTracking(WeightedObservation):
 # The table, the penalties and the misfit
 
 
-def symmetric_observations(targets: SymmetricTargets | None = None) -> tuple[Observation, ...]:
+def symmetric_observations(
+    targets: SymmetricTargets | None = None,
+) -> tuple[Observation[Evidence], ...]:
     """The physical robot's observations of the symmetric protocol, in the table's order, with
     ``targets``' numbers in their words (docs/calibration.md).
 
@@ -1309,10 +1319,10 @@ def symmetric_observations(targets: SymmetricTargets | None = None) -> tuple[Obs
     )
 
 
-OBSERVATIONS: tuple[Observation, ...] = symmetric_observations()
+OBSERVATIONS: tuple[Observation[Evidence], ...] = symmetric_observations()
 """The physical robot's observations of the symmetric protocol, in the table's order."""
 
-WEIGHTED: tuple[WeightedObservation, ...] = tuple(
+WEIGHTED: tuple[WeightedObservation[Evidence], ...] = tuple(
     o for o in OBSERVATIONS if isinstance(o, WeightedObservation)
 )
 """The observations that enter the misfit."""
