@@ -200,16 +200,18 @@ def test_asymmetric_summaries_are_refused():
         cal.penalties(s)
 
 
-def test_the_global_design_is_seeded_starts_at_the_start_and_stays_in_bounds():
-    a, b = cal.global_design(9, 3), cal.global_design(9, 3)
+def test_the_global_samples_are_seeded_start_at_the_start_and_stay_in_bounds():
+    a, b = cal.global_samples(9, 3), cal.global_samples(9, 3)
     assert np.array_equal(a, b)
-    assert not np.array_equal(a, cal.global_design(9, 4))
+    assert not np.array_equal(a, cal.global_samples(9, 4))
     assert a.shape == (9, len(cal.PARAMETERS))
     assert np.array_equal(a[0], cal.to_scaled(cal.START))
     assert np.all((a >= 0.0) & (a <= 1.0))
     assert len({tuple(r) for r in a}) == 9
-    loc = cal.local_design(np.full(a.shape[1], 0.95), 0.1, 8, 3, 1)
-    assert np.array_equal(loc, cal.local_design(np.full(a.shape[1], 0.95), 0.1, 8, 3, 1))
+    loc = cal.local_samples(np.full(a.shape[1], 0.95), 0.1, n=8, seed=3, stage=1)
+    assert np.array_equal(
+        loc, cal.local_samples(np.full(a.shape[1], 0.95), 0.1, n=8, seed=3, stage=1)
+    )
     assert np.all((loc >= 0.8 - 1e-12) & (loc <= 1.0))  # the box is shifted inside [0, 1]
     x = cal.from_scaled(np.array([-1.0, 2.0] * 8))
     lo = np.array([p.lo for p in cal.PARAMETERS])
@@ -230,7 +232,7 @@ def test_parameters_start_at_spec_2_and_round_trip():
     assert tuple(m.body_com) == (-0.035, 0.0, 0.0125)
     assert (m.m_total, m.L, m.D) == (base.m_total, base.L, base.D)
     assert var.pitch == pytest.approx(2 * DEG) and var.delay == 0.02
-    x = cal.from_scaled(cal.global_design(5, 0)[3])
+    x = cal.from_scaled(cal.global_samples(5, 0)[3])
     assert np.allclose(cal.values_of(*cal.apply(x, base)), x, rtol=0, atol=1e-15)
     bad = cal.START.copy()
     bad[0] = 3.0
@@ -275,7 +277,7 @@ def tiny():
 
 
 def test_a_tiny_calibration_is_complete_bounded_and_consistent(tiny):
-    assert len(tiny.history) == 4 and list(tiny.stages) == cal.stage_sizes(4)
+    assert len(tiny.history) == 4 and list(tiny.search.sizes) == cal.stage_sizes(4)
     assert np.allclose(tiny.history[0].x, cal.START)
     lo = np.array([p.lo for p in cal.PARAMETERS])
     hi = np.array([p.hi for p in cal.PARAMETERS])

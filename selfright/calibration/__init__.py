@@ -1,13 +1,17 @@
 """Calibration of a robot preset to the physical robot's observations (docs/calibration.md).
 
 The parameters that the study does not give (:mod:`~selfright.calibration.parameters`) are
-fitted so that the simulated symmetric protocol (:mod:`~selfright.calibration.evaluation`)
-reproduces the robot's observations (:mod:`~selfright.calibration.observations`, measured on
-each trial by :mod:`~selfright.calibration.motion`), by a seeded designed search
-(:mod:`~selfright.calibration.search`) that writes ``calibration.json`` and a preset file. The
-joint calibration (:mod:`~selfright.calibration.joint`) fits a robot and its heavier twin
-together, adding the asymmetric protocol's observations
-(:mod:`~selfright.calibration.asymmetric`).
+fitted by one pipeline (:mod:`~selfright.calibration.pipeline`): a problem, the observations
+over the protocols that it runs, and a search strategy (:mod:`~selfright.calibration.search`,
+by default the seeded staged Sobol search), which give one result that writes
+``calibration.json`` and the fitted preset files. The symmetric calibration
+(:mod:`~selfright.calibration.symmetric`) fits the simulated symmetric protocol
+(:mod:`~selfright.calibration.evaluation`) to the robot's observations
+(:mod:`~selfright.calibration.observations`, measured on each trial by
+:mod:`~selfright.calibration.motion`); the joint calibration
+(:mod:`~selfright.calibration.joint`) fits a robot and its heavier twin together, adding the
+asymmetric protocol's observations (:mod:`~selfright.calibration.asymmetric`). The previous
+release's names are kept for one release (:mod:`~selfright.calibration.renamed`).
 """
 
 from selfright.calibration.evaluation import FIT_ROOT_SEED, FIT_TRIALS, Evaluation, evaluate
@@ -53,18 +57,25 @@ from selfright.calibration.parameters import (
     to_scaled,
     values_of,
 )
+from selfright.calibration.pipeline import (
+    CalibrationProblem,
+    CalibrationResult,
+    run_calibration,
+)
 from selfright.calibration.search import (
     DEFAULT_BUDGET,
     GLOBAL_FRACTION,
     LOCAL_HALF_WIDTHS,
-    QUICK,
-    CalibrationResult,
-    DesignPoint,
-    calibrate,
-    global_design,
-    local_design,
+    Candidate,
+    SearchStrategy,
+    SearchTrace,
+    StagedSearch,
+    global_samples,
+    local_samples,
     stage_sizes,
+    staged_search,
 )
+from selfright.calibration.symmetric import QUICK, SymmetricFit, calibrate
 
 __all__ = [
     "ALWAYS_THETA",
@@ -96,13 +107,18 @@ __all__ = [
     "START",
     "START_THETA",
     "WEIGHTS",
+    "CalibrationProblem",
     "CalibrationResult",
-    "DesignPoint",
+    "Candidate",
     "Evaluation",
     "FittedParameter",
     "ParameterSet",
     "Observation",
     "ObservationCheck",
+    "SearchStrategy",
+    "SearchTrace",
+    "StagedSearch",
+    "SymmetricFit",
     "TrialMotion",
     "apply",
     "boundary",
@@ -110,15 +126,24 @@ __all__ = [
     "evaluate",
     "format_table",
     "from_scaled",
-    "global_design",
-    "local_design",
+    "global_samples",
+    "local_samples",
     "objective",
     "observations",
     "parameter_set",
     "penalties",
     "prior",
+    "run_calibration",
     "stage_sizes",
+    "staged_search",
     "to_scaled",
     "trial_motion",
     "values_of",
 ]
+
+
+def __getattr__(name: str) -> object:
+    """The previous release's names of this package, with a :class:`DeprecationWarning`."""
+    from selfright.calibration import renamed
+
+    return renamed.forward(__name__, name)

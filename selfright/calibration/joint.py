@@ -11,9 +11,8 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
-import mujoco
 import numpy as np
 import numpy.typing as npt
 
@@ -40,7 +39,13 @@ from selfright.calibration.parameters import (
     fitted_document,
     parameter_set,
 )
-from selfright.calibration.search import DesignPoint, designed_search, stage_sizes
+from selfright.calibration.pipeline import (
+    CalibrationProblem,
+    CalibrationResult,
+    points_document,
+    run_calibration,
+)
+from selfright.calibration.search import SearchStrategy, StagedSearch
 from selfright.errors import InputError, check_positive_int, check_range
 from selfright.experiments import protocols as experiments
 from selfright.experiments.protocols import DEG, ExperimentConfig, PlannedTrial
@@ -329,7 +334,7 @@ def _float_or_none(value: object, scale: float) -> float | None:
     return x * scale if math.isfinite(x) else None
 
 
-def check_grid(grid: JointGrid | None = None) -> JointGrid:
+def check_joint_grid(grid: JointGrid | None = None) -> JointGrid:
     """The grids of a joint check: ``grid``'s symmetric openings and speeds (default the
     protocol's) with 3 trials per cell, and the study's asymmetric grid, theta_L, theta_R in
     {25, 30, ..., 70} deg with 10 trials per cell.
@@ -350,177 +355,34 @@ def check_grid(grid: JointGrid | None = None) -> JointGrid:
 
 
 # ---------------------------------------------------------------------------------------------
-# The search
+# The joint calibration, a configuration of the pipeline
 
 
 @dataclass(frozen=True)
-class JointCalibrationResult:
-    """A finished joint calibration (docs/calibration.md).
+class JointFit(CalibrationProblem[JointEvaluation]):
+    """The joint calibration's problem: the lighter robot's symmetric protocol and its heavier
+    twin's asymmetric protocol, scored against both protocols' observations
+    (docs/calibration.md).
 
     Attributes
     ----------
+    base : Morphology
+        The lighter robot; its other fields are kept.
     parameters : ParameterSet
-        The structure's fitted parameters.
-    morphology, heavier_morphology : Morphology
-        The fitted lighter robot and its heavier twin.
-    variation : Variation
-        The fitted trial variation, shared.
-    x : tuple of float
-        The fitted parameters (SI), in ``parameters`` order.
-    fit, start : JointEvaluation
-        The evaluations of the best point and of the starting point.
-    criterion : float
-        J at the best point (-).
-    check : JointEvaluation or None
-        The fitted model on the protocols' own trials (root seed 0); None if skipped.
-    history : tuple of DesignPoint
-        Every evaluated point, in order.
-    budget, seed : int
-        The search's settings.
-    stopped : {"budget", "stalled"}
-        Why the search stopped.
+        The structure's parameters (:func:`~selfright.calibration.parameters.parameter_set`).
     grid : JointGrid
         The fit's grids and trial counts.
-    wall_time : float
-        Time the calibration took (s).
-    mujoco_version : str
-        The MuJoCo release that ran it.
+    root_seed : int
+        Root seed of the fit's trials.
+    runner : Runner
+        Where the trials run.
+    added_mass : float
+        Mass that makes the heavier twin (kg).
+    targets, symmetric_targets : AsymmetricTargets, SymmetricTargets or None
+        The observations' numbers; None: the study's.
+    checked : bool
+        Whether :meth:`check` runs the protocols' own trials (:func:`check_joint_grid`).
     """
-
-    parameters: ParameterSet
-    morphology: Morphology
-    heavier_morphology: Morphology
-    variation: Variation
-    x: tuple[float, ...]
-    fit: JointEvaluation
-    start: JointEvaluation
-    criterion: float
-    check: JointEvaluation | None
-    history: tuple[DesignPoint, ...]
-    budget: int
-    seed: int
-    stopped: str
-    grid: JointGrid
-    wall_time: float  # s
-    mujoco_version: str = field(default=mujoco.__version__)
-
-    def to_dict(self) -> dict[str, object]:
-        """The ``calibration.json`` document (SI values with their units; tables in degrees)."""
-        fitted = fitted_document(self.parameters.parameters, self.x)
-        best = self.check or self.fit
-        return {
-            "structure": self.parameters.name,
-            "presets": [self.morphology.name, self.heavier_morphology.name],
-            "fitted": fitted,
-            "objective": {
-                "formula": "J = sum_k w_k p_k (symmetric and asymmetric observations) + "
-                "lambda * mean((u - u0)^2); see docs/calibration.md",
-                "weights": {**WEIGHTS, **ASYMMETRIC_WEIGHTS},
-                "prior_weight": PRIOR_WEIGHT,
-                "criterion": self.criterion,
-                "misfit": self.fit.misfit,
-                "start_misfit": self.start.misfit,
-                "check_misfit": None if self.check is None else self.check.misfit,
-            },
-            "observations": [c.to_dict() for c in best.observations()],
-            "observations_of": "check: the protocols' own trials (root seed 0)"
-            if self.check is not None
-            else "fit: the best evaluation of the search",
-            "fit": self.fit.to_dict(),
-            "design": self._design_doc(),
-            "wall_time_s": self.wall_time,
-            "mujoco_version": self.mujoco_version,
-            "selfright_version": experiments._release(),
-        }
-
-    def _design_doc(self) -> dict[str, object]:
-        g = self.grid
-        names = [p.name for p in self.parameters.parameters]
-        return {
-            "method": "starting point + scrambled Sobol design over the bounds, then Sobol "
-            "designs in shrinking boxes around the best point; stops when a stage lowers "
-            f"the best criterion by less than {STALL_TOLERANCE:g} of it",
-            "budget": self.budget,
-            "evaluations": len(self.history),
-            "stopped": self.stopped,
-            "seed": self.seed,
-            "symmetric_grid": {
-                "theta_wing_deg": [experiments.grid_deg(t) for t in g.theta_wing],
-                "omega_wing_deg_s": [experiments.grid_deg(w) for w in g.omega_wing],
-                "trials_per_cell": g.trials_per_cell,
-            },
-            "asymmetric_grid": {
-                "theta_deg": [experiments.grid_deg(t) for t in g.asymmetric_theta],
-                "trials_per_cell": g.asymmetric_trials,
-            },
-            "points": [
-                {
-                    "stage": h.stage,
-                    "x": dict(zip(names, h.x, strict=True)),
-                    "misfit": h.misfit,
-                    "criterion": h.criterion,
-                }
-                for h in self.history
-            ],
-        }
-
-    def to_presets(
-        self, base: preset_registry.Preset | None = None
-    ) -> tuple[preset_registry.Preset, preset_registry.Preset]:
-        """The fitted lighter and heavier presets (docs/presets.md): the fitted values with
-        provenance ``fitted``, the rest as ``base`` gave them.
-
-        Parameters
-        ----------
-        base : Preset, optional
-            The preset or file calibrated, whose provenance the others keep.
-        """
-        fields_fitted = {
-            "com_body"
-            if p.field.startswith("com_body")
-            else "wing_axis"
-            if p.field.startswith("wing_axis")
-            else "wing_pivot"
-            if p.field == "wing_pivot_y"
-            else p.field
-            for p in self.parameters.parameters
-            if p.target == "morphology"
-        }
-        var_fitted = {p.field for p in self.parameters.parameters if p.target == "variation"}
-        note = (
-            f"Fitted by `selfright calibrate --joint` ({self.parameters.name} wing joint) to "
-            "the physical robot's observations of the symmetric protocol (the lighter robot) "
-            "and of the asymmetric protocol (the heavier one, 17 g more at the body's CoM), "
-            f"with one set of shared parameters (docs/calibration.md): criterion "
-            f"{self.criterion:.6g} (misfit {self.fit.misfit:.6g}, at the start "
-            f"{self.start.misfit:.6g}), {len(self.history)} evaluations (budget "
-            f"{self.budget}, stopped: {self.stopped}), seed {self.seed}. The values marked "
-            "study or assumed were held fixed."
-        )
-        out = []
-        for m in (self.morphology, self.heavier_morphology):
-            prov: dict[str, str] = {} if base is None else dict(base.provenance)
-            prov.update(dict.fromkeys(fields_fitted, "fitted"))
-            if "roll_per_pitch" in prov and self.parameters.name == "oblique-axis":
-                prov["roll_per_pitch"] = "assumed"  # 0: the oblique hinge gives the roll
-            var_prov: dict[str, str] = {} if base is None else dict(base.variation_provenance)
-            var_prov.update(dict.fromkeys(var_fitted, "fitted"))
-            out.append(
-                preset_registry.Preset(
-                    morphology=m,
-                    variation=self.variation,
-                    provenance=prov,
-                    variation_provenance=var_prov,
-                    mujoco_version=self.mujoco_version,
-                    note=note,
-                )
-            )
-        return out[0], out[1]
-
-
-@dataclass(frozen=True)
-class _JointFit:
-    """What every evaluation of one joint calibration shares: all but the parameters."""
 
     base: Morphology
     parameters: ParameterSet
@@ -530,23 +392,34 @@ class _JointFit:
     added_mass: float = ADDED_MASS
     targets: AsymmetricTargets | None = None
     symmetric_targets: SymmetricTargets | None = None
+    checked: bool = True
 
-    def search(
-        self, sizes: Sequence[int], seed: int, progress: bool
-    ) -> tuple[list[DesignPoint], list[JointEvaluation], str]:
-        """:func:`~selfright.calibration.search.designed_search` of this calibration, on the
-        fit's trials, stopping when a stage stalls (:data:`STALL_TOLERANCE`)."""
-        return designed_search(
-            lambda x: self.evaluate(x, self.root_seed, self.grid),
-            self.parameters,
-            sizes,
-            seed,
-            f"calibrate {self.base.name} jointly",
-            progress,
-            STALL_TOLERANCE,
-        )
+    def label(self) -> str:
+        """The progress bar's label."""
+        return f"calibrate {self.base.name} jointly"
 
-    def evaluate(self, x: npt.ArrayLike, root_seed: int, grid: JointGrid) -> JointEvaluation:
+    def evaluate(self, x: npt.ArrayLike) -> JointEvaluation:
+        """Both protocols of parameters ``x`` (SI) on the fit's trials.
+
+        Parameters
+        ----------
+        x : array_like, shape (d,)
+            The parameters (SI).
+        """
+        return self._evaluate(x, self.root_seed, self.grid)
+
+    def check(self, x: npt.ArrayLike) -> JointEvaluation | None:
+        """Both protocols of ``x`` on their own trials (root seed 0, :func:`check_joint_grid`);
+        None unless :attr:`checked`.
+
+        Parameters
+        ----------
+        x : array_like, shape (d,)
+            The parameters (SI).
+        """
+        return self._evaluate(x, 0, check_joint_grid(self.grid)) if self.checked else None
+
+    def _evaluate(self, x: npt.ArrayLike, root_seed: int, grid: JointGrid) -> JointEvaluation:
         m, var = self.parameters.apply(x, self.base)
         return evaluate_joint(
             m,
@@ -558,6 +431,124 @@ class _JointFit:
             targets=self.targets,
             symmetric_targets=self.symmetric_targets,
         )
+
+    def fitted(self, x: npt.ArrayLike) -> tuple[tuple[Morphology, ...], Variation]:
+        """The lighter robot with ``x`` applied and its heavier twin, and their variation.
+
+        Parameters
+        ----------
+        x : array_like, shape (d,)
+            The parameters (SI).
+        """
+        m, var = self.parameters.apply(x, self.base)
+        return (m, heavier(m, self.added_mass)), var
+
+    def document(self, result: CalibrationResult[JointEvaluation]) -> dict[str, object]:
+        """The entries of ``calibration.json`` before its wall time and releases.
+
+        Parameters
+        ----------
+        result : CalibrationResult
+            The finished calibration.
+        """
+        check, fit = result.check, result.fit
+        return {
+            "structure": self.parameters.name,
+            "presets": [m.name for m in result.morphologies],
+            "fitted": fitted_document(self.parameters.parameters, result.x),
+            "objective": {
+                "formula": "J = sum_k w_k p_k (symmetric and asymmetric observations) + "
+                "lambda * mean((u - u0)^2); see docs/calibration.md",
+                "weights": {**WEIGHTS, **ASYMMETRIC_WEIGHTS},
+                "prior_weight": PRIOR_WEIGHT,
+                "criterion": result.criterion,
+                "misfit": fit.misfit,
+                "start_misfit": result.start.misfit,
+                "check_misfit": None if check is None else check.misfit,
+            },
+            "observations": [c.to_dict() for c in (check or fit).observations()],
+            "observations_of": "check: the protocols' own trials (root seed 0)"
+            if check is not None
+            else "fit: the best evaluation of the search",
+            "fit": fit.to_dict(),
+            "design": self._search_doc(result),
+        }
+
+    def _search_doc(self, result: CalibrationResult[JointEvaluation]) -> dict[str, object]:
+        g = self.grid
+        return {
+            "method": result.search.method(),
+            "budget": result.budget,
+            "evaluations": len(result.history),
+            "stopped": result.stopped,
+            "seed": result.seed,
+            "symmetric_grid": {
+                "theta_wing_deg": [experiments.grid_deg(t) for t in g.theta_wing],
+                "omega_wing_deg_s": [experiments.grid_deg(w) for w in g.omega_wing],
+                "trials_per_cell": g.trials_per_cell,
+            },
+            "asymmetric_grid": {
+                "theta_deg": [experiments.grid_deg(t) for t in g.asymmetric_theta],
+                "trials_per_cell": g.asymmetric_trials,
+            },
+            "points": points_document([p.name for p in self.parameters.parameters], result.history),
+        }
+
+    def presets(
+        self, result: CalibrationResult[JointEvaluation], base: preset_registry.Preset | None
+    ) -> tuple[preset_registry.Preset, ...]:
+        """The fitted lighter and heavier presets (docs/presets.md): the fitted values with
+        provenance ``fitted``, the rest as ``base`` gave them.
+
+        Parameters
+        ----------
+        result : CalibrationResult
+            The finished calibration.
+        base : Preset or None
+            The preset or file calibrated, whose provenance the others keep.
+        """
+        ps = self.parameters
+        fields_fitted = {
+            "com_body"
+            if p.field.startswith("com_body")
+            else "wing_axis"
+            if p.field.startswith("wing_axis")
+            else "wing_pivot"
+            if p.field == "wing_pivot_y"
+            else p.field
+            for p in ps.parameters
+            if p.target == "morphology"
+        }
+        var_fitted = {p.field for p in ps.parameters if p.target == "variation"}
+        note = (
+            f"Fitted by `selfright calibrate --joint` ({ps.name} wing joint) to "
+            "the physical robot's observations of the symmetric protocol (the lighter robot) "
+            "and of the asymmetric protocol (the heavier one, 17 g more at the body's CoM), "
+            f"with one set of shared parameters (docs/calibration.md): criterion "
+            f"{result.criterion:.6g} (misfit {result.fit.misfit:.6g}, at the start "
+            f"{result.start.misfit:.6g}), {len(result.history)} evaluations (budget "
+            f"{result.budget}, stopped: {result.stopped}), seed {result.seed}. The values "
+            "marked study or assumed were held fixed."
+        )
+        out = []
+        for m in result.morphologies:
+            prov: dict[str, str] = {} if base is None else dict(base.provenance)
+            prov.update(dict.fromkeys(fields_fitted, "fitted"))
+            if "roll_per_pitch" in prov and ps.name == "oblique-axis":
+                prov["roll_per_pitch"] = "assumed"  # 0: the oblique hinge gives the roll
+            var_prov: dict[str, str] = {} if base is None else dict(base.variation_provenance)
+            var_prov.update(dict.fromkeys(var_fitted, "fitted"))
+            out.append(
+                preset_registry.Preset(
+                    morphology=m,
+                    variation=result.variation,
+                    provenance=prov,
+                    variation_provenance=var_prov,
+                    mujoco_version=result.mujoco_version,
+                    note=note,
+                )
+            )
+        return tuple(out)
 
 
 def calibrate_joint(
@@ -572,11 +563,13 @@ def calibrate_joint(
     added_mass: float = ADDED_MASS,
     targets: AsymmetricTargets | None = None,
     symmetric_targets: SymmetricTargets | None = None,
-) -> JointCalibrationResult:
+    search: SearchStrategy | None = None,
+) -> CalibrationResult[JointEvaluation]:
     """Fit the parameters of ``base``'s wing-joint structure
     (:func:`~selfright.calibration.parameters.parameter_set`) to the symmetric observations of
     ``base`` and the asymmetric observations of its heavier twin together
-    (docs/calibration.md).
+    (docs/calibration.md): :func:`~selfright.calibration.pipeline.run_calibration` of a
+    :class:`JointFit`.
 
     Parameters
     ----------
@@ -586,7 +579,7 @@ def calibrate_joint(
     budget : int
         Evaluations at most, the starting point included (>= 1).
     seed : int
-        Seeds the designs and the fit's trials (root seed ``FIT_ROOT_SEED + seed``).
+        Seeds the search and the fit's trials (root seed ``FIT_ROOT_SEED + seed``).
     grid : JointGrid, optional
         The fit's grids and trial counts.
     check : bool
@@ -601,38 +594,36 @@ def calibrate_joint(
         Mass that makes the heavier twin (kg).
     targets, symmetric_targets : AsymmetricTargets, SymmetricTargets, optional
         The observations' numbers (an observation file's); default the study's.
+    search : SearchStrategy, optional
+        How the parameters are searched; default a
+        :class:`~selfright.calibration.search.StagedSearch` of ``budget`` that stops when a
+        stage stalls (:data:`STALL_TOLERANCE`).
     """
-    t0 = time.perf_counter()
     if not isinstance(base, Morphology):
         raise InputError("base must be a selfright Morphology")
     budget = check_positive_int("budget", budget, lo=1)
     seed = check_positive_int("seed", seed, lo=0)
-    grid = JointGrid() if grid is None else grid
-    runner = LocalRunner() if runner is None else runner
-    ps = parameter_set(base)
-    fit = _JointFit(
-        base, ps, grid, FIT_ROOT_SEED + seed, runner, added_mass, targets, symmetric_targets
+    problem = JointFit(
+        base,
+        parameter_set(base),
+        JointGrid() if grid is None else grid,
+        FIT_ROOT_SEED + seed,
+        LocalRunner() if runner is None else runner,
+        added_mass,
+        targets,
+        symmetric_targets,
+        check,
     )
-    history, evaluations, stopped = fit.search(stage_sizes(budget), seed, progress)
-    best = min(range(len(history)), key=lambda i: history[i].criterion)
-    m_fit, var_fit = ps.apply(history[best].x, base)
-    check_ev = None
-    if check:
-        check_ev = fit.evaluate(history[best].x, 0, check_grid(grid))
-    return JointCalibrationResult(
-        parameters=ps,
-        morphology=m_fit,
-        heavier_morphology=heavier(m_fit, added_mass),
-        variation=var_fit,
-        x=history[best].x,
-        fit=evaluations[best],
-        start=evaluations[0],
-        criterion=history[best].criterion,
-        check=check_ev,
-        history=tuple(history),
-        budget=budget,
-        seed=seed,
-        stopped=stopped,
-        grid=grid,
-        wall_time=time.perf_counter() - t0,
-    )
+    search = StagedSearch(budget, STALL_TOLERANCE) if search is None else search
+    return run_calibration(problem, search, seed=seed, progress=progress)
+
+
+# ---------------------------------------------------------------------------------------------
+# Names of the previous release
+
+
+def __getattr__(name: str) -> object:
+    """The previous release's names of this module, with a :class:`DeprecationWarning`."""
+    from selfright.calibration import renamed
+
+    return renamed.forward(__name__, name)

@@ -1,41 +1,25 @@
-"""The designed search of the calibration: the starting point and a scrambled Sobol design over
-the bounds, then Sobol designs in shrinking boxes around the best point, until the budget of
-evaluations is spent; its result, ``calibration.json`` and the fitted preset
-(docs/calibration.md)."""
+"""The calibration's parameter search, a pluggable strategy (docs/calibration.md): a
+:class:`SearchStrategy` takes the evaluation of parameters and the parameter set, and returns
+every evaluated :class:`Candidate` with its evaluation. :class:`StagedSearch` is the staged
+Sobol search: the starting point and a scrambled Sobol sample over the bounds, then Sobol
+samples in shrinking boxes around the best candidate, until the budget of evaluations is spent
+or a stage stalls.
+"""
 
 from __future__ import annotations
 
 import math
-import time
-from collections.abc import Callable, Iterator, Mapping, Sequence
-from dataclasses import dataclass, field
-from typing import Protocol, TypeVar
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass
+from typing import Generic, Protocol, TypeVar
 
-import mujoco
 import numpy as np
 import numpy.typing as npt
 from scipy.stats import qmc
 
-from selfright import presets as preset_registry
 from selfright import progress as progress_bars
-from selfright.calibration.evaluation import FIT_ROOT_SEED, FIT_TRIALS, Evaluation, evaluate
-from selfright.calibration.observations import WEIGHTS, SymmetricTargets
-from selfright.calibration.parameters import (
-    PARAMETERS,
-    PITCH_THEN_ROLL,
-    PRESET,
-    PRIOR_WEIGHT,
-    START,
-    ParameterSet,
-    apply,
-    fitted_document,
-    to_scaled,
-)
-from selfright.errors import InputError, check_positive_int
-from selfright.experiments import protocols as experiments
-from selfright.experiments.protocols import DEG
-from selfright.geometry.morphology import Morphology
-from selfright.trials.spec import Variation
+from selfright.calibration.parameters import PRIOR_WEIGHT, START, ParameterSet, to_scaled
+from selfright.errors import check_positive_int
 
 DEFAULT_BUDGET = 192
 """Evaluations of a calibration at its default budget: one evaluation of the full protocol with
@@ -44,24 +28,15 @@ minutes."""
 LOCAL_HALF_WIDTHS = (0.2, 0.1, 0.05)
 """Half-widths of the refinement boxes, in scaled units (fractions of each parameter's range)."""
 GLOBAL_FRACTION = 1.0 / 3.0
-"""Share of the budget for the global design (the starting point included)."""
-QUICK: Mapping[str, object] = {
-    "budget": 4,
-    "trials_per_cell": 1,
-    "theta_wing": (40.0 * DEG, 55.0 * DEG, 70.0 * DEG),
-    "omega_wing": (25.0 * DEG, 125.0 * DEG),
-    "check_trials": 1,
-}
-"""A reduced calibration for tests and CI (``selfright calibrate --quick``): 4 evaluations of a
-3 x 2 grid with one trial per cell; it runs the whole pipeline but fits nothing meaningful."""
+"""Share of the budget for the global stage (the starting point included)."""
 
 Array = npt.NDArray[np.float64]
 
 # ---------------------------------------------------------------------------------------------
-# The designs
+# The samples of the staged search
 
 
-def global_design(n: int, seed: int, start: npt.ArrayLike | None = None) -> Array:
+def global_samples(n: int, seed: int, start: npt.ArrayLike | None = None) -> Array:
     """The global stage's points in scaled units: the starting point, then the first ``n - 1``
     points of a scrambled Sobol sequence seeded by ``seed``.
 
@@ -72,7 +47,8 @@ def global_design(n: int, seed: int, start: npt.ArrayLike | None = None) -> Arra
     seed : int
         Seed of the Sobol scrambling, >= 0.
     start : array_like, shape (d,), optional
-        The starting point in scaled units; default that of :data:`PARAMETERS`.
+        The starting point in scaled units; default that of
+        :data:`~selfright.calibration.parameters.PARAMETERS`.
 
     Returns
     -------
@@ -90,7 +66,9 @@ def global_design(n: int, seed: int, start: npt.ArrayLike | None = None) -> Arra
     return np.vstack(pts)
 
 
-def local_design(centre: npt.ArrayLike, half_width: float, n: int, seed: int, stage: int) -> Array:
+def local_samples(
+    centre: npt.ArrayLike, half_width: float, *, n: int, seed: int, stage: int
+) -> Array:
     """``n`` scrambled Sobol points in the box of ``half_width`` (scaled units) around
     ``centre``, the box shifted to lie inside [0, 1]^d (seeded by ``seed`` and ``stage``).
 
@@ -119,7 +97,7 @@ def local_design(centre: npt.ArrayLike, half_width: float, n: int, seed: int, st
 
 
 def stage_sizes(budget: int) -> list[int]:
-    """Evaluations of each stage for ``budget``: the global design, then one per half-width of
+    """Evaluations of each stage for ``budget``: the global stage, then one per half-width of
     :data:`LOCAL_HALF_WIDTHS` (fewer stages for a small budget).
 
     Parameters
@@ -138,19 +116,20 @@ def stage_sizes(budget: int) -> list[int]:
 
 
 # ---------------------------------------------------------------------------------------------
-# The result
+# What every search strategy shares: candidates, their criterion and the trace
 
 
 @dataclass(frozen=True)
-class DesignPoint:
-    """One evaluated point of the search.
+class Candidate:
+    """One evaluated candidate of the search.
 
     Attributes
     ----------
     stage : int
-        0 for the global design, 1, 2, ... for the refinement rounds.
+        The strategy's round: for :class:`StagedSearch` 0 for the global stage, 1, 2, ... for
+        the refinement rounds.
     u : tuple of float
-        Scaled parameters (-), in :data:`~selfright.calibration.parameters.PARAMETERS` order.
+        Scaled parameters (-), in the parameter set's order.
     x : tuple of float
         The same parameters in SI.
     misfit : float
@@ -159,249 +138,225 @@ class DesignPoint:
         J = J_obs + lambda * prior (-), which the search minimises.
     """
 
-    stage: int  # -, 0 global, 1.. refinement rounds
+    stage: int  # -, the strategy's round
     u: tuple[float, ...]  # scaled parameters
     x: tuple[float, ...]  # SI parameters
     misfit: float  # J_obs
     criterion: float  # J = J_obs + lambda * prior
 
 
-@dataclass(frozen=True)
-class CalibrationResult:
-    """A finished calibration (docs/calibration.md).
-
-    Attributes
-    ----------
-    morphology : Morphology
-        The fitted morphology.
-    variation : Variation
-        The fitted trial variation.
-    x : tuple of float
-        The fitted parameters (SI), in :data:`~selfright.calibration.parameters.PARAMETERS`
-        order.
-    fit, start : Evaluation
-        The evaluations of the best point and of the starting point.
-    criterion : float
-        J at the best point (-).
-    check : Evaluation or None
-        The fitted model on the protocol's own trials (root seed 0); None if skipped.
-    history : tuple of DesignPoint
-        Every evaluated point, in order.
-    budget, seed, trials_per_cell : int
-        The search's settings, as :func:`calibrate` took them.
-    root_seed : int
-        Root seed of the fit's trials, ``FIT_ROOT_SEED + seed``.
-    check_trials : int or None
-        Trials per cell of the check.
-    theta_wing, omega_wing : tuple of float
-        The grid (rad, rad/s).
-    stages : tuple of int
-        Evaluations of each stage (:func:`stage_sizes`).
-    wall_time : float
-        Time the calibration took (s).
-    mujoco_version : str
-        The MuJoCo release that ran it.
-    """
-
-    morphology: Morphology  # fitted
-    variation: Variation  # fitted
-    x: tuple[float, ...]  # fitted parameters (SI, PARAMETERS order)
-    fit: Evaluation  # the best point's evaluation
-    start: Evaluation  # the starting point's evaluation
-    criterion: float  # J at the best point
-    check: Evaluation | None  # the fitted model on the protocol's own trials
-    history: tuple[DesignPoint, ...]
-    budget: int
-    seed: int
-    trials_per_cell: int
-    root_seed: int
-    check_trials: int | None
-    theta_wing: tuple[float, ...]  # rad
-    omega_wing: tuple[float, ...]  # rad/s
-    stages: tuple[int, ...]
-    wall_time: float  # s
-    mujoco_version: str = field(default=mujoco.__version__)
-
-    def to_dict(self) -> dict[str, object]:
-        """The ``calibration.json`` document (SI values with their units; tables in degrees)."""
-        fitted = fitted_document(PARAMETERS, self.x)
-        obs = (self.check or self.fit).observations()
-        return {
-            "preset": self.morphology.name,
-            "fitted": fitted,
-            "objective": self._objective_doc(),
-            "observations": [c.to_dict() for c in obs],
-            "observations_of": (
-                "check: the fitted model on the protocol's trials "
-                f"({self.check_trials} per cell, root seed 0)"
-                if self.check is not None
-                else "fit: the best evaluation of the search"
-            ),
-            "fit_observations": [c.to_dict() for c in self.fit.observations()],
-            "design": self._design_doc(),
-            "check": None
-            if self.check is None
-            else {
-                "trials_per_cell": self.check_trials,
-                "root_seed": 0,
-                "summary": self.check.summary.to_dict(),
-            },
-            "fit_summary": self.fit.summary.to_dict(),
-            "wall_time_s": self.wall_time,
-            "mujoco_version": self.mujoco_version,
-            "selfright_version": experiments._release(),
-        }
-
-    def _objective_doc(self) -> dict[str, object]:
-        """The ``objective`` entry of :meth:`to_dict`."""
-        return {
-            "formula": "J = sum_k w_k p_k + lambda * mean((u - u0)^2); see docs/calibration.md",
-            "weights": dict(WEIGHTS),
-            "prior_weight": PRIOR_WEIGHT,
-            "criterion": self.criterion,
-            "misfit": self.fit.misfit,
-            "prior": self.criterion - self.fit.misfit,
-            "penalties": dict(self.fit.penalties),
-            "start_misfit": self.start.misfit,
-            "start_penalties": dict(self.start.penalties),
-            "check_misfit": None if self.check is None else self.check.misfit,
-            "check_penalties": None if self.check is None else dict(self.check.penalties),
-        }
-
-    def _design_doc(self) -> dict[str, object]:
-        """The ``design`` entry of :meth:`to_dict`: the settings and every evaluated point."""
-        best = min(range(len(self.history)), key=lambda i: self.history[i].criterion)
-        return {
-            "method": "starting point + scrambled Sobol design over the bounds, then "
-            "scrambled Sobol designs in shrinking boxes around the best point",
-            "budget": self.budget,
-            "stages": list(self.stages),
-            "local_half_widths": list(LOCAL_HALF_WIDTHS[: len(self.stages) - 1]),
-            "seed": self.seed,
-            "trials_per_cell": self.trials_per_cell,
-            "root_seed": self.root_seed,
-            "theta_wing_deg": [experiments.grid_deg(t) for t in self.theta_wing],
-            "omega_wing_deg_s": [experiments.grid_deg(w) for w in self.omega_wing],
-            "best_index": best,
-            "points": [
-                {
-                    "stage": h.stage,
-                    "x": dict(zip((p.name for p in PARAMETERS), h.x, strict=True)),
-                    "misfit": h.misfit,
-                    "criterion": h.criterion,
-                }
-                for h in self.history
-            ],
-        }
-
-    def to_preset(self, base: preset_registry.Preset | None = None) -> preset_registry.Preset:
-        """The fitted preset (docs/presets.md): the fitted values with provenance ``fitted``,
-        the others with that of ``base`` (default: the preset calibrated; none for another
-        morphology), this MuJoCo release, and a note on the objective, the design and the
-        budget.
-
-        Parameters
-        ----------
-        base : Preset, optional
-            The preset or morphology file that was calibrated.
-        """
-        if base is None and self.morphology.name == PRESET:
-            base = preset_registry.load(PRESET)
-        provenance = {} if base is None else dict(base.provenance)
-        var_provenance = {} if base is None else dict(base.variation_provenance)
-        for p in PARAMETERS:
-            if p.target == "variation":
-                var_provenance[p.field] = "fitted"
-            else:
-                provenance["com_body" if p.field.startswith("com_body") else p.field] = "fitted"
-        n_theta, n_omega = len(self.theta_wing), len(self.omega_wing)
-        note = (
-            f"Fitted by `selfright calibrate` to the physical robot's observations of the "
-            f"symmetric protocol (docs/calibration.md): J = sum_k w_k p_k + {PRIOR_WEIGHT:g} * "
-            f"mean((u - u0)^2), criterion {self.criterion:.6g} (misfit {self.fit.misfit:.6g}, "
-            f"at the start {self.start.misfit:.6g}); the starting point, a scrambled Sobol "
-            f"design and Sobol designs in shrinking boxes, budget {self.budget} evaluations of "
-            f"{n_theta} x {n_omega} cells x {self.trials_per_cell} trials (root seed "
-            f"{self.root_seed}), seed {self.seed}. The values marked study or assumed were "
-            "held fixed."
-        )
-        return preset_registry.Preset(
-            morphology=self.morphology,
-            variation=self.variation,
-            provenance=provenance,
-            variation_provenance=var_provenance,
-            mujoco_version=self.mujoco_version,
-            note=note,
-        )
-
-
-# ---------------------------------------------------------------------------------------------
-# The search
-
-
-@dataclass(frozen=True)
-class _FitSettings:
-    """What every evaluation of one calibration shares: all but the parameters."""
-
-    base: Morphology
-    trials_per_cell: int
-    root_seed: int
-    theta_wing: tuple[float, ...]  # rad
-    omega_wing: tuple[float, ...]  # rad/s
-    n_threads: int
-    targets: SymmetricTargets | None = None
-
-    def search(
-        self, sizes: Sequence[int], seed: int, progress: bool
-    ) -> tuple[list[DesignPoint], list[Evaluation]]:
-        """:func:`designed_search` of this calibration, on the fit's trials."""
-        history, evaluations, _ = designed_search(
-            lambda x: self.evaluate(x, self.trials_per_cell, self.root_seed),
-            PITCH_THEN_ROLL,
-            sizes,
-            seed,
-            f"calibrate {self.base.name}",
-            progress,
-        )
-        return history, evaluations
-
-    def evaluate(self, x: npt.ArrayLike, trials_per_cell: int, root_seed: int) -> Evaluation:
-        """:func:`evaluate` of parameters ``x`` (SI) on this calibration's grid."""
-        m, var = apply(x, self.base)
-        return evaluate(
-            m,
-            var,
-            trials_per_cell=trials_per_cell,
-            root_seed=root_seed,
-            theta_wing=self.theta_wing,
-            omega_wing=self.omega_wing,
-            n_threads=self.n_threads,
-            targets=self.targets,
-        )
-
-
-class _Scored(Protocol):
+class Scored(Protocol):
     """An evaluation as the search sees it: its misfit."""
 
     @property
     def misfit(self) -> float: ...
 
 
-E = TypeVar("E", bound=_Scored)
+E = TypeVar("E", bound=Scored)
 
 
-def designed_search(
+def score(
+    evaluate: Callable[[Array], E], parameters: ParameterSet, u: Array, stage: int
+) -> tuple[Candidate, E]:
+    """Evaluate the scaled point ``u`` and score it: the candidate, with its criterion
+    J = J_obs + lambda * prior (docs/calibration.md), and its evaluation.
+
+    Parameters
+    ----------
+    evaluate : callable
+        The evaluation of parameters x (SI, ``parameters`` order); it has a ``misfit``.
+    parameters : ParameterSet
+        The parameters, their bounds and starting values.
+    u : ndarray, shape (d,)
+        The point in scaled units.
+    stage : int
+        The strategy's round that proposed it.
+    """
+    x = parameters.from_scaled(u)
+    ev = evaluate(x)
+    crit = ev.misfit + PRIOR_WEIGHT * parameters.prior(u)
+    return Candidate(stage, tuple(map(float, u)), tuple(map(float, x)), ev.misfit, crit), ev
+
+
+@dataclass(frozen=True)
+class SearchTrace(Generic[E]):
+    """What a search did: every candidate in the order evaluated, its evaluation, and why it
+    stopped.
+
+    Attributes
+    ----------
+    history : tuple of Candidate
+        Every evaluated candidate; the first is the starting point.
+    evaluations : tuple
+        The evaluation of each candidate of ``history``.
+    stopped : str
+        Why the search stopped: ``"budget"`` or ``"stalled"`` for :class:`StagedSearch`.
+    """
+
+    history: tuple[Candidate, ...]
+    evaluations: tuple[E, ...]
+    stopped: str
+
+    def best(self) -> int:
+        """Index of the candidate of the lowest criterion (:func:`best_index`)."""
+        return best_index(self.history)
+
+
+def best_index(history: Sequence[Candidate]) -> int:
+    """Index of the candidate of the lowest criterion, the first of equals.
+
+    Parameters
+    ----------
+    history : sequence of Candidate
+        The candidates, at least one.
+    """
+    return min(range(len(history)), key=lambda i: history[i].criterion)
+
+
+class SearchStrategy(Protocol):
+    """The seam of the calibration's search (docs/calibration.md): anything with a ``budget``,
+    words for its ``method`` and its ``settings``, and a :meth:`search` that proposes points,
+    scores each with :func:`score` and returns the :class:`SearchTrace`.
+    :class:`StagedSearch` is one.
+    """
+
+    @property
+    def budget(self) -> int:
+        """Evaluations at most, the starting point included."""
+        ...
+
+    def method(self) -> str:
+        """The search in words, for ``calibration.json``."""
+        ...
+
+    def settings(self) -> dict[str, object]:
+        """The strategy's own settings, JSON-ready, for ``calibration.json``."""
+        ...
+
+    def search(
+        self,
+        evaluate: Callable[[Array], E],
+        parameters: ParameterSet,
+        *,
+        seed: int,
+        description: str,
+        progress: bool = False,
+    ) -> SearchTrace[E]:
+        """Search ``parameters`` for the lowest criterion of ``evaluate``.
+
+        Parameters
+        ----------
+        evaluate : callable
+            The evaluation of parameters x (SI, ``parameters`` order); it has a ``misfit``.
+        parameters : ParameterSet
+            The parameters, their bounds and starting values.
+        seed : int
+            Seed of the strategy's samples.
+        description : str
+            The progress bar's label.
+        progress : bool
+            Draw a progress bar on a terminal.
+        """
+        ...
+
+
+# ---------------------------------------------------------------------------------------------
+# The staged Sobol search
+
+
+@dataclass(frozen=True)
+class StagedSearch:
+    """The staged Sobol search (docs/calibration.md), a :class:`SearchStrategy`.
+
+    Attributes
+    ----------
+    budget : int
+        Evaluations at most, the starting point included (>= 1), split by :func:`stage_sizes`.
+    stall : float or None
+        Stop after a refinement stage, other than the last, that lowers the best criterion by
+        less than this share of it; None: spend the whole budget.
+    """
+
+    budget: int
+    stall: float | None = None
+
+    def __post_init__(self) -> None:
+        check_positive_int("budget", self.budget, lo=1)
+
+    @property
+    def sizes(self) -> tuple[int, ...]:
+        """Evaluations of each stage (:func:`stage_sizes`)."""
+        return tuple(stage_sizes(self.budget))
+
+    def method(self) -> str:
+        """The search in words, for ``calibration.json`` (the words of the files that earlier
+        releases wrote)."""
+        if self.stall is None:
+            return (
+                "starting point + scrambled Sobol design over the bounds, then scrambled Sobol "
+                "designs in shrinking boxes around the best point"
+            )
+        return (
+            "starting point + scrambled Sobol design over the bounds, then Sobol designs in "
+            "shrinking boxes around the best point; stops when a stage lowers the best "
+            f"criterion by less than {self.stall:g} of it"
+        )
+
+    def settings(self) -> dict[str, object]:
+        """The stages' sizes and the refinement boxes' half-widths."""
+        return {
+            "stages": list(self.sizes),
+            "local_half_widths": list(LOCAL_HALF_WIDTHS[: len(self.sizes) - 1]),
+        }
+
+    def search(
+        self,
+        evaluate: Callable[[Array], E],
+        parameters: ParameterSet,
+        *,
+        seed: int,
+        description: str,
+        progress: bool = False,
+    ) -> SearchTrace[E]:
+        """:func:`staged_search` with this budget and stall tolerance.
+
+        Parameters
+        ----------
+        evaluate : callable
+            The evaluation of parameters x (SI, ``parameters`` order); it has a ``misfit``.
+        parameters : ParameterSet
+            The parameters, their bounds and starting values.
+        seed : int
+            Seed of the samples.
+        description : str
+            The progress bar's label.
+        progress : bool
+            Draw a progress bar on a terminal.
+        """
+        return staged_search(
+            evaluate,
+            parameters,
+            sizes=self.sizes,
+            seed=seed,
+            description=description,
+            progress=progress,
+            stall=self.stall,
+        )
+
+
+def staged_search(
     evaluate: Callable[[Array], E],
     parameters: ParameterSet,
+    *,
     sizes: Sequence[int],
     seed: int,
     description: str,
     progress: bool = False,
     stall: float | None = None,
-) -> tuple[list[DesignPoint], list[E], str]:
-    """The designed search (docs/calibration.md): the starting point and a global Sobol design,
-    then a Sobol design in a shrinking box around the best point so far for each further stage
-    of ``sizes``.
+) -> SearchTrace[E]:
+    """The staged Sobol search (docs/calibration.md): the starting point and a global Sobol
+    sample, then a Sobol sample in a shrinking box around the best candidate so far for each
+    further stage of ``sizes``.
 
     Parameters
     ----------
@@ -412,7 +367,7 @@ def designed_search(
     sizes : sequence of int
         Evaluations of each stage (:func:`stage_sizes`).
     seed : int
-        Seed of the designs.
+        Seed of the samples.
     description : str
         The progress bar's label.
     progress : bool
@@ -423,22 +378,20 @@ def designed_search(
 
     Returns
     -------
-    history : list of DesignPoint
-    evaluations : list
-        The evaluation of each point of ``history``.
-    stopped : {"budget", "stalled"}
+    SearchTrace
+        ``stopped`` is ``"budget"`` or ``"stalled"``.
     """
-    history: list[DesignPoint] = []
+    history: list[Candidate] = []
     evaluations: list[E] = []
     stopped = ["budget"]
 
     def points() -> Iterator[tuple[int, Array]]:
-        for u in global_design(sizes[0], seed, parameters.to_scaled(parameters.start)):
+        for u in global_samples(sizes[0], seed, parameters.to_scaled(parameters.start)):
             yield 0, u
         before = min(d.criterion for d in history)
         for stage, (n, h) in enumerate(zip(sizes[1:], LOCAL_HALF_WIDTHS, strict=False), 1):
             best = min(history, key=lambda d: d.criterion)
-            for u in local_design(best.u, h, n, seed, stage):
+            for u in local_samples(best.u, h, n=n, seed=seed, stage=stage):
                 yield stage, u
             after = min(d.criterion for d in history)
             last = stage == len(sizes) - 1 or stage == len(LOCAL_HALF_WIDTHS)
@@ -448,104 +401,18 @@ def designed_search(
             before = after
 
     for stage, u in progress_bars.track(points(), description, total=sum(sizes), enabled=progress):
-        x = parameters.from_scaled(u)
-        ev = evaluate(x)
-        crit = ev.misfit + PRIOR_WEIGHT * parameters.prior(u)
-        history.append(
-            DesignPoint(stage, tuple(map(float, u)), tuple(map(float, x)), ev.misfit, crit)
-        )
+        candidate, ev = score(evaluate, parameters, u, stage)
+        history.append(candidate)
         evaluations.append(ev)
-    return history, evaluations, stopped[0]
+    return SearchTrace(tuple(history), tuple(evaluations), stopped[0])
 
 
-def _check_base(base: object) -> None:
-    """Refuse a base that is not a morphology, or one with an oblique wing joint."""
-    if not isinstance(base, Morphology):
-        raise InputError("base must be a selfright Morphology")
-    if base.wing_axis is not None:
-        raise InputError(
-            "the symmetric calibration fits the pitch-then-roll wing joint; a morphology with "
-            "wing_axis is fitted by the joint calibration (selfright calibrate --joint)"
-        )
+# ---------------------------------------------------------------------------------------------
+# Names of the previous release
 
 
-def calibrate(
-    base: Morphology | None = None,
-    *,
-    budget: int = DEFAULT_BUDGET,
-    seed: int = 0,
-    trials_per_cell: int = FIT_TRIALS,
-    theta_wing: Sequence[float] | None = None,
-    omega_wing: Sequence[float] | None = None,
-    check_trials: int | None = experiments.SYMMETRIC_TRIALS[PRESET],
-    n_threads: int = 1,
-    progress: bool = False,
-    targets: SymmetricTargets | None = None,
-) -> CalibrationResult:
-    """Fit :data:`~selfright.calibration.parameters.PARAMETERS` to the physical robot's
-    observations (docs/calibration.md).
+def __getattr__(name: str) -> object:
+    """The previous release's names of this module, with a :class:`DeprecationWarning`."""
+    from selfright.calibration import renamed
 
-    Parameters
-    ----------
-    base : Morphology
-        The morphology whose other fields are kept (default: the ``robot-83g`` preset).
-    budget : int
-        Evaluations of the symmetric protocol, the starting point included (>= 1).
-    seed : int
-        Seeds the designs and the fit's trials (root seed ``FIT_ROOT_SEED + seed``).
-    trials_per_cell : int
-        Trials per cell of each evaluation.
-    theta_wing, omega_wing : sequence of float
-        The grid (rad, rad/s); default the protocol's.
-    check_trials : int or None
-        After the fit, run the fitted model on the protocol's own trials (root seed 0) with
-        this many trials per cell, on the same grid; None skips it.
-    n_threads : int
-        Rollout threads.
-    progress : bool
-        Draw a progress bar on a terminal.
-    targets : SymmetricTargets, optional
-        The observations' numbers (docs/calibration.md); default the study's robot-83g.
-
-    Returns
-    -------
-    CalibrationResult
-    """
-    t_start = time.perf_counter()
-    base = preset_registry.get(PRESET) if base is None else base
-    _check_base(base)
-    budget = check_positive_int("budget", budget, lo=1)
-    seed = check_positive_int("seed", seed, lo=0)
-    trials_per_cell = check_positive_int("trials_per_cell", trials_per_cell, lo=1)
-    n_threads = check_positive_int("n_threads", n_threads, lo=1, hi=256)
-    if check_trials is not None:
-        check_trials = check_positive_int("check_trials", check_trials, lo=1)
-    grid = experiments.symmetric(base, theta_wing=theta_wing, omega_wing=omega_wing)
-    root = FIT_ROOT_SEED + seed
-    fit = _FitSettings(
-        base, trials_per_cell, root, grid.theta_wing, grid.omega_wing, n_threads, targets
-    )
-    sizes = stage_sizes(budget)
-    history, evaluations = fit.search(sizes, seed, progress)
-    best = min(range(len(history)), key=lambda i: history[i].criterion)
-    m_fit, var_fit = apply(history[best].x, base)
-    check = None if check_trials is None else fit.evaluate(history[best].x, check_trials, 0)
-    return CalibrationResult(
-        morphology=m_fit,
-        variation=var_fit,
-        x=history[best].x,
-        fit=evaluations[best],
-        start=evaluations[0],
-        criterion=history[best].criterion,
-        check=check,
-        history=tuple(history),
-        budget=budget,
-        seed=seed,
-        trials_per_cell=trials_per_cell,
-        root_seed=fit.root_seed,
-        check_trials=check_trials,
-        theta_wing=grid.theta_wing,
-        omega_wing=grid.omega_wing,
-        stages=tuple(sizes),
-        wall_time=time.perf_counter() - t_start,
-    )
+    return renamed.forward(__name__, name)

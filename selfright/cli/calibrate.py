@@ -300,7 +300,7 @@ def _check_joint(
     from selfright.calibration import joint as joint_fit
 
     _check_asymmetric(obs)
-    grid = joint_fit.check_grid(None if obs is None else obs.joint_grid())
+    grid = joint_fit.check_joint_grid(None if obs is None else obs.joint_grid())
     with runner:
         ev = joint_fit.evaluate_joint(
             base.morphology,
