@@ -440,7 +440,7 @@ class JointFit(CalibrationProblem[JointEvaluation]):
         x : array_like, shape (d,)
             The parameters (SI).
         """
-        m, var = self.parameters.apply(x, self.base)
+        (m,), var = super().fitted(x)
         return (m, heavier(m, self.added_mass)), var
 
     def document(self, result: CalibrationResult[JointEvaluation]) -> dict[str, object]:

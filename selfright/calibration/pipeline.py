@@ -70,16 +70,18 @@ class CalibrationProblem(ABC, Generic[Ev]):
             The parameters (SI).
         """
 
-    @abstractmethod
     def fitted(self, x: npt.ArrayLike) -> tuple[tuple[Morphology, ...], Variation]:
         """The robots of the protocols with parameters ``x`` applied (the calibrated one
-        first), and their shared trial variation.
+        first), and their shared trial variation; by default the one robot, ``base`` with
+        ``x`` applied.
 
         Parameters
         ----------
         x : array_like, shape (d,)
             The parameters (SI).
         """
+        m, var = self.parameters.apply(x, self.base)
+        return (m,), var
 
     @abstractmethod
     def document(self, result: CalibrationResult[Ev]) -> dict[str, object]:

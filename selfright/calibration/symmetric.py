@@ -33,7 +33,6 @@ from selfright.errors import InputError, check_positive_int
 from selfright.experiments import protocols as experiments
 from selfright.experiments.protocols import DEG
 from selfright.geometry.morphology import Morphology
-from selfright.trials.spec import Variation
 
 QUICK: Mapping[str, object] = {
     "budget": 4,
@@ -117,17 +116,6 @@ class SymmetricFit(CalibrationProblem[Evaluation]):
             n_threads=self.n_threads,
             targets=self.targets,
         )
-
-    def fitted(self, x: npt.ArrayLike) -> tuple[tuple[Morphology, ...], Variation]:
-        """The robot with ``x`` applied, and its trial variation.
-
-        Parameters
-        ----------
-        x : array_like, shape (d,)
-            The parameters (SI).
-        """
-        m, var = self.parameters.apply(x, self.base)
-        return (m,), var
 
     def document(self, result: CalibrationResult[Evaluation]) -> dict[str, object]:
         """The entries of ``calibration.json`` before its wall time and releases.
