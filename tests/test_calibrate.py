@@ -19,7 +19,7 @@ from selfright import presets
 from selfright.cli.app import app
 from selfright.errors import InputError
 from selfright.experiments.protocols import DEG
-from selfright.experiments.store import OUTCOME_KEYS, CellSummary, SweepSummary
+from selfright.experiments.summary import OUTCOME_KEYS, CellSummary, SweepSummary
 
 THETA = (40.0, 50.0, 60.0)  # deg
 OMEGA = (25.0, 125.0)  # deg/s

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from matplotlib.patches import Rectangle
 
-from selfright.experiments.store import CellSummary, SweepSummary
+from selfright.experiments.summary import CellSummary, SweepSummary
 from selfright.report import figures
 from selfright.report.sweep_section import SweepRun, _plots
 

@@ -32,7 +32,7 @@ from selfright.cli.app import app
 from selfright.errors import InputError
 from selfright.experiments.protocols import DEG
 from selfright.experiments.runners import LocalRunner
-from selfright.experiments.store import OUTCOME_KEYS, CellSummary, SweepSummary
+from selfright.experiments.summary import OUTCOME_KEYS, CellSummary, SweepSummary
 from selfright.sim.rollout import plan_trial
 from selfright.sim.trial import TrialSpec
 from selfright.trials.spec import Variation

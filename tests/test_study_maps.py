@@ -12,7 +12,7 @@ matplotlib.use("Agg")
 import numpy as np
 import pytest
 
-from selfright.experiments.store import OUTCOME_KEYS, CellSummary, SweepSummary
+from selfright.experiments.summary import OUTCOME_KEYS, CellSummary, SweepSummary
 from selfright.report.study_maps import study_comparison, study_pattern
 
 DEG = math.pi / 180.0

@@ -25,7 +25,7 @@ from selfright.calibration.observations import (
 )
 from selfright.errors import InputError, check_range
 from selfright.experiments.protocols import DEG
-from selfright.experiments.store import SweepSummary
+from selfright.experiments.summary import SweepSummary
 
 Array = npt.NDArray[np.float64]
 

@@ -17,7 +17,8 @@ from selfright.calibration.observations import (
 )
 from selfright.experiments import protocols as experiments
 from selfright.experiments.runners import result_rows
-from selfright.experiments.store import SweepSummary, rows_to_table, summarise
+from selfright.experiments.store import rows_to_table
+from selfright.experiments.summary import SweepSummary, summarise
 from selfright.geometry.morphology import Morphology
 from selfright.sim.rollout import run_trials
 from selfright.trials.spec import Variation

@@ -50,7 +50,8 @@ from selfright.errors import InputError, check_positive_int, check_range
 from selfright.experiments import protocols as experiments
 from selfright.experiments.protocols import DEG, ExperimentConfig, PlannedTrial
 from selfright.experiments.runners import LocalRunner, Row, Runner, result_rows
-from selfright.experiments.store import SweepSummary, rows_to_table, summarise
+from selfright.experiments.store import rows_to_table
+from selfright.experiments.summary import SweepSummary, summarise
 from selfright.geometry.morphology import Morphology
 from selfright.sim.rollout import run_trials
 from selfright.trials.spec import Variation
