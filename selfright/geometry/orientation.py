@@ -64,13 +64,15 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from typing import Any, overload
+from typing import TYPE_CHECKING, Any, overload
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.spatial.transform import Rotation
 
 from selfright.errors import InputError, check_finite_array
+
+if TYPE_CHECKING:
+    from scipy.spatial.transform import Rotation
 
 __all__ = [
     "UPSIDE_DOWN",
@@ -608,6 +610,13 @@ def quat_xyzw_to_wxyz(quat: ArrayLike) -> np.ndarray:
     return np.concatenate([q[..., 3:], q[..., :3]], axis=-1)
 
 
+def _rotation_class() -> type[Rotation]:
+    """scipy's rotation class, imported on first use so that the command line starts fast."""
+    from scipy.spatial.transform import Rotation
+
+    return Rotation
+
+
 def rotation_from_quat(quat: ArrayLike) -> Rotation:
     """scipy :class:`~scipy.spatial.transform.Rotation` of quaternions ``(w, x, y, z)``.
 
@@ -616,7 +625,7 @@ def rotation_from_quat(quat: ArrayLike) -> Rotation:
     quat : array_like, shape (4,) or (n, 4)
         Quaternions ``(w, x, y, z)``, one rotation or n; scipy normalises them.
     """
-    return Rotation.from_quat(quat, scalar_first=True)
+    return _rotation_class().from_quat(quat, scalar_first=True)
 
 
 def quat_from_rotation(rotation: Rotation) -> np.ndarray:
@@ -645,5 +654,5 @@ def matrix_to_quat(matrix: ArrayLike) -> np.ndarray:
     if m.ndim < 2 or m.shape[-2:] != (3, 3):
         raise InputError(f"matrix must have shape (..., 3, 3), got {m.shape}")
     flat = m.reshape(-1, 3, 3)
-    q = quat_from_rotation(Rotation.from_matrix(flat))
+    q = quat_from_rotation(_rotation_class().from_matrix(flat))
     return q.reshape(m.shape[:-2] + (4,))
