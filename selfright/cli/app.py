@@ -4,12 +4,18 @@ Every computing command takes ``--json`` and then prints one JSON document and n
 stdout. Bad input prints ``error: <one line>`` on stderr and exits with code 2. Each command
 group lives in its own module; this one holds the application, its error handling and the
 order in which ``selfright --help`` lists the commands.
+
+The command line starts without its heavy dependencies (scipy, MuJoCo, matplotlib, pyarrow,
+dask, trimesh, h5py): each command imports what it uses when it runs (docs/cli.md).
 """
 
 from __future__ import annotations
 
 import os
-from typing import TYPE_CHECKING, Any
+import sys
+from collections.abc import Sequence
+from importlib import metadata
+from typing import TYPE_CHECKING, Annotated, Any, NoReturn
 
 import typer
 from typer.core import TyperGroup
@@ -33,20 +39,23 @@ from selfright.cli import (
 from selfright.errors import InputError
 
 if TYPE_CHECKING:
+    from typer._click.exceptions import ClickException as _ClickException
     from typer._click.exceptions import UsageError as _UsageError
 else:
     # Typer carries its own copy of click and exports none of its usage errors (bad value,
-    # unknown option) but ``typer.BadParameter``, which derives from their base class.
+    # unknown option) but ``typer.BadParameter``, which derives from their base classes.
     _UsageError = typer.BadParameter.__mro__[1]
+    _ClickException = typer.BadParameter.__mro__[2]
 
 
 class _Group(TyperGroup):
     """Turns bad input into a one-line message and exit code 2.
 
-    Both the library's :class:`InputError` and click's own usage errors of a subcommand (a
-    non-numeric value for a numeric flag, a missing option) are reported as
-    ``error: <message>``, without click's multi-line usage text; so is an OS error (a file
-    that cannot be read or written), which would otherwise be a traceback.
+    The library's :class:`InputError`, click's usage errors (a non-numeric value for a numeric
+    flag, an option given too few values, a missing option, an unknown command or flag) and
+    an OS error (a file that cannot be read or written, which would otherwise be a traceback)
+    are each reported as ``error: <message>``, without click's boxed, multi-line usage text.
+    A closed stdout (``selfright --help | head -1``) ends the command quietly.
     """
 
     def invoke(self, ctx: Any) -> Any:
@@ -55,14 +64,56 @@ class _Group(TyperGroup):
         except InputError as exc:
             typer.echo(f"error: {exc}", err=True)
             ctx.exit(2)
+        except BrokenPipeError:
+            raise  # a closed stdout is no error of the input: main ends quietly
         except OSError as exc:  # a file the checks of the flags could not foresee
             typer.echo(f"error: {_os_error_line(exc)}", err=True)
             ctx.exit(2)
+
+    def resolve_command(self, ctx: Any, args: list[str]) -> Any:
+        try:
+            return super().resolve_command(ctx, args)
         except _UsageError as exc:
-            if exc.ctx is None or exc.ctx is ctx:
-                raise  # errors of the top-level command keep the usage text
-            typer.echo(f"error: {' '.join(exc.format_message().split())}", err=True)
-            ctx.exit(2)
+            if exc.message.startswith("No such command"):
+                exc.message += f" Valid commands: {', '.join(self.list_commands(ctx))}."
+            raise
+
+    def main(
+        self,
+        args: Sequence[str] | None = None,
+        prog_name: str | None = None,
+        complete_var: str | None = None,
+        standalone_mode: bool = True,
+        windows_expand_args: bool = True,
+        **extra: Any,
+    ) -> Any:
+        given = (args, prog_name, complete_var)
+        if not standalone_mode:
+            return super().main(*given, False, windows_expand_args, **extra)
+        try:
+            code = super().main(*given, False, windows_expand_args, **extra)
+            sys.stdout.flush()  # a closed stdout shows here, not at the interpreter's exit
+        except BrokenPipeError:
+            _quiet_exit()
+        except _ClickException as exc:
+            if type(exc).__name__ != "NoArgsIsHelpError":  # its help is already printed
+                typer.echo(f"error: {' '.join(exc.format_message().split())}", err=True)
+            sys.exit(2)
+        except typer.Abort:
+            typer.echo("error: aborted", err=True)
+            sys.exit(1)
+        sys.exit(code if isinstance(code, int) else 0)
+
+
+def _quiet_exit() -> NoReturn:
+    """End after stdout was closed by its reader: no message, and no second error when the
+    interpreter flushes stdout at exit (exit code 1, as Python's documentation advises)."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):  # a stdout without a file descriptor (a test's capture)
+        pass
+    sys.exit(1)
 
 
 def _os_error_line(exc: OSError) -> str:
@@ -73,6 +124,43 @@ def _os_error_line(exc: OSError) -> str:
     return f"{os.fsdecode(exc.filename)!r}: {reason}"
 
 
+def version_line() -> str:
+    """The toolkit's version and the MuJoCo release, from the installed packages' metadata.
+
+    Reading the metadata instead of the modules keeps ``selfright --version`` from importing
+    MuJoCo (docs/cli.md). A toolkit run from a source tree without installed metadata gives
+    ``selfright.__version__``.
+    """
+    from selfright import __version__
+
+    try:
+        toolkit = metadata.version("selfright")
+    except metadata.PackageNotFoundError:
+        toolkit = __version__
+    try:
+        mujoco = f"MuJoCo {metadata.version('mujoco')}"
+    except metadata.PackageNotFoundError:
+        mujoco = "MuJoCo not installed"
+    return f"selfright {toolkit}, {mujoco}"
+
+
+def _print_version(value: bool) -> None:
+    if value:
+        typer.echo(version_line())
+        raise typer.Exit()
+
+
+_VersionFlag = Annotated[
+    bool,
+    typer.Option(
+        "--version",
+        help="Print the toolkit's version and the MuJoCo release, and exit.",
+        is_eager=True,
+        callback=_print_version,
+    ),
+]
+
+
 app = typer.Typer(
     cls=_Group,
     help="Mechanics of ground self-righting with wings (planar statics, falling, landscapes, "
@@ -81,6 +169,12 @@ app = typer.Typer(
     pretty_exceptions_enable=False,
     add_completion=False,
 )
+
+
+@app.callback()
+def _options(version: _VersionFlag = False) -> None:
+    """The options of ``selfright`` itself, before the command."""
+
 
 app.command()(presets.presets)
 app.command()(reproduce.reproduce)
