@@ -7,11 +7,18 @@ The budgets are stated here once: :data:`MEMORY_BUDGET` bounds what a grid, a st
 count may allocate (checked by :func:`check_memory` before the allocation) and
 :data:`MAX_TRIALS` the trials that a sweep or a calibration may plan (:func:`check_trial_count`).
 Results are checked finite before they are printed (:func:`check_finite_result`).
+
+Data files are bounded too: every number of a tracked trial's files (markers, pixel tracks, DLT
+coefficients, orientation series) lies within :data:`DATA_MAX` (:func:`check_data_bound`), and
+every JSON input is read by :func:`parse_json` within :data:`JSON_MAX_DEPTH` and
+:data:`JSON_MAX_BYTES`.
 """
 
 from __future__ import annotations
 
+import json
 import math
+import re
 from collections.abc import Iterable
 
 import numpy as np
@@ -27,6 +34,21 @@ MAX_TRIALS = 1_000_000
 """The most trials that one experiment sweep or calibration may plan (docs/inputs.md): at about
 30 ms of CPU time a trial that is 8 CPU-hours, and the sweep's plan alone takes about 0.5 kB a
 trial."""
+
+DATA_MAX = 1e9
+"""The largest magnitude of a number in a data file, in the file's own unit (docs/inputs.md).
+
+It bounds marker coordinates (1e9 mm is 1000 km), pixel coordinates, DLT coefficients, times
+and quaternion components, far beyond any recording, so that the squares and the products of
+squares in the fits (about 1e36) stay far below the float limit (about 1.8e308): a rigid fit,
+a triangulation or a quaternion norm cannot overflow into ``inf`` or ``NaN``."""
+
+JSON_MAX_DEPTH = 32
+"""The deepest nesting of arrays and objects that a JSON input file may have (docs/inputs.md);
+a marker definition nests 3 levels."""
+
+JSON_MAX_BYTES = 64 * 2**20
+"""The largest JSON input file: 64 MiB (docs/inputs.md)."""
 
 
 class InputError(ValueError):
@@ -264,3 +286,87 @@ def check_finite_result(name: str, value: object) -> object:
         f"{name} came out as {value!r}, not a finite number: the inputs lie where the "
         "computation overflows; see the valid ranges in docs/inputs.md"
     )
+
+
+def check_data_bound(name: str, values: object) -> np.ndarray:
+    """Return ``values`` as a float array after checking ``|x| <= DATA_MAX`` for each number.
+
+    NaN (a missing value) passes; ``inf`` is outside the bound. The message reads ``<name>
+    must be in [-1e+09, 1e+09] (the bound of data values, docs/inputs.md), got 1e+308``.
+
+    Parameters
+    ----------
+    name : str
+        Where the values are (a file's line and column, or a parameter), for the message.
+    values : array_like
+        Numbers of a data file, in the file's unit; any shape.
+    """
+    arr = np.asarray(values, dtype=float)
+    outside = np.abs(arr) > DATA_MAX
+    if np.any(outside):
+        x = float(arr[outside].flat[0])
+        raise InputError(
+            f"{name} must be in [{-DATA_MAX:g}, {DATA_MAX:g}] (the bound of data values, "
+            f"docs/inputs.md), got {x:g}"
+        )
+    return arr
+
+
+_JSON_STRING = re.compile(r'"(?:[^"\\]++|\\.)*+"')
+_JSON_NOT_BRACKET = re.compile(r"[^\[\]{}]+")
+
+
+def json_depth(text: str) -> int:
+    """The deepest nesting of arrays and objects in a JSON text, without parsing it.
+
+    Brackets inside strings do not count. The text need not be valid JSON.
+
+    Parameters
+    ----------
+    text : str
+        The JSON text.
+    """
+    brackets = _JSON_NOT_BRACKET.sub("", _JSON_STRING.sub("", text))
+    if not brackets:
+        return 0
+    code = np.frombuffer(brackets.encode("ascii"), dtype=np.uint8)
+    step = np.where((code == ord("[")) | (code == ord("{")), 1, -1)
+    return int(np.cumsum(step).max(initial=0))
+
+
+def parse_json(text: str, what: str, max_bytes: int = JSON_MAX_BYTES) -> object:
+    """Parse a JSON input file's text within the depth and size bounds (docs/inputs.md).
+
+    Every JSON file that the toolkit reads goes through here, so that a file nested too deep
+    (which would exhaust the parser's recursion), a huge file, or invalid JSON is one
+    :class:`InputError` line.
+
+    Parameters
+    ----------
+    text : str
+        The file's text.
+    what : str
+        The file, for the message (``marker definition t.json``).
+    max_bytes : int
+        The largest text (bytes of its UTF-8 encoding, counted as characters when that is
+        smaller), :data:`JSON_MAX_BYTES` by default.
+    """
+    size = len(text) if len(text) > max_bytes else len(text.encode("utf-8", "surrogatepass"))
+    if size > max_bytes:
+        raise InputError(
+            f"{what} has {format_bytes(size)} of JSON; at most {format_bytes(max_bytes)} is read"
+        )
+    depth = json_depth(text)
+    if depth > JSON_MAX_DEPTH:
+        raise InputError(
+            f"{what} nests arrays and objects {depth} levels deep; at most {JSON_MAX_DEPTH} "
+            "levels are read"
+        )
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise InputError(
+            f"{what} is not valid JSON ({exc.msg}, line {exc.lineno} column {exc.colno})"
+        ) from None
+    except RecursionError:  # a deeper stack than the bound allows for: refuse it all the same
+        raise InputError(f"{what} nests arrays and objects too deep to be read") from None

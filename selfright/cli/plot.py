@@ -2,15 +2,14 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
 from selfright.cli.options import JsonFlag, os_errors_of, output_folder
 from selfright.cli.output import emit_json
-from selfright.errors import InputError
+from selfright.errors import InputError, parse_json
 
 if TYPE_CHECKING:
     from selfright.report.folder_summary import FolderPlots
@@ -59,7 +58,9 @@ def _folder_plots(folder: Path) -> FolderPlots:
         if not (folder / "summary.json").exists():
             raise InputError(f"{folder} holds an unfinished sweep; run it again to finish")
         try:
-            document = json.loads((folder / "config.json").read_text())["config"]
+            text = (folder / "config.json").read_text()
+            held: Any = parse_json(text, f"sweep configuration {folder / 'config.json'}")
+            document = held["config"]
             summary = read_summary(folder)
         except (ValueError, KeyError, TypeError) as exc:
             raise InputError(f"{folder} holds an unreadable sweep ({exc})") from None

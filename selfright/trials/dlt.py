@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from selfright.errors import InputError, check_positive_int, check_range
+from selfright.errors import InputError, check_data_bound, check_positive_int, check_range
 
 N_COEFFICIENTS = 11
 """Coefficients per camera of the DLT."""
@@ -127,6 +127,7 @@ def check_dlt(coefficients: object) -> np.ndarray:
         )
     if not np.all(np.isfinite(L)):
         raise InputError("DLT coefficients must be finite numbers")
+    check_data_bound("DLT coefficients", L)
     P = camera_matrix(L)
     M = P[:, :, :3]
     det = np.linalg.det(M)
@@ -208,6 +209,7 @@ def triangulate(pixels: object, coefficients: object) -> Reconstruction:
         )
     if np.any(np.isinf(uv)):
         raise InputError("pixels must be finite or NaN (not seen), got inf")
+    check_data_bound("pixels", uv)
     seen = np.all(np.isfinite(uv), axis=3)  # (C, F, P)
     u = np.where(seen, uv[..., 0], 0.0)[..., None]
     v = np.where(seen, uv[..., 1], 0.0)[..., None]

@@ -42,7 +42,13 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from selfright.atomic import write_atomic
-from selfright.errors import InputError, check_choice, check_range
+from selfright.errors import (
+    DATA_MAX,
+    InputError,
+    check_choice,
+    check_data_bound,
+    check_range,
+)
 from selfright.geometry import orientation
 from selfright.trials.analysis import PoseSeries
 
@@ -134,6 +140,10 @@ def _checked(t: np.ndarray, quat: np.ndarray, what: str) -> OrientationSeries:
     bad = np.nonzero(~np.all(np.isfinite(np.column_stack([t, quat])), axis=1))[0]
     if bad.size:
         raise InputError(f"{what} sample {bad[0] + 1} has an empty, NaN or infinite value")
+    values = np.column_stack([t, quat])
+    outside = np.nonzero(np.any(np.abs(values) > DATA_MAX, axis=1))[0]
+    if outside.size:
+        check_data_bound(f"{what} sample {outside[0] + 1}", values[outside[0]])
     step = np.nonzero(np.diff(t) <= 0.0)[0]
     if step.size:
         k = int(step[0]) + 1

@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from selfright.atomic import write_atomic
-from selfright.errors import InputError, check_choice, check_range
+from selfright.errors import DATA_MAX, InputError, check_choice, check_data_bound, check_range
 from selfright.trials.dlt import N_COEFFICIENTS
 
 FORMATS = ("dlc", "dltdv")
@@ -84,6 +84,8 @@ def _number(cell: str, where: str) -> float:
         raise InputError(f"{where}: non-numeric cell {text[:20]!r}") from None
     if math.isinf(x):
         raise InputError(f"{where}: infinite value {text!r}")
+    if abs(x) > DATA_MAX:
+        check_data_bound(where, x)
     return x
 
 

@@ -61,7 +61,15 @@ import numpy as np
 from scipy.spatial.transform import Rotation, Slerp
 
 from selfright.atomic import write_atomic
-from selfright.errors import InputError, check_choice, check_finite, check_range
+from selfright.errors import (
+    DATA_MAX,
+    InputError,
+    check_choice,
+    check_data_bound,
+    check_finite,
+    check_range,
+    parse_json,
+)
 from selfright.geometry import orientation
 from selfright.geometry.morphology import Morphology
 from selfright.trials.analysis import PoseSeries
@@ -299,6 +307,8 @@ def _cell(cell: str, line: int, column: str) -> float:
         ) from None
     if math.isinf(x):
         raise InputError(f"xyzpts line {line}, column {column}: infinite value {text!r}")
+    if abs(x) > DATA_MAX:
+        check_data_bound(f"xyzpts line {line}, column {column}", x)
     return x
 
 
@@ -326,7 +336,10 @@ def _body_positions(value: object, where: str) -> dict[str, np.ndarray]:
             raise InputError(f"{where}: marker {name} must be [x, y, z], got {pos!r}")
         if len(pos) != 3:
             raise InputError(f"{where}: marker {name} must have 3 coordinates, got {len(pos)}")
-        out[name] = np.array([check_finite(f"{where}: marker {name} coordinate", x) for x in pos])
+        out[name] = check_data_bound(
+            f"{where}: marker {name} coordinate",
+            [check_finite(f"{where}: marker {name} coordinate", x) for x in pos],
+        )
     if len(out) < 3:
         raise InputError(f"{where} has {len(out)} marker(s); a rigid fit needs at least 3")
     if _collinear(np.array(list(out.values()))):
@@ -365,13 +378,7 @@ def read_marker_definition(path: str | Path) -> MarkerDefinition:
     path, text = _read_text(path, "marker definition")
     if not text.strip():
         raise InputError(f"marker definition {path.name} is empty")
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise InputError(
-            f"marker definition {path.name} is not valid JSON ({exc.msg}, line "
-            f"{exc.lineno} column {exc.colno})"
-        ) from None
+    data = parse_json(text, f"marker definition {path.name}")
     if not isinstance(data, dict):
         raise InputError(f"marker definition {path.name} must be a JSON object")
     unknown = sorted(set(data) - set(_DEFINITION_KEYS))
@@ -487,6 +494,8 @@ def fit_rigid(markers_world: object, markers_body: object) -> RigidFit:
         raise InputError("markers_body must contain only finite numbers")
     if np.any(np.isinf(world)):
         raise InputError("markers_world must be finite or NaN (missing), got inf")
+    check_data_bound("markers_body", body)
+    check_data_bound("markers_world", world)
     n_frames = world.shape[0]
     quat = np.full((n_frames, 4), np.nan)
     position = np.full((n_frames, 3), np.nan)
