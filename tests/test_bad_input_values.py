@@ -5,8 +5,9 @@ that starts with ``error:`` and names the parameter, nothing on stdout, and no f
 the listing of the test's folder, hidden files included, is compared before and after. The
 kinds are values outside a physical range (which used to give ``null``, ``inf`` or a wrong
 answer with exit 0), sizes beyond the memory or trial budgets (which used to allocate hundreds
-of GiB or run forever), opening times outside the recording, and tracked markers in the wrong
-units. Library tests check that the size checks fire before any allocation, and that
+of GiB or run forever), opening times outside the recording, tracked markers in the wrong
+units, numbers of data files beyond their bound (which overflowed in the fits), JSON nested too
+deep (a RecursionError), and click's own usage errors (which printed a boxed message). Library tests check that the size checks fire before any allocation, and that
 ``mu = 0`` (wings of negligible mass) simulates.
 """
 
@@ -15,6 +16,9 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import os
+import subprocess
+import sys
 import time
 import tracemalloc
 from pathlib import Path
@@ -33,7 +37,9 @@ from selfright.cli.app import app
 from selfright.errors import MAX_TRIALS, MEMORY_BUDGET, InputError
 from selfright.geometry import morphology
 from selfright.models import falling, landscape, planar
+from selfright.trials import dlt, pixel_tracks
 from selfright.trials.analysis import PoseSeries
+from selfright.trials.orientation_series import write_orientation_csv
 from selfright.trials.tracking import (
     body_markers,
     virtual_markers,
@@ -84,7 +90,47 @@ def _recording(folder: Path) -> None:
     write_marker_definition(folder / "swapped.json", swapped)
 
 
+def _data_files(folder: Path) -> None:
+    """Data files with one number beyond the bound of data values (1e9), beside good ones.
+
+    big.csv: t.csv with 1e308 coordinates in frames 6 to 8; deep.json: a marker definition
+    nested 100000 levels; imu.csv and imu_t.csv: an orientation series and one with a time of
+    1e300 s; cam1.csv, cam2.csv, dlt.csv: pixel tracks of two cameras and their DLT
+    coefficients, with pix_big.csv (a pixel at 1e300 px) and dlt_big.csv (L4 = 1e300).
+    """
+    lines = (folder / "t.csv").read_text().splitlines()
+    for k in (6, 7, 8):
+        lines[k] = ",".join("1e308" for _ in lines[k].split(","))
+    (folder / "big.csv").write_text("\n".join(lines) + "\n")
+    deep = 100_000
+    (folder / "deep.json").write_text('{"units": "m", "markers": ' + "[" * deep + "]" * deep + "}")
+    t = np.arange(20) / 100.0
+    quat = np.tile([1.0, 0.0, 0.0, 0.0], (20, 1))
+    write_orientation_csv(folder / "imu.csv", t, quat)
+    t_big = t.copy()
+    t_big[-1] = 1e300
+    write_orientation_csv(folder / "imu_t.csv", t_big, quat)
+    cameras = np.stack(
+        [
+            dlt.pinhole_dlt([400.0, -500.0, 250.0], [0.0, 0.0, 30.0], 2000.0),
+            dlt.pinhole_dlt([-450.0, -400.0, 300.0], [0.0, 0.0, 30.0], 2000.0),
+        ]
+    )
+    x = np.random.default_rng(0).uniform(-50.0, 50.0, (12, 3, 3))
+    uv = dlt.project(cameras, x)
+    for c in range(2):
+        pixel_tracks.write_dlc_csv(folder / f"cam{c + 1}.csv", uv[c])
+    pixel_tracks.write_dlt_csv(folder / "dlt.csv", cameras)
+    uv[1, 3, 0, 0] = 1e300
+    pixel_tracks.write_dlc_csv(folder / "pix_big.csv", uv[1])
+    big = cameras.copy()
+    big[0, 3] = 1e300
+    pixel_tracks.write_dlt_csv(folder / "dlt_big.csv", big)
+
+
 ANALYZE = ["analyze", "--markers", "t.csv", "--marker-def", "t.json", "--fps", "100"]
+RECONSTRUCT = ["reconstruct", "--camera", "cam1.csv", "--camera", "cam2.csv", "--dlt", "dlt.csv"]
+RECONSTRUCT += ["-o", "out.csv"]
 
 
 # -- every kind: (arguments, fragment of the message) -----------------------------------------
@@ -255,6 +301,27 @@ KINDS: dict[str, tuple[list[str], str]] = {
         ["analyze", "--markers", "t.csv", "--marker-def", "swapped.json", "--fps", "100"],
         "the markers do not",
     ),
+    # data files: every number within the bound of data values, JSON within its depth
+    "markers near the float limit": (
+        ["analyze", "--markers", "big.csv", "--marker-def", "t.json", "--fps", "100"],
+        "xyzpts line 7, column pt1_X must be in [-1e+09, 1e+09] (the bound of data values",
+    ),
+    "marker definition nested too deep": (
+        ["analyze", "--markers", "t.csv", "--marker-def", "deep.json", "--fps", "100"],
+        "marker definition deep.json nests arrays and objects 100001 levels deep; at most 32",
+    ),
+    "orientation time near the float limit": (
+        ["analyze", "--orientation", "imu_t.csv"],
+        "orientation file imu_t.csv sample 20 must be in [-1e+09, 1e+09]",
+    ),
+    "pixel near the float limit": (
+        [*RECONSTRUCT[:4], "pix_big.csv", *RECONSTRUCT[5:]],
+        "must be in [-1e+09, 1e+09] (the bound of data values, docs/inputs.md), got 1e+300",
+    ),
+    "DLT coefficient near the float limit": (
+        [*RECONSTRUCT[:6], "dlt_big.csv", *RECONSTRUCT[7:]],
+        "DLT coefficient file dlt_big.csv line 5, column 1 must be in [-1e+09, 1e+09]",
+    ),
     # morphology files: every field has a physical range
     "mass 1e300": (
         ["statics", "--morphology", "@m_total.toml"],
@@ -288,8 +355,9 @@ KINDS: dict[str, tuple[list[str], str]] = {
 def test_a_bad_value_exits_2_with_one_line_and_leaves_no_file(tmp_path, monkeypatch, kind):
     args, fragment = KINDS[kind]
     monkeypatch.chdir(tmp_path)
-    if args[0] == "analyze":
+    if args[0] in ("analyze", "reconstruct"):
         _recording(tmp_path)
+        _data_files(tmp_path)
     for name, keys in _FILES.items():
         if name in args:
             args = [
@@ -304,6 +372,59 @@ def test_a_bad_value_exits_2_with_one_line_and_leaves_no_file(tmp_path, monkeypa
     assert time.perf_counter() - started < 20.0  # refused up front, not after the work
 
 
+# -- click's own usage errors: one line for every command, not a boxed message -----------------
+# (arguments, fragment); these take no --json: an option short of values would take it as one.
+
+PARSER_KINDS: dict[str, tuple[list[str], str]] = {
+    "option given too few values": (
+        ["landscape", "--ellipsoid-cm", "18", "13"],
+        "Option '--ellipsoid-cm' requires 3 arguments.",
+    ),
+    "option without its value": (["heading", "--beta-deg"], "Option '--beta-deg' requires"),
+    "non-numeric value": (["heading", "--beta-deg", "x"], "Invalid value for '--beta-deg'"),
+    "unknown command": (
+        ["nosuch"],
+        "No such command 'nosuch'. Valid commands: presets, reproduce, sweep,",
+    ),
+    "misspelt command": (["landscap"], "No such command 'landscap'. Did you mean 'landscape'"),
+    "unknown top-level flag": (["--nosuch"], "No such option: --nosuch"),
+    "unknown top-level flag before a command": (["--nosuch", "statics"], "No such option"),
+    "unknown flag of a command": (["statics", "--nosuch"], "No such option: --nosuch"),
+    "missing argument": (["sweep"], "Missing argument 'experiment'."),
+    "extra argument": (["statics", "extra"], "Got unexpected extra argument(s) (extra)"),
+}
+
+
+@pytest.mark.parametrize("kind", list(PARSER_KINDS))
+def test_a_usage_error_exits_2_with_one_line(tmp_path, monkeypatch, kind):
+    args, fragment = PARSER_KINDS[kind]
+    monkeypatch.chdir(tmp_path)
+    res = runner.invoke(app, args)
+    assert_one_error_line(res.exit_code, res.stderr, fragment)
+    assert res.stdout == "", res.stdout
+    assert listing(tmp_path) == []
+    assert not set(res.stderr) & set("╭│╰"), res.stderr  # no boxed message
+
+
+def test_a_usage_error_of_the_installed_command_is_one_line(tmp_path):
+    """The entry point itself (not only the test runner) prints the one line."""
+    script = "from selfright.cli import main; main()"
+    for args, fragment in (
+        PARSER_KINDS["option given too few values"],
+        PARSER_KINDS["unknown command"],
+    ):
+        res = subprocess.run(
+            [sys.executable, "-c", script, *args],
+            capture_output=True,
+            text=True,
+            cwd=tmp_path,
+            env={**os.environ, "COLUMNS": "80"},
+            timeout=120,
+        )
+        assert_one_error_line(res.returncode, res.stderr, fragment)
+        assert res.stdout == ""
+
+
 def test_there_are_at_least_30_kinds():
     assert len(KINDS) >= 30
 
@@ -312,9 +433,14 @@ def test_the_fixtures_of_the_bad_cases_are_good(tmp_path, monkeypatch):
     """The same commands with good values succeed, so each refusal is the bad value's."""
     monkeypatch.chdir(tmp_path)
     _recording(tmp_path)
+    _data_files(tmp_path)
     res = runner.invoke(app, [*ANALYZE, "--t-open-start-s", "0.3", "--json"])
     assert res.exit_code == 0, res.stderr
     assert '"outcome": "success"' in res.stdout
+    res = runner.invoke(app, ["analyze", "--orientation", "imu.csv", "--json"])
+    assert res.exit_code == 0, res.stderr
+    res = runner.invoke(app, [*RECONSTRUCT, "--json"])
+    assert res.exit_code == 0, res.stderr
     good = _morphology_file(tmp_path, "good.toml")
     res = runner.invoke(app, ["statics", "--morphology", str(good), "--step-deg", "2", "--json"])
     assert res.exit_code == 0, res.stderr
