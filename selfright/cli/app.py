@@ -14,7 +14,6 @@ from __future__ import annotations
 import os
 import sys
 from collections.abc import Sequence
-from importlib import metadata
 from typing import TYPE_CHECKING, Annotated, Any, NoReturn
 
 import typer
@@ -131,6 +130,8 @@ def version_line() -> str:
     MuJoCo (docs/cli.md). A toolkit run from a source tree without installed metadata gives
     ``selfright.__version__``.
     """
+    from importlib import metadata
+
     from selfright import __version__
 
     try:

@@ -1,0 +1,82 @@
+"""The application itself (docs/cli.md): start-up without heavy modules, ``--version``, and a
+closed stdout.
+
+Each check runs in a fresh interpreter, since this test session has long imported scipy and
+MuJoCo.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from importlib import metadata
+
+import selfright
+
+HEAVY = ("scipy", "mujoco", "matplotlib", "pyarrow", "dask", "trimesh", "h5py", "pandas")
+
+
+def _fresh(script: str, *args: str) -> subprocess.CompletedProcess[str]:
+    """Run ``script`` in a fresh interpreter with ``args``; its text output is captured."""
+    return subprocess.run(
+        [sys.executable, "-c", script, *args],
+        capture_output=True,
+        text=True,
+        env={**os.environ, "COLUMNS": "100"},
+        timeout=120,
+    )
+
+
+_LOADED = f"""
+import json, sys
+from selfright.cli.app import app
+after_import = [m for m in {HEAVY!r} if m in sys.modules]
+try:
+    app(sys.argv[1:], prog_name="selfright")
+except SystemExit as exc:
+    code = exc.code
+print(json.dumps({{"import": after_import, "code": code,
+                  "run": [m for m in {HEAVY!r} if m in sys.modules]}}), file=sys.stderr)
+"""
+
+
+def test_the_command_line_starts_without_its_heavy_modules():
+    res = _fresh(_LOADED, "--help")
+    report = json.loads(res.stderr.strip().splitlines()[-1])
+    assert report == {"import": [], "code": 0, "run": []}, res.stderr
+    assert "Usage: selfright [OPTIONS] COMMAND [ARGS]..." in res.stdout
+    assert "--version" in res.stdout and "statics-sweep" in res.stdout
+
+
+def test_version_gives_the_toolkit_and_the_mujoco_release_without_importing_mujoco():
+    res = _fresh(_LOADED, "--version")
+    report = json.loads(res.stderr.strip().splitlines()[-1])
+    assert report == {"import": [], "code": 0, "run": []}, res.stderr
+    expected = f"selfright {selfright.__version__}, MuJoCo {metadata.version('mujoco')}"
+    assert res.stdout == expected + "\n"
+    assert metadata.version("selfright") == selfright.__version__
+    res = subprocess.run(
+        [sys.executable, "-m", "selfright", "--version"], capture_output=True, text=True
+    )
+    assert (res.returncode, res.stdout, res.stderr) == (0, expected + "\n", "")
+
+
+def test_a_closed_stdout_ends_quietly():
+    """``selfright --help | head -1``: the reader is gone before the writer is done."""
+    for args in (["--help"], ["--version"], ["statics", "--help"], ["presets", "--json"]):
+        read, write = os.pipe()
+        os.close(read)  # every write now fails with EPIPE
+        try:
+            res = subprocess.run(
+                [sys.executable, "-m", "selfright", *args],
+                stdout=write,
+                stderr=subprocess.PIPE,
+                text=True,
+                timeout=120,
+            )
+        finally:
+            os.close(write)
+        assert res.stderr == "", (args, res.stderr)
+        assert res.returncode == 1, args
