@@ -11,7 +11,8 @@ than the file system allows (ENAMETOOLONG), a folder where a file is asked for (
 FIFO, a symbolic-link loop (ELOOP), kernel file systems where nobody can create files
 (``/sys``, ``/proc``; Linux only), and a full disk, as a file size limit
 (``RLIMIT_FSIZE``) in a child process, which then gets EFBIG. Every case compares the
-listing of its folder, hidden files included, before and after.
+listing of its folder, hidden files included, before and after. A closed stdout (EPIPE, as
+in ``selfright --help | head -1``) is no error: the command ends quietly.
 """
 
 from __future__ import annotations
@@ -428,6 +429,25 @@ def test_full_disk_is_one_error_line_and_leaves_no_file(tmp_path, kind, font_cac
     )
     assert_one_error_line(proc.returncode, proc.stderr, message)
     assert listing(tmp_path) == before
+
+
+def test_a_closed_stdout_ends_quietly():
+    """``selfright --help | head -1``: the reader is gone before the writer is done."""
+    for args in (["--help"], ["--version"], ["statics", "--help"], ["presets", "--json"]):
+        read, write = os.pipe()
+        os.close(read)  # every write now fails with EPIPE
+        try:
+            res = subprocess.run(
+                [sys.executable, "-m", "selfright", *args],
+                stdout=write,
+                stderr=subprocess.PIPE,
+                text=True,
+                timeout=120,
+            )
+        finally:
+            os.close(write)
+        assert res.stderr == "", (args, res.stderr)
+        assert res.returncode == 1, args
 
 
 def test_there_are_at_least_30_kinds():

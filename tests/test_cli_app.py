@@ -1,5 +1,4 @@
-"""The application itself (docs/cli.md): start-up without heavy modules, ``--version``, and a
-closed stdout.
+"""The application itself (docs/cli.md): start-up without heavy modules, and ``--version``.
 
 Each check runs in a fresh interpreter, since this test session has long imported scipy and
 MuJoCo.
@@ -61,22 +60,3 @@ def test_version_gives_the_toolkit_and_the_mujoco_release_without_importing_mujo
         [sys.executable, "-m", "selfright", "--version"], capture_output=True, text=True
     )
     assert (res.returncode, res.stdout, res.stderr) == (0, expected + "\n", "")
-
-
-def test_a_closed_stdout_ends_quietly():
-    """``selfright --help | head -1``: the reader is gone before the writer is done."""
-    for args in (["--help"], ["--version"], ["statics", "--help"], ["presets", "--json"]):
-        read, write = os.pipe()
-        os.close(read)  # every write now fails with EPIPE
-        try:
-            res = subprocess.run(
-                [sys.executable, "-m", "selfright", *args],
-                stdout=write,
-                stderr=subprocess.PIPE,
-                text=True,
-                timeout=120,
-            )
-        finally:
-            os.close(write)
-        assert res.stderr == "", (args, res.stderr)
-        assert res.returncode == 1, args

@@ -116,7 +116,8 @@ def check_dlt(coefficients: object) -> np.ndarray:
     Raises
     ------
     InputError
-        A wrong shape, a non-finite coefficient, a singular camera (its left 3 x 3 block of the
+        A wrong shape, a non-finite coefficient or one beyond
+        :data:`~selfright.errors.DATA_MAX` (docs/inputs.md), a singular camera (its left 3 x 3 block of the
         camera matrix has ``|det| <= SINGULAR_RTOL |M|^3``), or two cameras at the same centre.
     """
     L = np.asarray(coefficients, dtype=float)

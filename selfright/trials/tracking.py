@@ -246,7 +246,8 @@ def read_xyzpts(path: str | Path, *, min_markers: int = 3) -> tuple[tuple[str, .
     InputError
         Empty file, no data rows, a header column not of the form ``<name>_X|Y|Z``, a duplicated
         or missing column, fewer than ``min_markers`` markers, a row with the wrong number of cells, a blank
-        row between frames, or a non-numeric or infinite cell.
+        row between frames, or a non-numeric or infinite cell, or one beyond
+        :data:`~selfright.errors.DATA_MAX` (docs/inputs.md).
     """
     path, text = _read_text(path, "xyzpts file")
     rows = list(csv.reader(io.StringIO(text)))
@@ -371,8 +372,10 @@ def read_marker_definition(path: str | Path) -> MarkerDefinition:
     Raises
     ------
     InputError
-        Not JSON, not an object, an unknown key, a missing or unknown unit, fewer than 3 markers,
-        a position that is not 3 finite numbers, or all markers on one line; a ``frame`` with
+        Not JSON, JSON nested deeper than :data:`~selfright.errors.JSON_MAX_DEPTH`, not an
+        object, an unknown key, a missing or unknown unit, fewer than 3 markers, a position that
+        is not 3 finite numbers within :data:`~selfright.errors.DATA_MAX`, or all markers on one
+        line; a ``frame`` with
         an unknown type or key, or beside ``markers``; an ``extra`` point also defined.
     """
     path, text = _read_text(path, "marker definition")
