@@ -132,12 +132,12 @@ def version_line() -> str:
     """
     from importlib import metadata
 
-    from selfright import __version__
+    import selfright
 
     try:
         toolkit = metadata.version("selfright")
     except metadata.PackageNotFoundError:
-        toolkit = __version__
+        toolkit = selfright.__version__
     try:
         mujoco = f"MuJoCo {metadata.version('mujoco')}"
     except metadata.PackageNotFoundError:
