@@ -1,7 +1,7 @@
-"""Benchmark of the planar analysis (docs/planar.md): the full Fig. 9 sweep, fast code against the plain
-Python reference (tests/planar_reference.py), on one core. Prints one JSON document.
+"""Benchmark of the planar analysis (docs/planar.md): the full Fig. 9 morphology map, fast code against
+the plain Python reference (tests/planar_reference.py), on one core. Prints one JSON document.
 
-The sweep is 29 eps x 6 mu cells of ``study-planar-robot``, each analysed over theta_wing = 0 to
+The map is 29 eps x 6 mu cells of ``study-planar-robot``, each analysed over theta_wing = 0 to
 180 deg in 0.25 deg steps (721 wing angles). The reference takes about a second per cell, so it
 is timed on a subset of cells spread over the grid and scaled to all 174; the JSON says so.
 
@@ -37,7 +37,7 @@ from selfright.models import planar  # noqa: E402
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeats", type=int, default=3, help="timed runs of the fast sweep")
+    parser.add_argument("--repeats", type=int, default=3, help="timed runs of the fast map")
     parser.add_argument(
         "--reference-cells",
         type=int,
@@ -49,10 +49,11 @@ def main() -> None:
         os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})  # one core
 
     m = presets.get("study-planar-robot")
-    eps = planar.eps_grid(*planar.SWEEP_EPS)
-    mus = np.asarray(planar.SWEEP_MU)
+    eps = planar.eps_grid(*planar.MAP_EPS)
+    mus = np.asarray(planar.MAP_MU)
     grid = planar.theta_wing_grid()
-    planar.sweep_eps_mu(m, eps[:2], mus[:2], step=5 * math.pi / 180)  # warm imports and caches
+    # Warm imports and caches.
+    planar.morphology_map(m, eps_values=eps[:2], mu_values=mus[:2], step=5 * math.pi / 180)
 
     # The wing's thin-shell mass properties are cached by shape: clear the cache so that every
     # timed run pays for them.
@@ -61,7 +62,7 @@ def main() -> None:
     for _ in range(args.repeats):
         clear()
         t0, c0 = time.perf_counter(), time.process_time()
-        sweep = planar.sweep_eps_mu(m)
+        fig9 = planar.morphology_map(m)
         fast_times.append(time.perf_counter() - t0)
         fast_cpu.append(time.process_time() - c0)
     clear()
@@ -85,14 +86,14 @@ def main() -> None:
         rr = reference.analyse(section, list(grid), planar.DEFAULT_DZ_LIMIT)
         ref_times.append(time.perf_counter() - t0)
         want = math.nan if rr["theta_req"] is None else rr["theta_req"]
-        same_nan = math.isnan(want) == math.isnan(sweep.theta_req[i, j])
+        same_nan = math.isnan(want) == math.isnan(fig9.theta_req[i, j])
         worst = max(
             worst,
             0.0
             if math.isnan(want) and same_nan
-            else (math.inf if not same_nan else abs(want - sweep.theta_req[i, j])),
-            abs(rr["dz_min"] - sweep.dz_min[i, j]),
-            abs(rr["dz_shell"] - sweep.dz_shell[i, j]),
+            else (math.inf if not same_nan else abs(want - fig9.theta_req[i, j])),
+            abs(rr["dz_min"] - fig9.dz_min[i, j]),
+            abs(rr["dz_shell"] - fig9.dz_shell[i, j]),
         )
     n_cells = len(eps) * len(mus)
     ref_full = statistics.mean(ref_times) * n_cells
@@ -122,7 +123,8 @@ def main() -> None:
         "max_abs_difference_on_timed_cells": worst,
         "load_average_1min": os.getloadavg()[0] if hasattr(os, "getloadavg") else None,
         "numpy": np.__version__,
-        "note": "the machine's cores are shared, so the times are indicative",
+        "note": "the machine's cores are shared, so the times are indicative; *_sweep_* keys time "
+        "the morphology map (names kept so that runs compare)",
     }
     sys.stdout.write(json.dumps(doc, indent=2) + "\n")
 

@@ -362,7 +362,11 @@ def test_the_planar_grids_are_refused_before_allocation():
     assert message.startswith("theta_wing_step 5.72958e-299 deg needs 3.142e+300 wing angles")
     eps = planar.eps_grid(0.02, 0.3, 0.001)
     message = _refused_within_budget(
-        planar.sweep_eps_mu, ROBOT, eps, [0.1, 0.2, 0.3], step=math.radians(0.01)
+        planar.morphology_map,
+        ROBOT,
+        eps_values=eps,
+        mu_values=[0.1, 0.2, 0.3],
+        step=math.radians(0.01),
     )
     assert "x 843 cells" in message
     # the advised step fits the budget

@@ -123,12 +123,17 @@ def test_statics_sweep_json_and_plot(tmp_path):
     ]
     assert all(set(r) == {"eps", "mu", "theta_req_deg", "dz_min_m", "dz_shell_m"} for r in rows)
     m = presets.get("study-planar-robot")  # the CLI's dz_min window: its joint limit
-    sweep = planar.sweep_eps_mu(
-        m, [0.1, 0.15, 0.2], [0.1, 0.5], n_arc=40, step=2 * DEG, dz_limit=m.theta_wing_max
+    fig9 = planar.morphology_map(
+        m,
+        eps_values=[0.1, 0.15, 0.2],
+        mu_values=[0.1, 0.5],
+        n_arc=40,
+        step=2 * DEG,
+        dz_limit=m.theta_wing_max,
     )
     got = np.array([np.nan if r["theta_req_deg"] is None else r["theta_req_deg"] for r in rows])
-    np.testing.assert_allclose(got, np.degrees(sweep.theta_req).ravel(), atol=1e-9)
-    np.testing.assert_allclose([r["dz_min_m"] for r in rows], sweep.dz_min.ravel(), atol=1e-15)
+    np.testing.assert_allclose(got, np.degrees(fig9.theta_req).ravel(), atol=1e-9)
+    np.testing.assert_allclose([r["dz_min_m"] for r in rows], fig9.dz_min.ravel(), atol=1e-15)
     assert [p.name for p in out.iterdir()] == ["study-planar-robot_fig9_sweep.png"]
 
 

@@ -15,7 +15,7 @@ from scipy.spatial import ConvexHull
 from selfright import presets
 from selfright.errors import InputError
 from selfright.geometry.shape import SagittalSection, sagittal_section
-from selfright.models import planar
+from selfright.models import convex_hull, planar, section_outline
 from selfright.report import figures
 
 PRESETS = ("study-planar-robot", "cockroach", "robot-83g", "robot-100g")
@@ -130,22 +130,22 @@ def test_reference_agrees_on_the_rectangle(wing):
     assert_matches_reference(res, ref.analyse(section, list(grid), planar.DEFAULT_DZ_LIMIT))
 
 
-def test_sweep_cells_equal_the_reference_and_single_analyses():
+def test_map_cells_equal_the_reference_and_single_analyses():
     m = presets.get("study-planar-robot")
     eps, mus = np.array([0.05, 0.12, 0.17, 0.26]), np.array([0.05, 0.3, 0.5])
     step = 2 * DEG
-    sweep = planar.sweep_eps_mu(m, eps, mus, n_arc=48, step=step)
+    fig9 = planar.morphology_map(m, eps_values=eps, mu_values=mus, n_arc=48, step=step)
     grid = planar.theta_wing_grid(step)
     for i, e in enumerate(eps):
         for j, u in enumerate(mus):
             cell = m.replace(eps=float(e), mu=float(u))
             rr = ref.analyse(sagittal_section(cell, 48), list(grid), planar.DEFAULT_DZ_LIMIT)
             want = math.nan if rr["theta_req"] is None else rr["theta_req"]
-            np.testing.assert_allclose(sweep.theta_req[i, j], want, atol=1e-9)
-            assert sweep.dz_min[i, j] == pytest.approx(rr["dz_min"], abs=1e-9)
-            assert sweep.dz_shell[i, j] == pytest.approx(rr["dz_shell"], abs=1e-9)
+            np.testing.assert_allclose(fig9.theta_req[i, j], want, atol=1e-9)
+            assert fig9.dz_min[i, j] == pytest.approx(rr["dz_min"], abs=1e-9)
+            assert fig9.dz_shell[i, j] == pytest.approx(rr["dz_shell"], abs=1e-9)
             one = planar.analyse(cell, n_arc=48, step=step)
-            assert one.dz_min == pytest.approx(sweep.dz_min[i, j], abs=1e-12)
+            assert one.dz_min == pytest.approx(fig9.dz_min[i, j], abs=1e-12)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -198,10 +198,10 @@ def test_theta_req_converges_when_the_arc_sampling_doubles(name, results):
 
 
 @pytest.mark.slow
-def test_theta_req_converges_over_the_whole_fig9_sweep():
+def test_theta_req_converges_over_the_whole_fig9_map():
     m = presets.get("study-planar-robot")
-    coarse = planar.sweep_eps_mu(m)
-    fine = planar.sweep_eps_mu(m, n_arc=2 * planar.DEFAULT_N_ARC)
+    coarse = planar.morphology_map(m)
+    fine = planar.morphology_map(m, n_arc=2 * planar.DEFAULT_N_ARC)
     np.testing.assert_array_equal(np.isnan(coarse.theta_req), np.isnan(fine.theta_req))
     assert np.nanmax(np.abs(coarse.theta_req - fine.theta_req)) < 0.5 * DEG
 
@@ -288,8 +288,8 @@ def test_batched_hull_equals_scipy(pts):
     p = np.array(pts)
     assume(ConvexHull(p, qhull_options="QJ").volume > 1e-3)
     scale = float(np.ptp(p, axis=0).max())
-    idx, count = planar._hull_batch(
-        p[None, :, 0], p[None, :, 1], np.array([planar.TOL_CROSS * scale**2])
+    idx, count = convex_hull.hull_batch(
+        p[None, :, 0], p[None, :, 1], np.array([convex_hull.TOL_CROSS * scale**2])
     )
     mine = p[idx[0, : count[0]]]
     theirs = p[ConvexHull(p).vertices]
@@ -304,14 +304,14 @@ def test_batched_hull_equals_scipy(pts):
 @pytest.mark.parametrize("name", PRESETS)
 def test_graham_scan_on_the_wing_equals_the_monotone_chain(name):
     s = sagittal_section(presets.get(name), planar.DEFAULT_N_ARC)
-    geom = planar._Geometry.stack([s])
+    geom = section_outline.SectionOutlines.stack([s])
     grid = planar.theta_wing_grid(DEG)
     x, z = geom.points(grid)
     x, z = x[0], z[0]
     tol = np.full(len(grid), planar.TOL_CROSS * s.L**2)
-    fast = planar._hull_wing_body(geom, grid, x, z)
+    fast = convex_hull.hull_wing_body(geom, grid, x, z)
     assert fast is not None
-    slow = planar._hull_batch(x, z, tol)
+    slow = convex_hull.hull_batch(x, z, tol)
     np.testing.assert_array_equal(fast[1], slow[1])
 
     def corners(h: tuple[np.ndarray, np.ndarray], k: int) -> set[tuple[float, float]]:
@@ -361,27 +361,35 @@ def test_figures_show_the_results(results):
     fig = figures.com_height_curves(res)
     lines = {ln.get_label(): ln for ln in fig.axes[0].lines}
     np.testing.assert_allclose(lines[r"$z_\mathrm{right}$"].get_ydata(), res.z_right * 100)
-    sweep = planar.sweep_eps_mu(
-        presets.get("study-planar-robot"), [0.08, 0.17], [0.05, 0.2], n_arc=40, step=2 * DEG
+    fig9 = planar.morphology_map(
+        presets.get("study-planar-robot"),
+        eps_values=[0.08, 0.17],
+        mu_values=[0.05, 0.2],
+        n_arc=40,
+        step=2 * DEG,
     )
     marks = {n: presets.get(n) for n in ("study-planar-robot", "cockroach")}
-    fig = figures.morphology_sweep(sweep, marks)
+    fig = figures.morphology_map(fig9, marks)
     stars = [ln for ln in fig.axes[0].lines if ln.get_marker() == "*"]
     ys = sorted(float(s.get_ydata()[0]) for s in stars)
-    want = sorted([math.degrees(sweep.theta_req[1, 1]), math.degrees(sweep.theta_req[0, 0])])
+    want = sorted([math.degrees(fig9.theta_req[1, 1]), math.degrees(fig9.theta_req[0, 0])])
     np.testing.assert_allclose(ys, want)
     fig = figures.side_view(planar.side_views(presets.get("cockroach"), [0.0, 1.0]))
     assert len(fig.axes) == 2
 
 
-def test_sweep_rows_are_eps_major_with_none_for_never():
-    sweep = planar.sweep_eps_mu(
-        presets.get("study-planar-robot"), [0.1, 0.2], [0.1, 0.5], n_arc=40, step=3 * DEG
+def test_map_rows_are_eps_major_with_none_for_never():
+    fig9 = planar.morphology_map(
+        presets.get("study-planar-robot"),
+        eps_values=[0.1, 0.2],
+        mu_values=[0.1, 0.5],
+        n_arc=40,
+        step=3 * DEG,
     )
-    rows = sweep.rows()
+    rows = fig9.rows()
     assert [(r["eps"], r["mu"]) for r in rows] == [(0.1, 0.1), (0.1, 0.5), (0.2, 0.1), (0.2, 0.5)]
     assert rows[1]["theta_req"] is None  # mu = 0.5 never rights within 180 deg
-    assert rows[0]["theta_req"] == pytest.approx(sweep.theta_req[0, 0])
+    assert rows[0]["theta_req"] == pytest.approx(fig9.theta_req[0, 0])
 
 
 # ---------------------------------------------------------------------------------------------
@@ -431,14 +439,26 @@ def test_analyse_rejects_bad_input(kwargs, match):
         (None, [math.inf], "mu"),
     ],
 )
-def test_sweep_rejects_bad_grids(eps, mu, match):
-    one_line_error(planar.sweep_eps_mu, presets.get("study-planar-robot"), eps, mu, match=match)
+def test_map_rejects_bad_grids(eps, mu, match):
+    one_line_error(
+        planar.morphology_map,
+        presets.get("study-planar-robot"),
+        eps_values=eps,
+        mu_values=mu,
+        match=match,
+    )
 
 
 @settings(max_examples=40, deadline=None)
 @given(st.one_of(st.floats(max_value=-1e-300), st.floats(min_value=1.0), st.just(math.nan)))
 def test_any_mu_outside_the_unit_interval_is_refused(mu):
-    one_line_error(planar.sweep_eps_mu, presets.get("study-planar-robot"), [0.1], [mu], match="mu")
+    one_line_error(
+        planar.morphology_map,
+        presets.get("study-planar-robot"),
+        eps_values=[0.1],
+        mu_values=[mu],
+        match="mu",
+    )
 
 
 @pytest.mark.parametrize(
@@ -457,7 +477,7 @@ def test_eps_grid_rejects_bad_input(args, match):
 
 
 def test_eps_grid_values():
-    g = planar.eps_grid(*planar.SWEEP_EPS)
+    g = planar.eps_grid(*planar.MAP_EPS)
     assert len(g) == 29 and g[0] == 0.02 and g[-1] == 0.3 and 0.17 in g
 
 
@@ -501,3 +521,71 @@ def test_shape_functions_reject_bad_input():
     )
     one_line_error(planar.side_views, presets.get("cockroach"), [0.0, 3.5], match="theta_wing")
     one_line_error(planar.side_views, presets.get("cockroach"), [], match="theta_wing")
+
+
+# ---------------------------------------------------------------------------------------------
+# The module split and the deprecated names (docs/planar.md)
+
+
+def test_the_split_modules_are_re_exported_by_planar():
+    from selfright.models import morphology_map, planar_grid, stable_states
+
+    assert planar.morphology_map is morphology_map.morphology_map
+    assert planar.MorphologyMap is morphology_map.MorphologyMap
+    assert planar.StableStates is stable_states.StableStates
+    assert planar.check_size is planar_grid.check_size
+    assert planar.TOL_CROSS == convex_hull.TOL_CROSS
+    assert all(hasattr(planar, name) for name in planar.__all__)
+
+
+@pytest.mark.parametrize(
+    "old, new",
+    [
+        ("sweep_eps_mu", None),
+        ("MorphologySweep", "MorphologyMap"),
+        ("SWEEP_EPS", "MAP_EPS"),
+        ("SWEEP_MU", "MAP_MU"),
+    ],
+)
+def test_the_old_map_names_warn_and_forward(old, new):
+    with pytest.warns(DeprecationWarning, match=old):
+        value = getattr(planar, old)
+    if new is not None:
+        assert value is getattr(planar, new)
+    with pytest.raises(AttributeError):
+        planar.no_such_name  # noqa: B018
+
+
+def test_the_old_sweep_function_keeps_its_positional_parameters():
+    m = presets.get("study-planar-robot")
+    with pytest.warns(DeprecationWarning, match="morphology_map"):
+        old = planar.sweep_eps_mu(m, [0.1, 0.2], [0.1, 0.3], 40, 5 * DEG)
+    new = planar.morphology_map(
+        m, eps_values=[0.1, 0.2], mu_values=[0.1, 0.3], n_arc=40, step=5 * DEG
+    )
+    np.testing.assert_array_equal(old.theta_req, new.theta_req)
+    np.testing.assert_array_equal(old.dz_min, new.dz_min)
+
+
+def test_the_old_report_names_warn_and_forward():
+    from selfright.report import planar_section
+
+    with pytest.warns(DeprecationWarning, match="morphology_map"):
+        assert figures.morphology_sweep is figures.morphology_map
+    with pytest.warns(DeprecationWarning, match="map_trend"):
+        assert planar_section.sweep_trend is planar_section.map_trend
+
+
+def test_many_parameters_are_keyword_only():
+    import inspect
+
+    for fn, positional in (
+        (planar.analyse, 1),
+        (planar.analyse_section, 2),
+        (planar.morphology_map, 1),
+        (planar.check_size, 2),
+    ):
+        params = list(inspect.signature(fn).parameters.values())
+        kinds = [p.kind for p in params]
+        assert kinds[:positional] == [inspect.Parameter.POSITIONAL_OR_KEYWORD] * positional
+        assert set(kinds[positional:]) == {inspect.Parameter.KEYWORD_ONLY}

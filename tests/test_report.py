@@ -13,10 +13,10 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 
-from selfright.models.planar import MorphologySweep
+from selfright.models.planar import MorphologyMap
 from selfright.report import document
 from selfright.report.document import Headline, ReportFigure, Section
-from selfright.report.planar_section import sweep_trend
+from selfright.report.planar_section import map_trend
 from selfright.report.sweep_section import p_right_boundary
 
 DEG = math.pi / 180.0
@@ -111,9 +111,9 @@ def test_staged_folder_replaces_entries_on_success_and_changes_nothing_on_error(
     assert sorted(p.name for p in tmp_path.iterdir()) == ["report"]
 
 
-def _sweep(theta_req_deg: list[list[float]]) -> MorphologySweep:
+def _map(theta_req_deg: list[list[float]]) -> MorphologyMap:
     tr = np.radians(np.array(theta_req_deg, dtype=float))
-    return MorphologySweep(
+    return MorphologyMap(
         name="s",
         L=0.1,
         eps=np.array([0.1, 0.2, 0.3])[: tr.shape[0]],
@@ -125,15 +125,15 @@ def _sweep(theta_req_deg: list[list[float]]) -> MorphologySweep:
     )
 
 
-def test_sweep_trend_reads_the_monotonicity_of_theta_req_over_eps_and_mu():
+def test_map_trend_reads_the_monotonicity_of_theta_req_over_eps_and_mu():
     # rows eps, columns mu; NaN: never rights up to 180 deg, which counts as beyond 180 deg
-    assert sweep_trend(_sweep([[60, 70], [50, 65]])) == ("falls with eps and rises with mu", [])
-    assert sweep_trend(_sweep([[60, np.nan], [50, np.nan]])) == (
+    assert map_trend(_map([[60, 70], [50, 65]])) == ("falls with eps and rises with mu", [])
+    assert map_trend(_map([[60, np.nan], [50, np.nan]])) == (
         "falls with eps and rises with mu",
         ["0.2"],
     )
-    assert sweep_trend(_sweep([[50, 70], [60, 65]])) == ("rises with mu", [])
-    assert sweep_trend(_sweep([[60, 50], [70, 40]])) == ("is not monotonic in eps or mu", [])
+    assert map_trend(_map([[50, 70], [60, 65]])) == ("rises with mu", [])
+    assert map_trend(_map([[60, 50], [70, 40]])) == ("is not monotonic in eps or mu", [])
 
 
 def test_p_right_boundary_is_the_start_of_the_top_run_of_righting_cells():

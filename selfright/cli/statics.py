@@ -157,8 +157,14 @@ def statics_sweep(
     n, wing_step, limit = _grid_flags(n_arc, step_deg, _dz_limit_deg(m, dz_limit_deg))
     planar.check_size(n, wing_step, n_cells=len(eps_values) * len(mu_values), name="--step-deg")
     check_plot_folder(plot_dir)
-    sweep = planar.sweep_eps_mu(
-        m, eps_values, mu_values, n_arc=n, step=wing_step, dz_limit=limit, progress=not json_out
+    fig9 = planar.morphology_map(
+        m,
+        eps_values=eps_values,
+        mu_values=mu_values,
+        n_arc=n,
+        step=wing_step,
+        dz_limit=limit,
+        progress=not json_out,
     )
     rows: list[dict[str, Any]] = [
         {
@@ -168,7 +174,7 @@ def statics_sweep(
             "dz_min_m": r["dz_min"],
             "dz_shell_m": r["dz_shell"],
         }
-        for r in sweep.rows()
+        for r in fig9.rows()
     ]
     for row in rows:
         check_finite_result("dz_min_m", row["dz_min_m"])
@@ -179,7 +185,7 @@ def statics_sweep(
             marks["cockroach"] = preset_registry.get("cockroach")
         target = file_in(plot_dir, f"{file_stem(m.name)}_fig9_sweep.png")
         with writing_outputs([("--plot-dir", target)]) as (tmp,):
-            figures.save(figures.morphology_sweep(sweep, marks), tmp)
+            figures.save(figures.morphology_map(fig9, marks), tmp)
     if json_out:
         emit_json(rows)
         return

@@ -1,6 +1,9 @@
 """The reduced-order models, pure functions of a morphology.
 
-* :mod:`selfright.models.planar`: planar quasi-static analysis (the study's Sec. 4, Figs. 8-9);
+* :mod:`selfright.models.planar`: planar quasi-static analysis (the study's Sec. 4, Figs. 8-9),
+  computed by :mod:`selfright.models.planar_grid`, :mod:`selfright.models.section_outline`,
+  :mod:`selfright.models.convex_hull` and :mod:`selfright.models.stable_states`, and mapped over
+  eps and mu by :mod:`selfright.models.morphology_map` (Fig. 9);
 * :mod:`selfright.models.falling`: the falling pendulum and the opening power (Fig. 7);
 * :mod:`selfright.models.landscape`: pitch-roll potential-energy landscapes and barriers, and
   the ellipsoid heading model (Fig. 11);

@@ -7,6 +7,7 @@ Axes are labelled in degrees and centimetres (docs/conventions.md: degrees only 
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -30,7 +31,7 @@ if TYPE_CHECKING:
     from selfright.geometry.morphology import Morphology
     from selfright.models.falling import FallCurve
     from selfright.models.landscape import BarrierGrid, HeadingBarrier, Landscape
-    from selfright.models.planar import MorphologySweep, PlanarResult, SideView
+    from selfright.models.planar import MorphologyMap, PlanarResult, SideView
     from selfright.trials.analysis import PoseSeries
 
 CONTACT_COLOURS = {"wing": "tab:blue", "body": "tab:orange", "body+wing": "tab:green"}
@@ -201,31 +202,30 @@ def com_height_curves(result: PlanarResult) -> Figure:
     return fig
 
 
-def morphology_sweep(
-    sweep: MorphologySweep, marks: Mapping[str, Morphology] | None = None
-) -> Figure:
+def morphology_map(fig9: MorphologyMap, marks: Mapping[str, Morphology] | None = None) -> Figure:
     """Fig. 9: theta_req (a) and dz_min, dz_shell (b, normalised by L) against eps, one line
     per mu, with named morphologies marked.
 
     Parameters
     ----------
-    sweep : selfright.models.planar.MorphologySweep
+    fig9 : selfright.models.morphology_map.MorphologyMap
+        The morphology map drawn.
     marks : mapping of str to Morphology
-        Marked at their value in the sweep when their (eps, mu) is a grid cell, else with a
+        Marked at their value in the map when their (eps, mu) is a grid cell, else with a
         vertical line at their eps.
     """
     fig, (ax_a, ax_b) = plt.subplots(1, 2, figsize=(11.0, 4.3), constrained_layout=True)
-    colours = plt.cm.viridis(np.linspace(0.0, 0.9, max(len(sweep.mu), 1)))
-    for j, (mu, colour) in enumerate(zip(sweep.mu, colours, strict=True)):
-        ax_a.plot(sweep.eps, _deg(sweep.theta_req[:, j]), "-", color=colour, label=f"{mu:g}")
-        ax_b.plot(sweep.eps, sweep.dz_min_over_L[:, j], "-", color=colour, label=f"{mu:g}")
-        ax_b.plot(sweep.eps, sweep.dz_shell_over_L[:, j], "--", color=colour)
+    colours = plt.cm.viridis(np.linspace(0.0, 0.9, max(len(fig9.mu), 1)))
+    for j, (mu, colour) in enumerate(zip(fig9.mu, colours, strict=True)):
+        ax_a.plot(fig9.eps, _deg(fig9.theta_req[:, j]), "-", color=colour, label=f"{mu:g}")
+        ax_b.plot(fig9.eps, fig9.dz_min_over_L[:, j], "-", color=colour, label=f"{mu:g}")
+        ax_b.plot(fig9.eps, fig9.dz_shell_over_L[:, j], "--", color=colour)
     for name, m in (marks or {}).items():
-        at_eps = np.flatnonzero(np.isclose(sweep.eps, m.eps, rtol=0.0, atol=1e-9))
-        at_mu = np.flatnonzero(np.isclose(sweep.mu, m.mu, rtol=0.0, atol=1e-9))
+        at_eps = np.flatnonzero(np.isclose(fig9.eps, m.eps, rtol=0.0, atol=1e-9))
+        at_mu = np.flatnonzero(np.isclose(fig9.mu, m.mu, rtol=0.0, atol=1e-9))
         if at_eps.size and at_mu.size:
             i, j = int(at_eps[0]), int(at_mu[0])
-            for ax, y in ((ax_a, _deg(sweep.theta_req[i, j])), (ax_b, sweep.dz_min_over_L[i, j])):
+            for ax, y in ((ax_a, _deg(fig9.theta_req[i, j])), (ax_b, fig9.dz_min_over_L[i, j])):
                 ax.plot(m.eps, y, "k*", ms=11)
                 ax.annotate(
                     _plain(name), (m.eps, y), xytext=(5, 5), textcoords="offset points", fontsize=8
@@ -249,12 +249,12 @@ def morphology_sweep(
     ax_b.set_ylabel(r"$\Delta z$ / L")
     ax_b.set_title(
         rf"(b) $\Delta z_\mathrm{{min}}$ (solid, 0 to "
-        rf"{float(_deg(sweep.dz_limit)):g} deg) and "
+        rf"{float(_deg(fig9.dz_limit)):g} deg) and "
         r"$\Delta z_\mathrm{shell}$ (dashed)"
     )
     ax_b.set_ylim(bottom=0.0)
     ax_b.legend(title=r"$\mu$", fontsize=7)
-    fig.suptitle(f"Morphology sweep of {_plain(sweep.name)} (Fig. 9)")
+    fig.suptitle(f"Morphology map of {_plain(fig9.name)} (Fig. 9)")
     return fig
 
 
@@ -756,3 +756,15 @@ def landscape_barrier_map(grid: BarrierGrid) -> Figure:
     )
     axes[1].set_title(f"{_plain(grid.label)}: heading change")
     return fig
+
+
+def __getattr__(name: str) -> object:
+    """The deprecated ``morphology_sweep``: warn, then give :func:`morphology_map`."""
+    if name != "morphology_sweep":
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    warnings.warn(
+        "selfright.report.figures.morphology_sweep is deprecated; use morphology_map",
+        DeprecationWarning,
+        stacklevel=2,
+    )
+    return morphology_map

@@ -7,6 +7,7 @@
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from functools import partial
@@ -14,7 +15,7 @@ from functools import partial
 import numpy as np
 
 from selfright.geometry.morphology import Morphology
-from selfright.models.planar import DEFAULT_N_ARC, MorphologySweep, PlanarResult, SideView
+from selfright.models.planar import DEFAULT_N_ARC, MorphologyMap, PlanarResult, SideView
 from selfright.report import figures
 from selfright.report.document import Headline, ReportFigure, Section
 
@@ -36,18 +37,18 @@ class PlanarFindings:
         :func:`selfright.models.planar.analyse` of each preset, same keys.
     side_views : Mapping[str, Sequence[SideView]]
         :func:`selfright.models.planar.side_views` of each preset, same keys.
-    sweep : MorphologySweep
-        The (eps, mu) sweep of Fig. 9.
-    sweep_marks : Mapping[str, Morphology]
-        The presets marked on the sweep figure.
+    morphology_map : MorphologyMap
+        The (eps, mu) morphology map of Fig. 9.
+    map_marks : Mapping[str, Morphology]
+        The presets marked on the map's figure.
     """
 
     step: float
     morphologies: Mapping[str, Morphology]
     results: Mapping[str, PlanarResult]
     side_views: Mapping[str, Sequence[SideView]]
-    sweep: MorphologySweep
-    sweep_marks: Mapping[str, Morphology]
+    morphology_map: MorphologyMap
+    map_marks: Mapping[str, Morphology]
 
 
 def side_view_angles(result: PlanarResult) -> list[float]:
@@ -117,15 +118,15 @@ def _preset_figures(f: PlanarFindings, name: str) -> list[ReportFigure]:
     ]
 
 
-def sweep_trend(sweep: MorphologySweep) -> tuple[str, list[str]]:
-    """How theta_req moves over the sweep, and the mu values (text) that never right.
+def map_trend(fig9: MorphologyMap) -> tuple[str, list[str]]:
+    """How theta_req moves over the morphology map, and the mu values (text) that never right.
 
     A cell that never rights up to 180 deg counts as theta_req beyond 180 deg.
 
     Parameters
     ----------
-    sweep : MorphologySweep
-        The (eps, mu) sweep; its ``theta_req`` (rad, NaN: never) has shape (n_eps, n_mu).
+    fig9 : MorphologyMap
+        The (eps, mu) map; its ``theta_req`` (rad, NaN: never) has shape (n_eps, n_mu).
 
     Returns
     -------
@@ -133,8 +134,8 @@ def sweep_trend(sweep: MorphologySweep) -> tuple[str, list[str]]:
         The trend in words (``"falls with eps and rises with mu"``), and the mu values,
         formatted, whose whole column never rights.
     """
-    never = [f"{u:g}" for j, u in enumerate(sweep.mu) if np.isnan(sweep.theta_req[:, j]).all()]
-    tr = np.where(np.isnan(sweep.theta_req), np.inf, sweep.theta_req)
+    never = [f"{u:g}" for j, u in enumerate(fig9.mu) if np.isnan(fig9.theta_req[:, j]).all()]
+    tr = np.where(np.isnan(fig9.theta_req), np.inf, fig9.theta_req)
     with np.errstate(invalid="ignore"):
         down_eps = bool(np.all((np.diff(tr, axis=0) <= 0) | np.isinf(tr[1:])))
         up_mu = bool(np.all(np.diff(tr, axis=1) >= 0))
@@ -148,7 +149,7 @@ def sweep_trend(sweep: MorphologySweep) -> tuple[str, list[str]]:
 
 
 def _planar_text(f: PlanarFindings) -> str:
-    trend, never = sweep_trend(f.sweep)
+    trend, never = map_trend(f.morphology_map)
     robot = f.results[ROBOT]
     limit = f.morphologies[ROBOT].theta_wing_max
     beyond = robot.theta_req is None or robot.theta_req > limit
@@ -157,7 +158,7 @@ def _planar_text(f: PlanarFindings) -> str:
         "half-ellipse) is analysed from theta_wing = 0 to 180 deg in steps of "
         f"{math.degrees(f.step):g} deg with {DEFAULT_N_ARC} arc samples (at the default "
         "0.25 deg step, theta_req moves by at most one step when the arc sampling doubles, over "
-        "every preset and every cell of the sweep). The 3D robot presets' section "
+        "every preset and every cell of the morphology map). The 3D robot presets' section "
         f"carries no wing roll (pitch only): {ROBOT} needs theta_req = "
         + ("never" if robot.theta_req is None else f"{math.degrees(robot.theta_req):.1f} deg")
         + (
@@ -169,7 +170,7 @@ def _planar_text(f: PlanarFindings) -> str:
         + ". Its dz_min over 0-75 deg is "
         f"{robot.dz_min * 100:.2g} cm. What the 3D landscape and the simulation add over this "
         "number is the contribution of wing roll.\n\n"
-        f"In the sweep theta_req {trend}"
+        f"In the morphology map theta_req {trend}"
         + (f"; with mu = {', '.join(never)} the path never rights up to 180 deg" if never else "")
         + ". The cockroach is the same normalised shape, so it is marked at its (eps, mu) cell."
     )
@@ -192,7 +193,7 @@ def planar_section(f: PlanarFindings) -> Section:
         ReportFigure(
             "fig9_sweep.png",
             "theta_req, dz_min and dz_shell over eps and mu (Fig. 9)",
-            partial(figures.morphology_sweep, f.sweep, f.sweep_marks),
+            partial(figures.morphology_map, f.morphology_map, f.map_marks),
         )
     )
     return Section(
@@ -201,3 +202,15 @@ def planar_section(f: PlanarFindings) -> Section:
         figures=tuple(report_figures),
         headlines=tuple(headlines),
     )
+
+
+def __getattr__(name: str) -> object:
+    """The deprecated ``sweep_trend``: warn, then give :func:`map_trend`."""
+    if name != "sweep_trend":
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    warnings.warn(
+        "selfright.report.planar_section.sweep_trend is deprecated; use map_trend",
+        DeprecationWarning,
+        stacklevel=2,
+    )
+    return map_trend

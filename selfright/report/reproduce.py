@@ -71,10 +71,10 @@ def _planar_step(folder: Path, quick: bool) -> Section:
         name: planar.side_views(morphologies[name], np.radians(side_view_angles(res)))
         for name, res in results.items()
     }
-    eps = planar.eps_grid(*planar.SWEEP_EPS[:2], 0.04 if quick else planar.SWEEP_EPS[2])
-    sweep = planar.sweep_eps_mu(morphologies["study-planar-robot"], eps, step=step)
+    eps = planar.eps_grid(*planar.MAP_EPS[:2], 0.04 if quick else planar.MAP_EPS[2])
+    fig9 = planar.morphology_map(morphologies["study-planar-robot"], eps_values=eps, step=step)
     marks = {name: morphologies[name] for name in ("study-planar-robot", "cockroach")}
-    return planar_section(PlanarFindings(step, morphologies, results, views, sweep, marks))
+    return planar_section(PlanarFindings(step, morphologies, results, views, fig9, marks))
 
 
 def _falling_step(folder: Path, quick: bool) -> Section:
