@@ -32,7 +32,6 @@ import warnings
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import ArrayLike
 
 from selfright.errors import InputError, check_finite_array, check_positive_int, check_range
 from selfright.geometry.morphology import Morphology
@@ -434,27 +433,18 @@ def _check_points(points: object) -> np.ndarray:
     return p
 
 
-def _sweep_eps_mu(
-    m: Morphology,
-    eps_values: ArrayLike | None = None,
-    mu_values: ArrayLike | None = None,
-    n_arc: int = DEFAULT_N_ARC,
-    step: float = DEFAULT_STEP,
-    end: float = DEFAULT_END,
-    dz_limit: float = DEFAULT_DZ_LIMIT,
-    progress: bool = False,
-) -> MorphologyMap:
-    """The deprecated ``sweep_eps_mu``, with its positional parameters: :func:`morphology_map`."""
-    return morphology_map(
-        m,
-        eps_values=eps_values,
-        mu_values=mu_values,
-        n_arc=n_arc,
-        step=step,
-        end=end,
-        dz_limit=dz_limit,
-        progress=progress,
-    )
+_OLD_POSITIONAL = ("eps_values", "mu_values", "n_arc", "step", "end", "dz_limit", "progress")
+
+
+def _sweep_eps_mu(m: Morphology, *args: object, **kwargs: object) -> MorphologyMap:
+    """The deprecated ``sweep_eps_mu``: :func:`morphology_map`, whose parameters after ``m``
+    it also took by position (in the order of :data:`_OLD_POSITIONAL`)."""
+    if len(args) > len(_OLD_POSITIONAL):
+        raise TypeError(
+            f"sweep_eps_mu takes at most {len(_OLD_POSITIONAL) + 1} positional arguments"
+        )
+    given = dict(zip(_OLD_POSITIONAL, args, strict=False))
+    return morphology_map(m, **given, **kwargs)  # type: ignore[arg-type]
 
 
 def __getattr__(name: str) -> object:
