@@ -103,13 +103,10 @@ markdown_extensions:
       check_paths: true
   - pymdownx.superfences
 
-# MathJax typesets the pages' math when they are viewed; the build fetches nothing.
-extra_javascript:
-  - javascripts/mathjax.js
-  - https://unpkg.com/mathjax@3/es5/tex-mml-chtml.js
-
 hooks:
   - docs/hooks/generated.py
+  # The math as MathML, written when the site is built: no page loads anything to show it.
+  - docs/hooks/mathml.py
 
 plugins:
   - search

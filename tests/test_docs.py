@@ -1,7 +1,7 @@
 """The documentation cannot rot: the site builds, its code runs, and the API reference is whole.
 
-* The site builds in MkDocs' strict mode (a broken link, a missing page or a docstring warning
-  fails); it takes about 10 s.
+* The site builds in MkDocs' strict mode, reads offline and renders its lists and math:
+  ``tests/test_docs_site.py``.
 * Every ```` ```python ```` block of the README and of ``docs/**/*.md`` runs, and every
   ```` ```bash ```` block of the pages in :data:`BASH_PAGES`, each page's blocks in order in one
   temporary folder, with this environment's ``selfright`` first on ``PATH``. Markers on the line
@@ -227,17 +227,3 @@ def test_every_module_is_in_the_api_reference() -> None:
     cli_shared = {"selfright.cli.app", "selfright.cli.options", "selfright.cli.output"}
     missing = sorted((modules | cli_shared) - on_pages)
     assert not missing, f"modules on no page of docs/api/: {', '.join(missing)}"
-
-
-def test_site_builds_in_strict_mode(tmp_path: Path) -> None:
-    done = subprocess.run(
-        [sys.executable, "-m", "mkdocs", "build", "--strict", "--site-dir", str(tmp_path)],
-        cwd=ROOT,
-        env={**_environment(), "NO_MKDOCS_2_WARNING": "1"},
-        capture_output=True,
-        text=True,
-        timeout=600,
-    )
-    assert done.returncode == 0, f"mkdocs build --strict failed:\n{done.stderr[-6000:]}"
-    assert (tmp_path / "index.html").is_file()
-    assert (tmp_path / "img" / "conventions.png").is_file()
