@@ -9,6 +9,10 @@ extension rewrites, when the API pages are built and without touching the packag
   them), and into code otherwise; a leading ``~`` shows the last component only;
 * ``:math:`x``` into inline math, and ``.. math::`` blocks into display math;
 * a paragraph ending in ``::`` (a reST literal block follows) into one ending in ``:``;
+* bullet and enumerated lists into Markdown's: what belongs to an item is indented by 4
+  spaces (reST indents it to the item's text, Markdown needs 4 for a second paragraph, a
+  display formula or a literal block in the item), and a blank line goes before an item that
+  follows a paragraph's line (Markdown would read the item as more of the paragraph);
 * a citation of a page, ``docs/conventions.md`` or ``docs/trials.md#outcome``, into a link to
   that page of the site (a page that does not exist stays text; ``tests/test_docstrings.py``
   finds it).
@@ -32,6 +36,8 @@ _MATH_BLOCK = re.compile(
     re.M,
 )
 _LITERAL = re.compile(r"(\S)::$", re.M)
+_ITEM = re.compile(r"^(?P<indent>[ ]*)(?P<marker>[*+-]|\d+[.)])(?P<space>[ ]+)(?=\S)")
+_UNDERLINE = re.compile(r"^[ ]*(-+|=+)[ ]*$")
 _DOCS = Path(__file__).resolve().parents[1]
 _API_PAGES = _DOCS / "api"
 _DOC_PAGE = re.compile(r"(?<![\w/`\[])docs/(?P<page>[\w/-]+\.md)(?:#(?P<anchor>[\w-]+))?")
@@ -101,6 +107,41 @@ def _rendered(obj: Any) -> bool:
     return node.path in _PAGED
 
 
+def _lists(text: str) -> str:
+    """reST lists as Markdown lists (module docstring); display math is not looked into."""
+    out: list[str] = []
+    items: list[tuple[int, int]] = []  # per open item: its text's column in reST, the shift
+    block_start: str | None = None  # the first line of the current block (since a blank line)
+    in_math = False
+    literal: int | None = None  # in a reST literal block: the indent of the paragraph before it
+    for line in text.split("\n"):
+        if not line.strip():
+            out.append(line)
+            block_start = None
+            continue
+        indent = len(line) - len(line.lstrip(" "))
+        while items and indent < items[-1][0]:
+            items.pop()
+        shift = items[-1][1] if items else 0
+        if literal is not None and indent <= literal:
+            literal = None
+        item = None if in_math or literal is not None else _ITEM.match(line)
+        if line.strip() == "$$":
+            in_math = not in_math
+        if literal is None and not in_math and line.endswith("::"):
+            literal = indent if item is None else item.end("space")
+        if item is not None:
+            column = item.end("space")
+            items.append((column, max(shift, indent + shift + 4 - column)))
+            if block_start is not None and not (
+                _ITEM.match(block_start) or _UNDERLINE.match(out[-1])
+            ):
+                out.append("")
+        block_start = line if block_start is None else block_start
+        out.append(" " * shift + line)
+    return "\n".join(out)
+
+
 def _rewrite(text: str, scope: Any) -> str:
     def role(match: re.Match[str]) -> str:
         tilde, name = match.group(2), match.group(3).strip()
@@ -124,7 +165,7 @@ def _rewrite(text: str, scope: Any) -> str:
         return f"[{match.group(0)}](/{match.group('page')}{'#' + anchor if anchor else ''})"
 
     text = _DOC_PAGE.sub(page, text)
-    text = _MATH_BLOCK.sub(block, text)
+    text = _lists(_MATH_BLOCK.sub(block, text))
     text = _MATH_ROLE.sub(lambda m: f"${m.group(1)}$", text)
     text = _ROLE.sub(role, text)
     return _LITERAL.sub(r"\1:", text)
