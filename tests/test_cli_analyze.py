@@ -72,7 +72,11 @@ def test_json_output_has_exactly_the_metric_keys_and_the_library_values(trial_fi
     )
     assert res.exit_code == 0, res.stderr
     doc = json.loads(res.stdout)
-    assert list(doc) == list(JSON_KEYS)
+    assert list(doc)[: len(JSON_KEYS)] == list(JSON_KEYS)
+    # Then every number of the plain output: the rigid fit's frames and its RMS residual.
+    assert doc["frames_fitted"] == 200 and doc["frames_total"] == 201
+    assert doc["unfitted_frames"] == [50] and doc["body_frame"] == "rigid"
+    assert 0.0 <= doc["rms_residual_median_m"] <= doc["rms_residual_max_m"] < 1e-6
     direct = analyse(series).to_json()
     assert doc["outcome"] == "success"
     for key in ("t_rise_s", "t_fall_s", "t_right_s", "beta_deg", "theta_body_final_deg"):

@@ -151,7 +151,8 @@ def analyze(
     for key, value in metrics.to_json().items():
         check_finite_result(key, value)
     if json_out:
-        emit_json(metrics.to_json())
+        extra = _tracked_json(tracked) if tracked is not None else _orientation_json(series)
+        emit_json({**metrics.to_json(), **extra})
     elif tracked is not None:
         echo_rows(_rows(tracked, metrics))
     else:
@@ -242,6 +243,33 @@ def _orientation_rows(series: PoseSeries, metrics: TrialMetrics) -> list[tuple[s
     rows.append(("samples", f"{len(series.t)} over {float(series.t[-1]):.4g} s ({rate:.4g}/s)"))
     rows.append(("not computed", "mean_power_W (an orientation series has no actuator power)"))
     return rows
+
+
+def _orientation_json(series: PoseSeries) -> dict[str, object]:
+    """The keys of the plain output's samples row and of what it cannot compute."""
+    duration = float(series.t[-1] - series.t[0])
+    return {
+        "samples": len(series.t),
+        "t_last_s": float(series.t[-1]),
+        "sample_rate_per_s": (len(series.t) - 1) / duration,
+        "not_computed": ["mean_power_W"],
+    }
+
+
+def _tracked_json(tracked: TrackedTrial) -> dict[str, object]:
+    """The keys of the plain output's rows on the rigid fit: frames fitted and RMS residual (m)."""
+    rigid = tracked.body_frame == "rigid"
+    rms = tracked.fit.rms_residual[tracked.fit.fitted]
+    return {
+        "frames_fitted": int(tracked.fit.fitted.sum()),
+        "frames_total": len(tracked.fit.fitted),
+        "frames_interpolated": len(tracked.interpolated_frames),
+        "frames_dropped": len(tracked.dropped_frames),
+        "unfitted_frames": [int(f) for f in tracked.unfitted_frames],
+        "body_frame": tracked.body_frame,
+        "rms_residual_median_m": float(np.median(rms)) if rigid and rms.size else None,
+        "rms_residual_max_m": float(np.max(rms)) if rigid and rms.size else None,
+    }
 
 
 def _text(value: object) -> str:
