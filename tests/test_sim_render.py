@@ -126,8 +126,9 @@ def test_selection_returns_the_first_backend_that_renders(gl_backend):
 
 
 def test_selection_falls_back_to_osmesa_when_egl_fails(gl_unavailable):
-    if render.probe_gl_backend("osmesa", _env()) is not None:
-        gl_unavailable("OSMesa does not render here (Debian package libosmesa6)")
+    osmesa = render.probe_gl_backend("osmesa", _env())
+    if osmesa is not None:
+        gl_unavailable(f"no fallback to test: osmesa failed: {osmesa} (Debian package libosmesa6)")
     # glvnd's libEGL (Debian libegl1) finds no vendor library, so EGL fails to initialise.
     env = _env(__EGL_VENDOR_LIBRARY_FILENAMES=os.devnull)
     reason = render.probe_gl_backend("egl", env)

@@ -114,12 +114,21 @@ def _short_reason(text: str) -> str:
 
 
 def _install_hint(backends: Sequence[str]) -> str:
-    parts = [
-        f"{' and '.join(GL_PACKAGES[b])} ({'EGL' if b == 'egl' else 'OSMesa'})"
-        for b in backends
-        if b in GL_PACKAGES
-    ]
-    return "install the Debian packages " + " or ".join(parts) if parts else ""
+    """Which Debian packages provide ``backends``, e.g. "install the Debian package
+    libosmesa6 (OSMesa)"; empty when none of them has a package."""
+    known = [b for b in backends if b in GL_PACKAGES]
+    parts = [f"{' and '.join(GL_PACKAGES[b])} ({'EGL' if b == 'egl' else 'OSMesa'})" for b in known]
+    if not parts:
+        return ""
+    noun = "package" if sum(len(GL_PACKAGES[b]) for b in known) == 1 else "packages"
+    return f"install the Debian {noun} " + " or ".join(parts)
+
+
+def _tried(failures: Sequence[str]) -> str:
+    """ "tried 1 backend, and it failed: egl: ..." or "tried 2 backends, and each failed: ..."."""
+    if len(failures) == 1:
+        return "tried 1 backend, and it failed: " + failures[0]
+    return f"tried {len(failures)} backends, and each failed: " + "; ".join(failures)
 
 
 def probe_gl_backend(
@@ -192,9 +201,7 @@ def select_gl_backend(
         failures.append(f"{backend}: {reason}")
     hint = _install_hint(backends)
     raise RenderError(
-        "no OpenGL backend for offscreen rendering (MUJOCO_GL unset; tried "
-        + "; ".join(failures)
-        + ")"
+        f"no OpenGL backend for offscreen rendering (MUJOCO_GL unset; {_tried(failures)})"
         + (f"; {hint}" if hint else "")
     )
 
@@ -394,6 +401,43 @@ def frame_strip(frames: Sequence[np.ndarray], gap: int = 4) -> np.ndarray:
             parts.append(spacer)
         parts.append(f)
     return np.concatenate(parts, axis=1)
+
+
+FRAME_EVENTS = ("start", "rise", "vertical", "impact", "rest")
+"""The events of a trial that a frame strip shows (:func:`event_times`)."""
+
+
+def event_times(result: TrialResult) -> dict[str, float]:
+    """The times (s, on the series' clock) of a trial's events, for a frame strip.
+
+    In the order of :data:`FRAME_EVENTS`, from the trial's metrics (docs/trials.md): ``start``,
+    the opening start; ``rise``, halfway from it to vertical (the opening's middle when the
+    body never passes vertical); ``vertical``, the first pass of theta_body through 0
+    (``t_vertical``); ``impact``, the end of the fall, ``t_vertical + t_fall`` (theta_body at
+    85 deg, the shell landing); ``rest``, the last recorded time. An event the trial does not
+    reach is left out.
+
+    Parameters
+    ----------
+    result : TrialResult
+        The trial; its ``series`` and ``metrics``.
+
+    Returns
+    -------
+    dict of str to float
+        Event name to time (s), each within the recorded times.
+    """
+    t, metrics = result.series.t, result.metrics
+    t0 = min(max(float(result.series.t_open_start), float(t[0])), float(t[-1]))
+    t_vert = metrics.t_vertical
+    rise_end = t_vert if t_vert is not None else float(result.series.t_open_end)
+    times = {"start": t0, "rise": t0 + 0.5 * (rise_end - t0)}
+    if t_vert is not None:
+        times["vertical"] = float(t_vert)
+        if metrics.t_fall is not None:
+            times["impact"] = float(t_vert) + float(metrics.t_fall)
+    times["rest"] = float(t[-1])
+    return {name: min(max(x, float(t[0])), float(t[-1])) for name, x in times.items()}
 
 
 def _check_target(path: Path, suffix: str) -> Path:
