@@ -132,7 +132,8 @@ def _symmetric_spec(theta: int, omega: int) -> TrialSpec:
 
 
 def _frame_strip(out: Path, m: Morphology, trial: TrialResult, label: str) -> tuple[str, str] | str:
-    """Render six frames of ``trial`` into ``out/sim_frames.png``.
+    """Render a frame of ``trial`` at each of its events (start, rise, vertical, impact, rest;
+    :func:`selfright.sim.render.event_times`) into ``out/sim_frames.png``.
 
     Returns
     -------
@@ -140,7 +141,8 @@ def _frame_strip(out: Path, m: Morphology, trial: TrialResult, label: str) -> tu
         The figure's (file name, caption), the caption naming the OpenGL backend; or, where
         nothing can be rendered, the one-line reason, which the report prints instead.
     """
-    times = np.linspace(0.0, float(trial.series.t[-1]), 6)
+    events = render.event_times(trial)
+    times = list(events.values())
     try:
         frames = render.render_frames(m, trial, times, width=320, height=240)
         render.write_png(out / "sim_frames.png", render.frame_strip(frames))
@@ -148,9 +150,9 @@ def _frame_strip(out: Path, m: Morphology, trial: TrialResult, label: str) -> tu
     except render.RenderError as exc:
         return str(exc)
     caption = (
-        f"Rendered frames of a righting trial, {label}, at t = "
-        + ", ".join(f"{t:.2f}" for t in times)
-        + f" s (OpenGL backend {backend})"
+        f"Rendered frames of a righting trial, {label}, at its events: "
+        + ", ".join(f"{name} t = {t:.2f} s" for name, t in events.items())
+        + f" (OpenGL backend {backend})"
     )
     return "sim_frames.png", caption
 
