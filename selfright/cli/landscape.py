@@ -443,4 +443,18 @@ def _landscape_doc(ls: Landscape, res_deg: float, depth: float) -> dict[str, Any
         "path_length": len(ls.path),
         "n_minima": len(ls.minima),
         "min_depth_m": depth,
+        **_documented_angles(ls),
     }
+
+
+def _documented_angles(ls: Landscape) -> dict[str, float]:
+    """The start, saddle and target in the documented convention (docs/conventions.md): the
+    signed theta_body and the body roll of each landscape state (pitch, roll), in degrees."""
+    from selfright.geometry.orientation import roll_from_up, theta_body_from_up, up_direction
+
+    out: dict[str, float] = {}
+    for name, point in (("start", ls.start), ("saddle", ls.saddle), ("target", ls.target)):
+        up = up_direction(point[0], point[1])
+        out[f"{name}_theta_body_deg"] = math.degrees(float(theta_body_from_up(up)))
+        out[f"{name}_roll_body_deg"] = math.degrees(float(roll_from_up(up)))
+    return out
