@@ -89,7 +89,9 @@ def test_a_csv_with_a_known_mounting_gives_the_simulated_metrics(trial, tmp_path
     series = trial.series
     path = imu.write_orientation_csv(tmp_path / "imu.csv", series.t, _imu_quat(series))
     doc = _analyze(path, series)
-    assert list(doc) == list(trial.metrics.to_json())  # the keys of analyze --markers
+    metric_keys = list(trial.metrics.to_json())  # the keys of analyze --markers, first
+    assert list(doc)[: len(metric_keys)] == metric_keys
+    assert doc["samples"] == len(series.t) and doc["not_computed"] == ["mean_power_W"]
     _assert_same_metrics(doc, trial.metrics.to_json())
     # Scalar last, with the servo commands beside the quaternion.
     q = _imu_quat(series)
