@@ -43,6 +43,7 @@ _OTHER_RANGES = {
 # The figures of the site: file name -> (drawing function, preset drawn).
 _FIGURES = {
     "conventions.png": ("conventions_figure", "robot-83g"),
+    "pitch-roll.png": ("pitch_roll_figure", "robot-83g"),
     "morphology-robot-83g.png": ("morphology_figure", "robot-83g"),
     "morphology-study-planar-robot.png": ("morphology_figure", "study-planar-robot"),
 }

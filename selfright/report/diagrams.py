@@ -11,6 +11,7 @@ compute and cannot drift from it: the documentation site draws them when it is b
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import matplotlib
 
@@ -190,6 +191,86 @@ def conventions_figure(m: Morphology, theta_wing: float = math.radians(45.0)) ->
         ax.set_aspect("equal")
         ax.set_xlabel("cm")
     axes[1, 0].set_aspect("equal")
+    return fig
+
+
+PITCH_ROLL_POSES = (-90.0, -45.0, 0.0, 45.0, 90.0)
+"""The pitches (deg) of the sagittal states that :func:`pitch_roll_figure` draws, at roll 0
+and at roll 180 deg."""
+
+
+def _pose_panel(ax: Axes, m: Morphology, pitch_deg: float, roll_deg: float) -> None:
+    """The side view of the landscape state (pitch, roll) (deg, sagittal: roll 0 or 180) in
+    the world frame, resting on the ground, titled with the state and its theta_body."""
+    theta = float(theta_body_from_pitch_roll(math.radians(pitch_deg), math.radians(roll_deg)))
+    sec = sagittal_section(m)
+    body, wing = _to_world(sec.body * CM, theta), _to_world(_wing_outline(m, 0.0), theta)
+    both = np.vstack([body, wing])
+    shift = np.array([-(both[:, 0].max() + both[:, 0].min()) / 2.0, -both[:, 1].min()])
+    ax.fill(*_closed(body + shift).T, color="tab:orange", alpha=0.45)
+    ax.plot(*_closed(body + shift).T, color="tab:orange", lw=0.8)
+    ax.plot(*(wing + shift).T, color="tab:blue", lw=1.5)
+    nose = _to_world(np.array([[0.0, 0.0], [0.25 * m.L * CM, 0.0]]), theta) + shift
+    ax.annotate("", nose[1], nose[0], arrowprops=_ARROW)
+    half = 0.75 * m.L * CM
+    ax.axhline(0.0, color="0.3", lw=1.0)
+    ax.set(xlim=(-half, half), ylim=(-0.45 * half, 1.6 * half), xticks=[], yticks=[])
+    ax.set_aspect("equal")
+    shown = f"{math.degrees(theta):+.0f}" if abs(math.degrees(theta)) >= 0.5 else "0"
+    ax.set_title(f"(p, r) = ({pitch_deg:.0f}, {roll_deg:.0f})\ntheta_body = {shown}", fontsize=8)
+
+
+def pitch_roll_figure(m: Morphology) -> Figure:
+    """How the landscape's (pitch, roll) relates to theta_body (docs/conventions.md).
+
+    Left: the (pitch, roll) torus coloured by theta_body
+    (:func:`~selfright.geometry.orientation.theta_body_from_pitch_roll`), with its two
+    sagittal lines, roll 0 (theta_body = 90 - p) and roll +-180 deg (theta_body = p - 90), and
+    the states drawn on the right marked. Right: ``m``'s side view at each of those states
+    (:data:`PITCH_ROLL_POSES` at roll 0 and at roll 180 deg), its nose arrowed.
+
+    Parameters
+    ----------
+    m : Morphology
+        The robot to draw.
+
+    Returns
+    -------
+    Figure
+    """
+    fig = Figure(figsize=(13.0, 5.2), layout="constrained")
+    halves: Any = fig.subfigures(1, 2, width_ratios=[1.0, 1.55])
+    left, right = halves[0], halves[1]
+    ax = left.subplots()
+    deg = np.linspace(-180.0, 180.0, 181)
+    pitch, roll = np.meshgrid(np.radians(deg), np.radians(deg), indexing="ij")
+    theta = np.degrees(theta_body_from_pitch_roll(pitch, roll))
+    mesh = ax.pcolormesh(
+        deg, deg, theta.T, cmap="twilight_shifted", vmin=-180.0, vmax=180.0, shading="nearest"
+    )
+    left.colorbar(mesh, ax=ax, label="theta_body (deg)", shrink=0.75)
+    for r, colour, text in (
+        (0.0, "k", "roll 0: theta_body = 90 - pitch"),
+        (177.0, "k", "roll +-180: theta_body = pitch - 90"),
+        (-177.0, "k", None),
+    ):
+        ax.axhline(r, color=colour, lw=2.0)
+        if text:
+            ax.text(-172.0, r - 8.0, text, fontsize=8, va="top", color="white" if r else "k")
+    for p in PITCH_ROLL_POSES:
+        for r in (0.0, 177.0):
+            ax.plot(p, r, "o", ms=6, mfc="white", mec="k")
+    ax.set(xlim=(-180.0, 180.0), ylim=(-180.0, 180.0), xticks=np.arange(-180, 181, 90))
+    ax.set_yticks(np.arange(-180, 181, 45))
+    ax.set_aspect("equal")
+    ax.set_xlabel("pitch p (deg)")
+    ax.set_ylabel("roll r (deg)")
+    ax.set_title("(p, r), R = R_y(p) R_x(r), coloured by theta_body", fontsize=9)
+    poses = right.subplots(2, len(PITCH_ROLL_POSES))
+    for row, roll_deg in zip(poses, (0.0, 180.0), strict=True):
+        for pose_ax, pitch_deg in zip(row, PITCH_ROLL_POSES, strict=True):
+            _pose_panel(pose_ax, m, pitch_deg, roll_deg)
+    right.suptitle("The same states as side views (arrow: the nose, x_B)", fontsize=9)
     return fig
 
 
