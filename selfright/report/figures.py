@@ -77,8 +77,27 @@ def _deg(x: npt.ArrayLike) -> np.ndarray:
 # Planar quasi-static analysis (docs/planar.md): side views, Fig. 8f, Fig. 8g, Fig. 9.
 
 
+def _hinge(views: Sequence[SideView]) -> np.ndarray | None:
+    """The wing's hinge (m, body x-z): the fixed point of the rotation that takes the wing of
+    one view to that of another (:func:`selfright.models.planar.side_views` turns one outline
+    about the hinge); None with fewer than two distinct wing angles."""
+    for a, b in zip(views[:-1], views[1:], strict=True):
+        turn = b.theta_wing - a.theta_wing
+        if abs(np.sin(turn)) < 1e-6 or a.wing.shape != b.wing.shape:
+            continue
+        c, s = np.cos(turn), np.sin(turn)
+        rot = np.array([[c, s], [-s, c]])  # a positive wing angle lifts the rear end
+        shift = np.mean(b.wing - a.wing @ rot.T, axis=0)
+        return np.asarray(np.linalg.solve(np.eye(2) - rot, shift))
+    return None
+
+
 def side_view(views: Sequence[SideView], title: str = "") -> Figure:
-    """Sagittal outlines at chosen wing angles: body, wing, their hull and the CoM (cm).
+    """Sagittal outlines at chosen wing angles: body, wing, hinge, their hull and the CoM (cm).
+
+    The body is a filled box and each thin shell (wing) an outline over it, so that the body
+    and the hinge stay visible; the hinge is found from the views themselves
+    (:func:`_hinge`), so it is drawn when the views have two wing angles or more.
 
     Parameters
     ----------
@@ -89,16 +108,17 @@ def side_view(views: Sequence[SideView], title: str = "") -> Figure:
     """
     n = max(len(views), 1)
     fig, axes = plt.subplots(1, n, figsize=(3.2 * n, 3.2), squeeze=False, constrained_layout=True)
+    hinge = _hinge(views)
     for ax, v in zip(axes[0], views, strict=False):
-        for poly, colour, label in (
-            (v.body, CONTACT_COLOURS["body"], "body"),
-            (v.wing, CONTACT_COLOURS["wing"], "wing"),
-        ):
-            closed = np.vstack([poly, poly[:1]]) * 100.0
-            ax.fill(closed[:, 0], closed[:, 1], color=colour, alpha=0.35, label=label)
-            ax.plot(closed[:, 0], closed[:, 1], color=colour, lw=1.0)
+        body = np.vstack([v.body, v.body[:1]]) * 100.0
+        ax.fill(body[:, 0], body[:, 1], color=CONTACT_COLOURS["body"], alpha=0.45, label="body")
+        ax.plot(body[:, 0], body[:, 1], color=CONTACT_COLOURS["body"], lw=1.0)
+        wing = np.vstack([v.wing, v.wing[:1]]) * 100.0
+        ax.plot(wing[:, 0], wing[:, 1], color=CONTACT_COLOURS["wing"], lw=1.6, label="wing")
         hull = np.vstack([v.hull, v.hull[:1]]) * 100.0
-        ax.plot(hull[:, 0], hull[:, 1], "k--", lw=0.8, label="hull")
+        ax.plot(hull[:, 0], hull[:, 1], "k--", lw=0.8, zorder=1.5, label="hull")
+        if hinge is not None:
+            ax.plot(*(hinge * 100.0), "o", ms=6, mfc="white", mec="k", mew=1.2, label="hinge")
         ax.plot(v.com[0] * 100.0, v.com[1] * 100.0, "k+", ms=10, mew=2, label="CoM")
         ax.set_aspect("equal")
         ax.set_title(rf"$\theta_\mathrm{{wing}}$ = {float(_deg(v.theta_wing)):g} deg", fontsize=9)
@@ -106,7 +126,7 @@ def side_view(views: Sequence[SideView], title: str = "") -> Figure:
     axes[0][0].set_ylabel("z (cm)")
     if views:
         handles, labels = axes[0][0].get_legend_handles_labels()
-        fig.legend(handles, labels, loc="outside lower center", ncol=4, fontsize=8)
+        fig.legend(handles, labels, loc="outside lower center", ncol=5, fontsize=8)
     if title:
         fig.suptitle(_plain(title))
     return fig
@@ -120,7 +140,7 @@ def _path_line(x: np.ndarray, y: np.ndarray, jump: float = 20.0) -> tuple[np.nda
 
 def stable_state_map(result: PlanarResult) -> Figure:
     """Fig. 8f: every stable theta_body against theta_wing, coloured by contact, with the
-    quasi-static path drawn over it.
+    quasi-static path drawn over it; the legend sits beside the axes, off the branches.
 
     Parameters
     ----------
@@ -128,7 +148,7 @@ def stable_state_map(result: PlanarResult) -> Figure:
     """
     from selfright.models.planar import CONTACTS
 
-    fig, ax = plt.subplots(figsize=(6.0, 4.5))
+    fig, ax = plt.subplots(figsize=(7.2, 4.5), constrained_layout=True)
     st = result.states
     tw = _deg(result.theta_wing)
     for code, name in enumerate(CONTACTS):
@@ -156,7 +176,7 @@ def stable_state_map(result: PlanarResult) -> Figure:
     ax.set_xlim(tw[0], tw[-1])
     ax.set_ylim(-180.0, 180.0)
     ax.set_yticks(np.arange(-180, 181, 45))
-    ax.legend(fontsize=7, markerscale=4, loc="lower right")
+    ax.legend(fontsize=7, markerscale=4, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ax.set_title(f"{_plain(result.name)}: stable states (Fig. 8f)")
     return fig
 
@@ -207,6 +227,9 @@ def morphology_sweep(
     """Fig. 9: theta_req (a) and dz_min, dz_shell (b, normalised by L) against eps, one line
     per mu, with named morphologies marked.
 
+    The legend of mu sits beside the panels, off the curves. A mu whose path rights at no eps
+    has no theta_req curve, and panel (a) names it.
+
     Parameters
     ----------
     sweep : selfright.models.planar.MorphologySweep
@@ -214,12 +237,27 @@ def morphology_sweep(
         Marked at their value in the sweep when their (eps, mu) is a grid cell, else with a
         vertical line at their eps.
     """
-    fig, (ax_a, ax_b) = plt.subplots(1, 2, figsize=(11.0, 4.3), constrained_layout=True)
+    fig, (ax_a, ax_b) = plt.subplots(1, 2, figsize=(12.0, 4.3), constrained_layout=True)
     colours = plt.cm.viridis(np.linspace(0.0, 0.9, max(len(sweep.mu), 1)))
+    no_req = []
     for j, (mu, colour) in enumerate(zip(sweep.mu, colours, strict=True)):
-        ax_a.plot(sweep.eps, _deg(sweep.theta_req[:, j]), "-", color=colour, label=f"{mu:g}")
+        if np.isfinite(sweep.theta_req[:, j]).any():
+            ax_a.plot(sweep.eps, _deg(sweep.theta_req[:, j]), "-", color=colour)
+        else:
+            no_req.append(f"{mu:g}")
         ax_b.plot(sweep.eps, sweep.dz_min_over_L[:, j], "-", color=colour, label=f"{mu:g}")
         ax_b.plot(sweep.eps, sweep.dz_shell_over_L[:, j], "--", color=colour)
+    if no_req:
+        ax_a.text(
+            0.02,
+            0.02,
+            rf"no curve for $\mu$ = {', '.join(no_req)}: it never rights within the wing range",
+            transform=ax_a.transAxes,
+            fontsize=8,
+            va="bottom",
+            gid="absent curves",
+            bbox={"facecolor": "white", "edgecolor": "0.7", "alpha": 0.9},
+        )
     for name, m in (marks or {}).items():
         at_eps = np.flatnonzero(np.isclose(sweep.eps, m.eps, rtol=0.0, atol=1e-9))
         at_mu = np.flatnonzero(np.isclose(sweep.mu, m.mu, rtol=0.0, atol=1e-9))
@@ -244,7 +282,6 @@ def morphology_sweep(
     ax_a.set_xlabel(r"$\varepsilon$ (shell height / L)")
     ax_a.set_ylabel(r"$\theta_\mathrm{req}$ (deg)")
     ax_a.set_title(r"(a) wing opening needed to right quasi-statically")
-    ax_a.legend(title=r"$\mu$", fontsize=7)
     ax_b.set_xlabel(r"$\varepsilon$ (shell height / L)")
     ax_b.set_ylabel(r"$\Delta z$ / L")
     ax_b.set_title(
@@ -253,7 +290,9 @@ def morphology_sweep(
         r"$\Delta z_\mathrm{shell}$ (dashed)"
     )
     ax_b.set_ylim(bottom=0.0)
-    ax_b.legend(title=r"$\mu$", fontsize=7)
+    fig.legend(
+        *ax_b.get_legend_handles_labels(), title=r"$\mu$", fontsize=7, loc="outside right upper"
+    )
     fig.suptitle(f"Morphology sweep of {_plain(sweep.name)} (Fig. 9)")
     return fig
 
@@ -312,6 +351,63 @@ def _cell_edges(x: np.ndarray) -> np.ndarray:
     return np.concatenate([[2 * x[0] - mid[0]], mid, [2 * x[-1] - mid[-1]]])
 
 
+MISSING_HATCH = "///"
+"""The hatching of a map's cell that has no value (:func:`mark_missing`)."""
+
+
+def mark_missing(ax: Axes, x: np.ndarray, y: np.ndarray, z: np.ndarray, label: str) -> None:
+    """Mark each cell of ``z`` without a value one way: grey, hatched and labelled ``label``.
+
+    Every marked cell's patch and label carry the gid ``"missing <i> <j>"``.
+
+    Parameters
+    ----------
+    ax : Axes
+    x, y : ndarray, shape (n1,) and (n0,)
+        Cell centres along the horizontal and the vertical axis (deg).
+    z : ndarray, shape (n0, n1)
+        The map's values; NaN where the cell has none.
+    label : str
+        What a missing value means there, e.g. ``"no success"``.
+    """
+    from matplotlib.patches import Rectangle
+
+    xe, ye = _cell_edges(x), _cell_edges(y)
+    for i, j in zip(*np.nonzero(~np.isfinite(z)), strict=True):
+        rect = Rectangle(
+            (xe[j], ye[i]),
+            xe[j + 1] - xe[j],
+            ye[i + 1] - ye[i],
+            facecolor="0.93",
+            edgecolor="0.6",
+            hatch=MISSING_HATCH,
+            lw=0.0,
+            gid=f"missing {i} {j}",
+        )
+        ax.add_patch(rect)
+        text = ax.text(x[j], y[i], label.replace(" ", "\n"), ha="center", va="center")
+        text.set(fontsize=6.5, color="0.25", gid=f"missing {i} {j}")
+        text.set_path_effects([patheffects.withStroke(linewidth=2.5, foreground="white")])
+
+
+def data_limits(z: np.ndarray, pad: float = 1.0) -> tuple[float, float] | tuple[None, None]:
+    """The colour limits of a map that follow its data: its finite minimum and maximum, or
+    those -+ ``pad`` when they are equal; (None, None) when no value is finite.
+
+    Parameters
+    ----------
+    z : ndarray
+        The map's values, NaN where a cell has none.
+    pad : float
+        Half the span (in z's unit) of the limits when every finite value is the same.
+    """
+    finite = np.asarray(z, dtype=float)[np.isfinite(z)]
+    if finite.size == 0:
+        return None, None
+    lo, hi = float(finite.min()), float(finite.max())
+    return (lo - pad, hi + pad) if lo == hi else (lo, hi)
+
+
 def _sweep_map(
     ax: Axes,
     summary: SweepSummary,
@@ -321,8 +417,11 @@ def _sweep_map(
     fmt: str,
     vmin: float | None = None,
     vmax: float | None = None,
+    *,
+    missing: str = "no success",
 ) -> None:
-    """Draw ``z`` (shape (n0, n1)) over the grid: second grid key on x, first on y."""
+    """Draw ``z`` (shape (n0, n1)) over the grid: second grid key on x, first on y; cells
+    without a value are marked by :func:`mark_missing` with ``missing``."""
     k0, k1 = summary.grid_keys
     y, x = _deg(summary.axis(k0)), _deg(summary.axis(k1))
     mesh = ax.pcolormesh(
@@ -336,16 +435,18 @@ def _sweep_map(
     )
     for i, yi in enumerate(y):
         for j, xj in enumerate(x):
-            text = "-" if not np.isfinite(z[i, j]) else format(z[i, j], fmt)
+            if not np.isfinite(z[i, j]):
+                continue
             ax.text(
                 xj,
                 yi,
-                text,
+                format(z[i, j], fmt),
                 ha="center",
                 va="center",
                 fontsize=7,
                 path_effects=[patheffects.withStroke(linewidth=2, foreground="white")],
             )
+    mark_missing(ax, x, y, z, missing)
     ax.set_xticks(x)
     ax.set_yticks(y)
     ax.set_xlabel(_SWEEP_AXIS_LABELS.get(k1, k1))
@@ -363,7 +464,9 @@ def sweep_p_right_map(summary: SweepSummary) -> Figure:
     """
     fig, ax = plt.subplots(figsize=(5.5, 4.2))
     _, _, z = summary.grid("p_right")
-    _sweep_map(ax, summary, z, r"$P_\mathrm{right}$", "viridis", ".2f", 0.0, 1.0)
+    _sweep_map(
+        ax, summary, z, r"$P_\mathrm{right}$", "viridis", ".2f", 0.0, 1.0, missing="errors only"
+    )
     ax.set_title(
         f"{_plain(summary.preset)}: {summary.experiment} sweep, "
         f"{summary.trials_per_cell} trials/cell"
@@ -389,6 +492,10 @@ def sweep_t_right_map(summary: SweepSummary) -> Figure:
 def sweep_beta_map(summary: SweepSummary) -> Figure:
     """Mean heading change beta (deg) over the grid (Fig. 12c).
 
+    The colour scale spans the data's range (:func:`data_limits`), so that cells whose beta
+    differs by a few degrees differ in colour; a cell where no trial passed vertical (so none
+    righted) is marked "no success".
+
     Parameters
     ----------
     summary : selfright.experiments.store.SweepSummary
@@ -396,7 +503,9 @@ def sweep_beta_map(summary: SweepSummary) -> Figure:
     """
     fig, ax = plt.subplots(figsize=(5.5, 4.2))
     _, _, z = summary.grid("beta_mean")
-    _sweep_map(ax, summary, _deg(z), r"mean $\beta$ (deg)", "cividis", ".0f", 0.0, 180.0)
+    beta = _deg(z)
+    lo, hi = data_limits(beta)
+    _sweep_map(ax, summary, beta, r"mean $\beta$ (deg)", "cividis", ".0f", lo, hi)
     ax.set_title(f"{_plain(summary.preset)}: mean heading change")
     return fig
 
@@ -438,7 +547,8 @@ def sweep_outcome_counts(summary: SweepSummary) -> Figure:
     )
     for ax, outcome in zip(axes, SWEEP_OUTCOMES, strict=True):
         _, _, z = summary.grid(f"outcome:{outcome}")
-        _sweep_map(ax, summary, z, "trials", "Blues", ".0f", 0.0, float(summary.trials_per_cell))
+        n = float(summary.trials_per_cell)
+        _sweep_map(ax, summary, z, "trials", "Blues", ".0f", 0.0, n, missing="no trials")
         ax.set_title(outcome.replace("_", "-"))
     fig.suptitle(f"{_plain(summary.preset)}: {summary.experiment} sweep outcomes")
     return fig
@@ -475,7 +585,17 @@ def sweep_outcome_map(summary: SweepSummary) -> Figure:
     size = (13.0, 5.4) if wide else (11.5, 4.6)
     fig, (ax_p, ax_o) = plt.subplots(1, 2, figsize=size, constrained_layout=True)
     _, _, p_right = summary.grid("p_right")
-    _sweep_map(ax_p, summary, p_right, r"$P_\mathrm{right}$", "viridis", ".2f", 0.0, 1.0)
+    _sweep_map(
+        ax_p,
+        summary,
+        p_right,
+        r"$P_\mathrm{right}$",
+        "viridis",
+        ".2f",
+        0.0,
+        1.0,
+        missing="errors only",
+    )
     ax_p.set_title(r"$P_\mathrm{right}$")
     _outcome_glyphs(ax_o, summary)
     fig.suptitle(
@@ -534,8 +654,10 @@ def _outcome_glyphs(ax: Axes, summary: SweepSummary) -> None:
 def sweep_rise_fall(summary: SweepSummary) -> Figure:
     """Mean t_rise and t_fall against omega_wing, one curve per theta_wing (Figs. 4c-d, 5c-d).
 
-    Each panel carries the reference curve :math:`t = C / \\omega_\\mathrm{wing}` with C the
-    least-squares fit to all of that panel's points.
+    Each panel carries the dashed reference curve :math:`t = C / \\omega_\\mathrm{wing}`, C the
+    least-squares fit to all of that panel's points, named in the legend with its C. A
+    theta_wing without any righted trial has no curve and no legend entry; the panel names it
+    instead. The legend sits beside the panels, off the data.
 
     Parameters
     ----------
@@ -549,7 +671,7 @@ def sweep_rise_fall(summary: SweepSummary) -> Figure:
         raise InputError("sweep_rise_fall needs a symmetric sweep (theta_wing x omega_wing)")
     thetas, omegas, _ = summary.grid("t_rise_mean")
     w = _deg(omegas)
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharex=True)
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharex=True, constrained_layout=True)
     colours = plt.cm.viridis(np.linspace(0.0, 0.9, len(thetas)))
     for ax, quantity, name in zip(
         axes,
@@ -558,18 +680,32 @@ def sweep_rise_fall(summary: SweepSummary) -> Figure:
         strict=True,
     ):
         _, _, z = summary.grid(quantity)
+        absent = []
         for theta, row, colour in zip(_deg(thetas), z, colours, strict=True):
+            if not np.isfinite(row).any():
+                absent.append(f"{theta:.0f}")
+                continue
             ax.plot(w, row, "o-", color=colour, label=f"{theta:.0f} deg")
         ww = np.broadcast_to(w, z.shape)
         ok = np.isfinite(z)
         if ok.any():
             c = np.sum(z[ok] / ww[ok]) / np.sum(1.0 / ww[ok] ** 2)
             fine = np.linspace(w.min(), w.max(), 200)
-            ax.plot(fine, c / fine, "k--", lw=1, label=rf"$\propto 1/\omega$ (C = {c:.0f} deg)")
+            ax.plot(fine, c / fine, "k--", lw=1, label=rf"fit $C/\omega$, C = {c:.0f} deg")
         ax.set_xlabel(_SWEEP_AXIS_LABELS["omega_wing"])
         ax.set_ylabel(f"mean {name} (s)")
-        ax.set_title(f"{_plain(summary.preset)}: {name}")
-    axes[0].legend(title=r"$\theta_\mathrm{wing}$", fontsize=7)
+        title = f"{_plain(summary.preset)}: {name}"
+        if absent:
+            title += "\nno righted trial at " + r"$\theta_\mathrm{wing}$ = "
+            title += ", ".join(absent) + " deg: no curve"
+        ax.set_title(title, fontsize=10)
+        ax.legend(
+            title=r"$\theta_\mathrm{wing}$",
+            fontsize=7,
+            loc="upper left",
+            bbox_to_anchor=(1.01, 1.0),
+            borderaxespad=0.0,
+        )
     return fig
 
 
@@ -670,18 +806,76 @@ def _continuous_copy(p: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarr
     return out_p, out_r
 
 
+def minimum_groups(minima: np.ndarray, link: float) -> list[np.ndarray]:
+    """The landscape's minima grouped into valleys: chains of minima whose orientations lie
+    within ``link`` (rad) of a neighbour in the chain (single linkage on the sphere of up
+    directions), each group's indices sorted by height, lowest first.
+
+    A flat valley of the landscape holds many grid minima of nearly one height along an arc
+    (docs/landscape.md); each group is one resting basin for the figure.
+
+    Parameters
+    ----------
+    minima : ndarray, shape (k, 3)
+        (pitch, roll, z_com) of each minimum (rad, rad, m).
+    link : float
+        Largest angle (rad) between neighbouring minima of one group.
+
+    Returns
+    -------
+    list of ndarray of int
+        One array per group, ordered by each group's lowest height.
+    """
+    from selfright.geometry.orientation import up_direction
+
+    minima = np.asarray(minima, dtype=float).reshape(-1, 3)
+    up = up_direction(minima[:, 0], minima[:, 1])
+    near = (up @ up.T) >= np.cos(link)
+    group = np.arange(len(minima))
+    for _ in range(len(minima)):  # spread the smallest index over each connected set
+        new = np.min(np.where(near, group[None, :], len(minima)), axis=1)
+        if np.array_equal(new, group):
+            break
+        group = new
+    groups = [np.flatnonzero(group == g) for g in np.unique(group)]
+    groups = [g[np.argsort(minima[g, 2], kind="stable")] for g in groups]
+    return sorted(groups, key=lambda g: float(minima[g[0], 2]))
+
+
+def _convention_note(ls: Landscape) -> str:
+    """How the figure's (pitch, roll) reads in theta_body (docs/conventions.md)."""
+    from selfright.geometry.orientation import theta_body_from_pitch_roll
+
+    def theta(point: np.ndarray) -> float:
+        return float(_deg(theta_body_from_pitch_roll(point[0], point[1])))
+
+    return (
+        r"$R = R_y(\mathrm{pitch})\,R_x(\mathrm{roll})$: upright (0, 0); upside down "
+        r"(0, $\pm$180), where $\theta_\mathrm{body}$ = -90 deg."
+        "\n"
+        r"At roll 0 $\theta_\mathrm{body}$ = 90 - pitch, at roll $\pm$180 "
+        r"$\theta_\mathrm{body}$ = pitch - 90 (docs/conventions.md)."
+        "\n"
+        rf"$\theta_\mathrm{{body}}$: start {theta(ls.start):.0f}, saddle {theta(ls.saddle):.0f}, "
+        rf"upright {theta(ls.target):.0f} deg"
+    )
+
+
 def landscape_map(ls: Landscape) -> Figure:
-    """Heat map of the CoM height over pitch and roll with the minima, saddle and path (docs/landscape.md).
+    """Heat map of the CoM height over pitch and roll with the basins, saddle and path (docs/landscape.md).
 
     Every orientation appears twice on the torus, at (p, r) and (180 - p, r + 180); the
-    minima are drawn at both, the path through whichever copy keeps it continuous.
+    basins are drawn at both, the path through whichever copy keeps it continuous. The grid's
+    minima along one flat valley are one basin (:func:`minimum_groups`, linked within three
+    grid cells), marked once at its lowest minimum. A note under the axes says how (pitch, roll)
+    relates to theta_body and gives the start's, the saddle's and the target's theta_body.
 
     Parameters
     ----------
     ls : selfright.models.landscape.Landscape
         The landscape: CoM height (m) over the pitch x roll grid, its minima, saddle and path.
     """
-    fig, ax = plt.subplots(figsize=(6.4, 5.0))
+    fig, ax = plt.subplots(figsize=(6.4, 5.8), constrained_layout=True)
     res = float(_deg(ls.resolution))
     extent = (-180.0 - res / 2, 180.0 - res / 2, -180.0 - res / 2, 180.0 - res / 2)
     im = ax.imshow(
@@ -698,8 +892,19 @@ def landscape_map(ls: Landscape) -> Figure:
         pc, rc = pitch_roll_copy(p, r, 180.0)
         return np.concatenate([p, pc]), np.concatenate([r, rc])
 
-    mp, mr = both(_deg(ls.minima[:, 0]), _deg(ls.minima[:, 1]))
-    ax.plot(mp, mr, "w.", ms=4, label="minima")
+    groups = minimum_groups(ls.minima, 3.0 * float(ls.resolution))
+    lowest = ls.minima[[int(g[0]) for g in groups]].reshape(-1, 3)
+    mp, mr = both(_deg(lowest[:, 0]), _deg(lowest[:, 1]))
+    (basins,) = ax.plot(
+        mp,
+        mr,
+        "wD",
+        ms=5,
+        mec="k",
+        mew=0.6,
+        label=f"basins ({len(groups)}, of {len(ls.minima)} grid minima)",
+    )
+    basins.set_gid("basins")
     pp, pr = _broken(*_continuous_copy(_deg(ls.path[:, 0]), _deg(ls.path[:, 1])), 3.0 * res)
     ax.plot(pp, pr, "r-", lw=1.2, label="path")
     for point, marker, name in (
@@ -718,7 +923,8 @@ def landscape_map(ls: Landscape) -> Figure:
         f"{float(_deg(ls.heading_change)):.0f} deg",
         fontsize=9,
     )
-    ax.legend(loc="upper right", fontsize=7, framealpha=0.8)
+    ax.legend(loc="upper left", bbox_to_anchor=(0.0, -0.11), ncol=3, fontsize=7, frameon=False)
+    fig.text(0.5, 0.0, _convention_note(ls), ha="center", va="top", fontsize=7, gid="convention")
     return fig
 
 

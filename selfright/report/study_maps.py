@@ -96,6 +96,8 @@ def study_comparison(summary: SweepSummary) -> Figure:
     )
     for i, yi in enumerate(y):
         for j, xj in enumerate(x):
+            if labels[i, j] == "-":
+                continue  # marked below, as every map marks a cell without a value
             left.text(
                 xj,
                 yi,
@@ -105,6 +107,7 @@ def study_comparison(summary: SweepSummary) -> Figure:
                 fontsize=7,
                 path_effects=[patheffects.withStroke(linewidth=2, foreground="white")],
             )
+    figures.mark_missing(left, x, y, np.where(labels == "-", np.nan, 0.0), "not reported")
     left.set_xticks(x)
     left.set_yticks(y)
     left.set_xlabel(figures._SWEEP_AXIS_LABELS.get(k1, k1))
@@ -112,7 +115,9 @@ def study_comparison(summary: SweepSummary) -> Figure:
     left.set_title("reported by the study (the pattern it states)")
     fig.colorbar(mesh, ax=left, label=r"$P_\mathrm{right}$")
     _, _, z = summary.grid("p_right")
-    figures._sweep_map(right, summary, z, r"$P_\mathrm{right}$", "viridis", ".2f", 0.0, 1.0)
+    figures._sweep_map(
+        right, summary, z, r"$P_\mathrm{right}$", "viridis", ".2f", 0.0, 1.0, missing="errors only"
+    )
     right.set_title(
         f"{figures._plain(summary.preset)}: this model, {summary.trials_per_cell} trials/cell"
     )
