@@ -240,7 +240,7 @@ def test_the_landscape_map_marks_basins_and_says_how_pitch_roll_relate_to_theta_
     fig = figures.landscape_map(ls)
     ax = fig.axes[0]
     basins = _by_gid(ax.get_lines())["basins"]
-    groups = figures.minimum_groups(ls.minima, 3.0 * ls.resolution)
+    groups = figures.minimum_groups(ls.minima, figures.BASIN_LINK_CELLS * ls.resolution)
     lowest = np.degrees(ls.minima[[g[0] for g in groups], :2])
     assert len(basins.get_xdata()) == 2 * len(groups)  # each at both torus copies
     np.testing.assert_allclose(basins.get_xdata()[: len(groups)], lowest[:, 0])

@@ -806,6 +806,11 @@ def _continuous_copy(p: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarr
     return out_p, out_r
 
 
+BASIN_LINK_CELLS = 5.0
+"""Grid cells within which neighbouring minima of a landscape map are one basin: a valley's
+minima step by about three cells where it runs obliquely to the grid."""
+
+
 def minimum_groups(minima: np.ndarray, link: float) -> list[np.ndarray]:
     """The landscape's minima grouped into valleys: chains of minima whose orientations lie
     within ``link`` (rad) of a neighbour in the chain (single linkage on the sphere of up
@@ -866,8 +871,8 @@ def landscape_map(ls: Landscape) -> Figure:
 
     Every orientation appears twice on the torus, at (p, r) and (180 - p, r + 180); the
     basins are drawn at both, the path through whichever copy keeps it continuous. The grid's
-    minima along one flat valley are one basin (:func:`minimum_groups`, linked within three
-    grid cells), marked once at its lowest minimum. A note under the axes says how (pitch, roll)
+    minima along one flat valley are one basin (:func:`minimum_groups`, linked within
+    :data:`BASIN_LINK_CELLS` grid cells), marked once at its lowest minimum. A note under the axes says how (pitch, roll)
     relates to theta_body and gives the start's, the saddle's and the target's theta_body.
 
     Parameters
@@ -892,7 +897,7 @@ def landscape_map(ls: Landscape) -> Figure:
         pc, rc = pitch_roll_copy(p, r, 180.0)
         return np.concatenate([p, pc]), np.concatenate([r, rc])
 
-    groups = minimum_groups(ls.minima, 3.0 * float(ls.resolution))
+    groups = minimum_groups(ls.minima, BASIN_LINK_CELLS * float(ls.resolution))
     lowest = ls.minima[[int(g[0]) for g in groups]].reshape(-1, 3)
     mp, mr = both(_deg(lowest[:, 0]), _deg(lowest[:, 1]))
     (basins,) = ax.plot(
@@ -907,13 +912,13 @@ def landscape_map(ls: Landscape) -> Figure:
     basins.set_gid("basins")
     pp, pr = _broken(*_continuous_copy(_deg(ls.path[:, 0]), _deg(ls.path[:, 1])), 3.0 * res)
     ax.plot(pp, pr, "r-", lw=1.2, label="path")
-    for point, marker, name in (
-        (ls.start, "wo", "start"),
-        (ls.target, "ws", "upright"),
-        (ls.saddle, "rX", "saddle"),
+    for point, marker, size, name in (
+        (ls.start, "wo", 10, "start"),  # larger, so that a saddle beside it leaves it seen
+        (ls.target, "ws", 7, "upright"),
+        (ls.saddle, "rX", 7, "saddle"),
     ):
         bp, br = both(_deg(point[:1]), _deg(point[1:2]))
-        ax.plot(bp, br, marker, ms=7, mec="k", label=name)
+        ax.plot(bp, br, marker, ms=size, mec="k", label=name)
     ax.set_xlim(extent[0], extent[1])
     ax.set_ylim(extent[2], extent[3])
     ax.set_xlabel("pitch (deg)")
