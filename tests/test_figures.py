@@ -208,13 +208,13 @@ def test_the_stable_state_legend_sits_off_the_branches():
 
 
 def test_fig9_names_a_mu_without_a_curve_and_keeps_its_legend_off_the_curves():
-    from selfright.models.planar import MorphologySweep
+    from selfright.models.morphology_map import MorphologyMap
 
     eps, mu = np.array([0.1, 0.2, 0.3]), np.array([0.1, 0.5])
     req = np.radians([[100.0, np.nan], [90.0, np.nan], [80.0, np.nan]])
     dz = np.full((3, 2), 0.01)
-    sweep = MorphologySweep("s", 0.1, eps, mu, req, dz, 2 * dz, np.radians(75.0))
-    fig = figures.morphology_sweep(sweep)
+    fig9 = MorphologyMap("s", 0.1, eps, mu, req, dz, 2 * dz, np.radians(75.0))
+    fig = figures.morphology_map(fig9)
     ax_a, ax_b = fig.axes[:2]
     assert len(ax_a.get_lines()) == 1  # mu = 0.1 only
     note = _by_gid(ax_a.texts)["absent curves"].get_text()
