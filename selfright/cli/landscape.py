@@ -216,7 +216,7 @@ def landscape(
     doc.update(_extras(shape, ls, refine_deg, lab_rays_mm, depth))
     _write_outputs(ls, stem, plot_dir, grid_out, doc, figures)
     if json_out:
-        emit_json(doc)
+        emit_json({**doc, **_documented_angles(ls)})  # the plain rows keep their layout
     else:
         echo_rows(
             (key, f"{value:.6g}" if isinstance(value, float) else str(value))
@@ -443,7 +443,6 @@ def _landscape_doc(ls: Landscape, res_deg: float, depth: float) -> dict[str, Any
         "path_length": len(ls.path),
         "n_minima": len(ls.minima),
         "min_depth_m": depth,
-        **_documented_angles(ls),
     }
 
 
