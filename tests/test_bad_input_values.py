@@ -470,7 +470,9 @@ def _refused_within_budget(call, *args, **kwargs) -> str:
 
 def test_the_landscape_grid_is_refused_before_allocation():
     shape = landscape.ellipsoid_shape(0.18, 0.13, 0.03)
-    message = _refused_within_budget(landscape.energy_landscape, shape, math.radians(0.001))
+    message = _refused_within_budget(
+        landscape.energy_landscape, shape, resolution=math.radians(0.001)
+    )
     assert message.startswith("resolution 0.001 deg needs a 360000 x 180001 grid")
     assert "use a resolution >= 0.07075 deg (90/1272)" in message
     # the advice holds: the finest grid it names fits, one step finer does not
@@ -508,7 +510,12 @@ def test_the_landscape_shapes_and_falling_curves_are_bounded():
     message = _refused_within_budget(falling.fall_time_curve, model, np.ones(200_001))
     assert "200001 falls exceeds the limit of 100000" in message
     message = _refused_within_budget(
-        falling.fall_time_family, model, np.linspace(0.1, 1, 20), np.zeros(20), "euler", 1e-6
+        falling.fall_time_family,
+        model,
+        np.linspace(0.1, 1, 20),
+        np.zeros(20),
+        method="euler",
+        dt=1e-6,
     )
     assert "Euler falls of this curve need about" in message
 

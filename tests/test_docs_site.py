@@ -117,6 +117,7 @@ def unrendered_list_items(text: str) -> list[int]:
     """The lines (1-based) of Markdown list items that directly follow a paragraph's line."""
     found = []
     fenced = False
+    autodoc = False
     block_start: str | None = None  # the first line of the current block, since a blank line
     previous = ""
     for number, line in enumerate(text.splitlines(), 1):
@@ -128,6 +129,10 @@ def unrendered_list_items(text: str) -> list[int]:
             continue
         if not line.strip():
             block_start = None
+            autodoc = False
+            continue
+        if line.startswith(":::") or autodoc:  # an API block: its options are YAML, not Markdown
+            autodoc = True
             continue
         if (
             _ITEM.match(line)

@@ -236,7 +236,7 @@ def test_the_landscape_map_marks_basins_and_says_how_pitch_roll_relate_to_theta_
     from selfright.models import landscape
 
     shape = landscape.ellipsoid_shape(0.09, 0.065, 0.015)
-    ls = landscape.energy_landscape(shape, np.radians(5.0))
+    ls = landscape.energy_landscape(shape, resolution=np.radians(5.0))
     fig = figures.landscape_map(ls)
     ax = fig.axes[0]
     basins = _by_gid(ax.get_lines())["basins"]
