@@ -61,6 +61,7 @@ nav:
       - Robots from CAD: assembly.md
       - Wing joint and roll: roll.md
       - Simulation: simulation.md
+      - Your robot in the simulator: robots.md
       - Trial analysis: trials.md
       - Tracking, cameras and IMUs: tracking.md
       - Protocols and P_right: protocols.md

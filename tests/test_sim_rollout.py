@@ -11,6 +11,7 @@ from rollout_reference import python_rollout
 
 from selfright import presets
 from selfright.errors import InputError
+from selfright.geometry.shape import body_box_corners
 from selfright.sim import rollout as R
 from selfright.sim.model import ModelIndex, build_model
 from selfright.trials import analysis as trial
@@ -297,7 +298,7 @@ def test_the_cockroach_preset_simulates_at_the_protocols_speeds():
 
 def test_health_check_flags_divergence():
     model = build_model(ROBOT)
-    corners = R.body_box_corners(ROBOT)
+    corners = body_box_corners(ROBOT)
     plan = R.plan_trial(ROBOT, _spec(50, 50, 50, 50))
     data = mujoco.MjData(model)
     good = python_rollout(model, data, plan.state0, np.zeros((20, 2)))

@@ -77,6 +77,7 @@ RESULT_MODULES = (
     "selfright.geometry.orientation",
     "selfright.trials.analysis",
     "selfright.sim.model",
+    "selfright.sim.robot",
     "selfright.models.opening",
     "selfright.sim.rollout",
     "selfright.trials.spec",

@@ -63,12 +63,14 @@ import numpy as np
 
 from selfright.errors import InputError, check_positive_int, check_range
 from selfright.geometry.morphology import G, Morphology
-from selfright.geometry.shape import (
-    N_PHI,
-    N_PSI,
-    wing_hinge,
-    wing_mass_properties,
-    wing_shell_mesh,
+from selfright.geometry.shape import N_PHI, N_PSI, wing_shell_mesh
+from selfright.sim.robot import (
+    WING_ARMATURE,  # noqa: F401  (re-exported: part of this module's interface)
+    WING_MASS_FLOOR,  # noqa: F401
+    Geom,
+    Link,
+    Robot,
+    description_of,
 )
 
 SIDES = ("left", "right")
@@ -77,16 +79,6 @@ PARTS = ("body", "wing_left", "wing_right")
 """The model's rigid bodies, in the order of their kinetic-energy sensors."""
 CONTACT_GEOMS = ("body_box", "wing_left", "wing_right")
 """The robot's geoms, in the order of their ground-contact sensors ``touch_<geom>``."""
-
-WING_MASS_FLOOR = 1e-6
-"""Smallest wing mass in the model, as a fraction of the body mass. MuJoCo needs a positive mass
-and inertia on a body with joints, so a lighter wing (``mu = 0`` included: wings of negligible
-mass) gets this mass, with its shell's inertia, in the model only (docs/inputs.md)."""
-WING_ARMATURE = 20.0
-"""Armature of the hinges of a wing at :data:`WING_MASS_FLOOR`, in units of
-``servo_kp * timestep**2`` (kg m^2): a joint-space inertia that keeps the explicit servo
-stable (its natural frequency times the step is 0.22) without adding mass, so the body feels
-only the wings' shape. Without it such a wing diverges within 0.1 s."""
 
 _ROBOT_CONTACT = (2, 1)  # (contype, conaffinity) of robot geoms: they touch the ground only
 _GROUND_CONTACT = (1, 2)  # (contype, conaffinity) of the ground
@@ -160,6 +152,20 @@ def wing_hull_points(m: Morphology, side: str, options: SimOptions = DEFAULT_OPT
     return verts
 
 
+def robot_of(m: Morphology, options: SimOptions = DEFAULT_OPTIONS) -> Robot:
+    """The parametric robot of ``m`` as the simulator's one description (docs/robots.md).
+
+    :func:`selfright.sim.robot.description_of` with the shell sampling and time step of
+    ``options``; cached, so the same arguments give the same object.
+
+    Parameters
+    ----------
+    m : Morphology
+    options : SimOptions
+    """
+    return description_of(m, n_psi=options.n_psi, n_phi=options.n_phi, timestep=options.timestep)
+
+
 # ---------------------------------------------------------------------------------------------
 # The model, element by element
 
@@ -167,7 +173,9 @@ def wing_hull_points(m: Morphology, side: str, options: SimOptions = DEFAULT_OPT
 def model_spec(m: Morphology, options: SimOptions = DEFAULT_OPTIONS) -> mujoco.MjSpec:
     """The model of ``m`` as a fresh, uncompiled ``mujoco.MjSpec`` (structure: module docstring).
 
-    The spec is the caller's to modify; :func:`build_model` compiles an unmodified one.
+    The spec is :func:`robot_spec` of :func:`robot_of`: the parametric robot reaches MuJoCo
+    through the same description as any other robot. It is the caller's to modify;
+    :func:`build_model` compiles an unmodified one.
 
     Parameters
     ----------
@@ -175,19 +183,33 @@ def model_spec(m: Morphology, options: SimOptions = DEFAULT_OPTIONS) -> mujoco.M
     options : SimOptions
         Time step, solver settings and the wings' shell sampling.
     """
+    return robot_spec(robot_of(m, options), options)
+
+
+def robot_spec(robot: Robot, options: SimOptions = DEFAULT_OPTIONS) -> mujoco.MjSpec:
+    """The MuJoCo model of a robot description as a fresh, uncompiled ``mujoco.MjSpec``.
+
+    The one model builder of the toolkit (docs/robots.md): ground, light and solver settings of
+    the module docstring, then the robot's links, joints, geoms, couplings, servos and sensors.
+
+    Parameters
+    ----------
+    robot : Robot
+    options : SimOptions
+        Time step and solver settings.
+    """
     spec = mujoco.MjSpec()
-    spec.modelname = f"selfright {m.name}"
+    spec.modelname = robot.name
     _set_compiler_and_options(spec, options)
-    _set_visual(spec, m)
-    _add_assets(spec, m, options)
-    _set_geom_defaults(spec, m, options)
-    body = _add_world(spec, m)
-    for side in SIDES:
-        _add_wing(body, m, side)
-    _floor_negligible_wings(spec, m, options)
-    _add_coupling(spec, m, options)
-    _add_servos(spec, m)
-    _add_sensors(spec)
+    _set_visual(spec, robot.extent)
+    _add_assets(spec, robot)
+    _set_geom_defaults(spec, robot, options)
+    bodies = {"": _add_world(spec, robot.extent)}
+    for link in robot.links:
+        bodies[link.name] = _add_link(bodies[link.parent or ""], link)
+    _add_coupling(spec, robot, options)
+    _add_servos(spec, robot)
+    _add_sensors(spec, robot)
     return spec
 
 
@@ -207,13 +229,8 @@ def _set_compiler_and_options(spec: mujoco.MjSpec, o: SimOptions) -> None:
     opt.enableflags |= int(mujoco.mjtEnableBit.mjENBL_ENERGY)
 
 
-def _extent(m: Morphology) -> float:
-    """Size of the scene (m): the ground's half-size and the viewer's zoom."""
-    return max(m.L, m.W, m.l_body) * 4.0
-
-
-def _set_visual(spec: mujoco.MjSpec, m: Morphology) -> None:
-    spec.stat.extent = _extent(m)
+def _set_visual(spec: mujoco.MjSpec, extent: float) -> None:
+    spec.stat.extent = extent
     spec.stat.center = [0.0, 0.0, 0.03]
     spec.visual.global_.offwidth = 1280
     spec.visual.global_.offheight = 960
@@ -223,8 +240,8 @@ def _set_visual(spec: mujoco.MjSpec, m: Morphology) -> None:
     spec.visual.headlight.specular = [0.1, 0.1, 0.1]
 
 
-def _add_assets(spec: mujoco.MjSpec, m: Morphology, o: SimOptions) -> None:
-    """Sky and ground textures, the ground material and each wing's shell mesh."""
+def _add_assets(spec: mujoco.MjSpec, robot: Robot) -> None:
+    """Sky and ground textures, the ground material and each mesh geom's vertices."""
     spec.add_texture(
         name="sky",
         type=mujoco.mjtTexture.mjTEXTURE_SKYBOX,
@@ -245,21 +262,30 @@ def _add_assets(spec: mujoco.MjSpec, m: Morphology, o: SimOptions) -> None:
     )
     ground = spec.add_material(name="ground", texrepeat=[20.0, 20.0], reflectance=0.05)
     ground.textures[int(mujoco.mjtTextureRole.mjTEXROLE_RGB)] = "grid"
-    for side in SIDES:
-        spec.add_mesh(name=f"shell_{side}", uservert=wing_hull_points(m, side, o).ravel())
+    for link in robot.links:
+        for geom in link.geoms:
+            if geom.kind == "mesh":
+                assert geom.vertices is not None
+                spec.add_mesh(name=_mesh_name(geom), uservert=geom.vertices.ravel())
 
 
-def _set_geom_defaults(spec: mujoco.MjSpec, m: Morphology, o: SimOptions) -> None:
-    """Every geom: ``condim = 3``, the morphology's friction and the contact ``solref``."""
+def _mesh_name(geom: Geom) -> str:
+    # The parametric wings' meshes keep their historical names (the model hash depends on them).
+    return {"wing_left": "shell_left", "wing_right": "shell_right"}.get(
+        geom.name, f"mesh_{geom.name}"
+    )
+
+
+def _set_geom_defaults(spec: mujoco.MjSpec, robot: Robot, o: SimOptions) -> None:
+    """Every geom: ``condim = 3``, the robot's friction and the contact ``solref``."""
     geom = spec.default.geom
     geom.condim = 3
-    geom.friction = [m.friction, 0.005, 0.0001]
+    geom.friction = [robot.friction, 0.005, 0.0001]
     geom.solref = list(o.contact_solref)
 
 
-def _add_world(spec: mujoco.MjSpec, m: Morphology) -> mujoco.MjsBody:
-    """Light, ground and the free body box (placed 3 box heights up); returns the body."""
-    lb, wb, hb = m.l_body, m.w_body, m.h_body
+def _add_world(spec: mujoco.MjSpec, extent: float) -> mujoco.MjsBody:
+    """Light and ground; returns the world body."""
     world = spec.worldbody
     world.add_light(
         name="sun",
@@ -271,142 +297,122 @@ def _add_world(spec: mujoco.MjSpec, m: Morphology) -> mujoco.MjsBody:
     world.add_geom(
         name="ground",
         type=mujoco.mjtGeom.mjGEOM_PLANE,
-        size=[0.0, 0.0, _extent(m)],
+        size=[0.0, 0.0, extent],
         material="ground",
         contype=_GROUND_CONTACT[0],
         conaffinity=_GROUND_CONTACT[1],
     )
-    body = world.add_body(name="body", pos=[0.0, 0.0, 3 * hb])
-    body.add_freejoint(name="root")
+    return world
+
+
+def _add_link(parent: mujoco.MjsBody, link: Link) -> mujoco.MjsBody:
+    """One link: its body, joints (a free joint for the base), mass properties, geoms, sites."""
+    if link.parent is None:
+        body = parent.add_body(name=link.name, pos=link.pos.tolist())
+        body.add_freejoint(name="root")
+    else:
+        body = parent.add_body(name=link.name)
+        if np.any(link.pos != 0.0):
+            body.pos = link.pos.tolist()
     body.explicitinertial = True
-    body.ipos = m.body_com
-    body.mass = m.m_body
-    body.inertia = m.body_inertia
-    body.add_geom(
-        name="body_box",
-        type=mujoco.mjtGeom.mjGEOM_BOX,
-        size=[lb / 2, wb / 2, hb / 2],
-        pos=[-lb / 2, 0.0, hb / 2],
-        contype=_ROBOT_CONTACT[0],
-        conaffinity=_ROBOT_CONTACT[1],
-        rgba=[0.25, 0.25, 0.3, 1.0],
-    )
-    # A marker of B's nose for rendering only (no mass, no contacts).
-    body.add_site(
-        name="nose", pos=[0.0, 0.0, hb / 2], size=[hb / 5, 0.005, 0.005], rgba=[0.9, 0.2, 0.1, 1.0]
-    )
+    body.ipos = link.inertial.com
+    body.mass = link.inertial.mass
+    if len(link.inertial.inertia) == 3:
+        body.inertia = link.inertial.inertia
+    else:
+        body.fullinertia = link.inertial.inertia.tolist()
+    for j in link.joints:
+        extra: dict[str, object] = {} if j.range is None else {"range": list(j.range)}
+        for key in ("damping", "armature", "stiffness", "springref"):
+            if getattr(j, key) != 0.0:
+                extra[key] = getattr(j, key)
+        body.add_joint(
+            name=j.name,
+            type=mujoco.mjtJoint.mjJNT_HINGE,
+            pos=j.pos.tolist(),
+            axis=j.axis.tolist(),
+            **extra,
+        )
+    for g in link.geoms:
+        _add_geom(body, g)
+    for site in link.sites:
+        body.add_site(name=site.name, pos=site.pos, size=site.size, rgba=list(site.rgba))
     return body
 
 
-_WING_RGBA = {"left": [0.85, 0.55, 0.15, 0.9], "right": [0.2, 0.5, 0.85, 0.9]}
+def _add_geom(body: mujoco.MjsBody, g: Geom) -> None:
+    if g.kind == "box":
+        geom = body.add_geom(
+            name=g.name,
+            type=mujoco.mjtGeom.mjGEOM_BOX,
+            size=g.size.tolist(),
+            pos=g.pos.tolist(),
+            contype=_ROBOT_CONTACT[0],
+            conaffinity=_ROBOT_CONTACT[1],
+            rgba=list(g.rgba),
+        )
+    else:
+        geom = body.add_geom(
+            name=g.name,
+            type=mujoco.mjtGeom.mjGEOM_MESH,
+            meshname=_mesh_name(g),
+            contype=_ROBOT_CONTACT[0],
+            conaffinity=_ROBOT_CONTACT[1],
+            rgba=list(g.rgba),
+        )
+    if g.friction is not None:
+        geom.friction = [g.friction, 0.005, 0.0001]
 
 
-def _add_wing(body: mujoco.MjsBody, m: Morphology, side: str) -> None:
-    """One wing: thin-shell inertia, pitch then roll hinge, the shell mesh geom."""
-    sgn = 1.0 if side == "left" else -1.0
-    props = wing_mass_properties(m, side)
-    inertia = props.inertia
-    wing = body.add_body(name=f"wing_{side}")
-    wing.explicitinertial = True
-    wing.ipos = props.com
-    wing.mass = props.mass
-    wing.fullinertia = [
-        inertia[0, 0],
-        inertia[1, 1],
-        inertia[2, 2],
-        inertia[0, 1],
-        inertia[0, 2],
-        inertia[1, 2],
-    ]
-    hinge_axis, hinge_pivot = wing_hinge(m, side)
-    wing.add_joint(
-        name=f"pitch_{side}",
-        type=mujoco.mjtJoint.mjJNT_HINGE,
-        pos=hinge_pivot.tolist(),
-        axis=hinge_axis.tolist(),
-        range=[0.0, m.theta_wing_max],
-        damping=m.servo_damping,
-    )
-    wing.add_joint(
-        name=f"roll_{side}",
-        type=mujoco.mjtJoint.mjJNT_HINGE,
-        pos=[m.x_hinge, sgn * m.roll_axis_y, m.z_hinge],
-        axis=[sgn, 0.0, 0.0],
-    )
-    wing.add_geom(
-        name=f"wing_{side}",
-        type=mujoco.mjtGeom.mjGEOM_MESH,
-        meshname=f"shell_{side}",
-        contype=_ROBOT_CONTACT[0],
-        conaffinity=_ROBOT_CONTACT[1],
-        rgba=_WING_RGBA[side],
-    )
-
-
-def _floor_negligible_wings(spec: mujoco.MjSpec, m: Morphology, o: SimOptions) -> None:
-    """Wings lighter than :data:`WING_MASS_FLOOR` of the body get that mass (their shell's
-    inertia scaled) and the hinge armature :data:`WING_ARMATURE`; heavier wings are untouched."""
-    floor = WING_MASS_FLOOR * m.m_body
-    if m.m_wing >= floor:
-        return
-    floored = m.replace(mu=2.0 * floor / m.m_total)
-    for side in SIDES:
-        props = wing_mass_properties(floored, side)
-        i = props.inertia
-        wing = spec.body(f"wing_{side}")
-        wing.ipos, wing.mass = props.com, props.mass
-        wing.fullinertia = [i[0, 0], i[1, 1], i[2, 2], i[0, 1], i[0, 2], i[1, 2]]
-        for joint in (f"pitch_{side}", f"roll_{side}"):
-            spec.joint(joint).armature = WING_ARMATURE * m.servo_kp * o.timestep**2
-
-
-def _add_coupling(spec: mujoco.MjSpec, m: Morphology, o: SimOptions) -> None:
-    """The equality ``roll = roll_per_pitch * pitch`` of each wing."""
-    for side in SIDES:
+def _add_coupling(spec: mujoco.MjSpec, robot: Robot, o: SimOptions) -> None:
+    """Each coupling as a joint equality ``q_joint = poly(q_driver)``."""
+    for c in robot.couplings:
         eq = spec.add_equality(
-            name=f"coupling_{side}",
+            name=c.name,
             type=mujoco.mjtEq.mjEQ_JOINT,
-            name1=f"roll_{side}",
-            name2=f"pitch_{side}",
+            name1=c.joint,
+            name2=c.driver,
             solref=list(o.coupling_solref),
         )
-        eq.data[0:5] = [0.0, m.roll_per_pitch, 0.0, 0.0, 0.0]
+        eq.data[0:5] = list(c.coef)
 
 
-def _add_servos(spec: mujoco.MjSpec, m: Morphology) -> None:
-    """A position servo on each pitch hinge."""
-    for side in SIDES:
+def _add_servos(spec: mujoco.MjSpec, robot: Robot) -> None:
+    """A position servo per :class:`~selfright.sim.robot.Servo`."""
+    for s in robot.servos:
         servo = spec.add_actuator(
-            name=f"servo_{side}",
+            name=s.name,
             trntype=mujoco.mjtTrn.mjTRN_JOINT,
-            target=f"pitch_{side}",
-            forcerange=[-m.servo_torque_max, m.servo_torque_max],
-            ctrlrange=[0.0, m.theta_wing_max],
+            target=s.joint,
+            forcerange=[-s.torque_max, s.torque_max],
+            ctrlrange=list(s.ctrl_range),
         )
-        servo.set_to_position(kp=m.servo_kp)
+        servo.set_to_position(kp=s.kp)
 
 
-def _add_sensors(spec: mujoco.MjSpec) -> None:
+def _add_sensors(spec: mujoco.MjSpec, robot: Robot) -> None:
     """The named sensors of the module docstring, recorded at every step of the rollout."""
     S, O = mujoco.mjtSensor, mujoco.mjtObj
-    spec.add_sensor(name="com", type=S.mjSENS_SUBTREECOM, objtype=O.mjOBJ_BODY, objname="body")
+    base = robot.base.name
+    spec.add_sensor(name="com", type=S.mjSENS_SUBTREECOM, objtype=O.mjOBJ_BODY, objname=base)
     spec.add_sensor(name="potential", type=S.mjSENS_E_POTENTIAL)
     # Kinetic energy from each part's CoM velocity, angular velocity and principal axes
     # (kinetic_energy): the e_kinetic sensor lags one step behind the state while stepping.
-    for part in PARTS:
+    for link in robot.links:
+        part = link.name
         for prefix, kind in (("v", S.mjSENS_FRAMELINVEL), ("w", S.mjSENS_FRAMEANGVEL)):
             spec.add_sensor(name=f"{prefix}_{part}", type=kind, objtype=O.mjOBJ_BODY, objname=part)
         spec.add_sensor(
             name=f"q_{part}", type=S.mjSENS_FRAMEQUAT, objtype=O.mjOBJ_BODY, objname=part
         )
-    for side in SIDES:
+    for s in robot.servos:
         spec.add_sensor(
-            name=f"torque_{side}",
+            name=s.torque_sensor,
             type=S.mjSENS_ACTUATORFRC,
             objtype=O.mjOBJ_ACTUATOR,
-            objname=f"servo_{side}",
+            objname=s.name,
         )
-    for geom in CONTACT_GEOMS:
+    for geom in robot.contact_geoms:
         # intprm: what to record (bit 0: whether a contact was found), how to reduce (none),
         # how many contacts (1).
         spec.add_sensor(
@@ -424,25 +430,31 @@ def _add_sensors(spec: mujoco.MjSpec) -> None:
 # Compiled model, MJCF text and hash
 
 
-def build_model(m: Morphology, options: SimOptions = DEFAULT_OPTIONS) -> mujoco.MjModel:
-    """Compile the MuJoCo model of ``m`` from :func:`model_spec`.
+def _spec_of(m: Morphology | Robot, options: SimOptions) -> mujoco.MjSpec:
+    """:func:`model_spec` of a morphology, :func:`robot_spec` of a description."""
+    return robot_spec(m, options) if isinstance(m, Robot) else model_spec(m, options)
+
+
+def build_model(m: Morphology | Robot, options: SimOptions = DEFAULT_OPTIONS) -> mujoco.MjModel:
+    """Compile the MuJoCo model of ``m`` from :func:`model_spec` (or :func:`robot_spec`).
 
     Returns a fresh copy each time (compiled models are cached), so callers may modify it.
 
     Parameters
     ----------
-    m : Morphology
+    m : Morphology or Robot
+        A parametric robot, or any robot's description (docs/robots.md; cached by identity).
     options : SimOptions
     """
     return copy.copy(_compiled(m, options))
 
 
 @lru_cache(maxsize=32)
-def _compiled(m: Morphology, options: SimOptions) -> mujoco.MjModel:
-    return model_spec(m, options).compile()
+def _compiled(m: Morphology | Robot, options: SimOptions) -> mujoco.MjModel:
+    return _spec_of(m, options).compile()
 
 
-def to_mjcf(m: Morphology, options: SimOptions = DEFAULT_OPTIONS) -> str:
+def to_mjcf(m: Morphology | Robot, options: SimOptions = DEFAULT_OPTIONS) -> str:
     """MJCF text of the model of ``m``: ``MjSpec.to_xml`` of :func:`model_spec`, meshes inline.
 
     Numbers are written with 17 significant digits, so the text compiles to the same model as
@@ -450,7 +462,7 @@ def to_mjcf(m: Morphology, options: SimOptions = DEFAULT_OPTIONS) -> str:
 
     Parameters
     ----------
-    m : Morphology
+    m : Morphology or Robot
     options : SimOptions
 
     Returns
@@ -462,8 +474,8 @@ def to_mjcf(m: Morphology, options: SimOptions = DEFAULT_OPTIONS) -> str:
 
 
 @lru_cache(maxsize=128)
-def _mjcf_cached(m: Morphology, options: SimOptions) -> str:
-    spec = model_spec(m, options)
+def _mjcf_cached(m: Morphology | Robot, options: SimOptions) -> str:
+    spec = _spec_of(m, options)
     # Write the model as built, not the compiler's results: a compiled mesh frame written back
     # as the geom's pose would be applied a second time when the text is compiled.
     spec.compiler.savecompiled = False
@@ -514,7 +526,7 @@ def _mujoco_library() -> ctypes.CDLL | None:
     return None
 
 
-def model_hash(m: Morphology, options: SimOptions = DEFAULT_OPTIONS) -> str:
+def model_hash(m: Morphology | Robot, options: SimOptions = DEFAULT_OPTIONS) -> str:
     """SHA-256 (hex) of :func:`to_mjcf`: identifies the model in the results store.
 
     The text is the full-precision MJCF of the model, so two models with the same hash compile
@@ -523,7 +535,7 @@ def model_hash(m: Morphology, options: SimOptions = DEFAULT_OPTIONS) -> str:
 
     Parameters
     ----------
-    m : Morphology
+    m : Morphology or Robot
     options : SimOptions
     """
     return hashlib.sha256(to_mjcf(m, options).encode()).hexdigest()
@@ -597,13 +609,15 @@ def kinetic_energy(model: mujoco.MjModel, sensordata: np.ndarray) -> np.ndarray:
     Parameters
     ----------
     model : mujoco.MjModel
-        A model of :func:`build_model` (its bodies' masses and principal inertias are used).
+        A model of :func:`build_model` (its bodies' masses and principal inertias are used,
+        for every link with a ``v_<link>`` sensor).
     sensordata : ndarray, shape (n, nsensordata)
         The model's sensor values at n states.
     """
     layout = SensorLayout.of(model)
-    parts = np.stack([layout.read(sensordata, f"v_{b}", f"w_{b}", f"q_{b}") for b in PARTS], 1)
-    bodies = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, b) for b in PARTS]
+    names = [name[2:] for name in layout.columns if name.startswith("v_")]
+    parts = np.stack([layout.read(sensordata, f"v_{b}", f"w_{b}", f"q_{b}") for b in names], 1)
+    bodies = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, b) for b in names]
     v, w, q = parts[..., 0:3], parts[..., 3:6], parts[..., 6:10]
     # Angular velocity in the principal frame: rotate by the conjugate quaternion.
     qw, qv = q[..., :1], q[..., 1:]

@@ -50,18 +50,16 @@ import numpy as np
 from selfright.errors import InputError, check_positive_int, check_range
 from selfright.geometry import orientation
 from selfright.geometry.morphology import Morphology
-from selfright.geometry.shape import body_box_corners, shape_points
 from selfright.models.opening import RAMP_FRACTION, opening_angle
 from selfright.sim.model import (
-    CONTACT_GEOMS,
     DEFAULT_OPTIONS,
-    SIDES,
-    ModelIndex,
     SensorLayout,
     SimOptions,
     build_model,
     kinetic_energy,
+    robot_of,
 )
+from selfright.sim.robot import Robot
 from selfright.trials import analysis as trial
 from selfright.trials.spec import TrialResult, TrialSpec, VariationSample
 
@@ -115,12 +113,46 @@ class Settled:
     error: str | None = None
 
 
-def _hull_points_closed(m: Morphology, options: SimOptions) -> np.ndarray:
-    """The collision hull's points with the wings closed, in B (m): the landscape's points."""
-    return shape_points(m, 0.0, 0.0, options.n_psi, options.n_phi)
+RobotLike = Morphology | Robot
+"""What the rollout simulates: a parametric robot or any robot's description (docs/robots.md)."""
 
 
-def settle(m: Morphology, options: SimOptions = DEFAULT_OPTIONS) -> Settled:
+def _robot(m: RobotLike, options: SimOptions) -> Robot:
+    """The description of ``m``: itself, or the parametric robot's (:func:`robot_of`)."""
+    return m if isinstance(m, Robot) else robot_of(m, options)
+
+
+def _hull_points_closed(m: RobotLike, options: SimOptions) -> np.ndarray:
+    """The collision hull's points with the joints at zero, in B (m): the landscape's points."""
+    return _robot(m, options).closed_points()
+
+
+def _penetration_corners(m: RobotLike, options: SimOptions) -> np.ndarray:
+    """The points of the base geom that must stay above the ground (m), shape (n, 3)."""
+    robot = _robot(m, options)
+    return robot.geom(robot.penetration_geom).points()
+
+
+def check_openings(m: RobotLike, spec: TrialSpec, options: SimOptions = DEFAULT_OPTIONS) -> None:
+    """Check a trial's wing angles against the command ranges of ``m``'s openings.
+
+    Parameters
+    ----------
+    m : Morphology or Robot
+        A morphology's ``theta_wing_max`` (rad), or a description's opening servos' command
+        ranges, bound ``theta_left`` and ``theta_right``.
+    spec : TrialSpec
+    options : SimOptions
+    """
+    if isinstance(m, Morphology):
+        spec.check_for(m)
+        return
+    for k, (side, theta) in enumerate((("left", spec.theta_left), ("right", spec.theta_right))):
+        lo, hi = m.opening_range(k)
+        check_range(f"theta_{side}", theta, lo, hi, unit="rad")
+
+
+def settle(m: RobotLike, options: SimOptions = DEFAULT_OPTIONS) -> Settled:
     """Settle the robot upside down on its shell, wings closed (cached; docs/simulation.md).
 
     The method is that of the module docstring. A failure is reported in
@@ -128,17 +160,18 @@ def settle(m: Morphology, options: SimOptions = DEFAULT_OPTIONS) -> Settled:
 
     Parameters
     ----------
-    m : Morphology
+    m : Morphology or Robot
     options : SimOptions
-        The model's options; each (``m``, ``options``) pair is settled once per process.
+        The model's options; each (``m``, ``options``) pair is settled once per process (a
+        description by identity).
     """
     return _settle_cached(m, options)
 
 
 @lru_cache(maxsize=64)
-def _settle_cached(m: Morphology, options: SimOptions) -> Settled:
+def _settle_cached(m: RobotLike, options: SimOptions) -> Settled:
     model = build_model(m, options)
-    idx = ModelIndex.of(model)
+    base = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, _robot(m, options).base.name)
     data = mujoco.MjData(model)
     points = _hull_points_closed(m, options)
     data.qpos[:] = model.qpos0
@@ -151,7 +184,7 @@ def _settle_cached(m: Morphology, options: SimOptions) -> Settled:
     dragged.dof_damping[0:3] = SETTLE_DRAG[0]
     dragged.dof_damping[3:6] = SETTLE_DRAG[1]
     dt = model.opt.timestep
-    corners = body_box_corners(m)
+    corners = _penetration_corners(m, options)
     error = None
     t0 = 0.0
     for mdl, duration in ((dragged, SETTLE_TIME[0]), (model, SETTLE_TIME[1])):
@@ -184,9 +217,9 @@ def _settle_cached(m: Morphology, options: SimOptions) -> Settled:
     data.qvel[:] = 0.0
     data.time = 0.0
     mujoco.mj_forward(model, data)
-    R = data.xmat[idx.body].reshape(3, 3)
-    z_low = float((points @ R.T + data.xpos[idx.body])[:, 2].min())
-    com = (data.subtree_com[idx.body] - data.xpos[idx.body]) @ R
+    R = data.xmat[base].reshape(3, 3)
+    z_low = float((points @ R.T + data.xpos[base])[:, 2].min())
+    com = (data.subtree_com[base] - data.xpos[base]) @ R
     out_state = np.empty(mujoco.mj_stateSize(model, FULLPHYSICS))
     mujoco.mj_getState(model, data, out_state, FULLPHYSICS)
     out_state.flags.writeable = False
@@ -194,7 +227,7 @@ def _settle_cached(m: Morphology, options: SimOptions) -> Settled:
 
 
 def initial_state(
-    m: Morphology, sample: VariationSample, options: SimOptions = DEFAULT_OPTIONS
+    m: RobotLike, sample: VariationSample, options: SimOptions = DEFAULT_OPTIONS
 ) -> np.ndarray:
     """The trial's initial state: the settled pose perturbed by ``sample``.
 
@@ -204,7 +237,7 @@ def initial_state(
 
     Parameters
     ----------
-    m : Morphology
+    m : Morphology or Robot
     sample : VariationSample
         The trial's draw; its ``pitch``, ``roll`` and ``yaw`` (rad) are used here.
     options : SimOptions
@@ -251,6 +284,9 @@ class TrialPlan:
         Start of the first and end of the last wing's command (s).
     t_limit : float
         End of the trial at the latest: ``t_open_start + spec.duration`` (s).
+    actuators : tuple of int
+        Actuator ids of the (left, right) openings in :attr:`model`; every other actuator is
+        commanded to 0.
     """
 
     spec: TrialSpec
@@ -262,6 +298,22 @@ class TrialPlan:
     t_open_start: float
     t_open_end: float
     t_limit: float
+    actuators: tuple[int, int] = (0, 1)
+
+    def controls(self, t: np.ndarray) -> np.ndarray:
+        """Every actuator's command (rad) at times ``t`` (s), shape (n, nu).
+
+        Parameters
+        ----------
+        t : ndarray, shape (n,)
+            Times (s) from the start of the trial.
+        """
+        cmd = self.commands(t)
+        if self.actuators == (0, 1) and self.model.nu == 2:
+            return cmd
+        out = np.zeros((len(t), self.model.nu))
+        out[:, list(self.actuators)] = cmd
+        return out
 
     def commands(self, t: np.ndarray) -> np.ndarray:
         """Servo commands (rad) at times ``t`` (s), shape (n, 2): (left, right).
@@ -281,20 +333,18 @@ class TrialPlan:
         )
 
 
-_FRICTION_PARTS = ("body_box", "wing_left", "wing_right")
-"""The geoms whose ground contacts :attr:`VariationSample.friction_part_scale` scales, in its
-order."""
-
-
-def _scale_part_friction(model: mujoco.MjModel, factors: tuple[float, float, float]) -> None:
+def _scale_part_friction(
+    model: mujoco.MjModel, factors: tuple[float, float, float], parts: tuple[str, str, str]
+) -> None:
     """Scale each part's sliding friction by its factor, in place (docs/simulation.md).
 
     MuJoCo gives a contact the larger friction of its two geoms, so the ground's is set to the
-    smallest part's: every ground contact then has exactly its part's friction.
+    smallest part's: every ground contact then has exactly its part's friction. ``parts`` are
+    the robot's :attr:`~selfright.sim.robot.Robot.friction_parts` (body, left, right).
     """
     if factors == (1.0, 1.0, 1.0):
         return
-    ids = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, name) for name in _FRICTION_PARTS]
+    ids = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, name) for name in parts]
     for i, f in zip(ids, factors, strict=True):
         model.geom_friction[i, 0] *= f
     ground = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "ground")
@@ -302,7 +352,7 @@ def _scale_part_friction(model: mujoco.MjModel, factors: tuple[float, float, flo
 
 
 def plan_trial(
-    m: Morphology,
+    m: RobotLike,
     spec: TrialSpec,
     options: SimOptions = DEFAULT_OPTIONS,
     base: mujoco.MjModel | None = None,
@@ -311,21 +361,23 @@ def plan_trial(
 
     Parameters
     ----------
-    m : Morphology
+    m : Morphology or Robot
     spec : TrialSpec
-        Wing angles within ``[0, m.theta_wing_max]``; its ``seed`` draws the variation.
+        Wing angles within ``[0, m.theta_wing_max]`` (a description: within its openings'
+        command ranges, :func:`check_openings`); its ``seed`` draws the variation.
     options : SimOptions
     base : mujoco.MjModel, optional
         The compiled model of ``m`` and ``options`` (:func:`build_model`), to skip compiling
         it again; it is copied, never modified, when the friction is scaled.
     """
-    spec.check_for(m)
+    check_openings(m, spec, options)
+    robot = _robot(m, options)
     base = build_model(m, options) if base is None else base
     sample = spec.variation.draw(spec.seed)
     if sample.friction_scale != 1.0 or sample.friction_part_scale != (1.0, 1.0, 1.0):
         model = copy.copy(base)
         model.geom_friction[:, 0] *= sample.friction_scale
-        _scale_part_friction(model, sample.friction_part_scale)
+        _scale_part_friction(model, sample.friction_part_scale, robot.friction_parts)
     else:
         model = base
     thetas = (spec.theta_left, spec.theta_right)
@@ -347,7 +399,16 @@ def plan_trial(
         t_open_start,
         t_open_end,
         t_open_start + spec.duration,
+        _opening_actuators(base, robot),
     )
+
+
+def _opening_actuators(model: mujoco.MjModel, robot: Robot) -> tuple[int, int]:
+    """Actuator ids of the robot's (left, right) openings."""
+    left, right = (
+        mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, name) for name in robot.openings
+    )
+    return left, right
 
 
 # ---------------------------------------------------------------------------------------------
@@ -440,7 +501,7 @@ def _diagnose_warning(model: mujoco.MjModel, state0: np.ndarray, control: np.nda
 
 
 def run_trials(
-    m: Morphology,
+    m: RobotLike,
     specs: Sequence[TrialSpec],
     n_threads: int = 1,
     frame_rate: float = FRAME_RATE,
@@ -450,9 +511,11 @@ def run_trials(
 
     Parameters
     ----------
-    m : Morphology
+    m : Morphology or Robot
+        The robot: a parametric one, or any robot's description (docs/robots.md); a trial's
+        left and right openings command the description's :attr:`~Robot.openings`.
     specs : sequence of TrialSpec
-        Wing angles must be within ``[0, m.theta_wing_max]``.
+        Wing angles must be within ``[0, m.theta_wing_max]`` (:func:`check_openings`).
     n_threads : int
         Rollout threads (one ``MjData`` each), >= 1.
     frame_rate : float
@@ -474,7 +537,7 @@ def run_trials(
     for s in specs:
         if not isinstance(s, TrialSpec):
             raise InputError("specs must be TrialSpec objects")
-        s.check_for(m)
+        check_openings(m, s, options)
     if not specs:
         return []
     base = build_model(m, options)
@@ -491,7 +554,7 @@ def run_trials(
         for run in runs:
             run.error = settled_error
     else:
-        _run_batched(base, runs, steps, body_box_corners(m), n_threads)
+        _run_batched(base, runs, steps, _penetration_corners(m, options), n_threads)
     return [run.result(mhash) for run in runs]
 
 
@@ -531,7 +594,7 @@ class _RunningTrial:
             limit=limit,
             cmd_end=int(math.ceil(plan.t_open_end / steps.dt - 1e-9)),
             # Commands of every step, precomputed (padded to whole segments).
-            controls=plan.commands(np.arange(seg * math.ceil(limit / seg)) * steps.dt),
+            controls=plan.controls(np.arange(seg * math.ceil(limit / seg)) * steps.dt),
             current=plan.state0.copy(),
         )
 
@@ -614,7 +677,7 @@ def _sensors(plan: TrialPlan, state: np.ndarray) -> np.ndarray:
     model = plan.model
     data = mujoco.MjData(model)
     mujoco.mj_setState(model, data, state, FULLPHYSICS)
-    data.ctrl[:] = plan.commands(np.array([state[0]]))[0]
+    data.ctrl[:] = plan.controls(np.array([state[0]]))[0]
     mujoco.mj_forward(model, data)
     return data.sensordata[None].copy()
 
@@ -629,7 +692,6 @@ def _record(
 ) -> TrialResult:
     """A trial's recordings from its frame states (n, nstate) and sensors (n, nsensordata)."""
     model = plan.model
-    idx = ModelIndex.of(model)
     t = frames[:, 0].copy()
     ctrl = plan.commands(t)
     nq = model.nq
@@ -637,12 +699,16 @@ def _record(
     com = layout.read(sensors, "com")
     potential = layout.read(sensors, "potential")[:, 0]
     kinetic = kinetic_energy(model, sensors)
-    torque = layout.read(sensors, *(f"torque_{s}" for s in SIDES))
-    contact = layout.read(sensors, *(f"touch_{g}" for g in CONTACT_GEOMS)) > 0
+    torque_names = [model.sensor(int(k)).name for k in _torque_sensors(model, plan.actuators)]
+    torque = layout.read(sensors, *torque_names)
+    touch = [name for name in layout.columns if name.startswith("touch_")]
+    contact = layout.read(sensors, *touch) > 0
     qpos = frames[:, 1 : 1 + nq]
     qvel = frames[:, 1 + nq : 1 + nq + model.nv]
-    wing = qpos[:, list(idx.qpos_pitch)]
-    power = (torque * qvel[:, list(idx.dof_pitch)]).sum(axis=1)
+    joints = model.actuator_trnid[list(plan.actuators), 0]
+    wing = qpos[:, model.jnt_qposadr[joints]]
+    power = (torque * qvel[:, model.jnt_dofadr[joints]]).sum(axis=1)
+    roll = _recorded_roll(model, joints, qpos)
     if error is None and not np.all(np.isfinite(np.c_[kinetic, potential, power])):
         error = "simulation diverged: non-finite energy or power"
     series = trial.PoseSeries(
@@ -663,7 +729,7 @@ def _record(
         metrics=trial.analyse(series),
         sample=plan.sample,
         wing_angle=wing.copy(),
-        wing_roll=qpos[:, list(idx.qpos_roll)].copy(),
+        wing_roll=roll,
         wing_command=ctrl,
         torque=torque,
         contact=contact,
@@ -671,3 +737,29 @@ def _record(
         at_rest=at_rest,
         model_hash=mhash,
     )
+
+
+def _torque_sensors(model: mujoco.MjModel, actuators: tuple[int, int]) -> list[int]:
+    """The ids of the actuator-force sensors of the given actuators, in their order."""
+    out = []
+    for a in actuators:
+        hits = [
+            i
+            for i in range(model.nsensor)
+            if model.sensor_type[i] == mujoco.mjtSensor.mjSENS_ACTUATORFRC
+            and model.sensor_objid[i] == a
+        ]
+        out.append(hits[0])
+    return out
+
+
+def _recorded_roll(model: mujoco.MjModel, joints: np.ndarray, qpos: np.ndarray) -> np.ndarray:
+    """Each opening joint's coupled roll angle (rad), shape (n, 2): the joint that a joint
+    equality ties to it, 0 where there is none."""
+    out = np.zeros((len(qpos), 2))
+    for k, j in enumerate(joints):
+        for e in range(model.neq):
+            if model.eq_type[e] == mujoco.mjtEq.mjEQ_JOINT and model.eq_obj2id[e] == j:
+                out[:, k] = qpos[:, model.jnt_qposadr[model.eq_obj1id[e]]]
+                break
+    return out
