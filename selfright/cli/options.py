@@ -58,6 +58,14 @@ MorphologyOpt = Annotated[
     Path | None,
     typer.Option("--morphology", help="Morphology file (TOML, units in the key names)."),
 ]
+RobotAssemblyOpt = Annotated[
+    Path | None,
+    typer.Option(
+        "--assembly",
+        help="Robot assembly file (TOML with [servo], [trial] and [contact] tables; "
+        "docs/robots.md) in place of --preset or --morphology.",
+    ),
+]
 NoVariationOpt = Annotated[
     bool,
     typer.Option(
@@ -80,7 +88,7 @@ VariationOpt = Annotated[
 
 
 def chosen_variation(
-    chosen: preset_registry.Preset, no_variation: bool, settings: list[str] | None
+    chosen: preset_registry.Preset | Variation, no_variation: bool, settings: list[str] | None
 ) -> Variation:
     """The trial-to-trial variation that ``--no-variation`` and ``--variation`` choose.
 
@@ -90,14 +98,15 @@ def chosen_variation(
 
     Parameters
     ----------
-    chosen : Preset
-        The preset or morphology file of the command.
+    chosen : Preset or Variation
+        The preset or morphology file of the command, or the variation of its robot.
     no_variation : bool
         The value of ``--no-variation``.
     settings : list of str or None
         The values of ``--variation``.
     """
-    base = Variation.none() if no_variation else chosen.variation
+    own = chosen if isinstance(chosen, Variation) else chosen.variation
+    base = Variation.none() if no_variation else own
     table: dict[str, object] = {}
     for text in settings or ():
         key, eq, value = text.partition("=")

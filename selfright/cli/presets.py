@@ -9,8 +9,16 @@ from typing import Annotated
 import typer
 
 from selfright import presets as preset_registry
-from selfright.cli.options import JsonFlag, output_file, writing_outputs
+from selfright.cli.options import (
+    JsonFlag,
+    MorphologyOpt,
+    load_preset,
+    output_file,
+    output_folder,
+    writing_outputs,
+)
 from selfright.cli.output import emit_json
+from selfright.errors import InputError, check_choice
 
 _ExportOpt = Annotated[
     str | None,
@@ -20,15 +28,33 @@ _ExportOpt = Annotated[
         "which --morphology reads.",
     ),
 ]
+_ExportAssemblyOpt = Annotated[
+    tuple[str, Path] | None,
+    typer.Option(
+        "--export-assembly",
+        help="NAME DIR: write preset NAME (or, with --morphology, that file named NAME) as "
+        "an assembly, DIR/NAME.toml and its OBJ meshes, which simulate --assembly reads "
+        "(docs/robots.md).",
+    ),
+]
 _OutputOpt = Annotated[
     Path | None, typer.Option("-o", "--output", help="File for --export (default: stdout).")
 ]
 
 
 def presets(
-    json_out: JsonFlag = False, export: _ExportOpt = None, output: _OutputOpt = None
+    json_out: JsonFlag = False,
+    export: _ExportOpt = None,
+    output: _OutputOpt = None,
+    export_assembly: _ExportAssemblyOpt = None,
+    morphology: MorphologyOpt = None,
 ) -> None:
     """List the presets with all their parameters and their provenance."""
+    if export_assembly is not None:
+        _export_assembly(*export_assembly, morphology)
+        return
+    if morphology is not None:
+        raise InputError("--morphology goes with --export-assembly")
     if export is not None:
         text = preset_registry.preset_text(export)
         if output is None:
@@ -43,6 +69,28 @@ def presets(
         emit_json(rows)
     else:
         _print_table(rows)
+
+
+def _export_assembly(name: str, folder: Path, morphology: Path | None) -> None:
+    """Write a preset or a morphology file as an assembly (``--export-assembly``)."""
+    from selfright.sim.model import robot_of
+    from selfright.sim.robot_assembly import assembly_files
+    from selfright.trials.spec import variation_to_toml_dict
+
+    if morphology is None:
+        check_choice("--export-assembly NAME", name, preset_registry.NAMES)
+    elif not name or any(c in name for c in "/\\") or name.startswith("."):
+        raise InputError(f"--export-assembly NAME must be a plain file stem, got {name!r}")
+    chosen = load_preset(None if morphology else name, morphology)
+    output_folder("--export-assembly DIR", folder)
+    files = assembly_files(
+        robot_of(chosen.morphology), name, variation_to_toml_dict(chosen.variation)
+    )
+    outputs = [("--export-assembly DIR", folder / file) for file in files]
+    with writing_outputs(outputs) as tmps:
+        for tmp, text in zip(tmps, files.values(), strict=True):
+            tmp.write_text(text)
+    typer.echo(f"wrote {folder / next(iter(files))}")
 
 
 def _cell(entry: dict[str, object]) -> tuple[str, str]:

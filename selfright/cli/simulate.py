@@ -13,6 +13,7 @@ from selfright.cli.options import (
     MorphologyOpt,
     NoVariationOpt,
     PresetOpt,
+    RobotAssemblyOpt,
     VariationOpt,
     chosen_variation,
     load_morphology,
@@ -90,6 +91,7 @@ def simulate(
     markers_csv: _MarkersCsvOpt = None,
     marker_noise_mm: _MarkerNoiseOpt = 0.0,
     json_out: JsonFlag = False,
+    assembly: RobotAssemblyOpt = None,
 ) -> None:
     """Simulate one self-righting trial in MuJoCo; print its metrics.
 
@@ -101,9 +103,16 @@ def simulate(
     from selfright.sim.rollout import run_trials
     from selfright.trials.spec import TrialSpec
 
+    if assembly is not None:
+        flags = (theta_wing_deg, omega_wing_deg_s, theta_left_deg, theta_right_deg)
+        others = (preset, morphology, video, png, markers_csv)
+        trial = (seed, no_variation, variation, duration_s, json_out)
+        return _simulate_assembly(assembly, others, flags, trial)
     chosen = load_preset(preset, morphology)
     m = chosen.morphology
-    thetas, omegas = _opening(m, theta_wing_deg, omega_wing_deg_s, theta_left_deg, theta_right_deg)
+    thetas, omegas = _opening(
+        m.theta_wing_max, theta_wing_deg, omega_wing_deg_s, theta_left_deg, theta_right_deg
+    )
     check_positive_int("--seed", seed, lo=0)
     check_range("--duration-s", duration_s, 0.0, 600.0, lo_open=True, unit="s")
     noise = check_range("--marker-noise-mm", marker_noise_mm, 0.0, 100.0, unit="mm") * 1e-3
@@ -159,17 +168,69 @@ def export_mjcf(
     typer.echo(f"wrote {path}")
 
 
+def _simulate_assembly(
+    path: Path,
+    others: tuple[object, ...],
+    opening_flags: tuple[float | None, ...],
+    trial: tuple[int, bool, list[str] | None, float, bool],
+) -> None:
+    """``simulate --assembly``: one trial of an assembly's robot (docs/robots.md).
+
+    ``others`` are the flags that do not go with it; ``trial`` is (seed, no_variation,
+    variation, duration_s, json_out).
+    """
+    from selfright.cli.options import input_file
+    from selfright.geometry.assembly import load_assembly
+    from selfright.presets import ASSUMED_VARIATION
+    from selfright.sim.robot_assembly import robot_of_assembly
+    from selfright.sim.rollout import run_trials
+    from selfright.trials.spec import TrialSpec, variation_from_toml_dict
+
+    seed, no_variation, variation, duration_s, json_out = trial
+    flags = ("--preset", "--morphology", "--video", "--png", "--markers-csv")
+    for flag, value in zip(flags, others, strict=True):
+        if value is not None:
+            raise InputError(f"--assembly does not go with {flag}")
+    input_file("--assembly", path)
+    asm = load_assembly(path)
+    robot = robot_of_assembly(asm)
+    thetas, omegas = _opening(robot.opening_range(0)[1], *opening_flags)
+    if robot.opening_range(1)[1] < thetas[1]:
+        check_range(
+            "--theta-right-deg",
+            math.degrees(thetas[1]),
+            0.0,
+            math.degrees(robot.opening_range(1)[1]),
+            unit="deg",
+        )
+    check_positive_int("--seed", seed, lo=0)
+    check_range("--duration-s", duration_s, 0.0, 600.0, lo_open=True, unit="s")
+    own = variation_from_toml_dict(asm.variation or {}, ASSUMED_VARIATION, source=str(path))
+    spec = TrialSpec(
+        *thetas, *omegas, seed, chosen_variation(own, no_variation, variation), duration_s
+    )
+    result = run_trials(robot, [spec])[0]
+    for key, value in result.metrics.to_json().items():
+        check_finite_result(key, value)
+    doc = result.metrics.to_json()
+    if json_out:
+        emit_json(doc)
+    else:
+        _print_trial(doc, [], None, None)
+
+
 def _opening(
-    m: Morphology,
+    theta_max: float,
     theta_wing_deg: float | None,
     omega_wing_deg_s: float | None,
     theta_left_deg: float | None,
     theta_right_deg: float | None,
 ) -> tuple[tuple[float, float], tuple[float, float]]:
-    """The opening flags, checked: ((theta_L, theta_R) rad, (omega_L, omega_R) rad/s)."""
+    """The opening flags, checked against the largest opening ``theta_max`` (rad):
+    ((theta_L, theta_R) rad, (omega_L, omega_R) rad/s)."""
     from selfright.models import opening
 
-    max_deg = math.degrees(m.theta_wing_max)
+    max_deg = math.degrees(theta_max)
     if (theta_wing_deg is not None) == (theta_left_deg is not None or theta_right_deg is not None):
         raise InputError(
             "give either --theta-wing-deg with --omega-wing-deg-s (symmetric) or "

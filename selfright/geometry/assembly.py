@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 import tomllib
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -46,12 +46,27 @@ class Joint:
         The joint variable that drives it (for example ``"wing"``).
     scale : float
         The joint angle is ``scale * value`` (1; -1 mirrors a wing driven by the same variable).
+    name : str or None
+        The joint's name in the simulator; None: the variable's name (docs/robots.md).
+    damping : float
+        Viscous damping (N m s/rad); a servo's damping is that of its variable's first joint.
+    stiffness : float
+        A passive spring (N m/rad) towards ``springref``; 0: none.
+    springref : float
+        The spring's rest angle (rad).
+    armature : float
+        Rotor inertia added to the joint (kg m^2).
     """
 
     axis: np.ndarray
     origin: np.ndarray
     variable: str
     scale: float = 1.0
+    name: str | None = None
+    damping: float = 0.0
+    stiffness: float = 0.0
+    springref: float = 0.0
+    armature: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -72,7 +87,27 @@ class Part:
         Inertia tensor about the part's CoM, CAD axes (kg m^2); zero for a part whose mesh
         encloses no volume (a point mass at its CoM).
     joint : Joint or None
-        The joint that moves the part, or None for a part fixed to the body.
+        The joint that moves the part (the first of :attr:`joints`), or None for a part
+        fixed to the body.
+    joints : tuple of Joint
+        Every joint of the part on its parent, outermost first (docs/robots.md).
+    parent : str or None
+        The part it hangs on (moving with it); None: the body.
+    box : ndarray, shape (2, 3) or None
+        A box primitive in place of a mesh: its full edge lengths and its centre after the
+        pose, CAD frame (m); its corners are :attr:`vertices`.
+    inertia_given : ndarray, shape (3,) or (6,) or None
+        The file's explicit inertia about the CoM (kg m^2, CAD axes): principal moments, or
+        (Ixx, Iyy, Izz, Ixy, Ixz, Iyz); None: :attr:`inertia` comes from the mesh.
+    friction : float or None
+        The part's sliding friction coefficient; None: the assembly's.
+    collision : {"hull", "none"}
+        The part's collision shape in the simulator: the convex hull of its vertices, or none.
+    rgba : tuple of float or None
+        Colour in renderings.
+    hull_vertices : ndarray, shape (n, 3) or None
+        A mesh part's vertices as the file lists them (none merged), after the pose, CAD
+        frame (m): the simulator's collision hull; None for a box.
     """
 
     name: str
@@ -81,6 +116,14 @@ class Part:
     com: np.ndarray
     inertia: np.ndarray
     joint: Joint | None = None
+    joints: tuple[Joint, ...] = ()
+    parent: str | None = None
+    box: np.ndarray | None = None
+    inertia_given: np.ndarray | None = None
+    friction: float | None = None
+    collision: str = "hull"
+    rgba: tuple[float, float, float, float] | None = None
+    hull_vertices: np.ndarray | None = None
 
 
 @dataclass(frozen=True)
@@ -93,12 +136,22 @@ class Variable:
         As the joints and ``--set`` name it.
     default, lo, hi : float
         Value when not set and the closed range of values (rad).
+    limited : bool
+        Whether the file gives the range (then it is the joints' limits in the simulator).
+    coupled_to : str or None
+        A variable that sets this one: ``value = sum_k coef[k] driver^k``; such a variable
+        is never set directly (docs/robots.md).
+    coef : tuple of float
+        The coupling's five polynomial coefficients.
     """
 
     name: str
     default: float
     lo: float
     hi: float
+    limited: bool = False
+    coupled_to: str | None = None
+    coef: tuple[float, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -116,12 +169,25 @@ class Assembly:
         axes in CAD coordinates); a proper rotation (determinant +1).
     variables : dict of str to Variable
         Every joint variable, with its default and range.
+    servos : dict of str to Servo
+        A position servo per actuated variable (docs/robots.md).
+    openings : tuple of str or None
+        The variables that a simulated trial's left and right openings command.
+    friction : float or None
+        Sliding friction coefficient of every part without its own; None: not given.
+    variation : dict or None
+        The file's ``[variation]`` table as written (the keys of a morphology file's, read
+        where a trial is made, docs/robots.md); None: none.
     """
 
     name: str
     parts: tuple[Part, ...]
     body_from_cad: np.ndarray
     variables: dict[str, Variable]
+    servos: dict[str, Servo] = field(default_factory=dict)
+    openings: tuple[str, str] | None = None
+    friction: float | None = None
+    variation: dict[str, Any] | None = None
 
     @property
     def mass(self) -> float:
@@ -132,6 +198,28 @@ class Assembly:
     def n_vertices(self) -> int:
         """Vertices of all the parts together."""
         return int(sum(len(p.vertices) for p in self.parts))
+
+
+@dataclass(frozen=True)
+class Servo:
+    """A position servo on a joint variable (docs/robots.md); SI units.
+
+    Attributes
+    ----------
+    variable : str
+        The variable it drives (through the variable's first joint).
+    kp : float
+        Stiffness (N m/rad), > 0.
+    torque_max : float
+        Torque limit (N m), > 0.
+    damping : float
+        Damping of the driven joint (N m s/rad), >= 0.
+    """
+
+    variable: str
+    kp: float
+    torque_max: float
+    damping: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -335,15 +423,29 @@ def _mass_and_com(
     return float(mass), com, inertia
 
 
+_JOINT_KEYS = {
+    "axis",
+    "origin",
+    "variable",
+    "scale",
+    "name",
+    "damping_n_m_s_per_rad",
+    "stiffness_n_m_per_rad",
+    "springref_deg",
+    "armature_kg_m2",
+}
+
+
 def _joint(name: str, raw: object, scale: float, variables: set[str]) -> Joint | None:
     if raw is None:
         return None
     if not isinstance(raw, Mapping):
         raise InputError(f"part {name!r} joint must be a table {{axis, origin, variable}}")
-    unknown = set(raw) - {"axis", "origin", "variable", "scale"}
+    unknown = set(raw) - _JOINT_KEYS
     if unknown or "axis" not in raw or "variable" not in raw:
         raise InputError(
-            f"part {name!r} joint takes axis, origin, variable and scale, got {sorted(raw)}"
+            f"part {name!r} joint takes axis, variable and optionally "
+            f"{', '.join(sorted(_JOINT_KEYS - {'axis', 'variable'}))}, got {sorted(raw)}"
         )
     axis = _vector(f"part {name!r} joint axis", raw["axis"], 1.0)
     norm = float(np.linalg.norm(axis))
@@ -353,7 +455,43 @@ def _joint(name: str, raw: object, scale: float, variables: set[str]) -> Joint |
     variable = str(raw["variable"])
     variables.add(variable)
     k = check_range(f"part {name!r} joint scale", raw.get("scale", 1.0), -10.0, 10.0)
-    return Joint(axis=axis / norm, origin=origin, variable=variable, scale=k)
+
+    def nonneg(key: str, unit: str) -> float:
+        return check_range(f"part {name!r} joint {key}", raw.get(key, 0.0), 0.0, None, unit=unit)
+
+    return Joint(
+        # A unit axis stays as written (bit for bit); MuJoCo normalises it again.
+        axis=axis if abs(norm - 1.0) <= 1e-12 else axis / norm,
+        origin=origin,
+        variable=variable,
+        scale=k,
+        name=str(raw["name"]) if "name" in raw else None,
+        damping=nonneg("damping_n_m_s_per_rad", "N m s/rad"),
+        stiffness=nonneg("stiffness_n_m_per_rad", "N m/rad"),
+        springref=math.radians(
+            check_range(
+                f"part {name!r} joint springref_deg",
+                raw.get("springref_deg", 0.0),
+                -ANGLE_LIMIT_DEG,
+                ANGLE_LIMIT_DEG,
+            )
+        ),
+        armature=nonneg("armature_kg_m2", "kg m^2"),
+    )
+
+
+def _joints(name: str, raw: Mapping[str, Any], scale: float, variables: set[str]) -> tuple:
+    """The part's joints, outermost first: ``joint`` (one table) or ``joints`` (a list)."""
+    if "joint" in raw and "joints" in raw:
+        raise InputError(f"part {name!r} gives both joint and joints; give one")
+    if "joints" not in raw:
+        one = _joint(name, raw.get("joint"), scale, variables)
+        return () if one is None else (one,)
+    chain = raw["joints"]
+    if not isinstance(chain, list) or not chain:
+        raise InputError(f"part {name!r} joints must be a non-empty list of joint tables")
+    out = tuple(_joint(name, j, scale, variables) for j in chain)
+    return tuple(j for j in out if j is not None)
 
 
 def _pose(name: str, raw: object, scale: float) -> tuple[np.ndarray, np.ndarray]:
@@ -373,31 +511,143 @@ def _unit(key: str, value: object) -> float:
     return UNITS[str(value)]
 
 
-_PART_KEYS = {"name", "mesh", "unit", "mass_kg", "density_kg_m3", "com", "pose", "joint"}
+_PART_KEYS = {
+    "name",
+    "mesh",
+    "box",
+    "unit",
+    "mass_kg",
+    "density_kg_m3",
+    "com",
+    "inertia_kg_m2",
+    "pose",
+    "joint",
+    "joints",
+    "parent",
+    "friction",
+    "collision",
+    "rgba",
+}
+COLLISIONS = ("hull", "none")
+"""A part's collision shape in the simulator: the convex hull of its vertices, or none."""
+
+
+def _box_mesh(name: str, raw: object, scale: float) -> tuple[Any, np.ndarray]:
+    """A ``box = {size, center}`` primitive as a closed trimesh box and its (size, centre)."""
+    import trimesh
+
+    if not isinstance(raw, Mapping) or set(raw) - {"size", "center"} or "size" not in raw:
+        raise InputError(f"part {name!r} box must be a table {{size, center}}")
+    size = _vector(f"part {name!r} box size", raw["size"], scale)
+    if np.any(size <= 0.0):
+        raise InputError(f"part {name!r} box size must be positive, got {size / scale}")
+    center = _vector(f"part {name!r} box center", raw.get("center", [0, 0, 0]), scale)
+    transform = np.eye(4)
+    transform[:3, 3] = center
+    return trimesh.creation.box(extents=size, transform=transform), np.array([size, center])
+
+
+def _given_inertia(name: str, raw: Mapping[str, Any], rot: np.ndarray) -> np.ndarray | None:
+    """``inertia_kg_m2`` (3 principal moments or 6 components) turned by the pose."""
+    if "inertia_kg_m2" not in raw:
+        return None
+    v = check_finite_array(f"part {name!r} inertia_kg_m2", raw["inertia_kg_m2"], "kg m^2")
+    if v.shape not in ((3,), (6,)) or np.any(v[:3] < 0.0):
+        raise InputError(
+            f"part {name!r} inertia_kg_m2 must be [Ixx, Iyy, Izz] or "
+            "[Ixx, Iyy, Izz, Ixy, Ixz, Iyz] with non-negative moments (kg m^2)"
+        )
+    v = np.asarray(v, dtype=float)
+    if np.array_equal(rot, np.eye(3)):
+        return v
+    return inertia_components(rot @ inertia_tensor(v) @ rot.T)
+
+
+def inertia_tensor(v: np.ndarray) -> np.ndarray:
+    """The (3, 3) tensor of principal moments (3,) or (Ixx, Iyy, Izz, Ixy, Ixz, Iyz) (6,).
+
+    Parameters
+    ----------
+    v : ndarray, shape (3,) or (6,)
+        kg m^2.
+    """
+    if len(v) == 3:
+        return np.diag(v)
+    xx, yy, zz, xy, xz, yz = v
+    return np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+
+
+def inertia_components(i: np.ndarray) -> np.ndarray:
+    """(Ixx, Iyy, Izz, Ixy, Ixz, Iyz) of a (3, 3) tensor (kg m^2), shape (6,).
+
+    Parameters
+    ----------
+    i : ndarray, shape (3, 3)
+    """
+    return np.array([i[0, 0], i[1, 1], i[2, 2], i[0, 1], i[0, 2], i[1, 2]])
 
 
 def _part(folder: Path, raw: object, unit: float, index: int, variables: set[str]) -> Part:
-    if not isinstance(raw, Mapping) or "mesh" not in raw:
-        raise InputError(f"part {index + 1} must be a table with a mesh")
+    if not isinstance(raw, Mapping) or ("mesh" in raw) == ("box" in raw):
+        raise InputError(f"part {index + 1} must be a table with a mesh or a box (one of them)")
     unknown = sorted(set(raw) - _PART_KEYS)
     if unknown:
         raise InputError(
             f"part {index + 1} has unknown keys {unknown}; valid: {sorted(_PART_KEYS)}"
         )
     scale = _unit(f"part {index + 1} unit", raw["unit"]) if "unit" in raw else unit
-    path = folder / str(raw["mesh"])
-    name = str(raw.get("name", path.stem))
-    vertices, mesh = read_mesh(path, scale)
+    box = raw_vertices = None
+    if "mesh" in raw:
+        path = folder / str(raw["mesh"])
+        name = str(raw.get("name", path.stem))
+        vertices, mesh = read_mesh(path, scale)
+        raw_vertices = _file_vertices(path, scale)
+    else:
+        name = str(raw.get("name", f"part {index + 1}"))
+        mesh, box = _box_mesh(name, raw["box"], scale)
+        vertices = np.array(mesh.vertices, dtype=float)
     mass, com, inertia = _mass_and_com(name, raw, mesh, scale)
     rot, t = _pose(name, raw.get("pose"), scale)
+    given = _given_inertia(name, raw, rot)
+    if box is not None:
+        box = np.array([box[0], rot @ box[1] + t])
+    joints = _joints(name, raw, scale, variables)
+    collision = str(raw.get("collision", "hull"))
+    if collision not in COLLISIONS:
+        raise InputError(f"part {name!r} collision must be one of {', '.join(COLLISIONS)}")
+    friction = raw.get("friction")
+    if friction is not None:
+        friction = check_range(f"part {name!r} friction", friction, 0.0, 10.0, lo_open=True)
+    rgba = raw.get("rgba")
+    if rgba is not None:
+        rgba = tuple(float(c) for c in check_finite_array(f"part {name!r} rgba", rgba))
+        if len(rgba) != 4:
+            raise InputError(f"part {name!r} rgba must have 4 components")
     return Part(
         name=name,
         vertices=vertices @ rot.T + t,
         mass=mass,
         com=rot @ com + t,
-        inertia=rot @ inertia @ rot.T,
-        joint=_joint(name, raw.get("joint"), scale, variables),
+        inertia=rot @ inertia @ rot.T if given is None else inertia_tensor(given),
+        joint=joints[0] if joints else None,
+        joints=joints,
+        parent=str(raw["parent"]) if "parent" in raw else None,
+        box=box,
+        inertia_given=given,
+        friction=friction,
+        collision=collision,
+        rgba=rgba,
+        hull_vertices=None if raw_vertices is None else raw_vertices @ rot.T + t,
     )
+
+
+def _file_vertices(path: Path, scale: float) -> np.ndarray:
+    """A mesh file's vertices in the file's order, none merged (m), shape (n, 3)."""
+    import trimesh
+
+    mesh: Any = trimesh.load(str(path), force="mesh", process=False)
+    v = np.array(mesh.vertices, dtype=np.float64)
+    return v if scale == 1.0 else v * scale
 
 
 def _variables(raw: object, used: set[str]) -> dict[str, Variable]:
@@ -407,17 +657,63 @@ def _variables(raw: object, used: set[str]) -> dict[str, Variable]:
         raise InputError(f"variables {unknown} drive no joint; joint variables: {sorted(used)}")
     out = {}
     lim = ANGLE_LIMIT_DEG
+    keys = {"default_deg", "min_deg", "max_deg", "coupled_to", "coef"}
     for name in sorted(used):
         spec = table.get(name, {})
-        if not isinstance(spec, Mapping) or set(spec) - {"default_deg", "min_deg", "max_deg"}:
-            raise InputError(f"variables.{name} takes default_deg, min_deg and max_deg")
+        if not isinstance(spec, Mapping) or set(spec) - keys:
+            raise InputError(f"variables.{name} takes {', '.join(sorted(keys))}")
         lo = check_range(f"variables.{name}.min_deg", spec.get("min_deg", -lim), -lim, lim)
         hi = check_range(f"variables.{name}.max_deg", spec.get("max_deg", lim), lo, lim)
         default = check_range(
             f"variables.{name}.default_deg", spec.get("default_deg", 0.0), lo, hi, unit="deg"
         )
-        out[name] = Variable(name, math.radians(default), math.radians(lo), math.radians(hi))
+        driver, coef = _coupling(name, spec, used)
+        out[name] = Variable(
+            name,
+            math.radians(default),
+            math.radians(lo),
+            math.radians(hi),
+            limited="min_deg" in spec or "max_deg" in spec,
+            coupled_to=driver,
+            coef=coef,
+        )
+    _check_coupling_cycles(out)
     return out
+
+
+def _coupling(
+    name: str, spec: Mapping[str, Any], used: set[str]
+) -> tuple[str | None, tuple[float, ...]]:
+    """A variable's ``coupled_to`` and ``coef`` (up to 5 coefficients, the most MuJoCo takes)."""
+    if "coupled_to" not in spec:
+        if "coef" in spec:
+            raise InputError(f"variables.{name}.coef needs variables.{name}.coupled_to")
+        return None, ()
+    driver = str(spec["coupled_to"])
+    if driver not in used:
+        raise InputError(
+            f"variables.{name}.coupled_to names {driver!r}, which drives no joint; "
+            f"joint variables: {sorted(used)}"
+        )
+    coef = check_finite_array(f"variables.{name}.coef", spec.get("coef", [0.0, 1.0]))
+    if coef.ndim != 1 or not 1 <= len(coef) <= 5:
+        raise InputError(
+            f"variables.{name}.coef must list 1 to 5 polynomial coefficients "
+            "(degree at most 4, MuJoCo's joint equality)"
+        )
+    return driver, tuple(float(c) for c in coef) + (0.0,) * (5 - len(coef))
+
+
+def _check_coupling_cycles(variables: Mapping[str, Variable]) -> None:
+    for start in variables:
+        seen = [start]
+        v = variables[start].coupled_to
+        while v is not None:
+            if v in seen:
+                loop = " -> ".join([*seen[seen.index(v) :], v])
+                raise InputError(f"variables.{start}.coupled_to: coupling cycle {loop}")
+            seen.append(v)
+            v = variables[v].coupled_to
 
 
 def load_assembly(path: str | Path) -> Assembly:
@@ -435,7 +731,7 @@ def load_assembly(path: str | Path) -> Assembly:
         raise InputError(f"assembly file {str(path)!r} does not exist") from None
     except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
         raise InputError(f"assembly file {str(path)!r} could not be read: {exc}") from None
-    unknown = sorted(set(doc) - {"name", "unit", "frame", "part", "variables"})
+    unknown = sorted(set(doc) - _TOP_KEYS)
     if unknown:
         raise InputError(f"assembly file has unknown keys {unknown}")
     unit = _unit("unit", doc.get("unit", "m"))
@@ -450,23 +746,143 @@ def load_assembly(path: str | Path) -> Assembly:
     parts = tuple(_part(path.parent, p, unit, i, used) for i, p in enumerate(raw_parts))
     if sum(len(p.vertices) for p in parts) > MESH_VERTICES_MAX:
         raise InputError(f"the parts have more than {MESH_VERTICES_MAX} vertices; decimate them")
+    _check_parents(parts)
+    variables = _variables(doc.get("variables"), used)
+    servos = _servos(doc.get("servo"), variables)
     return Assembly(
         name=str(doc.get("name", path.stem)),
         parts=parts,
         body_from_cad=rot,
-        variables=_variables(doc.get("variables"), used),
+        variables=variables,
+        servos=servos,
+        openings=_openings(doc.get("trial"), servos),
+        friction=_friction(doc.get("contact")),
+        variation=_variation_table(doc.get("variation")),
     )
 
 
+_TOP_KEYS = {
+    "name",
+    "unit",
+    "frame",
+    "part",
+    "variables",
+    "servo",
+    "trial",
+    "contact",
+    "variation",
+}
+
+
+def _variation_table(raw: object) -> dict[str, Any] | None:
+    if raw is None:
+        return None
+    if not isinstance(raw, Mapping):
+        raise InputError("variation must be a table (the keys of a morphology file's)")
+    return dict(raw)
+
+
+def _check_parents(parts: tuple[Part, ...]) -> None:
+    seen: set[str] = set()
+    for p in parts:
+        if p.name in seen:
+            raise InputError(f"part name {p.name!r} is used twice; give each part its own name")
+        if p.parent is not None and p.parent not in seen:
+            raise InputError(
+                f"part {p.name!r} parent {p.parent!r} must name a part listed before it"
+            )
+        seen.add(p.name)
+
+
+def _servos(raw: object, variables: Mapping[str, Variable]) -> dict[str, Servo]:
+    """``[servo.<variable>]``: kp_n_m_per_rad, torque_max_n_m, damping_n_m_s_per_rad."""
+    if raw is None:
+        return {}
+    if not isinstance(raw, Mapping):
+        raise InputError("servo must be a table of [servo.<variable>] tables")
+    keys = {"kp_n_m_per_rad", "torque_max_n_m", "damping_n_m_s_per_rad"}
+    out = {}
+    for name, spec in raw.items():
+        if name not in variables:
+            raise InputError(
+                f"servo.{name}: no joint variable {name!r}; joint variables: {sorted(variables)}"
+            )
+        if variables[name].coupled_to is not None:
+            raise InputError(
+                f"servo.{name}: {name!r} is coupled to {variables[name].coupled_to!r}; "
+                "a coupled variable cannot have a servo"
+            )
+        if (
+            not isinstance(spec, Mapping)
+            or set(spec) - keys
+            or set(keys) - set(spec) - {"damping_n_m_s_per_rad"}
+        ):
+            raise InputError(f"servo.{name} takes {', '.join(sorted(keys))} (damping optional)")
+        out[name] = Servo(
+            variable=name,
+            kp=check_range(
+                f"servo.{name}.kp_n_m_per_rad",
+                spec["kp_n_m_per_rad"],
+                0.0,
+                None,
+                lo_open=True,
+                unit="N m/rad",
+            ),
+            torque_max=check_range(
+                f"servo.{name}.torque_max_n_m",
+                spec["torque_max_n_m"],
+                0.0,
+                None,
+                lo_open=True,
+                unit="N m",
+            ),
+            damping=check_range(
+                f"servo.{name}.damping_n_m_s_per_rad",
+                spec.get("damping_n_m_s_per_rad", 0.0),
+                0.0,
+                None,
+                unit="N m s/rad",
+            ),
+        )
+    return out
+
+
+def _openings(raw: object, servos: Mapping[str, Servo]) -> tuple[str, str] | None:
+    """``[trial] left, right``: the servo variables a trial's two openings command."""
+    if raw is None:
+        return None
+    if not isinstance(raw, Mapping) or set(raw) != {"left", "right"}:
+        raise InputError("trial must be a table {left, right} of two servo variables")
+    for side in ("left", "right"):
+        if raw[side] not in servos:
+            raise InputError(
+                f"trial.{side} = {raw[side]!r} has no servo; servo variables: "
+                f"{', '.join(sorted(servos)) or 'none'}"
+            )
+    return str(raw["left"]), str(raw["right"])
+
+
+def _friction(raw: object) -> float | None:
+    if raw is None:
+        return None
+    if not isinstance(raw, Mapping) or set(raw) - {"friction"}:
+        raise InputError("contact must be a table {friction}")
+    if "friction" not in raw:
+        return None
+    return check_range("contact.friction", raw["friction"], 0.0, 10.0, lo_open=True)
+
+
 def joint_values(assembly: Assembly, values: Mapping[str, float] | None = None) -> dict[str, float]:
-    """Every joint variable's value (rad): the given ones, checked, and the defaults.
+    """Every joint variable's value (rad): the given ones, checked, the defaults, and the
+    coupled ones from their drivers (``sum_k coef[k] driver^k``).
 
     Parameters
     ----------
     assembly : Assembly
         The robot.
     values : mapping of str to float, optional
-        Values (rad) by variable name, each within its variable's range.
+        Values (rad) by variable name, each within its variable's range; a coupled variable
+        cannot be given.
     """
     given = dict(values or {})
     unknown = sorted(set(given) - set(assembly.variables))
@@ -475,6 +891,10 @@ def joint_values(assembly: Assembly, values: Mapping[str, float] | None = None) 
         raise InputError(f"unknown joint variable {unknown[0]!r}; this assembly has: {names}")
     out = {}
     for name, var in assembly.variables.items():
+        if var.coupled_to is not None:
+            if name in given:
+                raise InputError(f"{name} is coupled to {var.coupled_to}; set {var.coupled_to}")
+            continue
         v = given.get(name, var.default)
         v = check_finite(name, v, "rad")
         if not var.lo - 1e-12 <= v <= var.hi + 1e-12:
@@ -483,6 +903,33 @@ def joint_values(assembly: Assembly, values: Mapping[str, float] | None = None) 
                 f"got {math.degrees(v):g} deg"
             )
         out[name] = v
+    while len(out) < len(assembly.variables):
+        for name, var in assembly.variables.items():
+            if name not in out and var.coupled_to in out:
+                p = out[var.coupled_to]
+                out[name] = float(sum(c * p**k for k, c in enumerate(var.coef)))
+    return out
+
+
+def _joint_motion(j: Joint, value: float) -> tuple[np.ndarray, np.ndarray]:
+    rot = axis_rotation(j.axis, j.scale * float(value))
+    return rot, j.origin - rot @ j.origin
+
+
+def _part_transforms(
+    assembly: Assembly, values: Mapping[str, float]
+) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Each part's rigid motion (rotation (3, 3), translation (3,)), CAD frame: its parent's,
+    then its joints, outermost first (an inner joint's axis moves with the outer ones)."""
+    done: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+    out = []
+    for part in assembly.parts:
+        rot, t = done[part.parent] if part.parent is not None else (np.eye(3), np.zeros(3))
+        for j in part.joints:
+            r, s = _joint_motion(j, values[j.variable])
+            rot, t = rot @ r, rot @ s + t
+        done[part.name] = (rot, t)
+        out.append((rot, t))
     return out
 
 
@@ -490,9 +937,7 @@ def _part_transform(part: Part, values: Mapping[str, float]) -> tuple[np.ndarray
     """The joint's rigid motion of ``part``: rotation (3, 3) and translation (3,), CAD frame."""
     if part.joint is None:
         return np.eye(3), np.zeros(3)
-    j = part.joint
-    rot = axis_rotation(j.axis, j.scale * float(values[j.variable]))
-    return rot, j.origin - rot @ j.origin
+    return _joint_motion(part.joint, values[part.joint.variable])
 
 
 def posed_points(assembly: Assembly, values: Mapping[str, float] | None = None) -> np.ndarray:
@@ -507,10 +952,17 @@ def posed_points(assembly: Assembly, values: Mapping[str, float] | None = None) 
     """
     vals = joint_values(assembly, values)
     chunks = []
-    for part in assembly.parts:
-        rot, t = _part_transform(part, vals)
+    for part, (rot, t) in zip(assembly.parts, _moves(assembly, vals), strict=True):
         chunks.append(part.vertices @ rot.T + t)
     return np.concatenate(chunks) @ assembly.body_from_cad.T
+
+
+def _moves(assembly: Assembly, vals: Mapping[str, float]) -> list[tuple[np.ndarray, np.ndarray]]:
+    """:func:`_part_transform` of each part where no part has a parent or a chain of joints
+    (the historical arithmetic, bit for bit), else :func:`_part_transforms`."""
+    if all(p.parent is None and len(p.joints) <= 1 for p in assembly.parts):
+        return [_part_transform(p, vals) for p in assembly.parts]
+    return _part_transforms(assembly, vals)
 
 
 def mass_properties(
@@ -530,8 +982,7 @@ def mass_properties(
     """
     vals = joint_values(assembly, values)
     masses, coms, tensors = [], [], []
-    for part in assembly.parts:
-        rot, t = _part_transform(part, vals)
+    for part, (rot, t) in zip(assembly.parts, _moves(assembly, vals), strict=True):
         masses.append(part.mass)
         coms.append(rot @ part.com + t)
         tensors.append(rot @ part.inertia @ rot.T)

@@ -99,6 +99,9 @@ class Geom:
         Centre of a box (m); a mesh's vertices are given in the link's frame.
     vertices : ndarray, shape (n, 3) or None
         A mesh's vertices (m); MuJoCo collides with their convex hull.
+    faces : ndarray, shape (k, 3) or None
+        The mesh's triangles (vertex indices), for writing it to a file; MuJoCo takes the
+        hull of the vertices whatever they are.
     rgba : tuple of float
         Colour for the viewer and renderings.
     friction : float or None
@@ -110,6 +113,7 @@ class Geom:
     size: np.ndarray = field(default_factory=lambda: np.zeros(3))
     pos: np.ndarray = field(default_factory=lambda: np.zeros(3))
     vertices: np.ndarray | None = None
+    faces: np.ndarray | None = None
     rgba: tuple[float, float, float, float] = (0.6, 0.6, 0.6, 1.0)
     friction: float | None = None
 
@@ -416,7 +420,7 @@ def _wing_link(m: Morphology, side: str, n_psi: int, n_phi: int, timestep: float
     i = props.inertia
     armature = WING_ARMATURE * m.servo_kp * timestep**2 if negligible else 0.0
     hinge_axis, hinge_pivot = wing_hinge(m, side)
-    verts, _ = wing_shell_mesh(m, side, n_psi, n_phi)
+    verts, faces = wing_shell_mesh(m, side, n_psi, n_phi)
     return Link(
         name=f"wing_{side}",
         parent="body",
@@ -441,5 +445,13 @@ def _wing_link(m: Morphology, side: str, n_psi: int, n_phi: int, timestep: float
             np.asarray(props.com),
             np.array([i[0, 0], i[1, 1], i[2, 2], i[0, 1], i[0, 2], i[1, 2]]),
         ),
-        geoms=(Geom(name=f"wing_{side}", kind="mesh", vertices=verts, rgba=_WING_RGBA[side]),),
+        geoms=(
+            Geom(
+                name=f"wing_{side}",
+                kind="mesh",
+                vertices=verts,
+                faces=faces,
+                rgba=_WING_RGBA[side],
+            ),
+        ),
     )

@@ -1,0 +1,220 @@
+"""The simulator's one robot description (selfright.sim.robot, docs/robots.md)."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from selfright import presets
+from selfright.cli.app import app
+from selfright.errors import InputError
+from selfright.geometry.assembly import load_assembly, posed_points
+from selfright.geometry.shape import body_box_corners, shape_points
+from selfright.sim.model import build_model, model_spec, robot_of, robot_spec, to_mjcf
+from selfright.sim.robot_assembly import robot_of_assembly, write_assembly
+from selfright.sim.rollout import run_trials
+from selfright.trials.spec import TrialSpec
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+OBLIQUE = EXAMPLES / "morphologies" / "robot-83g-oblique-axis.toml"
+
+
+def test_model_spec_is_the_description_built():
+    m = presets.get("robot-83g")
+    assert robot_spec(robot_of(m)).to_xml() == model_spec(m).to_xml()
+    assert robot_of(m) is robot_of(m)  # cached: settling and models are cached by identity
+
+
+def test_description_points_are_the_landscape_points():
+    m = presets.get("robot-100g")
+    robot = robot_of(m)
+    points = robot.closed_points()
+    np.testing.assert_array_equal(np.sort(points, 0), np.sort(shape_points(m, 0.0, 0.0), 0))
+    np.testing.assert_array_equal(robot.geom(robot.penetration_geom).points(), body_box_corners(m))
+
+
+def _trials(variation):
+    deg = math.radians
+    return [
+        TrialSpec(deg(70), deg(70), deg(125), deg(125), 3, variation, 1.5),
+        TrialSpec(deg(30), deg(72), deg(52), deg(125), 5, variation, 1.5),
+    ]
+
+
+@pytest.mark.parametrize("source", ["robot-83g", "oblique"])
+def test_exported_assembly_simulates_bit_for_bit(tmp_path, source):
+    """A preset (and an oblique-axis candidate) written as an assembly and read back gives
+    the same trials, bit for bit: states, wing angles and rolls, contacts and metrics."""
+    chosen = presets.read(OBLIQUE) if source == "oblique" else presets.load(source)
+    path = write_assembly(robot_of(chosen.morphology), tmp_path, "robot")
+    robot = robot_of_assembly(load_assembly(path))
+    specs = _trials(chosen.variation)
+    for a, b in zip(run_trials(chosen.morphology, specs), run_trials(robot, specs), strict=True):
+        assert a.metrics.to_json() == b.metrics.to_json()
+        for key in ("qpos", "wing_angle", "wing_roll", "torque", "contact"):
+            np.testing.assert_array_equal(getattr(a, key), getattr(b, key))
+
+
+def test_exported_assembly_poses_as_the_model(tmp_path):
+    """The landscape's posing of the exported file (pitch, then the coupled roll) puts the
+    wing vertices where MuJoCo's joints do."""
+    import mujoco
+
+    m = presets.read(OBLIQUE).morphology
+    asm = load_assembly(write_assembly(robot_of(m), tmp_path, "robot"))
+    theta = 0.6
+    points = posed_points(asm, {"pitch_left": theta, "pitch_right": theta})
+    model = build_model(m)
+    data = mujoco.MjData(model)
+    data.qpos[3] = 1.0
+    for side in ("left", "right"):
+        data.joint(f"pitch_{side}").qpos = theta
+        data.joint(f"roll_{side}").qpos = m.roll_per_pitch * theta
+    mujoco.mj_kinematics(model, data)
+    n = len(asm.parts[1].vertices)
+    wing = data.body("wing_left")
+    expect = asm.parts[1].vertices @ wing.xmat.reshape(3, 3).T + wing.xpos - data.body("body").xpos
+    np.testing.assert_allclose(points[8 : 8 + n], expect, atol=1e-12)
+
+
+def test_cli_export_and_simulate_agree(tmp_path):
+    runner = CliRunner()
+    out = runner.invoke(app, ["presets", "--export-assembly", "robot-83g", str(tmp_path)])
+    assert out.exit_code == 0, out.output
+    opening = ["--theta-left-deg", "40", "--theta-right-deg", "70", "--seed", "2", "--json"]
+    a = runner.invoke(app, ["simulate", "--preset", "robot-83g", *opening])
+    b = runner.invoke(app, ["simulate", "--assembly", str(tmp_path / "robot-83g.toml"), *opening])
+    assert a.exit_code == b.exit_code == 0, b.output
+    assert json.loads(a.stdout) == json.loads(b.stdout)
+
+
+def test_cli_exports_a_morphology_file(tmp_path):
+    args = ["presets", "--export-assembly", "oblique", str(tmp_path), "--morphology", str(OBLIQUE)]
+    out = CliRunner().invoke(app, args)
+    assert out.exit_code == 0, out.output
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        "oblique-wing_left.obj",
+        "oblique-wing_right.obj",
+        "oblique.toml",
+    ]
+
+
+def _write(tmp_path: Path, text: str) -> Path:
+    path = tmp_path / "robot.toml"
+    path.write_text(text)
+    return path
+
+
+_BASE = """
+[contact]
+friction = 0.8
+[trial]
+left = "a"
+right = "b"
+[servo.a]
+kp_n_m_per_rad = 1.0
+torque_max_n_m = 0.1
+[servo.b]
+kp_n_m_per_rad = 1.0
+torque_max_n_m = 0.1
+[variables.a]
+min_deg = 0
+max_deg = 90
+[variables.b]
+min_deg = 0
+max_deg = 90
+[[part]]
+name = "body"
+box = {size = [0.1, 0.05, 0.02], center = [-0.05, 0, 0.01]}
+mass_kg = 0.08
+[[part]]
+name = "wa"
+box = {size = [0.05, 0.02, 0.002], center = [-0.03, 0.015, 0.021]}
+mass_kg = 0.005
+joints = [{axis = [0, -1, 0], origin = [0, 0, 0.02], variable = "a"}]
+[[part]]
+name = "wb"
+box = {size = [0.05, 0.02, 0.002], center = [-0.03, -0.015, 0.021]}
+mass_kg = 0.005
+joints = [{axis = [0, -1, 0], origin = [0, 0, 0.02], variable = "b"}]
+"""
+
+
+def test_box_robot_from_a_file_simulates(tmp_path):
+    robot = robot_of_assembly(load_assembly(_write(tmp_path, _BASE)))
+    assert [g.kind for link in robot.links for g in link.geoms] == ["box"] * 3
+    spec = TrialSpec(1.2, 1.2, 2.0, 2.0, 0, presets.ASSUMED_VARIATION, 1.0)
+    (result,) = run_trials(robot, [spec])
+    assert result.error is None
+    assert np.all(np.isfinite(result.qpos))
+    assert "<equality" not in to_mjcf(robot)
+
+
+def test_chained_parts_and_polynomial_coupling(tmp_path):
+    """A part hanging on a moving part, and a variable coupled by a quadratic: MuJoCo's
+    joint equality holds q_c = 0.5 a^2 while the servo opens a."""
+    text = (
+        _BASE
+        + """
+[variables.c]
+coupled_to = "a"
+coef = [0.0, 0.0, 0.5]
+[[part]]
+name = "tip"
+parent = "wa"
+box = {size = [0.01, 0.01, 0.002], center = [-0.06, 0.015, 0.021]}
+mass_kg = 0.001
+joints = [{axis = [1, 0, 0], origin = [-0.055, 0.015, 0.021], variable = "c"}]
+"""
+    )
+    robot = robot_of_assembly(load_assembly(_write(tmp_path, text)))
+    assert robot.couplings[0].coef == (0.0, 0.0, 0.5, 0.0, 0.0)
+    assert [link.parent for link in robot.links] == [None, "body", "body", "wa"]
+    spec = TrialSpec(1.0, 0.0, 2.0, 0.0, 0, presets.ASSUMED_VARIATION.none(), 1.0)
+    (result,) = run_trials(robot, [spec])
+    assert result.error is None
+    a = result.wing_angle[-1, 0]
+    model = build_model(robot)
+    c = result.qpos[-1, model.jnt_qposadr[model.joint("c").id]]
+    assert a == pytest.approx(1.0, abs=0.05)
+    assert c == pytest.approx(0.5 * a**2, abs=1e-3)
+
+
+@pytest.mark.parametrize(
+    ("edit", "key"),
+    [
+        (
+            lambda t: t.replace(
+                'name = "body"\n', 'name = "body"\njoint = {axis = [0, 0, 1], variable = "z"}\n'
+            ),
+            "part",
+        ),
+        (
+            lambda t: (
+                t + '[variables.a2]\ncoupled_to = "b2"\n[variables.b2]\ncoupled_to = "a2"\n'
+                '[[part]]\nname = "x"\nbox = {size = [0.01, 0.01, 0.01]}\nmass_kg = 0.001\n'
+                'joints = [{axis = [1, 0, 0], variable = "a2"}, {axis = [0, 1, 0], variable = "b2"}]\n'
+            ),
+            "coupling cycle",
+        ),
+        (lambda t: t.replace("[servo.b]", "[servo.q]"), "servo.q"),
+        (lambda t: t.replace("[contact]\nfriction = 0.8\n", ""), "contact.friction"),
+    ],
+)
+def test_bad_robot_files_name_the_key(tmp_path, edit, key):
+    with pytest.raises(InputError, match=key):
+        robot_of_assembly(load_assembly(_write(tmp_path, edit(_BASE))))
+
+
+def test_cli_bad_assembly_is_one_line_exit_2(tmp_path):
+    path = _write(tmp_path, _BASE.replace("[contact]\nfriction = 0.8\n", ""))
+    args = ["simulate", "--assembly", str(path), "--theta-wing-deg", "60"]
+    out = CliRunner().invoke(app, [*args, "--omega-wing-deg-s", "100"])
+    assert out.exit_code == 2
+    assert "contact.friction" in out.output
+    assert len(out.output.strip().splitlines()) == 1
