@@ -218,3 +218,47 @@ def test_cli_bad_assembly_is_one_line_exit_2(tmp_path):
     assert out.exit_code == 2
     assert "contact.friction" in out.output
     assert len(out.output.strip().splitlines()) == 1
+
+
+def test_contact_stiffness_sinks_a_resting_block_by_mg_over_k(tmp_path):
+    """``[contact] stiffness_n_per_m`` k: a block at rest on the ground sinks by m g / k
+    (contact_solref; the effective mass is the robot's total mass)."""
+    import mujoco
+
+    from selfright.geometry.morphology import G
+
+    text = _BASE.replace(
+        "[contact]\nfriction = 0.8\n",
+        "[contact]\nfriction = 0.8\nstiffness_n_per_m = 300.0\ndamping_ratio = 1.0\n",
+    ).replace("mass_kg = 0.005", 'mass_kg = 0.005\ncollision = "none"')
+    robot = robot_of_assembly(load_assembly(_write(tmp_path, text)))
+    model = build_model(robot)
+    data = mujoco.MjData(model)
+    data.qpos[2] = 0.0
+    mujoco.mj_step(model, data, 3000)
+    mass = float(model.body_subtreemass[1])
+    sink = -float(data.qpos[2])  # the box's bottom face is at z = 0 in its frame
+    assert abs(float(data.qvel[2])) < 1e-3
+    assert sink == pytest.approx(mass * G / 300.0, rel=0.1)
+
+
+def test_passive_joint_spring_and_damper(tmp_path):
+    text = (
+        _BASE
+        + """
+[[part]]
+name = "flap"
+box = {size = [0.01, 0.01, 0.002], center = [-0.09, 0.0, 0.021]}
+mass_kg = 0.001
+joints = [
+  {axis = [0, 1, 0], origin = [-0.085, 0, 0.021], variable = "flap", stiffness_n_m_per_rad = 0.02, damping_n_m_s_per_rad = 0.001, springref_deg = 10},
+]
+"""
+    )
+    robot = robot_of_assembly(load_assembly(_write(tmp_path, text)))
+    model = build_model(robot)
+    j = model.joint("flap")
+    assert float(model.jnt_stiffness[j.id]) == 0.02
+    assert float(model.dof_damping[j.dofadr[0]]) == 0.001
+    assert float(model.qpos_spring[j.qposadr[0]]) == pytest.approx(math.radians(10))
+    assert model.nu == 2  # no servo on a passive joint

@@ -175,6 +175,9 @@ class Assembly:
         The variables that a simulated trial's left and right openings command.
     friction : float or None
         Sliding friction coefficient of every part without its own; None: not given.
+    contact_stiffness : tuple of float or None
+        ``[contact]`` stiffness (N/m) and damping ratio of the ground contact; None: the
+        simulator's rigid default (docs/robots.md).
     variation : dict or None
         The file's ``[variation]`` table as written (the keys of a morphology file's, read
         where a trial is made, docs/robots.md); None: none.
@@ -187,6 +190,7 @@ class Assembly:
     servos: dict[str, Servo] = field(default_factory=dict)
     openings: tuple[str, str] | None = None
     friction: float | None = None
+    contact_stiffness: tuple[float, float] | None = None
     variation: dict[str, Any] | None = None
 
     @property
@@ -757,6 +761,7 @@ def load_assembly(path: str | Path) -> Assembly:
         servos=servos,
         openings=_openings(doc.get("trial"), servos),
         friction=_friction(doc.get("contact")),
+        contact_stiffness=_stiffness(doc.get("contact")),
         variation=_variation_table(doc.get("variation")),
     )
 
@@ -862,14 +867,32 @@ def _openings(raw: object, servos: Mapping[str, Servo]) -> tuple[str, str] | Non
     return str(raw["left"]), str(raw["right"])
 
 
+_CONTACT_KEYS = {"friction", "stiffness_n_per_m", "damping_ratio"}
+
+
 def _friction(raw: object) -> float | None:
     if raw is None:
         return None
-    if not isinstance(raw, Mapping) or set(raw) - {"friction"}:
-        raise InputError("contact must be a table {friction}")
+    if not isinstance(raw, Mapping) or set(raw) - _CONTACT_KEYS:
+        raise InputError(f"contact must be a table of {', '.join(sorted(_CONTACT_KEYS))}")
     if "friction" not in raw:
         return None
     return check_range("contact.friction", raw["friction"], 0.0, 10.0, lo_open=True)
+
+
+def _stiffness(raw: object) -> tuple[float, float] | None:
+    """``[contact] stiffness_n_per_m`` and ``damping_ratio`` (1 if not given), or None."""
+    if not isinstance(raw, Mapping) or "stiffness_n_per_m" not in raw:
+        if isinstance(raw, Mapping) and "damping_ratio" in raw:
+            raise InputError("contact.damping_ratio needs contact.stiffness_n_per_m")
+        return None
+    k = check_range(
+        "contact.stiffness_n_per_m", raw["stiffness_n_per_m"], 0.0, None, lo_open=True, unit="N/m"
+    )
+    zeta = check_range(
+        "contact.damping_ratio", raw.get("damping_ratio", 1.0), 0.0, 10.0, lo_open=True
+    )
+    return k, zeta
 
 
 def joint_values(assembly: Assembly, values: Mapping[str, float] | None = None) -> dict[str, float]:

@@ -65,6 +65,7 @@ from selfright.errors import InputError, check_positive_int, check_range
 from selfright.geometry.morphology import G, Morphology
 from selfright.geometry.shape import N_PHI, N_PSI, wing_shell_mesh
 from selfright.sim.robot import (
+    CONTACT_SOLIMP,
     WING_ARMATURE,  # noqa: F401  (re-exported: part of this module's interface)
     WING_MASS_FLOOR,  # noqa: F401
     Geom,
@@ -205,6 +206,11 @@ def robot_spec(robot: Robot, options: SimOptions = DEFAULT_OPTIONS) -> mujoco.Mj
     _add_assets(spec, robot)
     _set_geom_defaults(spec, robot, options)
     bodies = {"": _add_world(spec, robot.extent)}
+    own = [g.friction for link in robot.links for g in link.geoms if g.friction is not None]
+    if own:
+        # MuJoCo takes the larger friction of a contact's two geoms: the ground takes the
+        # smallest, so that each part's contacts have its own.
+        spec.geom("ground").friction = [min([robot.friction, *own]), 0.005, 0.0001]
     for link in robot.links:
         bodies[link.name] = _add_link(bodies[link.parent or ""], link)
     _add_coupling(spec, robot, options)
@@ -281,7 +287,17 @@ def _set_geom_defaults(spec: mujoco.MjSpec, robot: Robot, o: SimOptions) -> None
     geom = spec.default.geom
     geom.condim = 3
     geom.friction = [robot.friction, 0.005, 0.0001]
-    geom.solref = list(o.contact_solref)
+    if robot.contact_solref is None:
+        geom.solref = list(o.contact_solref)
+        return
+    if robot.contact_solref[0] < 2 * o.timestep:
+        raise InputError(
+            f"contact.stiffness_n_per_m: the contact's time constant "
+            f"{robot.contact_solref[0]:.3g} s is below two time steps ({2 * o.timestep:g} s); "
+            "make the contact softer or the time step smaller"
+        )
+    geom.solref = list(robot.contact_solref)
+    geom.solimp = list(CONTACT_SOLIMP)
 
 
 def _add_world(spec: mujoco.MjSpec, extent: float) -> mujoco.MjsBody:

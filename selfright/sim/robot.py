@@ -16,6 +16,7 @@ simulator. Every quantity is SI: metres, kilograms, seconds, radians, N m.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from functools import lru_cache
 
@@ -248,6 +249,9 @@ class Robot:
         ground (docs/simulation.md).
     extent : float
         Size of the scene (m): the ground's half-size and the viewer's zoom.
+    contact_solref : tuple of float or None
+        MuJoCo ``solref`` (time constant s, damping ratio) of every contact of this robot,
+        with :data:`CONTACT_SOLIMP` (:func:`contact_solref`); None: the simulation options'.
     """
 
     name: str
@@ -259,6 +263,7 @@ class Robot:
     friction_parts: tuple[str, str, str]
     penetration_geom: str
     extent: float
+    contact_solref: tuple[float, float] | None = None
 
     @property
     def base(self) -> Link:
@@ -318,6 +323,58 @@ class Robot:
                 origin[link.name] = origin[link.parent] + link.pos
             chunks += [g.points() + origin[link.name] for g in link.geoms]
         return np.vstack(chunks)
+
+
+CONTACT_DMAX = 0.95
+"""Impedance ``d`` of a contact given by its stiffness: MuJoCo's default ``solimp[1]``, here at
+every penetration (:data:`CONTACT_SOLIMP`)."""
+CONTACT_SOLIMP = (CONTACT_DMAX, CONTACT_DMAX, 0.001, 0.5, 2.0)
+"""MuJoCo ``solimp`` of a contact given by its stiffness: a constant impedance, so that the
+contact is a linear spring at every depth."""
+
+
+CONTACTS_AT_REST = 4
+"""Contacts of a robot resting on the ground that :func:`contact_solref` assumes: a face on
+the ground (MuJoCo's box-plane collision gives its 4 corners)."""
+
+
+def contact_solref(
+    stiffness: float, damping_ratio: float, mass: float, contacts: int = CONTACTS_AT_REST
+) -> tuple[float, float]:
+    """MuJoCo ``solref`` of a ground contact of stiffness ``k`` (N/m) under ``mass`` (kg).
+
+    In MuJoCo's soft constraints a contact at rest satisfies ``(1 - d) a0 + d a_ref = 0`` row
+    by row, with ``a_ref = -k' r``, ``k' = 1 / (d tau^2 zeta^2)`` at a constant impedance
+    ``d`` (:data:`CONTACT_SOLIMP`), and the impedance's approximate inverse mass ``1 / m`` of
+    the body. A body of mass ``m`` resting on ``n`` contacts carries ``m g / n`` on each, so
+    it sinks by ``r = (1 - d) g tau^2 zeta^2 / n``; setting that to the spring's ``m g / k``
+    gives
+
+    .. math:: \\tau = \\frac{1}{\\zeta} \\sqrt{\\frac{n m}{k (1 - d)}}
+
+    The effective mass is the robot's total mass, resting on :data:`CONTACTS_AT_REST`
+    contacts; on other numbers of contacts the sink scales by ``n / contacts``, and MuJoCo's
+    approximate inverse mass (taken at the reference pose) makes it good to about 10 %
+    (tests/test_robot.py; docs/robots.md).
+
+    Parameters
+    ----------
+    stiffness : float
+        k (N/m), > 0: the ground's stiffness under the resting robot.
+    damping_ratio : float
+        zeta, MuJoCo's damping ratio (1: critical), > 0.
+    mass : float
+        m (kg), > 0: the effective mass.
+    contacts : int
+        n, the contacts that carry it.
+
+    Returns
+    -------
+    (float, float)
+        ``(tau, zeta)``: the time constant (s) and the damping ratio.
+    """
+    tau = math.sqrt(contacts * mass / (stiffness * (1.0 - CONTACT_DMAX))) / damping_ratio
+    return tau, damping_ratio
 
 
 # ---------------------------------------------------------------------------------------------

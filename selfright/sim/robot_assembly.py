@@ -16,7 +16,16 @@ import numpy as np
 
 from selfright.errors import InputError
 from selfright.geometry.assembly import Assembly, Part, inertia_components
-from selfright.sim.robot import Coupling, Geom, Inertial, Joint, Link, Robot, Servo
+from selfright.sim.robot import (
+    Coupling,
+    Geom,
+    Inertial,
+    Joint,
+    Link,
+    Robot,
+    Servo,
+    contact_solref,
+)
 
 
 def _base_index(asm: Assembly) -> int:
@@ -129,6 +138,8 @@ def robot_of_assembly(asm: Assembly) -> Robot:
         return g[0].name if g else base_geoms[0].name
 
     left, right = asm.openings
+    mass = sum(link.inertial.mass for link in links)
+    solref = None if asm.contact_stiffness is None else contact_solref(*asm.contact_stiffness, mass)
     return Robot(
         name=f"selfright {asm.name}",
         links=tuple(links),
@@ -139,6 +150,7 @@ def robot_of_assembly(asm: Assembly) -> Robot:
         friction_parts=(base_geoms[0].name, opening_geom(left), opening_geom(right)),
         penetration_geom=base_geoms[0].name,
         extent=4.0 * float(np.max(np.ptp(points, axis=0))),
+        contact_solref=solref,
     )
 
 
