@@ -262,3 +262,35 @@ joints = [
     assert float(model.dof_damping[j.dofadr[0]]) == 0.001
     assert float(model.qpos_spring[j.qposadr[0]]) == pytest.approx(math.radians(10))
     assert model.nu == 2  # no servo on a passive joint
+
+
+def test_thin_shell_of_a_cube_surface():
+    """A mass spread over a cube's six faces: I = 5/18 m a^2 about each axis."""
+    import trimesh
+
+    from selfright.geometry.assembly import shell_mass_properties
+
+    cube = trimesh.creation.box(extents=[0.2, 0.2, 0.2])
+    com, inertia = shell_mass_properties(np.array(cube.vertices), np.array(cube.faces), 0.3)
+    np.testing.assert_allclose(com, 0.0, atol=1e-15)
+    np.testing.assert_allclose(inertia, np.eye(3) * 5 / 18 * 0.3 * 0.2**2, rtol=1e-12, atol=1e-18)
+
+
+def test_thin_shell_part_matches_the_wing_shell(tmp_path):
+    """``shell_thickness``: a wing's shell mesh read as a thin shell has nearly the thin-shell
+    mass properties of the parametric wing (its quadrature is of the smooth surface)."""
+    from selfright.geometry.shape import wing_mass_properties
+
+    m = presets.get("robot-83g")
+    write_assembly(robot_of(m), tmp_path, "robot")
+    ref = wing_mass_properties(m, "left")
+    text = f"""
+[[part]]
+name = "wing"
+mesh = "robot-wing_left.obj"
+mass_kg = {ref.mass!r}
+shell_thickness = 0.001
+"""
+    part = load_assembly(_write(tmp_path, text)).parts[0]
+    np.testing.assert_allclose(part.com, ref.com, atol=2e-4)
+    np.testing.assert_allclose(part.inertia, ref.inertia, rtol=0.05, atol=0.02 * ref.inertia.max())

@@ -387,6 +387,8 @@ def _mass_and_com(
     name: str, raw: Mapping[str, Any], mesh: Any, scale: float
 ) -> tuple[float, np.ndarray, np.ndarray]:
     """A part's mass (kg), CoM (m, mesh frame) and inertia about it (kg m^2, mesh axes)."""
+    if "shell_thickness" in raw:
+        return _shell_mass(name, raw, mesh, scale)
     solid = bool(mesh.is_volume) and float(mesh.volume) > 0.0
     has_mass, has_density = "mass_kg" in raw, "density_kg_m3" in raw
     if has_mass == has_density:
@@ -425,6 +427,76 @@ def _mass_and_com(
         d = com - np.array(mesh.center_mass, dtype=float)
         inertia = about_centroid - mass * (np.outer(d, d) - (d @ d) * np.eye(3))
     return float(mass), com, inertia
+
+
+def shell_mass_properties(
+    vertices: np.ndarray, faces: np.ndarray, mass: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """CoM and inertia about it of a mass spread uniformly over a triangle mesh's surface.
+
+    A thin shell (docs/robots.md): with each triangle's area A_k and vertices a, b, c,
+
+    .. math:: \\int r r^T dA = \\frac{A_k}{12}\\left(a a^T + b b^T + c c^T
+              + (a + b + c)(a + b + c)^T\\right),\\quad
+              I = \\operatorname{tr}(S)\\,\\mathbb{1} - S
+
+    with S the second moment about the CoM, times ``mass`` over the total area.
+
+    Parameters
+    ----------
+    vertices : ndarray, shape (n, 3)
+        m.
+    faces : ndarray, shape (k, 3)
+        Vertex indices of the triangles.
+    mass : float
+        kg.
+
+    Returns
+    -------
+    com : ndarray, shape (3,)
+        m.
+    inertia : ndarray, shape (3, 3)
+        kg m^2, about the CoM.
+    """
+    tri = vertices[faces]
+    area = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
+    total = float(area.sum())
+    if total <= 0.0:
+        raise InputError("a thin shell needs a mesh of positive area")
+    com = (area[:, None] * tri.mean(axis=1)).sum(axis=0) / total
+    t = tri - com
+    ssum = t.sum(axis=1)
+    second = np.einsum("k,kij->ij", area, np.einsum("kvi,kvj->kij", t, t)) / 12.0
+    second += np.einsum("k,ki,kj->ij", area, ssum, ssum) / 12.0
+    s_com = second * mass / total
+    return com, np.trace(s_com) * np.eye(3) - s_com
+
+
+def _shell_mass(
+    name: str, raw: Mapping[str, Any], mesh: Any, scale: float
+) -> tuple[float, np.ndarray, np.ndarray]:
+    """``shell_thickness`` (file unit): the part is a thin shell of its mesh's surface."""
+    thickness = (
+        check_range(
+            f"part {name!r} shell_thickness", raw["shell_thickness"], 0.0, None, lo_open=True
+        )
+        * scale
+    )
+    vertices = np.array(mesh.vertices, dtype=float)
+    faces = np.array(mesh.faces, dtype=int)
+    if ("mass_kg" in raw) == ("density_kg_m3" in raw):
+        raise InputError(f"part {name!r} must give exactly one of mass_kg and density_kg_m3")
+    if "mass_kg" in raw:
+        mass = check_range(f"part {name!r} mass_kg", raw["mass_kg"], 0.0, None, lo_open=True)
+    else:
+        density = check_range(
+            f"part {name!r} density_kg_m3", raw["density_kg_m3"], 0.0, None, lo_open=True
+        )
+        mass = density * float(mesh.area) * thickness
+    centroid, inertia = shell_mass_properties(vertices, faces, float(mass))
+    com = _vector(f"part {name!r} com", raw["com"], scale) if "com" in raw else centroid
+    d = com - centroid
+    return float(mass), com, inertia - mass * (np.outer(d, d) - (d @ d) * np.eye(3))
 
 
 _JOINT_KEYS = {
@@ -524,6 +596,7 @@ _PART_KEYS = {
     "density_kg_m3",
     "com",
     "inertia_kg_m2",
+    "shell_thickness",
     "pose",
     "joint",
     "joints",
