@@ -62,7 +62,7 @@ RobotAssemblyOpt = Annotated[
     Path | None,
     typer.Option(
         "--assembly",
-        help="Robot assembly file (TOML with [servo], [trial] and [contact] tables; "
+        help="Robot assembly file (TOML with servo, trial and contact tables; "
         "docs/robots.md) in place of --preset or --morphology.",
     ),
 ]
