@@ -294,3 +294,29 @@ shell_thickness = 0.001
     part = load_assembly(_write(tmp_path, text)).parts[0]
     np.testing.assert_allclose(part.com, ref.com, atol=2e-4)
     np.testing.assert_allclose(part.inertia, ref.inertia, rtol=0.05, atol=0.02 * ref.inertia.max())
+
+
+def test_landscape_assemblies_are_not_robots_yet():
+    """The landscape's example (no servos, trial or friction) reads as before and is refused
+    by the simulator with one line naming the key."""
+    asm = load_assembly(EXAMPLES / "assemblies" / "two-wing.toml")
+    assert asm.servos == {} and asm.openings is None
+    with pytest.raises(InputError, match=r"^trial: "):
+        robot_of_assembly(asm)
+
+
+def test_cli_export_bad_input_writes_nothing(tmp_path):
+    runner = CliRunner()
+    out = runner.invoke(app, ["presets", "--export-assembly", "no-such", str(tmp_path / "x")])
+    assert out.exit_code == 2
+    assert "--export-assembly NAME" in out.output
+    args = [
+        "presets",
+        "--export-assembly",
+        "../up",
+        str(tmp_path / "y"),
+        "--morphology",
+        str(OBLIQUE),
+    ]
+    assert runner.invoke(app, args).exit_code == 2
+    assert not list(tmp_path.iterdir())
