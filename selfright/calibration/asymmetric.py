@@ -24,8 +24,8 @@ from selfright.calibration.observations import (
     WeightedObservation,
 )
 from selfright.errors import InputError, check_range
-from selfright.experiments.protocols import DEG
 from selfright.experiments.summary import SweepSummary
+from selfright.units import DEG
 
 Array = npt.NDArray[np.float64]
 

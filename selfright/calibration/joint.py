@@ -48,13 +48,14 @@ from selfright.calibration.pipeline import (
 from selfright.calibration.search import SearchStrategy, StagedSearch
 from selfright.errors import InputError, check_positive_int, check_range
 from selfright.experiments import protocols as experiments
-from selfright.experiments.protocols import DEG, ExperimentConfig, PlannedTrial
+from selfright.experiments.protocols import ExperimentConfig, PlannedTrial
 from selfright.experiments.runners import LocalRunner, Row, Runner, result_rows
 from selfright.experiments.store import rows_to_table
 from selfright.experiments.summary import SweepSummary, summarise
 from selfright.geometry.morphology import Morphology
 from selfright.sim.rollout import run_trials
 from selfright.trials.spec import Variation
+from selfright.units import DEG
 
 ADDED_MASS = 0.017
 """Mass added to the lighter robot's body at the body's CoM to make the heavier one (kg):

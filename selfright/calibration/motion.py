@@ -7,11 +7,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from selfright.experiments.protocols import DEG
 from selfright.geometry import orientation
 from selfright.geometry.morphology import Morphology
 from selfright.sim.trial import TrialResult
 from selfright.trials import analysis as trial_analysis
+from selfright.units import DEG
 
 REBOUND = 2.0 * DEG
 """A drop of theta_body (rad) below its final value, after it first reached 85 deg, that counts

@@ -6,7 +6,6 @@ are ``examples/observations/robot-83g.toml``.
 
 from __future__ import annotations
 
-import math
 import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -17,8 +16,7 @@ from selfright.calibration.joint import ADDED_MASS, ASYMMETRIC_FIT_THETA, JointG
 from selfright.calibration.observations import SymmetricTargets
 from selfright.errors import InputError, check_finite, check_range
 from selfright.experiments import protocols as experiments
-
-DEG = math.pi / 180.0
+from selfright.units import DEG
 
 _SYMMETRIC_KEYS = {
     # key: (SymmetricTargets field, factor to SI)

@@ -17,8 +17,8 @@ import numpy.typing as npt
 
 from selfright.calibration.motion import REBOUND, TrialMotion
 from selfright.errors import InputError, check_range
-from selfright.experiments.protocols import DEG
 from selfright.experiments.summary import CellSummary, SweepSummary
+from selfright.units import DEG
 
 NEVER_THETA = 40.0 * DEG
 """At or below this opening (rad) the robot never righted."""

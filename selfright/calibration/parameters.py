@@ -12,9 +12,9 @@ import numpy as np
 import numpy.typing as npt
 
 from selfright.errors import InputError
-from selfright.experiments.protocols import DEG
 from selfright.geometry.morphology import Morphology
 from selfright.trials.spec import Variation
+from selfright.units import DEG
 
 PRESET = "robot-83g"
 """The preset that is calibrated; ``robot-100g`` shares its fitted values."""

@@ -31,8 +31,8 @@ from selfright.calibration.pipeline import (
 from selfright.calibration.search import DEFAULT_BUDGET, SearchStrategy, StagedSearch
 from selfright.errors import InputError, check_positive_int
 from selfright.experiments import protocols as experiments
-from selfright.experiments.protocols import DEG
 from selfright.geometry.morphology import Morphology
+from selfright.units import DEG
 
 QUICK: Mapping[str, object] = {
     "budget": 4,

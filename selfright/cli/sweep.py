@@ -133,7 +133,8 @@ def _repairs_as_warning_lines() -> Iterator[None]:
 
 def _grid_flag(flag: str, text: str, hi: float | None, unit: str) -> tuple[float, ...]:
     """A comma-separated grid flag in degrees, checked, as a tuple of radians."""
-    from selfright.experiments.protocols import DEG, check_grid
+    from selfright.experiments.protocols import check_grid
+    from selfright.units import DEG
 
     try:
         values = [float(v) for v in text.split(",")] if text.strip() else []

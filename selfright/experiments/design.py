@@ -51,8 +51,7 @@ from selfright.file_safety import folder_lock, publish_text
 from selfright.geometry.morphology import Morphology, to_toml_dict
 from selfright.geometry.shape import N_ARC
 from selfright.trials.spec import Variation
-
-DEG = math.pi / 180.0
+from selfright.units import DEG
 
 MEASURES = {
     "theta_req": "theta_req_deg",

@@ -18,7 +18,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from selfright.errors import InputError
-from selfright.experiments.protocols import DEG, ExperimentConfig, grid_deg
+from selfright.experiments.protocols import ExperimentConfig, grid_deg
+from selfright.units import DEG
 
 if TYPE_CHECKING:
     import pyarrow as pa

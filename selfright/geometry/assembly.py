@@ -21,6 +21,7 @@ import numpy as np
 
 from selfright.errors import InputError, check_finite, check_finite_array, check_range
 from selfright.geometry.shape import MassProperties
+from selfright.units import DEG
 
 UNITS = {"m": 1.0, "cm": 0.01, "mm": 0.001, "in": 0.0254}
 """Length units of an assembly file and their size in metres."""
@@ -559,7 +560,7 @@ def _pose(name: str, raw: object, scale: float) -> tuple[np.ndarray, np.ndarray]
     if not isinstance(raw, Mapping) or set(raw) - {"translation", "rpy_deg"}:
         raise InputError(f"part {name!r} pose must be a table {{translation, rpy_deg}}")
     t = _vector(f"part {name!r} pose translation", raw.get("translation", [0, 0, 0]), scale)
-    rpy = _vector(f"part {name!r} pose rpy_deg", raw.get("rpy_deg", [0, 0, 0]), math.pi / 180)
+    rpy = _vector(f"part {name!r} pose rpy_deg", raw.get("rpy_deg", [0, 0, 0]), DEG)
     return rpy_matrix(rpy), t
 
 

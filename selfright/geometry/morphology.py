@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from selfright.errors import InputError, check_finite, check_range
+from selfright.units import DEG
 
 G = 9.81
 """Gravitational acceleration (m/s^2), docs/falling.md."""
@@ -306,7 +307,7 @@ _TOML_KEYS: dict[str, tuple[str, float]] = {
     "z_rim": ("z_rim_m", 1.0),
     "x_hinge": ("x_hinge_m", 1.0),
     "z_hinge": ("z_hinge_m", 1.0),
-    "theta_wing_max": ("theta_wing_max_deg", math.pi / 180.0),
+    "theta_wing_max": ("theta_wing_max_deg", DEG),
     "roll_per_pitch": ("roll_per_pitch", 1.0),
     "roll_axis_y": ("roll_axis_y_m", 1.0),
     "com_body": ("com_body_m", 1.0),

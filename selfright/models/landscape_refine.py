@@ -24,7 +24,8 @@ from selfright.errors import (
     check_range,
 )
 from selfright.geometry.orientation import up_direction, wrap_angle
-from selfright.models.landscape import DEG, Landscape, Shape, energy_landscape
+from selfright.models.landscape import Landscape, Shape, energy_landscape
+from selfright.units import DEG
 
 STAGE_FACTOR_MAX = 20
 """Largest refinement of one stage (fine cells per coarse cell along each axis)."""

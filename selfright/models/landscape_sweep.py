@@ -19,7 +19,8 @@ import numpy as np
 from selfright.errors import InputError, check_finite_array, check_positive_int
 from selfright.geometry.assembly import Assembly, joint_values, mass_properties, posed_points
 from selfright.geometry.orientation import wrap_angle
-from selfright.models.landscape import DEG, Shape, point_shape, resting_landscape
+from selfright.models.landscape import Shape, point_shape, resting_landscape
+from selfright.units import DEG
 
 SWEEP_POINTS_MAX = 100_000
 """Most landscapes of one sweep (each a full grid; docs/assembly.md)."""

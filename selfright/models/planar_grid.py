@@ -13,8 +13,7 @@ import numpy as np
 
 from selfright.errors import MEMORY_BUDGET, InputError, check_memory, check_range
 from selfright.geometry.shape import N_ARC
-
-DEG = math.pi / 180.0
+from selfright.units import DEG
 
 DEFAULT_N_ARC = N_ARC
 """Arc samples of the wing outline (:data:`selfright.geometry.shape.N_ARC`, 160)."""

@@ -28,6 +28,7 @@ import numpy as np
 
 from selfright.atomic import write_atomic
 from selfright.report.document import ReportFigure
+from selfright.units import DEG
 
 if TYPE_CHECKING:
     from selfright.experiments.design import DesignMap
@@ -35,7 +36,6 @@ if TYPE_CHECKING:
 
 SUMMARY_MD = "summary.md"
 SUMMARY_HTML = "summary.html"
-DEG = math.pi / 180.0
 
 
 @dataclass(frozen=True)

@@ -40,8 +40,7 @@ from selfright.sim.slow_opening import compare_slow_opening
 from selfright.sim.trial import TrialResult, TrialSpec
 from selfright.trials.analysis import theta_body
 from selfright.trials.spec import Variation
-
-DEG = math.pi / 180.0
+from selfright.units import DEG
 
 Step = Callable[[Path, bool], Section]
 """A step of the report: ``step(folder, quick)`` computes a section's results, writing any
@@ -65,7 +64,7 @@ HEADING_SEMI_AXES = (0.18, 0.13, 0.03)
 
 
 def _planar_step(folder: Path, quick: bool) -> Section:
-    step = (1.0 if quick else 0.25) * math.pi / 180.0
+    step = (1.0 if quick else 0.25) * DEG
     morphologies = {name: presets.get(name) for name in PLANAR_PRESETS}
     results = {name: planar.analyse(m, step=step) for name, m in morphologies.items()}
     views = {

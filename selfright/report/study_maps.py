@@ -11,8 +11,6 @@ grid, and :func:`study_comparison` draws it beside the sweep's own P_right.
 
 from __future__ import annotations
 
-import math
-
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib import patheffects
@@ -22,8 +20,7 @@ from selfright.calibration.asymmetric import AsymmetricTargets
 from selfright.calibration.observations import ALWAYS_THETA, ANGLE_RESOLUTION, NEVER_THETA
 from selfright.experiments.summary import SweepSummary
 from selfright.report import figures
-
-DEG = math.pi / 180.0
+from selfright.units import DEG
 
 
 def study_pattern(

@@ -27,8 +27,7 @@ from selfright.experiments.runners import SweepResult
 from selfright.experiments.summary import SweepSummary
 from selfright.report import figures, study_maps
 from selfright.report.document import Headline, ReportFigure, Section
-
-DEG = math.pi / 180.0
+from selfright.units import DEG
 
 POWER_PRESET = "robot-83g"
 """The preset whose symmetric sweep gives the mean actuator power headlines."""

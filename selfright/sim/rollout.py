@@ -64,7 +64,6 @@ from selfright.sim.trial import TrialResult, TrialSpec
 from selfright.trials import analysis as trial
 from selfright.trials.spec import VariationSample
 
-DEG = math.pi / 180.0
 FULLPHYSICS = int(mujoco.mjtState.mjSTATE_FULLPHYSICS)
 
 SEGMENT_DURATION = 0.25

@@ -14,7 +14,6 @@ limit); between the last coarse target that fails and the first that rights, a f
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -24,8 +23,7 @@ from selfright.geometry.morphology import Morphology
 from selfright.sim.rollout import run_trials
 from selfright.sim.trial import TrialResult, TrialSpec
 from selfright.trials.spec import Variation
-
-DEG = math.pi / 180.0
+from selfright.units import DEG
 
 
 @dataclass(frozen=True)
