@@ -39,7 +39,7 @@ from selfright.geometry.assembly import load_assembly
 from selfright.geometry.shape import shape_points, total_com
 from selfright.models.landscape import barrier_grid, energy_landscape, robot_shape
 from selfright.models.landscape_refine import refined_barrier
-from selfright.models.landscape_sweep import assembly_shape, landscape_sweep
+from selfright.models.landscape_scan import assembly_shape, landscape_scan
 
 DEG = math.pi / 180.0
 
@@ -185,7 +185,7 @@ def _assembly_benchmarks(repeats: int, n_angles: int) -> dict[str, object]:
     )
     rb = refined_barrier(shape, resolution=0.05 * DEG, coarse_resolution=1.0 * DEG)
     start = time.perf_counter()
-    sweep = landscape_sweep(
+    sweep = landscape_scan(
         lambda v: assembly_shape(asm, v), {"wing": np.radians(np.linspace(0.0, 90.0, n_angles))}
     )
     sweep_s = time.perf_counter() - start

@@ -20,7 +20,7 @@ from selfright.geometry.assembly import (
     posed_points,
 )
 from selfright.models.landscape import DEG, energy_landscape
-from selfright.models.landscape_sweep import assembly_shape
+from selfright.models.landscape_scan import assembly_shape
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "assemblies" / "two-wing.toml"
 

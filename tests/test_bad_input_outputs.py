@@ -196,7 +196,7 @@ CASES: dict[str, tuple[Build, str]] = {
         lambda t: ["calibrate", "--quick", "--out", str(t / LONG)],
         "--out: the name must be at most",
     ),
-    # --plot-dir of statics, statics-sweep and landscape
+    # --plot-dir of statics, statics-map and landscape
     "statics --plot-dir under a regular file": (
         lambda t: [
             "statics",
@@ -223,8 +223,8 @@ CASES: dict[str, tuple[Build, str]] = {
         ],
         "--plot-dir: could not write",
     ),
-    "statics-sweep --plot-dir under a regular file": (
-        lambda t: ["statics-sweep", "--eps-step", "0.1", "--plot-dir", str(_file(t) / "p")],
+    "statics-map --plot-dir under a regular file": (
+        lambda t: ["statics-map", "--eps-step", "0.1", "--plot-dir", str(_file(t) / "p")],
         "--plot-dir: ",
     ),
     "landscape --plot-dir under a regular file, deeper": (
@@ -334,8 +334,8 @@ KERNEL_CASES: dict[str, tuple[Build, str]] = {
         lambda t: [*SIMULATE, "--markers-csv", "/sys/selfright-test/m.csv"],
         "--markers-csv: cannot write into the folder '/sys'",
     ),
-    "statics-sweep --plot-dir in /sys": (
-        lambda t: ["statics-sweep", "--eps-step", "0.1", "--plot-dir", "/sys/selfright-test"],
+    "statics-map --plot-dir in /sys": (
+        lambda t: ["statics-map", "--eps-step", "0.1", "--plot-dir", "/sys/selfright-test"],
         "--plot-dir: cannot write into the folder '/sys'",
     ),
     "calibrate --out in /sys": (

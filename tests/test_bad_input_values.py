@@ -169,12 +169,12 @@ KINDS: dict[str, tuple[list[str], str]] = {
         ["statics", "--preset", "robot-83g", "--n-arc", "100000"],
         "721 wing angles x 100005 points (about 11.8 GiB); the memory budget is 4 GiB",
     ),
-    "statics-sweep eps grid": (
-        ["statics-sweep", "--eps-step", "1e-4", "--step-deg", "0.01"],
+    "statics-map eps grid": (
+        ["statics-map", "--eps-step", "1e-4", "--step-deg", "0.01"],
         "x 16806 cells (about 744 GiB)",
     ),
-    "statics-sweep arc samples": (
-        ["statics-sweep", "--n-arc", "20000"],
+    "statics-map arc samples": (
+        ["statics-map", "--n-arc", "20000"],
         "x 20005 points x 174 cells",
     ),
     # trial counts and workers

@@ -1,4 +1,4 @@
-"""The ``statics`` and ``statics-sweep`` commands (docs/planar.md, docs/inputs.md): JSON, plots, bad input."""
+"""The ``statics`` and ``statics-map`` commands (docs/planar.md, docs/inputs.md): JSON, plots, bad input."""
 
 from __future__ import annotations
 
@@ -94,11 +94,11 @@ def test_statics_writes_its_plots(tmp_path):
     assert all((out / n).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for n in names)
 
 
-def test_statics_sweep_json_and_plot(tmp_path):
+def test_statics_map_json_and_plot(tmp_path):
     out = tmp_path / "plots"
     rows = run_json(
         [
-            "statics-sweep",
+            "statics-map",
             "--eps-min",
             "0.1",
             "--eps-max",
@@ -134,11 +134,11 @@ def test_statics_sweep_json_and_plot(tmp_path):
     got = np.array([np.nan if r["theta_req_deg"] is None else r["theta_req_deg"] for r in rows])
     np.testing.assert_allclose(got, np.degrees(fig9.theta_req).ravel(), atol=1e-9)
     np.testing.assert_allclose([r["dz_min_m"] for r in rows], fig9.dz_min.ravel(), atol=1e-15)
-    assert [p.name for p in out.iterdir()] == ["study-planar-robot_fig9_sweep.png"]
+    assert [p.name for p in out.iterdir()] == ["study-planar-robot_fig9_map.png"]
 
 
-def test_statics_sweep_default_grid_has_29_eps_and_6_mu():
-    rows = run_json(["statics-sweep", "--json", "--step-deg", "10", "--n-arc", "12"])
+def test_statics_map_default_grid_has_29_eps_and_6_mu():
+    rows = run_json(["statics-map", "--json", "--step-deg", "10", "--n-arc", "12"])
     assert len(rows) == 29 * 6
     assert sorted({r["mu"] for r in rows}) == [0.05, 0.1, 0.2, 0.3, 0.4, 0.5]
     assert min(r["eps"] for r in rows) == 0.02 and max(r["eps"] for r in rows) == 0.3
@@ -158,7 +158,7 @@ def test_python_dash_m_statics():
 
 def test_python_dash_m_bad_input_exits_2_without_traceback():
     proc = subprocess.run(
-        [sys.executable, "-m", "selfright", "statics-sweep", "--eps-step", "0", "--json"],
+        [sys.executable, "-m", "selfright", "statics-map", "--eps-step", "0", "--json"],
         capture_output=True,
         text=True,
         check=False,
@@ -211,7 +211,7 @@ SWEEP_BAD = [
 
 @pytest.mark.parametrize(
     "command, args, message",
-    [("statics", a, m) for a, m in STATICS_BAD] + [("statics-sweep", a, m) for a, m in SWEEP_BAD],
+    [("statics", a, m) for a, m in STATICS_BAD] + [("statics-map", a, m) for a, m in SWEEP_BAD],
 )
 def test_bad_input_exits_2_with_one_line_and_no_files(tmp_path, command, args, message):
     out = tmp_path / "plots"
@@ -228,7 +228,7 @@ def test_bad_input_exits_2_with_one_line_and_no_files(tmp_path, command, args, m
 def test_plot_dir_that_is_a_file_is_refused(tmp_path):
     target = tmp_path / "plots"
     target.write_text("not a folder")
-    for command in (["statics", "--preset", "cockroach"], ["statics-sweep"]):
+    for command in (["statics", "--preset", "cockroach"], ["statics-map"]):
         res = runner.invoke(app, [*command, "--plot-dir", str(target), *FAST])
         assert res.exit_code == 2
         assert "--plot-dir must be a folder" in res.stderr

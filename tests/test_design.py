@@ -39,7 +39,7 @@ def test_range_grids_include_their_stop_and_match_the_eps_grid_rule(lo, n, step)
 @pytest.mark.parametrize(
     ("text", "fragment"),
     [
-        ("eps", "FIELD=START:STOP:STEP"),
+        ("eps", "KEY=START:STOP:STEP or KEY=V1,V2,..."),
         ("eps=0.3:0.1:0.1", "STOP must be >= START"),
         ("eps=0.1:0.3:0", "STEP must be > 0"),
         ("eps=0.1,0.1", "distinct"),
@@ -72,10 +72,10 @@ def _invoke(args):
     return runner.invoke(app, ["design", *args])
 
 
-def test_design_over_eps_and_mu_reproduces_statics_sweep_exactly(tmp_path):
+def test_design_over_eps_and_mu_reproduces_statics_map_exactly(tmp_path):
     sweep = runner.invoke(
         app,
-        ["statics-sweep", "--eps-min", "0.02", "--eps-max", "0.30", "--eps-step", "0.07"]
+        ["statics-map", "--eps-min", "0.02", "--eps-max", "0.30", "--eps-step", "0.07"]
         + ["--mu", "0.05,0.2,0.4", "--step-deg", "1", "--json"],
     )
     assert sweep.exit_code == 0, sweep.stderr
@@ -88,7 +88,7 @@ def test_design_over_eps_and_mu_reproduces_statics_sweep_exactly(tmp_path):
     rows = json.loads(res.stdout)
     fine = runner.invoke(
         app,
-        ["statics-sweep", "--eps-min", "0.02", "--eps-max", "0.30", "--eps-step", "0.07"]
+        ["statics-map", "--eps-min", "0.02", "--eps-max", "0.30", "--eps-step", "0.07"]
         + ["--mu", "0.05,0.2,0.4", "--json"],
     )
     want = json.loads(fine.stdout)

@@ -11,9 +11,10 @@ dask, trimesh, h5py): each command imports what it uses when it runs (docs/cli.m
 
 from __future__ import annotations
 
+import functools
 import os
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Annotated, Any, NoReturn
 
 import typer
@@ -26,7 +27,7 @@ from selfright.cli import (
     explore,
     falling,
     landscape,
-    landscape_sweep,
+    landscape_scan,
     plot,
     presets,
     reconstruct,
@@ -190,11 +191,27 @@ app.command()(falling.fall)
 app.command("opening-power")(falling.opening_power)
 app.command()(landscape.heading)
 app.command()(landscape.landscape)
-app.command("landscape-sweep")(landscape_sweep.landscape_sweep)
+app.command("landscape-scan")(landscape_scan.landscape_scan)
 app.command()(explore.explore)
 app.command()(statics.statics)
-app.command("statics-sweep")(statics.statics_sweep)
+app.command("statics-map")(statics.statics_map)
 app.command()(calibrate.calibrate)
+
+
+def _renamed(old: str, new: str, command: Callable[..., None]) -> None:
+    """Register ``command`` under its previous name ``old`` for one release (docs/cli.md):
+    hidden from the list, it runs the command after a one-line notice on stderr."""
+
+    @functools.wraps(command)
+    def run(*args: Any, **kwargs: Any) -> None:
+        typer.echo(f"warning: 'selfright {old}' is deprecated; use 'selfright {new}'", err=True)
+        command(*args, **kwargs)
+
+    app.command(old, hidden=True)(run)
+
+
+_renamed("landscape-sweep", "landscape-scan", landscape_scan.landscape_scan)
+_renamed("statics-sweep", "statics-map", statics.statics_map)
 
 
 def main() -> None:

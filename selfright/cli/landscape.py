@@ -364,7 +364,7 @@ def assembly_source(path: Path, settings: list[str] | None) -> tuple[Shape, str,
         ``--set`` values, ``NAME=DEG``.
     """
     from selfright.geometry.assembly import joint_values, load_assembly
-    from selfright.models.landscape_sweep import assembly_shape
+    from selfright.models.landscape_scan import assembly_shape
 
     input_file("--assembly", path)
     asm = load_assembly(path)

@@ -1,4 +1,5 @@
-"""``selfright statics`` and ``selfright statics-sweep``: the planar quasi-static analysis."""
+"""``selfright statics`` and ``selfright statics-map`` (formerly ``statics-sweep``): the planar
+quasi-static analysis."""
 
 from __future__ import annotations
 
@@ -67,9 +68,9 @@ _EpsStepOpt = Annotated[float, typer.Option("--eps-step", help="eps step, > 0.")
 _MuListOpt = Annotated[
     str, typer.Option("--mu", help="Comma-separated wing mass ratios, each in [0, 1).")
 ]
-_SweepPlotDirOpt = Annotated[
+_MapPlotDirOpt = Annotated[
     Path | None,
-    typer.Option("--plot-dir", help="Write the sweep figure (Fig. 9) as PNG into this folder."),
+    typer.Option("--plot-dir", help="Write the morphology map (Fig. 9) as PNG into this folder."),
 ]
 
 
@@ -126,7 +127,7 @@ def statics(
     typer.echo(f"  dz_shell  = {res.dz_shell * 100:.4g} cm ({res.dz_shell_over_L:.4g} L)")
 
 
-def statics_sweep(
+def statics_map(
     preset: PresetOpt = None,
     morphology: MorphologyOpt = None,
     eps_min: _EpsMinOpt = 0.02,
@@ -136,7 +137,7 @@ def statics_sweep(
     n_arc: _NArcOpt = N_ARC,
     step_deg: _StepDegOpt = 0.25,
     dz_limit_deg: _DzLimitDegOpt = None,
-    plot_dir: _SweepPlotDirOpt = None,
+    plot_dir: _MapPlotDirOpt = None,
     json_out: JsonFlag = False,
 ) -> None:
     """theta_req, dz_min and dz_shell over eps and mu (docs/planar.md, Fig. 9).
@@ -183,7 +184,7 @@ def statics_sweep(
         marks = {m.name: m}
         if m.name == "study-planar-robot":  # the cockroach is the same normalised shape
             marks["cockroach"] = preset_registry.get("cockroach")
-        target = file_in(plot_dir, f"{file_stem(m.name)}_fig9_sweep.png")
+        target = file_in(plot_dir, f"{file_stem(m.name)}_fig9_map.png")
         with writing_outputs([("--plot-dir", target)]) as (tmp,):
             figures.save(figures.morphology_map(fig9, marks), tmp)
     if json_out:
@@ -212,7 +213,7 @@ def _grid_flags(n_arc: int, step_deg: float, dz_limit_deg: float) -> tuple[int, 
 
 
 def _mu_list(text: str) -> np.ndarray:
-    """``--mu`` of ``statics-sweep``, checked: the wing mass ratios, shape (n_mu,)."""
+    """``--mu`` of ``statics-map``, checked: the wing mass ratios, shape (n_mu,)."""
     try:
         values = [float(v) for v in text.split(",")]
     except ValueError:

@@ -52,6 +52,7 @@ from selfright.geometry.morphology import Morphology, to_toml_dict
 from selfright.geometry.shape import N_ARC
 from selfright.trials.spec import Variation
 from selfright.units import DEG
+from selfright.vary import VaryAxis, parse_vary
 
 MEASURES = {
     "theta_req": "theta_req_deg",
@@ -106,26 +107,16 @@ def design_keys(m: Morphology) -> dict[str, tuple[str, float]]:
     return out
 
 
-@dataclass(frozen=True)
-class DesignAxis:
-    """One varied field of a design map.
-
-    Attributes
-    ----------
-    key : str
-        The field's morphology-file key (``"eps"``, ``"m_total_kg"``).
-    values : tuple of float
-        Its grid, in the unit of the key's name (degrees for ``_deg``), distinct.
-    """
-
-    key: str
-    values: tuple[float, ...]  # in the key's unit (deg for *_deg keys)
+DesignAxis = VaryAxis
+"""One varied field of a design map: its morphology-file key and its grid, in the unit of the
+key's name (degrees for ``_deg`` keys)."""
 
 
 def parse_axis(text: str, flag: str = "--vary") -> DesignAxis:
-    """``FIELD=START:STOP:STEP`` (STOP included within 1e-9 of a step) or ``FIELD=V1,V2,...``.
+    """A design field in the one ``--vary`` grammar (:func:`selfright.vary.parse_vary`):
+    ``FIELD=START:STOP:STEP`` (STOP included within 1e-9 of a step) or ``FIELD=V1,V2,...``.
 
-    Values are rounded to 12 decimals, as the eps grid of ``statics-sweep`` is, so that
+    Values are rounded to 12 decimals, as the eps grid of ``statics-map`` is, so that
     ``0.02:0.30:0.01`` gives the same values there and here.
 
     Parameters
@@ -135,40 +126,7 @@ def parse_axis(text: str, flag: str = "--vary") -> DesignAxis:
     flag : str
         The flag, for messages.
     """
-    key, eq, spec = text.partition("=")
-    key, spec = key.strip(), spec.strip()
-    if not eq or not key or not spec:
-        raise InputError(f"{flag} must be FIELD=START:STOP:STEP or FIELD=V1,V2,..., got {text!r}")
-    try:
-        numbers = [float(v) for v in spec.replace(":", ",").split(",")]
-    except ValueError:
-        raise InputError(
-            f"{flag} {key}: values must be numbers, START:STOP:STEP or V1,V2,..., got {spec!r}"
-        ) from None
-    if ":" in spec:
-        if len(numbers) != 3 or "," in spec:
-            raise InputError(f"{flag} {key}: give START:STOP:STEP, three numbers, got {spec!r}")
-        values = _range_grid(flag, key, *numbers)
-    else:
-        values = numbers
-    if any(not math.isfinite(v) for v in values):
-        raise InputError(f"{flag} {key}: values must be finite numbers, got {spec!r}")
-    if len(set(values)) != len(values):
-        raise InputError(f"{flag} {key}: values must be distinct")
-    return DesignAxis(key, tuple(values))
-
-
-def _range_grid(flag: str, key: str, lo: float, hi: float, step: float) -> list[float]:
-    if not (math.isfinite(lo) and math.isfinite(hi) and math.isfinite(step)):
-        raise InputError(f"{flag} {key}: START, STOP and STEP must be finite numbers")
-    if step <= 0.0:
-        raise InputError(f"{flag} {key}: STEP must be > 0, got {step:g}")
-    if hi < lo:
-        raise InputError(f"{flag} {key}: STOP must be >= START = {lo:g}, got {hi:g}")
-    n = int(math.floor((hi - lo) / step + 1e-9)) + 1
-    if n > MAX_POINTS:
-        raise InputError(f"{flag} {key}: at most {MAX_POINTS} values, got {n}")
-    return [float(v) for v in np.round(lo + step * np.arange(n), 12)]
+    return parse_vary(text, flag, values_max=MAX_POINTS, example="eps=0.02:0.30:0.01")
 
 
 @dataclass(frozen=True)

@@ -1,4 +1,4 @@
-"""Sweeps over joint variables with continuation (selfright.models.landscape_sweep, CLI)."""
+"""Sweeps over joint variables with continuation (selfright.models.landscape_scan, CLI)."""
 
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ from selfright import presets
 from selfright.cli.app import app
 from selfright.geometry.orientation import wrap_angle
 from selfright.models.landscape import DEG, energy_landscape, overturned_track, robot_shape
-from selfright.models.landscape_sweep import assembly_shape, landscape_sweep
+from selfright.models.landscape_scan import assembly_shape, landscape_scan
 from tests.bad_input import assert_one_error_line, listing
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "assemblies" / "two-wing.toml"
@@ -24,7 +24,7 @@ def test_continuation_over_a_preset_wing_sweep_equals_overturned_track() -> None
     m = presets.get("robot-83g")
     th = np.radians(np.linspace(0.0, 75.0, 16))
     track = overturned_track(m, th, 2.0 * DEG)
-    sweep = landscape_sweep(
+    sweep = landscape_scan(
         lambda v: robot_shape(m, v["wing"], v["wing"]), {"wing": th}, resolution=2.0 * DEG
     )
     np.testing.assert_array_equal(sweep.start[:, 0], track.pitch)
@@ -37,7 +37,7 @@ def test_continuation_over_a_preset_wing_sweep_equals_overturned_track() -> None
 def test_upside_down_start_equals_the_default_landscape() -> None:
     m = presets.get("robot-83g")
     th = np.radians([0.0, 40.0])
-    sweep = landscape_sweep(
+    sweep = landscape_scan(
         lambda v: robot_shape(m, v["wing"], v["wing"]),
         {"wing": th},
         start="upside-down",
@@ -54,7 +54,7 @@ def test_two_variables_sweep_row_by_row() -> None:
     from selfright.geometry.assembly import load_assembly
 
     asm = load_assembly(EXAMPLE)
-    sweep = landscape_sweep(
+    sweep = landscape_scan(
         lambda v: assembly_shape(asm, {"wing": v["wing"]}),
         {"wing": np.radians([0.0, 30.0]), "dummy": np.radians([0.0, 1.0, 2.0])},
         resolution=3.0 * DEG,
@@ -64,18 +64,18 @@ def test_two_variables_sweep_row_by_row() -> None:
     assert np.all(sweep.barrier[:3] == sweep.barrier[0])
 
 
-def test_landscape_sweep_cli_writes_the_table_summary_and_figure(tmp_path: Path) -> None:
+def test_landscape_scan_cli_writes_the_table_summary_and_figure(tmp_path: Path) -> None:
     out = tmp_path / "sweep"
     res = CliRunner().invoke(
         app,
-        ["landscape-sweep", "--assembly", str(EXAMPLE), "--vary", "wing=0:90:30",
+        ["landscape-scan", "--assembly", str(EXAMPLE), "--vary", "wing=0:90:30",
          "--resolution-deg", "3", "--out", str(out), "--json"],
     )  # fmt: skip
     assert res.exit_code == 0, res.output
     doc = json.loads(res.stdout)
     assert doc["points"] == 4 and doc["start"] == "continue"
-    assert sorted(p.name for p in out.iterdir()) == ["barrier.png", "sweep.json", "sweep.parquet"]
-    table = pq.read_table(out / "sweep.parquet").to_pydict()
+    assert sorted(p.name for p in out.iterdir()) == ["barrier.png", "scan.json", "scan.parquet"]
+    table = pq.read_table(out / "scan.parquet").to_pydict()
     assert table["wing_deg"] == pytest.approx([0.0, 30.0, 60.0, 90.0])
     assert table["barrier_m"] == pytest.approx([r["barrier_m"] for r in doc["rows"]])
     for key in ("start_pitch_deg", "saddle_roll_deg", "heading_change_deg", "escape_barrier_m"):
@@ -85,7 +85,8 @@ def test_landscape_sweep_cli_writes_the_table_summary_and_figure(tmp_path: Path)
 @pytest.mark.parametrize(
     ("args", "fragment"),
     [
-        (["--vary", "wing=0:90"], "NAME=START:STOP:STEP"),
+        (["--vary", "wing=0:90"], "--vary wing: give START:STOP:STEP"),
+        (["--vary", "wing"], "--vary must be KEY=START:STOP:STEP or KEY=V1,V2,..."),
         (["--vary", "tail=0:10:5"], "unknown joint variable"),
         (["--vary", "wing=0:120:30"], "wing must be in [0, 90] deg"),
         (["--vary", "wing=0:90:30", "--start", "sideways"], "--start must be"),
@@ -97,7 +98,7 @@ def test_bad_sweep_input_is_one_line_and_writes_nothing(
 ) -> None:
     before = listing(tmp_path)
     res = CliRunner().invoke(
-        app, ["landscape-sweep", "--assembly", str(EXAMPLE), "--out", str(tmp_path / "o"), *args]
+        app, ["landscape-scan", "--assembly", str(EXAMPLE), "--out", str(tmp_path / "o"), *args]
     )
     assert_one_error_line(res.exit_code, res.stderr, fragment)
     assert listing(tmp_path) == before
@@ -130,3 +131,16 @@ def test_landscape_cli_takes_an_assembly_and_writes_the_grid(tmp_path: Path) -> 
 def test_landscape_cli_refuses_set_without_assembly(tmp_path: Path) -> None:
     res = CliRunner().invoke(app, ["landscape", "--preset", "robot-83g", "--set", "wing=3"])
     assert_one_error_line(res.exit_code, res.stderr, "--set poses the joints of an --assembly")
+
+
+def test_a_listed_vary_scans_the_same_angles_as_its_range(tmp_path: Path) -> None:
+    runs = []
+    for spec in ("wing=0:90:45", "wing=0,45,90"):
+        res = CliRunner().invoke(
+            app,
+            ["landscape-scan", "--assembly", str(EXAMPLE), "--vary", spec,
+             "--resolution-deg", "6", "--out", str(tmp_path / spec.replace(",", "_")), "--json"],
+        )  # fmt: skip
+        assert res.exit_code == 0, res.output
+        runs.append(json.loads(res.stdout)["rows"])
+    assert runs[0] == runs[1]

@@ -1,4 +1,5 @@
-"""``selfright landscape-sweep``: landscapes of an assembly over its joint variables."""
+"""``selfright landscape-scan`` (formerly ``landscape-sweep``): landscapes of an assembly over
+its joint variables."""
 
 from __future__ import annotations
 
@@ -9,19 +10,21 @@ from typing import TYPE_CHECKING, Annotated, Any
 import numpy as np
 import typer
 
+from selfright import vary
 from selfright.cli.landscape import AssemblyOpt, check_resolution_flag
 from selfright.cli.options import JsonFlag, file_in, input_file, output_folder, writing_outputs
 from selfright.cli.output import emit_json, json_text
 from selfright.errors import InputError, check_range
 
 if TYPE_CHECKING:
-    from selfright.models.landscape_sweep import LandscapeSweep
+    from selfright.models.landscape_scan import LandscapeScan
 
 _VaryOpt = Annotated[
     list[str],
     typer.Option(
         "--vary",
-        help="NAME=START:STOP:STEP (deg), STOP included; repeat for a second variable.",
+        help="A joint variable and its angles (deg): NAME=START:STOP:STEP (STOP included) or "
+        "NAME=V1,V2,...; repeat for a second variable.",
     ),
 ]
 _StartOpt = Annotated[
@@ -33,7 +36,7 @@ _StartOpt = Annotated[
     ),
 ]
 _OutOpt = Annotated[
-    Path, typer.Option("--out", help="Folder for sweep.parquet, sweep.json, barrier.png.")
+    Path, typer.Option("--out", help="Folder for scan.parquet, scan.json, barrier.png.")
 ]
 _ResolutionOpt = Annotated[
     float,
@@ -47,32 +50,16 @@ STEPS_MAX = 100_000
 
 
 def parse_vary(item: str) -> tuple[str, np.ndarray]:
-    """``NAME=START:STOP:STEP`` (deg): the name and the values (rad), STOP included.
+    """One ``--vary`` in the one grammar (:func:`selfright.vary.parse_vary`), in degrees:
+    the joint variable's name and its values (rad).
 
     Parameters
     ----------
     item : str
-        One ``--vary`` value.
+        One ``--vary`` value, ``NAME=START:STOP:STEP`` (STOP included) or ``NAME=V1,V2,...``.
     """
-    name, sep, spec = item.partition("=")
-    parts = spec.split(":")
-    if not sep or not name.strip() or len(parts) != 3:
-        raise InputError(
-            f"--vary must be NAME=START:STOP:STEP in deg (e.g. wing=0:90:1), got {item!r}"
-        )
-    try:
-        a, b, step = (float(x) for x in parts)
-    except ValueError:
-        raise InputError(
-            f"--vary {name}: START, STOP and STEP must be numbers, got {spec!r}"
-        ) from None
-    a = check_range(f"--vary {name} START", a, unit="deg")
-    b = check_range(f"--vary {name} STOP", b, a, unit="deg")
-    step = check_range(f"--vary {name} STEP", step, 0.0, None, lo_open=True, unit="deg")
-    count = math.floor((b - a) / step + 1e-9) + 1
-    if count > STEPS_MAX:
-        raise InputError(f"--vary {name} gives {count} values; at most {STEPS_MAX}")
-    return name.strip(), np.radians(a + step * np.arange(count))
+    axis = vary.parse_vary(item, values_max=STEPS_MAX, example="wing=0:90:1")
+    return axis.key, np.radians(np.array(axis.values))
 
 
 def parse_start(value: str) -> str | tuple[float, float]:
@@ -97,20 +84,20 @@ def parse_start(value: str) -> str | tuple[float, float]:
     return math.radians(p), math.radians(r)
 
 
-def landscape_sweep(
+def landscape_scan(
     assembly: AssemblyOpt = None,
     vary: _VaryOpt = [],  # noqa: B006 (typer reads the default)
     start: _StartOpt = "continue",
-    out: _OutOpt = Path("landscape-sweep"),
+    out: _OutOpt = Path("landscape-scan"),
     resolution_deg: _ResolutionOpt = 1.0,
     min_depth_mm: _MinDepthOpt = 0.01,
     json_out: JsonFlag = False,
 ) -> None:
     """Landscape barriers of an assembly over one or two joint variables (docs/assembly.md)."""
     from selfright.geometry.assembly import joint_values, load_assembly
-    from selfright.models import landscape_sweep as sweep_model
+    from selfright.models import landscape_scan as scan_model
     from selfright.report import figures
-    from selfright.report.landscape_sweep_figure import barrier_against_angle
+    from selfright.report.landscape_scan_figure import barrier_against_angle
 
     if assembly is None:
         raise InputError("--assembly is required")
@@ -128,8 +115,8 @@ def landscape_sweep(
     for name, vals in axes.items():
         joint_values(asm, {name: float(vals[0])})
         joint_values(asm, {name: float(vals[-1])})
-    result = sweep_model.landscape_sweep(
-        lambda v: sweep_model.assembly_shape(asm, v),
+    result = scan_model.landscape_scan(
+        lambda v: scan_model.assembly_shape(asm, v),
         axes,
         start=mode,
         resolution=math.radians(res_deg),
@@ -137,7 +124,7 @@ def landscape_sweep(
         progress=not json_out,
         label=asm.name,
     )
-    rows = sweep_rows(result)
+    rows = scan_rows(result)
     doc = {
         "assembly": str(assembly),
         "start": result.start_mode,
@@ -148,8 +135,8 @@ def landscape_sweep(
     files = [
         (f, file_in(out, name))
         for f, name in (
-            ("--out", "sweep.parquet"),
-            ("--out", "sweep.json"),
+            ("--out", "scan.parquet"),
+            ("--out", "scan.json"),
             ("--out", "barrier.png"),
         )
     ]
@@ -166,16 +153,16 @@ def landscape_sweep(
                 f"{angles}: barrier {row['barrier_m'] * 1e3:.4g} mm, start "
                 f"({row['start_pitch_deg']:.1f}, {row['start_roll_deg']:.1f}) deg"
             )
-        typer.echo(f"wrote {out / 'sweep.parquet'}, {out / 'sweep.json'} and {out / 'barrier.png'}")
+        typer.echo(f"wrote {out / 'scan.parquet'}, {out / 'scan.json'} and {out / 'barrier.png'}")
 
 
-def sweep_rows(result: LandscapeSweep) -> list[dict[str, Any]]:
-    """One row per sweep point: the joint angles and the landscape's results (deg, m, J).
+def scan_rows(result: LandscapeScan) -> list[dict[str, Any]]:
+    """One row per scan point: the joint angles and the landscape's results (deg, m, J).
 
     Parameters
     ----------
-    result : LandscapeSweep
-        The sweep.
+    result : LandscapeScan
+        The scan.
     """
     rows = []
     energy = result.barrier_energy
