@@ -182,7 +182,7 @@ def test_malformed_grids_are_refused_with_one_line(good, bad, where):
     values = list(good)
     values.insert(min(where, len(values)), bad)
     with pytest.raises(InputError) as info:
-        experiments.check_grid("theta_wing", values, 0.0, 75 * DEG, "rad")
+        experiments.check_grid("theta_wing", values, 0.0, 75 * DEG, unit="rad")
     msg = str(info.value)
     assert "\n" not in msg and msg.startswith("theta_wing grid")
 
@@ -196,12 +196,12 @@ def test_malformed_grids_are_refused_with_one_line(good, bad, where):
     )
 )
 def test_valid_grids_are_kept_in_order(values):
-    assert experiments.check_grid("omega_wing", values, 0.0, None, "rad/s") == tuple(values)
+    assert experiments.check_grid("omega_wing", values, 0.0, None, unit="rad/s") == tuple(values)
 
 
 def test_repeated_grid_values_are_refused():
     with pytest.raises(InputError, match="distinct"):
-        experiments.check_grid("theta_wing", [40 * DEG, math.radians(40.0)], 0.0, 1.3, "rad")
+        experiments.check_grid("theta_wing", [40 * DEG, math.radians(40.0)], 0.0, 1.3, unit="rad")
 
 
 def test_code_digest_sees_code_but_not_docstrings():

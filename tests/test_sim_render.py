@@ -53,8 +53,10 @@ def trial_result():
 
 def test_rendered_frame_shows_the_robot(gl_backend, trial_result):
     t = [0.0, 0.45]
-    frames = render.render_frames(ROBOT, trial_result, t, width=160, height=120)
-    ids = render.render_frames(ROBOT, trial_result, t, width=160, height=120, segmentation=True)
+    frames = render.render_frames(ROBOT, trial_result, times=t, width=160, height=120)
+    ids = render.render_frames(
+        ROBOT, trial_result, times=t, width=160, height=120, segmentation=True
+    )
     model = build_model(ROBOT)
     idx = ModelIndex.of(model)
     robot = [idx.geom_body, *idx.geom_wing]
@@ -72,7 +74,7 @@ def test_rendered_frame_shows_the_robot(gl_backend, trial_result):
 
 
 def test_png_and_strip(gl_backend, trial_result, tmp_path):
-    frames = render.render_frames(ROBOT, trial_result, [0.0, 0.3, 0.6], width=96, height=64)
+    frames = render.render_frames(ROBOT, trial_result, times=[0.0, 0.3, 0.6], width=96, height=64)
     strip = render.frame_strip(frames, gap=4)
     assert strip.shape == (64, 3 * 96 + 2 * 4, 3)
     path = render.write_png(tmp_path / "strip.png", strip)

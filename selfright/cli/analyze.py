@@ -113,6 +113,7 @@ _UprightOpt = Annotated[
 
 
 def analyze(
+    *,
     markers: _MarkersOpt = None,
     marker_def: _MarkerDefOpt = None,
     fps: _FpsOpt = None,

@@ -104,6 +104,7 @@ _JointOpt = Annotated[
 
 
 def calibrate(
+    *,
     budget: _BudgetOpt = None,
     seed: _SeedOpt = 0,
     trials: _TrialsOpt = None,

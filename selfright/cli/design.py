@@ -92,6 +92,7 @@ def design(
     vary: _VaryOpt,
     measure: _MeasureOpt,
     out: _OutOpt,
+    *,
     preset: PresetOpt = None,
     morphology: MorphologyOpt = None,
     theta_deg: _ThetaDegOpt = None,

@@ -38,6 +38,7 @@ _ResolutionOpt = Annotated[
 
 
 def explore(
+    *,
     out: _OutOpt = Path("explorer.html"),
     preset: PresetOpt = None,
     morphology: MorphologyOpt = None,

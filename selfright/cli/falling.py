@@ -55,6 +55,7 @@ _OmegaWingOpt = Annotated[
 
 
 def fall(
+    *,
     preset: PresetOpt = None,
     morphology: MorphologyOpt = None,
     theta0_deg: _Theta0Opt = 0.0,
@@ -122,6 +123,7 @@ def _fall_line(doc: dict[str, Any]) -> str:
 
 
 def opening_power(
+    *,
     preset: PresetOpt = None,
     morphology: MorphologyOpt = None,
     theta_wing_deg: _ThetaWingOpt = 60.0,

@@ -131,6 +131,7 @@ _LabRaysOpt = Annotated[
 
 def heading(
     beta_deg: _BetaOpt,
+    *,
     a_cm: _ACmOpt = 18.0,
     b_cm: _BCmOpt = 13.0,
     c_cm: _CCmOpt = 3.0,
@@ -168,6 +169,7 @@ def heading(
 
 
 def landscape(
+    *,
     preset: PresetOpt = None,
     morphology: MorphologyOpt = None,
     assembly: AssemblyOpt = None,

@@ -85,6 +85,7 @@ def parse_start(value: str) -> str | tuple[float, float]:
 
 
 def landscape_scan(
+    *,
     assembly: AssemblyOpt = None,
     vary: _VaryOpt = [],  # noqa: B006 (typer reads the default)
     start: _StartOpt = "continue",

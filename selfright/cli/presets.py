@@ -43,6 +43,7 @@ _OutputOpt = Annotated[
 
 
 def presets(
+    *,
     json_out: JsonFlag = False,
     export: _ExportOpt = None,
     output: _OutputOpt = None,

@@ -65,6 +65,7 @@ def reconstruct(
     camera: _CameraOpt,
     dlt: _DltOpt,
     output: _OutputOpt,
+    *,
     fmt: _FormatOpt = "dlc",
     points: _PointsOpt = None,
     units: _UnitsOpt = "mm",

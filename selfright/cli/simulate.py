@@ -76,6 +76,7 @@ _MjcfOutputOpt = Annotated[Path, typer.Option("-o", "--output", help="MJCF file 
 
 
 def simulate(
+    *,
     preset: PresetOpt = None,
     morphology: MorphologyOpt = None,
     theta_wing_deg: _ThetaWingOpt = None,
@@ -292,7 +293,7 @@ def _write_renders(
             if video is not None:
                 render.write_video(tmps[0], m, result)
             if png is not None:
-                frame = render.render_frames(m, result, [float(result.series.t[-1])])[0]
+                frame = render.render_frames(m, result, times=[float(result.series.t[-1])])[0]
                 render.write_png(tmps[-1], frame)
         return render.gl_backend(), None
     except render.RenderError as exc:

@@ -75,6 +75,7 @@ _MapPlotDirOpt = Annotated[
 
 
 def statics(
+    *,
     preset: PresetOpt = None,
     morphology: MorphologyOpt = None,
     eps: _EpsOpt = None,
@@ -128,6 +129,7 @@ def statics(
 
 
 def statics_map(
+    *,
     preset: PresetOpt = None,
     morphology: MorphologyOpt = None,
     eps_min: _EpsMinOpt = 0.02,

@@ -67,6 +67,7 @@ _HoldSOpt = Annotated[
 def sweep(
     experiment: _ExperimentArg,
     out: _OutOpt,
+    *,
     preset: PresetOpt = None,
     morphology: MorphologyOpt = None,
     trials: _TrialsOpt = None,
@@ -142,7 +143,7 @@ def _grid_flag(flag: str, text: str, hi: float | None, unit: str) -> tuple[float
         raise InputError(
             f"{flag} must be comma-separated numbers in {unit}, got {text!r}"
         ) from None
-    return tuple(x * DEG for x in check_grid(flag, values, 0.0, hi, unit))
+    return tuple(x * DEG for x in check_grid(flag, values, 0.0, hi, unit=unit))
 
 
 def _protocol_options(

@@ -295,10 +295,12 @@ class SymmetricConfig(ExperimentConfig):
         object.__setattr__(
             self,
             "theta_wing",
-            check_grid("theta_wing", self.theta_wing, 0.0, self.morphology.theta_wing_max, "rad"),
+            check_grid(
+                "theta_wing", self.theta_wing, 0.0, self.morphology.theta_wing_max, unit="rad"
+            ),
         )
         object.__setattr__(
-            self, "omega_wing", check_grid("omega_wing", self.omega_wing, 0.0, None, "rad/s")
+            self, "omega_wing", check_grid("omega_wing", self.omega_wing, 0.0, None, unit="rad/s")
         )
         self._check_trial_budget()
 
@@ -362,7 +364,9 @@ class AsymmetricConfig(ExperimentConfig):
             object.__setattr__(
                 self,
                 name,
-                check_grid(name, getattr(self, name), 0.0, self.morphology.theta_wing_max, "rad"),
+                check_grid(
+                    name, getattr(self, name), 0.0, self.morphology.theta_wing_max, unit="rad"
+                ),
             )
         self._check_trial_budget()
 
@@ -386,7 +390,7 @@ class AsymmetricConfig(ExperimentConfig):
 
 
 def check_grid(
-    name: str, values: object, lo: float, hi: float | None, unit: str
+    name: str, values: object, lo: float, hi: float | None, *, unit: str
 ) -> tuple[float, ...]:
     """Return a grid axis as a tuple of floats after checking it (docs/inputs.md).
 

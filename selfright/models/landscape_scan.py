@@ -132,6 +132,7 @@ def _start_of(start: str | tuple[float, float]) -> tuple[str, tuple[float, float
 def landscape_scan(
     shape_at: Callable[[dict[str, float]], Shape],
     axes: Mapping[str, Sequence[float] | np.ndarray],
+    *,
     start: str | tuple[float, float] = "continue",
     resolution: float = 1.0 * DEG,
     min_depth: float = 1e-5,

@@ -355,7 +355,7 @@ MISSING_HATCH = "///"
 """The hatching of a map's cell that has no value (:func:`mark_missing`)."""
 
 
-def mark_missing(ax: Axes, x: np.ndarray, y: np.ndarray, z: np.ndarray, label: str) -> None:
+def mark_missing(ax: Axes, x: np.ndarray, y: np.ndarray, z: np.ndarray, *, label: str) -> None:
     """Mark each cell of ``z`` without a value one way: grey, hatched and labelled ``label``.
 
     Every marked cell's patch and label carry the gid ``"missing <i> <j>"``.
@@ -446,7 +446,7 @@ def _sweep_map(
                 fontsize=7,
                 path_effects=[patheffects.withStroke(linewidth=2, foreground="white")],
             )
-    mark_missing(ax, x, y, z, missing)
+    mark_missing(ax, x, y, z, label=missing)
     ax.set_xticks(x)
     ax.set_yticks(y)
     ax.set_xlabel(_SWEEP_AXIS_LABELS.get(k1, k1))

@@ -146,7 +146,7 @@ def _frame_strip(out: Path, m: Morphology, trial: TrialResult, label: str) -> tu
     events = render.event_times(trial)
     times = list(events.values())
     try:
-        frames = render.render_frames(m, trial, times, width=320, height=240)
+        frames = render.render_frames(m, trial, times=times, width=320, height=240)
         render.write_png(out / "sim_frames.png", render.frame_strip(frames))
         backend = render.gl_backend()
     except render.RenderError as exc:
@@ -258,7 +258,9 @@ def _sweep_step(folder: Path, quick: bool) -> Section:
     fitted = [p.name for p in calibration.parameter_set(presets.get(ROBOT)).parameters]
     asym = next(r for r in runs if r.experiment == "asymmetric")
     evidence = asymmetric_evidence(asym.result.summary, asym.result.table.to_pylist())
-    return sweep_section(runs, calibration_text(evaluation, trials, fitted, ROBOT, evidence))
+    return sweep_section(
+        runs, calibration_text(evaluation, trials, fitted, preset=ROBOT, asymmetric=evidence)
+    )
 
 
 STEPS: tuple[tuple[str, Step], ...] = (

@@ -104,7 +104,7 @@ def study_comparison(summary: SweepSummary) -> Figure:
                 fontsize=7,
                 path_effects=[patheffects.withStroke(linewidth=2, foreground="white")],
             )
-    figures.mark_missing(left, x, y, np.where(labels == "-", np.nan, 0.0), "not reported")
+    figures.mark_missing(left, x, y, np.where(labels == "-", np.nan, 0.0), label="not reported")
     left.set_xticks(x)
     left.set_yticks(y)
     left.set_xlabel(figures._SWEEP_AXIS_LABELS.get(k1, k1))

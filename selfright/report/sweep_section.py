@@ -216,6 +216,7 @@ def calibration_text(
     evaluation: Evaluation,
     trials_per_cell: int,
     fitted: Sequence[str],
+    *,
     preset: str = "robot-83g",
     asymmetric: AsymmetricEvidence | None = None,
 ) -> str:

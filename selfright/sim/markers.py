@@ -58,6 +58,7 @@ class VirtualTracking:
 def virtual_tracking(
     m: Morphology,
     result: TrialResult,
+    *,
     noise_std: float = 0.0,
     seed: int = 0,
     fps: float = CAMERA_FPS,

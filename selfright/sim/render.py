@@ -316,6 +316,7 @@ def _camera(model: mujoco.MjModel, lookat: np.ndarray, distance: float) -> mujoc
 def render_frames(
     m: Morphology,
     result: TrialResult,
+    *,
     times: Sequence[float] | np.ndarray | None = None,
     width: int = WIDTH,
     height: int = HEIGHT,
@@ -509,6 +510,7 @@ def write_video(
     path: str | Path,
     m: Morphology,
     result: TrialResult,
+    *,
     fps: float = 50.0,
     speed: float = 1.0,
     width: int = WIDTH,
@@ -548,7 +550,14 @@ def write_video(
         ) from None
 
     path = _check_target(Path(path), ".mp4")
-    frames = render_frames(m, result, video_times(result, fps, speed), width, height, options)
+    frames = render_frames(
+        m,
+        result,
+        times=video_times(result, fps, speed),
+        width=width,
+        height=height,
+        options=options,
+    )
     with staged(path) as tmp:
         writer = iio.get_writer(
             tmp,

@@ -503,6 +503,7 @@ def _diagnose_warning(model: mujoco.MjModel, state0: np.ndarray, control: np.nda
 def run_trials(
     m: RobotLike,
     specs: Sequence[TrialSpec],
+    *,
     n_threads: int = 1,
     frame_rate: float = FRAME_RATE,
     options: SimOptions = DEFAULT_OPTIONS,

@@ -71,6 +71,7 @@ class SlowOpeningComparison:
 
 def compare_slow_opening(
     m: Morphology,
+    *,
     omega: float = 5.0 * DEG,
     resolution: float = 1.0 * DEG,
     theta_min: float = 20.0 * DEG,
