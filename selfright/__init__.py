@@ -2,7 +2,15 @@
 
 Planar quasi-static analysis (docs/planar.md), falling model (docs/falling.md), energy landscapes (docs/landscape.md),
 MuJoCo simulation (docs/simulation.md), trial analysis (docs/trials.md) and experiments (docs/protocols.md) over one
-morphology description (docs/morphology.md).
+morphology description (docs/morphology.md). The subpackages are the layers of docs/architecture.md; above them all
+sit the infrastructure modules:
+
+* :mod:`selfright.errors`: the one-line :class:`InputError` and the checks of every input;
+* :mod:`selfright.atomic`: whole-or-nothing output files and folders;
+* :mod:`selfright.file_safety`: staging files, checksums, the folder lock and quarantine;
+* :mod:`selfright.progress`: progress bars, quiet in ``--json`` mode and in CI;
+* :mod:`selfright.units`: the degree, the one angle-unit constant;
+* :mod:`selfright.vary`: the one ``--vary`` grammar of the command line.
 """
 
 from selfright.errors import InputError

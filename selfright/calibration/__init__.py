@@ -10,7 +10,8 @@ by default the seeded staged Sobol search), which give one result that writes
 (:mod:`~selfright.calibration.observations`, measured on each trial by
 :mod:`~selfright.calibration.motion`); the joint calibration
 (:mod:`~selfright.calibration.joint`) fits a robot and its heavier twin together, adding the
-asymmetric protocol's observations (:mod:`~selfright.calibration.asymmetric`). The previous
+asymmetric protocol's observations (:mod:`~selfright.calibration.asymmetric`). A robot's own
+observations come from a TOML file (:mod:`~selfright.calibration.observation_file`). The previous
 release's names are kept for one release (:mod:`~selfright.calibration.renamed`).
 """
 

@@ -1,6 +1,9 @@
-"""Experiments: the study's protocols, the Parquet results store and the runners.
+"""Experiments: the study's protocols, the Parquet results store, the runners and design maps.
 
 * :mod:`selfright.experiments.protocols`: grids, configurations and per-trial seeds;
-* :mod:`selfright.experiments.store`: the resumable Parquet store and its summaries;
-* :mod:`selfright.experiments.runners`: the local (threaded) and Dask runners.
+* :mod:`selfright.experiments.store`: the resumable Parquet store of a sweep's trials;
+* :mod:`selfright.experiments.summary`: a sweep's per-cell summaries, read without the store;
+* :mod:`selfright.experiments.runners`: the local (threaded) and Dask runners;
+* :mod:`selfright.experiments.design`: design maps of one measure over one or two morphology
+  fields (docs/design.md).
 """

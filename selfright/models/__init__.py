@@ -6,6 +6,9 @@
   eps and mu by :mod:`selfright.models.morphology_map` (Fig. 9);
 * :mod:`selfright.models.falling`: the falling pendulum and the opening power (Fig. 7);
 * :mod:`selfright.models.landscape`: pitch-roll potential-energy landscapes and barriers, and
-  the ellipsoid heading model (Fig. 11);
+  the ellipsoid heading model (Fig. 11); :mod:`selfright.models.landscape_refine` refines the
+  barrier at fine resolution, :mod:`selfright.models.ray_barrier` casts rays in the research
+  group's convention, and :mod:`selfright.models.landscape_scan` scans an assembly's joint
+  variables (:mod:`selfright.models.landscape_sweep` keeps its previous names for one release);
 * :mod:`selfright.models.opening`: the trapezoidal wing-opening command.
 """

@@ -1,11 +1,16 @@
 """Figures and the report of ``selfright reproduce``.
 
-:mod:`~selfright.report.figures` has one function per figure, each taking result objects.
-:mod:`~selfright.report.document` is the report itself (sections, the headline table, Markdown
+:mod:`selfright.report.figures` has one function per figure, each taking result objects, with
+:mod:`selfright.report.study_maps` (the study's maps beside the model's),
+:mod:`selfright.report.design_figure` (design maps), :mod:`selfright.report.landscape_scan_figure`
+(barriers over joint angles) and :mod:`selfright.report.diagrams` (the documentation's drawings).
+:mod:`selfright.report.document` is the report itself (sections, the headline table, Markdown
 and HTML, the staged report folder). One module per section formats the results of its
-models without computing anything: :mod:`~selfright.report.planar_section`,
-:mod:`~selfright.report.falling_section`, :mod:`~selfright.report.landscape_section`,
-:mod:`~selfright.report.simulation_section` and :mod:`~selfright.report.sweep_section` (the
-sweeps and the calibration check). :mod:`~selfright.report.reproduce` runs the steps: it
+models without computing anything: :mod:`selfright.report.planar_section`,
+:mod:`selfright.report.falling_section`, :mod:`selfright.report.landscape_section`,
+:mod:`selfright.report.simulation_section` and :mod:`selfright.report.sweep_section` (the
+sweeps and the calibration check). :mod:`selfright.report.reproduce` runs the steps: it
 computes each section's results through the library and hands them to its builder.
+:mod:`selfright.report.folder_summary` writes the summary of a sweep or design folder
+(``selfright plot``), and :mod:`selfright.report.explorer` the offline landscape explorer.
 """

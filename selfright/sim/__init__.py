@@ -1,6 +1,9 @@
-"""The 3D dynamic simulation of the winged robot in MuJoCo (docs: simulation.md).
+"""The 3D dynamic simulation in MuJoCo (docs/simulation.md, docs/robots.md).
 
-* :mod:`selfright.sim.model`: the morphology as a MuJoCo model (``MjSpec``), with sensors by name;
+* :mod:`selfright.sim.robot`: the one robot description that every model is built from;
+* :mod:`selfright.sim.robot_assembly`: robots from assembly files, and presets written as them;
+* :mod:`selfright.sim.model`: the description as a MuJoCo model (``MjSpec``), with sensors by name;
+* :mod:`selfright.sim.trial`: one trial's spec and result;
 * :mod:`selfright.sim.rollout`: settled trials, variation, batched rollout, health checks;
 * :mod:`selfright.sim.render`: offscreen PNG frames and MP4 videos, with GL backend selection;
 * :mod:`selfright.sim.markers`: virtual motion capture, the files ``selfright analyze`` reads;
