@@ -20,6 +20,7 @@ import json
 import math
 import re
 from collections.abc import Iterable
+from typing import Any
 
 import numpy as np
 
@@ -370,3 +371,19 @@ def parse_json(text: str, what: str, max_bytes: int = JSON_MAX_BYTES) -> object:
         ) from None
     except RecursionError:  # a deeper stack than the bound allows for: refuse it all the same
         raise InputError(f"{what} nests arrays and objects too deep to be read") from None
+
+
+def parse_json_object(text: str, what: str) -> dict[str, Any]:
+    """:func:`parse_json` of a file that must hold one JSON object (docs/inputs.md).
+
+    Parameters
+    ----------
+    text : str
+        The file's text.
+    what : str
+        The file, for the message.
+    """
+    doc = parse_json(text, what)
+    if not isinstance(doc, dict):
+        raise InputError(f"{what} must hold a JSON object, got {type(doc).__name__}")
+    return doc

@@ -218,3 +218,17 @@ def test_code_digest_covers_the_shape_and_orientation_modules():
     assert {"selfright.geometry.shape", "selfright.geometry.orientation"} <= set(
         experiments.RESULT_MODULES
     )
+
+
+def test_a_config_json_nested_too_deep_is_an_unreadable_folder_not_a_recursion_error(tmp_path):
+    from selfright.errors import InputError
+    from selfright.experiments.runners import LocalRunner, run_sweep
+
+    out = tmp_path / "sweep"
+    out.mkdir()
+    (out / "config.json").write_text("[" * 100_000 + "]" * 100_000)
+    config = experiments.symmetric(
+        presets.get("robot-83g"), trials_per_cell=1, theta_wing=[0.7], omega_wing=[2.0]
+    )
+    with pytest.raises(InputError, match="unreadable config.json"):
+        run_sweep(config, out, LocalRunner(workers=1))

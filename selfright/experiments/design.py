@@ -34,7 +34,13 @@ import numpy as np
 import pyarrow as pa
 
 from selfright import presets
-from selfright.errors import InputError, check_choice, check_positive_int, check_range
+from selfright.errors import (
+    InputError,
+    check_choice,
+    check_positive_int,
+    check_range,
+    parse_json_object,
+)
 from selfright.experiments import protocols
 from selfright.experiments.runners import DaskRunner, LocalRunner, Runner, run_batch
 from selfright.experiments.store import (
@@ -473,7 +479,7 @@ class DesignStore:
         if not path.exists():
             return
         try:
-            held = json.loads(path.read_text())
+            held = parse_json_object(path.read_text(), str(path))
             held_fp, held_doc = held["fingerprint"], held["config"]
         except (OSError, ValueError, KeyError, TypeError):
             raise InputError(f"--out folder {d} holds an unreadable {self.CONFIG}") from None
@@ -669,7 +675,9 @@ def read_design(directory: str | Path) -> DesignMap:
     """
     d = Path(directory)
     try:
-        doc = json.loads((d / DesignStore.CONFIG).read_text())["config"]
+        doc = parse_json_object((d / DesignStore.CONFIG).read_text(), str(d / DesignStore.CONFIG))[
+            "config"
+        ]
     except (OSError, ValueError, KeyError, TypeError):
         raise InputError(f"{d} holds no readable {DesignStore.CONFIG}") from None
     axes = tuple(DesignAxis(a["key"], tuple(a["values"])) for a in doc["axes"])
@@ -691,4 +699,8 @@ def read_design(directory: str | Path) -> DesignMap:
 
 
 def _held(directory: Path) -> str:
-    return str(json.loads((directory / DesignStore.CONFIG).read_text())["fingerprint"])
+    return str(
+        parse_json_object(
+            (directory / DesignStore.CONFIG).read_text(), str(directory / DesignStore.CONFIG)
+        )["fingerprint"]
+    )

@@ -51,7 +51,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from selfright import file_safety
-from selfright.errors import InputError
+from selfright.errors import InputError, parse_json_object
 from selfright.experiments.protocols import (
     DEG,
     ExperimentConfig,
@@ -322,7 +322,7 @@ class ResultsStore:
             return
         if self.config_path.exists():
             try:
-                held = json.loads(self.config_path.read_text())
+                held = parse_json_object(self.config_path.read_text(), str(self.config_path))
                 held_fp, held_doc = held["fingerprint"], held["config"]
             except (OSError, ValueError, KeyError, TypeError):
                 raise InputError(
@@ -378,7 +378,7 @@ class ResultsStore:
         if not self.config_path.exists() or not self._reused:
             return False
         try:
-            held = json.loads(self.config_path.read_text())
+            held = parse_json_object(self.config_path.read_text(), str(self.config_path))
         except (OSError, ValueError):
             return False
         return isinstance(held, dict) and held.get("fingerprint") != self.fingerprint

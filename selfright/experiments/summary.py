@@ -9,7 +9,6 @@ Parquet nor a results folder's lock.
 
 from __future__ import annotations
 
-import json
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -17,7 +16,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from selfright.errors import InputError
+from selfright.errors import InputError, parse_json_object
 from selfright.experiments.protocols import ExperimentConfig, grid_deg
 from selfright.units import DEG
 
@@ -294,4 +293,8 @@ def read_summary(directory: str | Path) -> SweepSummary:
     directory : str or Path
         The sweep folder.
     """
-    return SweepSummary.from_dict(json.loads((Path(directory) / "summary.json").read_text()))
+    return SweepSummary.from_dict(
+        parse_json_object(
+            (Path(directory) / "summary.json").read_text(), str(Path(directory) / "summary.json")
+        )
+    )
