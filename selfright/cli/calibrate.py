@@ -38,7 +38,9 @@ _BudgetOpt = Annotated[
         "(default 192; 4 with --quick).",
     ),
 ]
-_SeedOpt = Annotated[int, typer.Option("--seed", help="Seed of the designs and the fit's trials.")]
+_SeedOpt = Annotated[
+    int, typer.Option("--seed", help="Seed of the search's samples and the fit's trials.")
+]
 _TrialsOpt = Annotated[
     int | None,
     typer.Option(

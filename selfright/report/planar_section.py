@@ -191,7 +191,7 @@ def planar_section(f: PlanarFindings) -> Section:
         headlines += planar_headlines(f.results[name], name)
     report_figures.append(
         ReportFigure(
-            "fig9_sweep.png",
+            "fig9_map.png",
             "theta_req, dz_min and dz_shell over eps and mu (Fig. 9)",
             partial(figures.morphology_map, f.morphology_map, f.map_marks),
         )

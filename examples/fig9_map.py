@@ -4,7 +4,7 @@ The planar analysis (docs/planar.md) of the study's planar robot over shell heig
 mass ratios mu, on a coarse grid, with the cockroach marked; it prints theta_req for each cell
 and writes the figure (the study's Fig. 9).
 
-Run: python examples/fig9_sweep.py [OUTPUT_FOLDER]  (default ./example-output)
+Run: python examples/fig9_map.py [OUTPUT_FOLDER]  (default ./example-output)
 """
 
 from __future__ import annotations
@@ -40,7 +40,7 @@ def main(out: Path) -> None:
     assert np.nanmin(fig9.theta_req[-1]) < np.nanmin(fig9.theta_req[0])
     out.mkdir(parents=True, exist_ok=True)
     fig = figures.morphology_map(fig9, marks={"cockroach": preset("cockroach")})
-    print("wrote", figures.save(fig, out / "fig9_sweep.png"))
+    print("wrote", figures.save(fig, out / "fig9_map.png"))
 
 
 if __name__ == "__main__":
