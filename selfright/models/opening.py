@@ -14,12 +14,14 @@ All functions are pure functions of time arrays; angles in rad, speeds in rad/s,
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from selfright.errors import InputError, check_finite, check_range
-from selfright.units import DEG
 
-OMEGA_ASYMMETRIC = 125.0 * DEG
+# (125 pi) / 180, not 125 * DEG, which differs in the last bit: the stored trials' value.
+OMEGA_ASYMMETRIC = 125.0 * math.pi / 180.0
 """Speed of the wing with the larger opening in asymmetric trials (rad/s), docs/simulation.md."""
 
 RAMP_FRACTION = 0.1
