@@ -12,6 +12,7 @@ dask, trimesh, h5py): each command imports what it uses when it runs (docs/cli.m
 from __future__ import annotations
 
 import functools
+import inspect
 import os
 import sys
 from collections.abc import Callable, Sequence
@@ -178,24 +179,39 @@ def _options(version: _VersionFlag = False) -> None:
     """The options of ``selfright`` itself, before the command."""
 
 
-app.command()(presets.presets)
-app.command()(reproduce.reproduce)
-app.command()(sweep.sweep)
-app.command()(design.design)
-app.command()(plot.plot)
-app.command()(analyze.analyze)
-app.command()(reconstruct.reconstruct)
-app.command()(simulate.simulate)
-app.command("export-mjcf")(simulate.export_mjcf)
-app.command()(falling.fall)
-app.command("opening-power")(falling.opening_power)
-app.command()(landscape.heading)
-app.command()(landscape.landscape)
-app.command("landscape-scan")(landscape_scan.landscape_scan)
-app.command()(explore.explore)
-app.command()(statics.statics)
-app.command("statics-map")(statics.statics_map)
-app.command()(calibrate.calibrate)
+def _help_text(command: Callable[..., None]) -> str:
+    """The docstring of ``command`` with each paragraph on one line, as ``--help`` shows it.
+
+    Typer keeps the line breaks inside the paragraphs after the first, which then break the
+    lines of ``--help`` in the middle; the paragraphs themselves stay apart.
+    """
+    paragraphs = inspect.cleandoc(command.__doc__ or "").split("\n\n")
+    return "\n\n".join(" ".join(p.split()) for p in paragraphs)
+
+
+def _command(command: Callable[..., None], name: str | None = None, hidden: bool = False) -> None:
+    """Register ``command`` (under ``name``; None: the function's name) with its help text."""
+    app.command(name, help=_help_text(command), hidden=hidden)(command)
+
+
+_command(presets.presets)
+_command(reproduce.reproduce)
+_command(sweep.sweep)
+_command(design.design)
+_command(plot.plot)
+_command(analyze.analyze)
+_command(reconstruct.reconstruct)
+_command(simulate.simulate)
+_command(simulate.export_mjcf, "export-mjcf")
+_command(falling.fall)
+_command(falling.opening_power, "opening-power")
+_command(landscape.heading)
+_command(landscape.landscape)
+_command(landscape_scan.landscape_scan, "landscape-scan")
+_command(explore.explore)
+_command(statics.statics)
+_command(statics.statics_map, "statics-map")
+_command(calibrate.calibrate)
 
 
 def _renamed(old: str, new: str, command: Callable[..., None]) -> None:
@@ -207,7 +223,7 @@ def _renamed(old: str, new: str, command: Callable[..., None]) -> None:
         typer.echo(f"warning: 'selfright {old}' is deprecated; use 'selfright {new}'", err=True)
         command(*args, **kwargs)
 
-    app.command(old, hidden=True)(run)
+    _command(run, old, hidden=True)
 
 
 _renamed("landscape-sweep", "landscape-scan", landscape_scan.landscape_scan)

@@ -96,10 +96,10 @@ def simulate(
 ) -> None:
     """Simulate one self-righting trial in MuJoCo; print its metrics.
 
-    With ``--video`` or ``--png`` the output gains ``gl_backend``, the OpenGL backend used
-    (null if none works). Where none works, the metrics and ``--markers-csv`` are still
-    written, and the command then exits with code 2 and a one-line error naming the backends
-    tried and the packages to install.
+    With `--video` or `--png` the output gains `gl_backend`, the OpenGL backend used (null
+    if none works). Where none works, the metrics and `--markers-csv` are still written,
+    and the command then exits with code 2 and a one-line error naming the backends tried
+    and the packages to install.
     """
     from selfright.sim.rollout import run_trials
     from selfright.sim.trial import TrialSpec
