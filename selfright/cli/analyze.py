@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING, Annotated
 import numpy as np
 import typer
 
-from selfright.cli.options import JsonFlag, input_file
+from selfright.cli.options import JsonFlag, input_file, require_extra
 from selfright.cli.output import echo_rows, emit_json
 from selfright.errors import InputError, check_finite_result, check_range
 
@@ -137,6 +137,10 @@ def analyze(
     thresholds = _thresholds(theta_fall_deg, upright_cone_deg)
     tracked = None
     if orientation is not None:
+        from selfright.trials.orientation_series import SUFFIXES
+
+        if SUFFIXES.get(orientation.suffix.lower()) == "hdf5":
+            require_extra("hdf5", "reading MATLAB v7.3 / HDF5 files needs")
         if markers is not None or marker_def is not None or fps is not None:
             raise InputError("give either --orientation or --markers with --marker-def, not both")
         mount = _mount(mount_euler_deg, mount_quat)

@@ -197,6 +197,45 @@ def warn_mujoco_release(p: preset_registry.Preset) -> None:
         typer.echo(f"warning: {message}", err=True)
 
 
+EXTRAS = {
+    "video": ("imageio", "imageio_ffmpeg"),
+    "dask": ("dask", "distributed"),
+    "hdf5": ("h5py",),
+}
+"""The optional extras of the toolkit and the modules each installs (docs/cli.md)."""
+
+
+def require_extra(extra: str, needs: str, modules: Sequence[str] | None = None) -> None:
+    """Fail at once, before any work, if a module of the optional ``extra`` is missing.
+
+    The modules are looked up without being imported, so the check costs next to nothing.
+
+    Parameters
+    ----------
+    extra : str
+        A key of :data:`EXTRAS`, as ``pip install 'selfright[EXTRA]'`` names it.
+    needs : str
+        What needs it, the start of the one-line error (``"video output needs"``).
+    modules : sequence of str, optional
+        The modules needed (default: all of the extra's).
+
+    Raises
+    ------
+    InputError
+        ``<needs> the '<extra>' extra: pip install 'selfright[<extra>]'`` if one is missing.
+    """
+    import importlib.util
+
+    def importable(name: str) -> bool:
+        try:
+            return importlib.util.find_spec(name) is not None
+        except (ImportError, ValueError):  # a module set to None, or one without a spec
+            return False
+
+    if not all(importable(name) for name in (EXTRAS[extra] if modules is None else modules)):
+        raise InputError(f"{needs} the '{extra}' extra: pip install 'selfright[{extra}]'")
+
+
 MAX_WORKERS = 256
 """The most threads that ``--workers`` may ask for (the batched rollout's limit)."""
 
@@ -226,6 +265,7 @@ def runner_from_flags(scheduler: str | None, dask_local: int | None, workers: in
     if dask_local is not None:
         check_positive_int("--dask-local", dask_local, lo=1, hi=MAX_WORKERS)
     if dask:
+        require_extra("dask", "Dask sweeps need")
         return runners.DaskRunner(scheduler=scheduler, local_workers=dask_local)
     n = min(os.cpu_count() or 1, MAX_WORKERS) if workers is None else workers
     return runners.LocalRunner(workers=check_positive_int("--workers", n, lo=1, hi=MAX_WORKERS))

@@ -19,6 +19,7 @@ from selfright.cli.options import (
     load_morphology,
     load_preset,
     output_file,
+    require_extra,
     warn_mujoco_release,
     writing_outputs,
 )
@@ -99,8 +100,10 @@ def simulate(
     With `--video` or `--png` the output gains `gl_backend`, the OpenGL backend used (null
     if none works). Where none works, the metrics and `--markers-csv` are still written,
     and the command then exits with code 2 and a one-line error naming the backends tried
-    and the packages to install.
+    and the packages to install. Without the `video` extra, `--video` and `--png` fail at
+    once, before the trial runs.
     """
+    _check_render_extra(video, png)
     from selfright.sim.rollout import run_trials
     from selfright.sim.trial import TrialSpec
 
@@ -272,6 +275,15 @@ def _write_markers(vt: VirtualTracking, markers_csv: Path) -> None:
     ]
     with writing_outputs(outputs) as (csv_tmp, definition_tmp):
         write_virtual_tracking(vt, csv_tmp, definition_tmp)
+
+
+def _check_render_extra(video: Path | None, png: Path | None) -> None:
+    """``--video`` needs imageio and its FFmpeg encoder, ``--png`` imageio (the ``video``
+    extra): fail at once, before the trial runs, if they are missing."""
+    if video is not None:
+        require_extra("video", "video output needs")
+    if png is not None:
+        require_extra("video", "PNG frames need", ["imageio"])
 
 
 def _write_renders(
