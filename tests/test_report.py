@@ -165,6 +165,12 @@ def test_quick_reproduce_writes_every_figure_it_lists_and_inlines_them(tmp_path)
     assert isinstance(headlines, list) and all(
         set(h) == {"quantity", "value", "command"} for h in headlines
     )
+    summary = document.text_summary(md)  # what `selfright reproduce` prints
+    assert summary.startswith("Headline numbers\n") and "\nCalibration of robot-83g\n" in summary
+    words = " ".join(summary.split())  # a long cell wraps within its column
+    assert all(
+        f"{h['quantity']} {h['value']}" in words for h in headlines if len(h["quantity"]) < 48
+    )
     explorer_page = (out / str(result["explorer"])).read_text()
     assert "theta-left" in explorer_page and f"]({result['explorer']})" in md
     assert sorted(p.name for p in tmp_path.iterdir()) == ["report"]

@@ -17,7 +17,11 @@ _OutOpt = Annotated[Path, typer.Option("--out", help="Output folder (created if 
 def reproduce(
     quick: _QuickOpt = False, out: _OutOpt = Path("selfright-report"), json_out: JsonFlag = False
 ) -> None:
-    """Regenerate every figure and the report with its headline numbers."""
+    """Regenerate every figure and the report with its headline numbers.
+
+    Without `--json`, it then prints the report's headline numbers and the observation table
+    of the calibration check (the numbers of report.md), and the files written.
+    """
     output_folder("--out", out)  # before the imports, which take seconds
     from selfright.report.reproduce import reproduce as run_reproduce
 
@@ -25,5 +29,10 @@ def reproduce(
         result = run_reproduce(out, quick=quick, progress=not json_out)
     if json_out:
         emit_json(result)
-    else:
-        typer.echo(f"wrote {out / 'report.md'} and {out / 'report.html'}")
+        return
+    from selfright.report.document import REPORT_HTML, REPORT_MD, text_summary
+
+    summary = text_summary((out / REPORT_MD).read_text())
+    if summary:
+        typer.echo(summary + "\n")
+    typer.echo(f"wrote {out / REPORT_MD} and {out / REPORT_HTML}")

@@ -149,6 +149,78 @@ def markdown(sections: Sequence[Section], quick: bool) -> str:
     return "\n".join(lines)
 
 
+def _table_rows(lines: Sequence[str]) -> list[list[str]]:
+    """The cells of a Markdown table's lines, without its separator row and backticks."""
+    rows = []
+    for line in lines:
+        cells = [c.strip().replace("`", "") for c in line.strip().strip("|").split("|")]
+        if not all(set(c) <= set("-:") for c in cells):
+            rows.append(cells)
+    return rows
+
+
+TEXT_COLUMN_WIDTH = 48
+"""Characters of a column of :func:`text_summary`; a longer cell wraps onto more lines."""
+
+
+def _plain_table(rows: Sequence[Sequence[str]], width: int = TEXT_COLUMN_WIDTH) -> list[str]:
+    """Rows as lines of columns, each padded to one width and its cells wrapped at ``width``
+    (a cell's further lines indented by two spaces)."""
+    import textwrap
+
+    wrapped = [
+        [textwrap.wrap(c, width, subsequent_indent="  ") or [""] for c in row] for row in rows
+    ]
+    widths = [max(len(x) for row in wrapped for x in row[i]) for i in range(len(rows[0]))]
+    lines = []
+    for row in wrapped:
+        for k in range(max(len(cell) for cell in row)):
+            parts = [
+                (c[k] if k < len(c) else "").ljust(w) for c, w in zip(row, widths, strict=True)
+            ]
+            lines.append("  ".join(parts).rstrip())
+    return lines
+
+
+def text_summary(markdown_text: str) -> str:
+    """The report's headline table and its observation table as plain text, for a terminal.
+
+    The numbers are those of ``markdown_text`` as they stand (nothing is recomputed): each
+    table under the heading ``Headline numbers`` (its quantities and values; the command of
+    each stays in the report) or ``Calibration of ...`` (the observation table) is laid out
+    in aligned columns under its heading, without Markdown, a long cell wrapped within its
+    column (:data:`TEXT_COLUMN_WIDTH`).
+
+    Parameters
+    ----------
+    markdown_text : str
+        The report as :func:`markdown` gives it (the text of ``report.md``).
+
+    Returns
+    -------
+    str
+        The tables, each under its heading, separated by blank lines; empty if there are none.
+    """
+    blocks: list[str] = []
+    heading, table, taken = "", [], set()
+    for line in [*markdown_text.splitlines(), ""]:
+        if line.startswith("|"):
+            table.append(line)
+            continue
+        wanted = heading == "Headline numbers" or heading.startswith("Calibration of ")
+        if table and wanted and heading not in taken:
+            taken.add(heading)
+            rule = "-" * len(heading)
+            rows = _table_rows(table)
+            if heading == "Headline numbers":  # quantity and value; the commands stay in the file
+                rows = [row[:2] for row in rows]
+            blocks.append("\n".join([heading, rule, *_plain_table(rows)]))
+        table = []
+        if line.startswith("#"):
+            heading = line.lstrip("#").strip()
+    return "\n\n".join(blocks)
+
+
 def html(markdown_text: str, folder: Path) -> str:
     """One HTML page of ``markdown_text``, each PNG it links (in ``folder``) inlined.
 
