@@ -7,6 +7,7 @@ sit the infrastructure modules:
 
 * :mod:`selfright.errors`: the one-line :class:`InputError` and the checks of every input;
 * :mod:`selfright.atomic`: whole-or-nothing output files and folders;
+* :mod:`selfright.deprecation`: previous names forwarded for one release, with a warning;
 * :mod:`selfright.file_safety`: staging files, checksums, the folder lock and quarantine;
 * :mod:`selfright.progress`: progress bars, quiet in ``--json`` mode and in CI;
 * :mod:`selfright.units`: the degree, the one angle-unit constant;

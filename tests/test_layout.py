@@ -15,7 +15,7 @@ import pytest
 PACKAGE = Path(__file__).resolve().parents[1] / "selfright"
 
 LAYERS = [
-    {"errors", "atomic", "file_safety", "progress", "units", "vary"},
+    {"errors", "atomic", "deprecation", "file_safety", "progress", "units", "vary"},
     {"geometry"},
     {"models"},
     {"trials"},

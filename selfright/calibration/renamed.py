@@ -6,12 +6,12 @@ the ``design`` command's design maps.
 
 from __future__ import annotations
 
-import importlib
-import warnings
 from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy.typing as npt
+
+from selfright import deprecation
 
 if TYPE_CHECKING:
     from selfright.calibration.parameters import ParameterSet
@@ -96,15 +96,4 @@ def forward(module: str, name: str) -> object:
     name : str
         The attribute asked for.
     """
-    new = RENAMED.get(module, {}).get(name)
-    if new is None:
-        raise AttributeError(f"module {module!r} has no attribute {name!r}")
-    warnings.warn(
-        f"{module}.{name} is deprecated and will be removed in the next release; use {new}",
-        DeprecationWarning,
-        stacklevel=3,
-    )
-    if name in _WRAPPERS:
-        return _WRAPPERS[name]
-    where, _, attr = new.rpartition(".")
-    return getattr(importlib.import_module(where), attr)
+    return deprecation.forward(module, name, RENAMED.get(module, {}), _WRAPPERS)

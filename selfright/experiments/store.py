@@ -50,7 +50,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from selfright import file_safety
+from selfright import deprecation, file_safety
 from selfright.errors import InputError, parse_json_object
 from selfright.experiments.protocols import (
     DEG,
@@ -798,16 +798,9 @@ def _differences(held: object, new: object) -> str:
     return ", ".join(keys) if keys else "fingerprint"
 
 
-_MOVED = {"publish_text": file_safety.publish_text}
+_MOVED = {"publish_text": "selfright.file_safety.publish_text"}
 """Names that moved to :mod:`selfright.file_safety`, still here (deprecated) for one release."""
 
 
-def __getattr__(name: str) -> Any:
-    if name in _MOVED:
-        warnings.warn(
-            f"selfright.experiments.store.{name} is deprecated; use selfright.file_safety.{name}",
-            DeprecationWarning,
-            stacklevel=2,
-        )
-        return _MOVED[name]
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+def __getattr__(name: str) -> object:
+    return deprecation.forward(__name__, name, _MOVED)

@@ -10,29 +10,19 @@ The names of this module forward to their new names there for one release, each 
 
 from __future__ import annotations
 
-import warnings
+from selfright import deprecation
 
-from selfright.models import landscape_scan
-
+_NEW = "selfright.models.landscape_scan."
 _RENAMED = {
-    "landscape_sweep": "landscape_scan",
-    "LandscapeSweep": "LandscapeScan",
-    "sweep_values": "scan_values",
-    "SWEEP_POINTS_MAX": "SCAN_POINTS_MAX",
-    "assembly_shape": "assembly_shape",
-    "START_MODES": "START_MODES",
+    "landscape_sweep": _NEW + "landscape_scan",
+    "LandscapeSweep": _NEW + "LandscapeScan",
+    "sweep_values": _NEW + "scan_values",
+    "SWEEP_POINTS_MAX": _NEW + "SCAN_POINTS_MAX",
+    "assembly_shape": _NEW + "assembly_shape",
+    "START_MODES": _NEW + "START_MODES",
 }
 
 
 def __getattr__(name: str) -> object:
     """The renamed names, with a :class:`DeprecationWarning`."""
-    if name not in _RENAMED:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    new = _RENAMED[name]
-    warnings.warn(
-        f"selfright.models.landscape_sweep.{name} is deprecated; use "
-        f"selfright.models.landscape_scan.{new}",
-        DeprecationWarning,
-        stacklevel=2,
-    )
-    return getattr(landscape_scan, new)
+    return deprecation.forward(__name__, name, _RENAMED)

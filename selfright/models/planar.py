@@ -28,11 +28,11 @@ a grid of simulated trials); they warn and will be removed in the next release.
 from __future__ import annotations
 
 import math
-import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
+from selfright import deprecation
 from selfright.errors import InputError, check_finite_array, check_positive_int, check_range
 from selfright.geometry.morphology import Morphology
 from selfright.geometry.orientation import sagittal_up
@@ -94,10 +94,10 @@ __all__ = [
 ]
 
 _DEPRECATED = {
-    "SWEEP_EPS": "MAP_EPS",
-    "SWEEP_MU": "MAP_MU",
-    "MorphologySweep": "MorphologyMap",
-    "sweep_eps_mu": "morphology_map",
+    "SWEEP_EPS": "selfright.models.planar.MAP_EPS",
+    "SWEEP_MU": "selfright.models.planar.MAP_MU",
+    "MorphologySweep": "selfright.models.planar.MorphologyMap",
+    "sweep_eps_mu": "selfright.models.planar.morphology_map",
 }
 
 
@@ -448,15 +448,6 @@ def _sweep_eps_mu(m: Morphology, *args: object, **kwargs: object) -> MorphologyM
 
 
 def __getattr__(name: str) -> object:
-    """The deprecated names (``sweep_eps_mu`` and the like): warn, then give the new object."""
-    new = _DEPRECATED.get(name)
-    if new is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    warnings.warn(
-        f"selfright.models.planar.{name} is deprecated; use {new} (a sweep is a grid of "
-        "simulated trials, the planar eps x mu grid is a morphology map)",
-        DeprecationWarning,
-        stacklevel=2,
-    )
-    old: dict[str, object] = {"sweep_eps_mu": _sweep_eps_mu}
-    return old.get(name, globals()[new])
+    """The deprecated names (``sweep_eps_mu`` and the like): warn, then give the new object
+    (the planar eps x mu grid is a morphology map; a sweep is a grid of simulated trials)."""
+    return deprecation.forward(__name__, name, _DEPRECATED, {"sweep_eps_mu": _sweep_eps_mu})

@@ -7,7 +7,6 @@ Axes are labelled in degrees and centimetres (docs/conventions.md: degrees only 
 
 from __future__ import annotations
 
-import warnings
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -23,6 +22,7 @@ from matplotlib import patheffects  # noqa: E402
 from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
+from selfright import deprecation  # noqa: E402
 from selfright.atomic import staged  # noqa: E402
 from selfright.geometry.orientation import pitch_roll_copy, wrap_angle  # noqa: E402
 
@@ -971,11 +971,6 @@ def landscape_barrier_map(grid: BarrierGrid) -> Figure:
 
 def __getattr__(name: str) -> object:
     """The deprecated ``morphology_sweep``: warn, then give :func:`morphology_map`."""
-    if name != "morphology_sweep":
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    warnings.warn(
-        "selfright.report.figures.morphology_sweep is deprecated; use morphology_map",
-        DeprecationWarning,
-        stacklevel=2,
+    return deprecation.forward(
+        __name__, name, {"morphology_sweep": "selfright.report.figures.morphology_map"}
     )
-    return morphology_map

@@ -7,13 +7,13 @@
 from __future__ import annotations
 
 import math
-import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from functools import partial
 
 import numpy as np
 
+from selfright import deprecation
 from selfright.geometry.morphology import Morphology
 from selfright.models.planar import DEFAULT_N_ARC, MorphologyMap, PlanarResult, SideView
 from selfright.report import figures
@@ -206,11 +206,6 @@ def planar_section(f: PlanarFindings) -> Section:
 
 def __getattr__(name: str) -> object:
     """The deprecated ``sweep_trend``: warn, then give :func:`map_trend`."""
-    if name != "sweep_trend":
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    warnings.warn(
-        "selfright.report.planar_section.sweep_trend is deprecated; use map_trend",
-        DeprecationWarning,
-        stacklevel=2,
+    return deprecation.forward(
+        __name__, name, {"sweep_trend": "selfright.report.planar_section.map_trend"}
     )
-    return map_trend

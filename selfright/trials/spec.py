@@ -22,6 +22,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from selfright import deprecation
 from selfright.errors import InputError, check_finite, check_positive_int, check_range
 from selfright.units import DEG
 
@@ -193,20 +194,12 @@ def variation_from_toml_dict(
     return Variation(**values)
 
 
-_MOVED = {"TrialSpec": "selfright.sim.trial", "TrialResult": "selfright.sim.trial"}
+_RENAMED = {
+    "TrialSpec": "selfright.sim.trial.TrialSpec",
+    "TrialResult": "selfright.sim.trial.TrialResult",
+}
 
 
 def __getattr__(name: str) -> object:
     """Deprecated names: the trial types moved to :mod:`selfright.sim.trial`."""
-    if name in _MOVED:
-        import importlib
-        import warnings
-
-        warnings.warn(
-            f"selfright.trials.spec.{name} is deprecated; import it from {_MOVED[name]}",
-            DeprecationWarning,
-            stacklevel=2,
-        )
-        # A string import: the old path forwards to the simulator's layer for one release.
-        return getattr(importlib.import_module(_MOVED[name]), name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    return deprecation.forward(__name__, name, _RENAMED)
