@@ -62,6 +62,7 @@ nav:
       - Wing joint and roll: roll.md
       - Simulation: simulation.md
       - Your robot in the simulator: robots.md
+      - Motion schedules: schedules.md
       - Trial analysis: trials.md
       - Tracking, cameras and IMUs: tracking.md
       - Protocols and P_right: protocols.md

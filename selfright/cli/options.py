@@ -28,6 +28,7 @@ from selfright.trials.spec import VARIATION_TOML_KEYS, Variation, variation_from
 
 if TYPE_CHECKING:
     from selfright.experiments.runners import Runner
+    from selfright.sim.schedule import Schedule
 
 
 def _hide_flag_types() -> None:
@@ -65,6 +66,14 @@ RobotAssemblyOpt = Annotated[
         "--assembly",
         help="Robot assembly file (TOML with servo, trial and contact tables; "
         "docs/robots.md) in place of --preset or --morphology.",
+    ),
+]
+ScheduleOpt = Annotated[
+    Path | None,
+    typer.Option(
+        "--schedule",
+        help="Motion schedule file (TOML, docs/schedules.md): the commands of every servo "
+        "variable, in place of the opening flags.",
     ),
 ]
 NoVariationOpt = Annotated[
@@ -499,3 +508,16 @@ def file_in(folder: Path, name: str) -> Path:
     if name in ("", ".", "..") or Path(name).name != name or "/" in name or os.sep in name:
         raise InputError(f"output file name {name!r} must not contain a folder")
     return folder / name
+
+
+def load_schedule(path: Path) -> Schedule:
+    """Read ``--schedule`` (docs/schedules.md).
+
+    Parameters
+    ----------
+    path : Path
+    """
+    from selfright.sim.schedule import read_schedule
+
+    input_file("--schedule", path)
+    return read_schedule(path)

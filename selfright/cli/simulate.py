@@ -14,10 +14,12 @@ from selfright.cli.options import (
     NoVariationOpt,
     PresetOpt,
     RobotAssemblyOpt,
+    ScheduleOpt,
     VariationOpt,
     chosen_variation,
     load_morphology,
     load_preset,
+    load_schedule,
     output_file,
     require_extra,
     warn_mujoco_release,
@@ -29,7 +31,9 @@ from selfright.geometry.morphology import Morphology
 
 if TYPE_CHECKING:
     from selfright.sim.markers import VirtualTracking
-    from selfright.sim.trial import TrialResult
+    from selfright.sim.robot import Robot
+    from selfright.sim.trial import TrialResult, TrialSpec
+    from selfright.trials.spec import Variation
 
 _ThetaWingOpt = Annotated[
     float | None,
@@ -94,6 +98,7 @@ def simulate(
     marker_noise_mm: _MarkerNoiseOpt = 0.0,
     json_out: JsonFlag = False,
     assembly: RobotAssemblyOpt = None,
+    schedule: ScheduleOpt = None,
 ) -> None:
     """Simulate one self-righting trial in MuJoCo; print its metrics.
 
@@ -105,20 +110,19 @@ def simulate(
     """
     _check_render_extra(video, png)
     from selfright.sim.rollout import run_trials
-    from selfright.sim.trial import TrialSpec
 
+    flags = (theta_wing_deg, omega_wing_deg_s, theta_left_deg, theta_right_deg)
+    if schedule is not None and any(f is not None for f in flags):
+        raise InputError("--schedule goes without the opening flags (--theta-*, --omega-*)")
     if assembly is not None:
-        flags = (theta_wing_deg, omega_wing_deg_s, theta_left_deg, theta_right_deg)
         others = (preset, morphology, video, png, markers_csv)
         trial = (seed, no_variation, variation, duration_s, json_out)
-        return _simulate_assembly(assembly, others, flags, trial)
+        return _simulate_assembly(assembly, others, flags, trial, schedule)
     chosen = load_preset(preset, morphology)
     m = chosen.morphology
-    thetas, omegas = _opening(
-        m.theta_wing_max, theta_wing_deg, omega_wing_deg_s, theta_left_deg, theta_right_deg
-    )
-    check_positive_int("--seed", seed, lo=0)
-    check_range("--duration-s", duration_s, 0.0, 600.0, lo_open=True, unit="s")
+    if schedule is None:
+        thetas, omegas = _opening(m.theta_wing_max, *flags)
+    _check_trial_flags(seed, duration_s)
     noise = check_range("--marker-noise-mm", marker_noise_mm, 0.0, 100.0, unit="mm") * 1e-3
     video = output_file("--video", video, ".mp4")
     png = output_file("--png", png, ".png")
@@ -127,9 +131,9 @@ def simulate(
         from selfright.sim.markers import marker_definition_path
 
         output_file("--markers-csv", marker_definition_path(markers_csv), None)
-    spec = TrialSpec(
-        *thetas, *omegas, seed, chosen_variation(chosen, no_variation, variation), duration_s
-    )
+    var = chosen_variation(chosen, no_variation, variation)
+    opening = None if schedule is not None else (*thetas, *omegas)
+    spec = _trial_spec(opening, schedule, seed, var, duration_s)
     warn_mujoco_release(chosen)
     result = run_trials(m, [spec])[0]
     for key, value in result.metrics.to_json().items():
@@ -177,18 +181,18 @@ def _simulate_assembly(
     others: tuple[object, ...],
     opening_flags: tuple[float | None, ...],
     trial: tuple[int, bool, list[str] | None, float, bool],
+    schedule: Path | None,
 ) -> None:
     """``simulate --assembly``: one trial of an assembly's robot (docs/robots.md).
 
     ``others`` are the flags that do not go with it; ``trial`` is (seed, no_variation,
-    variation, duration_s, json_out).
+    variation, duration_s, json_out); ``schedule`` replaces the opening flags.
     """
     from selfright.cli.options import input_file
     from selfright.geometry.assembly import load_assembly
     from selfright.presets import ASSUMED_VARIATION
     from selfright.sim.robot_assembly import robot_of_assembly
     from selfright.sim.rollout import run_trials
-    from selfright.sim.trial import TrialSpec
     from selfright.trials.spec import variation_from_toml_dict
 
     seed, no_variation, variation, duration_s, json_out = trial
@@ -199,6 +203,47 @@ def _simulate_assembly(
     input_file("--assembly", path)
     asm = load_assembly(path)
     robot = robot_of_assembly(asm)
+    _check_trial_flags(seed, duration_s)
+    own = variation_from_toml_dict(asm.variation or {}, ASSUMED_VARIATION, source=str(path))
+    var = chosen_variation(own, no_variation, variation)
+    opening = None if schedule is not None else _assembly_opening(robot, opening_flags)
+    spec = _trial_spec(opening, schedule, seed, var, duration_s)
+    result = run_trials(robot, [spec])[0]
+    for key, value in result.metrics.to_json().items():
+        check_finite_result(key, value)
+    doc = result.metrics.to_json()
+    if json_out:
+        emit_json(doc)
+    else:
+        _print_trial(doc, [], None, None)
+
+
+def _trial_spec(
+    opening: tuple[float, ...] | None,
+    schedule: Path | None,
+    seed: int,
+    variation: Variation,
+    duration_s: float,
+) -> TrialSpec:
+    """The trial of the opening (theta_L, theta_R, omega_L, omega_R) or of ``--schedule``."""
+    from selfright.sim.trial import TrialSpec
+
+    if opening is None:
+        assert schedule is not None
+        return TrialSpec.scheduled(load_schedule(schedule), seed, variation, duration_s)
+    theta_left, theta_right, omega_left, omega_right = opening
+    return TrialSpec(theta_left, theta_right, omega_left, omega_right, seed, variation, duration_s)
+
+
+def _check_trial_flags(seed: int, duration_s: float) -> None:
+    """``--seed`` and ``--duration-s``, checked."""
+    check_positive_int("--seed", seed, lo=0)
+    check_range("--duration-s", duration_s, 0.0, 600.0, lo_open=True, unit="s")
+
+
+def _assembly_opening(robot: Robot, opening_flags: tuple[float | None, ...]) -> tuple[float, ...]:
+    """The opening flags of ``simulate --assembly``, checked against the robot's openings:
+    (theta_L, theta_R, omega_L, omega_R) in rad and rad/s."""
     thetas, omegas = _opening(robot.opening_range(0)[1], *opening_flags)
     if robot.opening_range(1)[1] < thetas[1]:
         check_range(
@@ -208,20 +253,7 @@ def _simulate_assembly(
             math.degrees(robot.opening_range(1)[1]),
             unit="deg",
         )
-    check_positive_int("--seed", seed, lo=0)
-    check_range("--duration-s", duration_s, 0.0, 600.0, lo_open=True, unit="s")
-    own = variation_from_toml_dict(asm.variation or {}, ASSUMED_VARIATION, source=str(path))
-    spec = TrialSpec(
-        *thetas, *omegas, seed, chosen_variation(own, no_variation, variation), duration_s
-    )
-    result = run_trials(robot, [spec])[0]
-    for key, value in result.metrics.to_json().items():
-        check_finite_result(key, value)
-    doc = result.metrics.to_json()
-    if json_out:
-        emit_json(doc)
-    else:
-        _print_trial(doc, [], None, None)
+    return (*thetas, *omegas)
 
 
 def _opening(

@@ -1,8 +1,10 @@
-"""The 3D dynamic simulation in MuJoCo (docs/simulation.md, docs/robots.md).
+"""The 3D dynamic simulation in MuJoCo (docs/simulation.md, docs/robots.md,
+docs/schedules.md).
 
 * :mod:`selfright.sim.robot`: the one robot description that every model is built from;
 * :mod:`selfright.sim.robot_assembly`: robots from assembly files, and presets written as them;
 * :mod:`selfright.sim.model`: the description as a MuJoCo model (``MjSpec``), with sensors by name;
+* :mod:`selfright.sim.schedule`: motion schedules (ramps, cycles, holds) of every servo variable;
 * :mod:`selfright.sim.trial`: one trial's spec and result;
 * :mod:`selfright.sim.rollout`: settled trials, variation, batched rollout, health checks;
 * :mod:`selfright.sim.render`: offscreen PNG frames and MP4 videos, with GL backend selection;

@@ -50,7 +50,6 @@ import numpy as np
 from selfright.errors import InputError, check_positive_int, check_range
 from selfright.geometry import orientation
 from selfright.geometry.morphology import Morphology
-from selfright.models.opening import RAMP_FRACTION, opening_angle
 from selfright.sim.model import (
     DEFAULT_OPTIONS,
     SensorLayout,
@@ -60,6 +59,14 @@ from selfright.sim.model import (
     robot_of,
 )
 from selfright.sim.robot import Robot
+from selfright.sim.schedule import (
+    Schedule,
+    Timing,
+    check_schedule,
+    opening_schedule,
+    sequence_commands,
+    sequence_window,
+)
 from selfright.sim.trial import TrialResult, TrialSpec
 from selfright.trials import analysis as trial
 from selfright.trials.spec import VariationSample
@@ -144,6 +151,10 @@ def check_openings(m: RobotLike, spec: TrialSpec, options: SimOptions = DEFAULT_
     spec : TrialSpec
     options : SimOptions
     """
+    if spec.schedule is not None:
+        robot = _robot(m, options)
+        check_schedule(spec.schedule, {s.joint: s.ctrl_range for s in robot.servos})
+        return
     if isinstance(m, Morphology):
         spec.check_for(m)
         return
@@ -268,7 +279,7 @@ def initial_state(
 
 @dataclass(frozen=True)
 class TrialPlan:
-    """Everything a trial needs to run: its model, initial state and command timing.
+    """Everything a trial needs to run: its model, initial state and commands.
 
     Attributes
     ----------
@@ -278,23 +289,29 @@ class TrialPlan:
         The morphology's model, its friction scaled by the sample.
     state0 : ndarray, shape (nstate,)
         Initial full-physics state (t = 0).
-    t_start, omega : tuple of float
-        Each wing's command start (s) and average speed (rad/s), variation included.
+    schedule : Schedule
+        The commands: the spec's schedule, or the study's opening of its wing angles.
+    timings : dict of str to Timing
+        How each variable's motions run in this trial: the schedule's own variation, and the
+        trial's servo delay and speed scale on the two openings.
+    servo_actuators : tuple of (str, int)
+        Each scheduled variable and the id of the actuator that drives it.
     t_open_start, t_open_end : float
-        Start of the first and end of the last wing's command (s).
+        Start of the first and end of the last motion that moves a command (s).
     t_limit : float
         End of the trial at the latest: ``t_open_start + spec.duration`` (s).
     actuators : tuple of int
-        Actuator ids of the (left, right) openings in :attr:`model`; every other actuator is
-        commanded to 0.
+        Actuator ids of the (left, right) openings in :attr:`model`; every actuator without
+        motions is commanded 0.
     """
 
     spec: TrialSpec
     sample: VariationSample
     model: mujoco.MjModel
     state0: np.ndarray
-    t_start: tuple[float, float]
-    omega: tuple[float, float]
+    schedule: Schedule
+    timings: dict[str, Timing]
+    servo_actuators: tuple[tuple[str, int], ...]
     t_open_start: float
     t_open_end: float
     t_limit: float
@@ -308,29 +325,22 @@ class TrialPlan:
         t : ndarray, shape (n,)
             Times (s) from the start of the trial.
         """
-        cmd = self.commands(t)
-        if self.actuators == (0, 1) and self.model.nu == 2:
-            return cmd
         out = np.zeros((len(t), self.model.nu))
-        out[:, list(self.actuators)] = cmd
+        for variable, a in self.servo_actuators:
+            out[:, a] = sequence_commands(
+                self.schedule.sequence(variable), t, self.timings[variable]
+            )
         return out
 
     def commands(self, t: np.ndarray) -> np.ndarray:
-        """Servo commands (rad) at times ``t`` (s), shape (n, 2): (left, right).
+        """Commands (rad) of the two openings at times ``t`` (s), shape (n, 2): (left, right).
 
         Parameters
         ----------
         t : ndarray, shape (n,)
             Times (s) from the start of the trial.
         """
-        thetas = (self.spec.theta_left, self.spec.theta_right)
-        return np.stack(
-            [
-                opening_angle(t, th, w, t_start=ts, ramp_fraction=RAMP_FRACTION)
-                for th, w, ts in zip(thetas, self.omega, self.t_start, strict=True)
-            ],
-            axis=1,
-        )
+        return self.controls(t)[:, list(self.actuators)]
 
 
 def _scale_part_friction(
@@ -380,26 +390,65 @@ def plan_trial(
         _scale_part_friction(model, sample.friction_part_scale, robot.friction_parts)
     else:
         model = base
-    thetas = (spec.theta_left, spec.theta_right)
-    omega = (spec.omega_left * sample.speed_scale[0], spec.omega_right * sample.speed_scale[1])
-    t_start = sample.delay
-    opening = [i for i in range(2) if thetas[i] > 0.0]
-    if opening:
-        t_open_start = min(t_start[i] for i in opening)
-        t_open_end = max(t_start[i] + thetas[i] / omega[i] for i in opening)
+    schedule, timings = _schedule_of(robot, spec, sample)
+    windows = [sequence_window(seq, timings[v]) for v, seq in schedule.motions]
+    moving = [w for w in windows if w[0] is not None]
+    if moving:
+        t_open_start = min(float(w[0]) for w in moving)  # type: ignore[arg-type]
+        t_open_end = max(float(w[1]) for w in moving)  # type: ignore[arg-type]
     else:
-        t_open_start = t_open_end = min(t_start)
+        t_open_start = t_open_end = min(timings[v].delay for v in schedule.variables)
     return TrialPlan(
         spec,
         sample,
         model,
         initial_state(m, sample, options),
-        t_start,
-        omega,
+        schedule,
+        timings,
+        _servo_actuators(base, robot, schedule),
         t_open_start,
         t_open_end,
         t_open_start + spec.duration,
         _opening_actuators(base, robot),
+    )
+
+
+def _schedule_of(
+    robot: Robot, spec: TrialSpec, sample: VariationSample
+) -> tuple[Schedule, dict[str, Timing]]:
+    """A trial's schedule and each variable's timing (docs/schedules.md).
+
+    The study's opening, when the spec has no schedule. The schedule's own variation is drawn
+    first; the trial's servo delay and speed scale of each opening then apply to that
+    opening's variable.
+    """
+    left, right = (robot.servo(name).joint for name in robot.openings)
+    openings = (left, right)
+    if spec.schedule is None:
+        theta = (spec.theta_left, spec.theta_right)
+        schedule = opening_schedule(openings, theta, (spec.omega_left, spec.omega_right))
+    else:
+        schedule = spec.schedule
+    timings = schedule.timings(spec.seed)
+    for side, variable in enumerate(openings):
+        if variable in timings:
+            own = timings[variable]
+            timings[variable] = Timing(
+                own.delay + sample.delay[side],
+                own.speed_scale * sample.speed_scale[side],
+                own.amplitude_scale,
+            )
+    return schedule, timings
+
+
+def _servo_actuators(
+    model: mujoco.MjModel, robot: Robot, schedule: Schedule
+) -> tuple[tuple[str, int], ...]:
+    """The actuator id of each scheduled variable (the servo that drives its joint)."""
+    by_joint = {s.joint: s.name for s in robot.servos}
+    return tuple(
+        (v, mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, by_joint[v]))
+        for v in schedule.variables
     )
 
 

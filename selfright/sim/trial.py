@@ -1,6 +1,7 @@
 """The simulator's trial: what one trial asks for and what it gives back (docs/simulation.md).
 
-* :class:`TrialSpec`: one trial's wing commands, seed, variation and duration.
+* :class:`TrialSpec`: one trial's wing commands (or motion schedule), seed, variation and
+  duration.
 * :class:`TrialResult`: a simulated trial's recordings and metrics.
 
 Values are SI (rad, rad/s, s). The trial-to-trial variation they carry is
@@ -17,6 +18,7 @@ import numpy as np
 
 from selfright.errors import InputError, check_positive_int, check_range
 from selfright.geometry.morphology import Morphology
+from selfright.sim.schedule import Schedule
 from selfright.trials.spec import Variation, VariationSample
 
 if TYPE_CHECKING:
@@ -42,6 +44,10 @@ class TrialSpec:
     duration : float
         Time simulated after the opening starts (s), in (0, 600]; at most: the trial stops
         earlier once at rest.
+    schedule : Schedule or None
+        The commands of every servo variable (docs/schedules.md) in place of the two
+        openings; the wing angles and speeds must then be 0. None: the study's opening
+        (:func:`~selfright.sim.schedule.opening_schedule` of the wing angles and speeds).
     """
 
     theta_left: float
@@ -51,6 +57,7 @@ class TrialSpec:
     seed: int
     variation: Variation
     duration: float = 3.0
+    schedule: Schedule | None = None
 
     def __post_init__(self) -> None:
         for side, theta, omega in (
@@ -63,6 +70,27 @@ class TrialSpec:
         if not isinstance(self.variation, Variation):
             raise InputError("variation must be a Variation")
         check_range("duration", self.duration, 0.0, 600.0, lo_open=True, unit="s")
+        if self.schedule is not None:
+            if not isinstance(self.schedule, Schedule):
+                raise InputError("schedule must be a Schedule")
+            if (self.theta_left, self.theta_right, self.omega_left, self.omega_right) != (0,) * 4:
+                raise InputError("theta and omega must be 0 in a trial with a schedule")
+
+    @classmethod
+    def scheduled(
+        cls, schedule: Schedule, seed: int, variation: Variation, duration: float = 3.0
+    ) -> TrialSpec:
+        """A trial that runs ``schedule`` (docs/schedules.md).
+
+        Parameters
+        ----------
+        schedule : Schedule
+        seed : int
+        variation : Variation
+        duration : float
+            Time simulated after the first motion starts (s).
+        """
+        return cls(0.0, 0.0, 0.0, 0.0, seed, variation, duration, schedule)
 
     def check_for(self, m: Morphology) -> None:
         """Check the wing angles against the joint limit of ``m`` (docs/morphology.md).
@@ -76,7 +104,8 @@ class TrialSpec:
             check_range(f"theta_{side}", theta, 0.0, m.theta_wing_max, unit="rad")
 
     def mirrored(self) -> TrialSpec:
-        """The same trial with the left and right wings swapped."""
+        """The same trial with the left and right wings swapped (a schedule is kept: it names
+        variables, not sides)."""
         return TrialSpec(
             self.theta_right,
             self.theta_left,
@@ -85,6 +114,7 @@ class TrialSpec:
             self.seed,
             self.variation,
             self.duration,
+            self.schedule,
         )
 
 
