@@ -188,3 +188,101 @@ def test_an_open_fold_attempt_folds_the_wings_back() -> None:
     assert np.all(np.abs(r.wing_angle[-1]) < 2 * DEG)
     assert r.metrics.outcome == "failure"  # 30 deg cannot right robot-83g
     assert r.series.t_open_end == pytest.approx(2 * 30 / 125 + 0.3)
+
+
+# ---------------------------------------------------------------------------------------------
+# The command line
+
+
+def _cli(*args: str):
+    from typer.testing import CliRunner
+
+    from selfright.cli.app import app
+
+    return CliRunner().invoke(app, list(args))
+
+
+def test_simulate_runs_a_schedule_on_an_assembly(tmp_path) -> None:
+    import json
+
+    res = _cli(
+        "simulate",
+        "--assembly",
+        "examples/assemblies/two-wing-sim.toml",
+        "--schedule",
+        "examples/schedules/opening-70.toml",
+        "--duration-s",
+        "0.5",
+        "--json",
+    )
+    # opening-70 names pitch_left/right: the two-wing robot's variables are wing_left/right
+    assert res.exit_code == 2 and "wing_left, wing_right" in res.stderr
+    path = tmp_path / "wings.toml"
+    path.write_text(
+        schedule_text(
+            Schedule(
+                (
+                    ("wing_left", (Ramp(120 * DEG, 125 * DEG),)),
+                    ("wing_right", (Ramp(120 * DEG, 125 * DEG),)),
+                )
+            )
+        )
+    )
+    a = _cli(
+        "simulate",
+        "--assembly",
+        "examples/assemblies/two-wing-sim.toml",
+        "--schedule",
+        str(path),
+        "--duration-s",
+        "1.5",
+        "--no-variation",
+        "--json",
+    )
+    b = _cli(
+        "simulate",
+        "--assembly",
+        "examples/assemblies/two-wing-sim.toml",
+        "--theta-wing-deg",
+        "120",
+        "--omega-wing-deg-s",
+        "125",
+        "--duration-s",
+        "1.5",
+        "--no-variation",
+        "--json",
+    )
+    assert a.exit_code == 0, a.stderr
+    assert json.loads(a.stdout) == json.loads(b.stdout)
+
+
+@pytest.mark.parametrize(
+    ("text", "fragment"),
+    [
+        ('[motion.pitch_lft]\nkind="ramp"\nto_deg=10\nspeed_deg_s=100\n', "pitch_lft names no"),
+        ('[motion.pitch_left]\nkind="cycle"\namplitude_deg=10\nfrequency_hz=0\n', "frequency_hz"),
+        (
+            '[motion.pitch_left]\nkind="cycle"\namplitude_deg=40\noffset_deg=40\nfrequency_hz=2\n',
+            "outside the joint's range [0, 75] deg",
+        ),
+    ],
+)
+def test_a_bad_schedule_at_the_cli_is_one_line_and_exit_2(
+    tmp_path, text: str, fragment: str
+) -> None:
+    from bad_input import assert_one_error_line, listing
+
+    path = tmp_path / "s.toml"
+    path.write_text(text)
+    before = listing(tmp_path)
+    res = _cli(
+        "simulate",
+        "--preset",
+        "robot-83g",
+        "--schedule",
+        str(path),
+        "--png",
+        str(tmp_path / "x.png"),
+    )
+    assert_one_error_line(res.exit_code, res.stderr, fragment)
+    assert listing(tmp_path) == before
