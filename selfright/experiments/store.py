@@ -90,9 +90,21 @@ METRIC_COLUMNS = (
     ("kinetic_injected_J", "kinetic_injected", 1.0),
     ("theta_body_start_deg", "theta_body_start", 1.0 / DEG),
     ("roll_body_final_deg", "roll_body_final", 1.0 / DEG),
+    ("t_peak_com_s", "t_peak_com", 1.0),
+    ("rise_axis_deg", "rise_axis_angle", 1.0 / DEG),
+    ("turn_axis_deg", "turn_axis_angle", 1.0 / DEG),
+    ("t_first_contact_s", "t_first_contact", 1.0),
 )
 """The metric columns: (column, ``TrialMetrics`` field, factor from SI to the column's unit).
 :data:`SCHEMA` and :func:`trial_row` are both made from it, so a new metric is one entry."""
+
+TEXT_METRIC_COLUMNS = (
+    # (column, TrialMetrics field)
+    ("righting_mode", "righting_mode"),
+    ("first_contact", "first_contact"),
+)
+"""The metrics that are words (docs/trials.md): (column, ``TrialMetrics`` field), null where
+undefined; they follow the metric columns of :data:`METRIC_COLUMNS`."""
 
 SCHEMA = pa.schema(
     [
@@ -108,6 +120,7 @@ SCHEMA = pa.schema(
         ("omega_right_deg_s", pa.float64()),
         ("outcome", pa.string()),
         *((name, pa.float64()) for name, _, _ in METRIC_COLUMNS),
+        *((name, pa.string()) for name, _ in TEXT_METRIC_COLUMNS),
         ("error", pa.string()),
         ("t_end_s", pa.float64()),
         ("at_rest", pa.bool_()),
@@ -205,6 +218,8 @@ def _trial_row(
     for column, attr, factor in METRIC_COLUMNS:
         value = getattr(metrics, attr, None)
         row[column] = None if value is None or not math.isfinite(value) else float(value) * factor
+    for column, attr in TEXT_METRIC_COLUMNS:
+        row[column] = _text_or_none(getattr(metrics, attr, None))
     return row
 
 

@@ -600,12 +600,13 @@ def run_trials(
     )
     runs = [_RunningTrial.start(plan_trial(m, s, options, base), steps) for s in specs]
     settled_error = settle(m, options).error
+    corners = _penetration_corners(m, options)
     if settled_error is not None:
         for run in runs:
             run.error = settled_error
     else:
-        _run_batched(base, runs, steps, _penetration_corners(m, options), n_threads)
-    return [run.result(mhash) for run in runs]
+        _run_batched(base, runs, steps, corners, n_threads)
+    return [run.result(mhash, corners) for run in runs]
 
 
 @dataclass(frozen=True)
@@ -684,11 +685,12 @@ class _RunningTrial:
             self.frames.append(states[-1:])
         return not stop
 
-    def result(self, mhash: str) -> TrialResult:
-        """The trial's recordings (:func:`_record`)."""
+    def result(self, mhash: str, corners: np.ndarray) -> TrialResult:
+        """The trial's recordings (:func:`_record`); ``corners`` (k, 3) are the base geom's
+        points in B (m)."""
         states = np.vstack([self.plan.state0[None]] + self.frames)
         sensors = np.vstack(self.sensors + [_sensors(self.plan, states[-1])])
-        return _record(self.plan, states, sensors, self.error, self.at_rest, mhash)
+        return _record(self.plan, states, sensors, self.error, self.at_rest, mhash, corners)
 
 
 def _run_batched(
@@ -739,8 +741,12 @@ def _record(
     error: str | None,
     at_rest: bool,
     mhash: str,
+    corners: np.ndarray,
 ) -> TrialResult:
-    """A trial's recordings from its frame states (n, nstate) and sensors (n, nsensordata)."""
+    """A trial's recordings from its frame states (n, nstate) and sensors (n, nsensordata).
+
+    ``corners`` (k, 3) are the points of the base's penetration geom in B (m): with the base's
+    contact sensor (the first), they give the first body contact (docs/trials.md)."""
     model = plan.model
     t = frames[:, 0].copy()
     ctrl = plan.commands(t)
@@ -776,7 +782,7 @@ def _record(
     return TrialResult(
         spec=plan.spec,
         series=series,
-        metrics=trial.analyse(series),
+        metrics=trial.analyse(series, body_points=corners, body_contact=contact[:, 0]),
         sample=plan.sample,
         wing_angle=wing.copy(),
         wing_roll=roll,

@@ -15,6 +15,7 @@ that bracket it. docs/trials.md defines the outcomes and every metric.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -23,6 +24,7 @@ from scipy.spatial.transform import Rotation, Slerp
 
 from selfright.errors import InputError, check_finite, check_range
 from selfright.geometry import orientation
+from selfright.trials import righting_path
 
 OUTCOMES = ("success", "over_righting", "under_righting", "failure", "error")
 """Every value :attr:`TrialMetrics.outcome` can take (docs/trials.md)."""
@@ -51,6 +53,13 @@ JSON_KEYS = (
     "mean_power_W",
     "theta_body_final_deg",
     "roll_body_final_deg",
+    "peak_com_height_m",
+    "t_peak_com_s",
+    "rise_axis_deg",
+    "turn_axis_deg",
+    "righting_mode",
+    "first_contact",
+    "t_first_contact_s",
     "error",
     "end_state",
 )
@@ -255,6 +264,23 @@ class TrialMetrics:
     end_state : str or None
         The final posture, one of :data:`END_STATES` (:func:`classify_end_state`); None for an
         error.
+    t_peak_com : float or None
+        When the CoM is highest (s from the opening start); with ``peak_com_height``.
+    rise_axis_angle : float or None
+        Angle (rad, [0, pi/2]) of the rise's ground-plane rotation axis to the initial
+        fore-aft axis, from the opening start to t_vertical
+        (:func:`selfright.trials.righting_path.rotation_axis_angle`).
+    turn_axis_angle : float or None
+        The same angle for the whole turn, from the opening start to beta's instant (the
+        final pose if the fore-aft axis never returns to horizontal): the study's beta/2.
+    righting_mode : str or None
+        ``pitch`` (over the head) or ``roll`` (over a side) of a ``success``, from
+        ``turn_axis_angle`` (:func:`selfright.trials.righting_path.righting_mode`).
+    first_contact : str or None
+        The base body's region that first touches the ground at or after t_vertical, one of
+        :data:`selfright.trials.righting_path.FIRST_CONTACTS`; None without the body's shape.
+    t_first_contact : float or None
+        When it touches (s from the opening start).
     """
 
     outcome: str  # one of OUTCOMES
@@ -273,6 +299,12 @@ class TrialMetrics:
     t_vertical: float | None = None  # s, absolute time the body first passes vertical
     roll_body_final: float | None = None  # rad, body roll of the final posture, in (-pi, pi]
     end_state: str | None = None  # one of END_STATES (None for an error)
+    t_peak_com: float | None = None  # s from the opening start, when the CoM is highest
+    rise_axis_angle: float | None = None  # rad, rise's rotation axis to the fore-aft axis
+    turn_axis_angle: float | None = None  # rad, whole turn's rotation axis: beta/2
+    righting_mode: str | None = None  # "pitch" or "roll" (success only)
+    first_contact: str | None = None  # one of righting_path.FIRST_CONTACTS
+    t_first_contact: float | None = None  # s from the opening start, first body contact
 
     @classmethod
     def errored(cls, error: str) -> TrialMetrics:
@@ -309,6 +341,13 @@ class TrialMetrics:
             "mean_power_W": num(self.mean_power),
             "theta_body_final_deg": deg(self.theta_body_final),
             "roll_body_final_deg": deg(self.roll_body_final),
+            "peak_com_height_m": num(self.peak_com_height),
+            "t_peak_com_s": num(self.t_peak_com),
+            "rise_axis_deg": deg(self.rise_axis_angle),
+            "turn_axis_deg": deg(self.turn_axis_angle),
+            "righting_mode": self.righting_mode,
+            "first_contact": self.first_contact,
+            "t_first_contact_s": num(self.t_first_contact),
             "error": self.error,
             "end_state": self.end_state,
         }
@@ -516,7 +555,12 @@ def _wrap_abs(angle: float) -> float:
 
 
 def analyse(
-    series: PoseSeries, thresholds: Thresholds = Thresholds(), *, omega_window: float = 0.0
+    series: PoseSeries,
+    thresholds: Thresholds = Thresholds(),
+    *,
+    omega_window: float = 0.0,
+    body_points: object = None,
+    body_contact: object = None,
 ) -> TrialMetrics:
     """Outcome and metrics of one trial (docs/trials.md).
 
@@ -528,8 +572,9 @@ def analyse(
     from t0 on; the kinetic energy injected before vertical (:func:`_kinetic_injected`); and
     theta_body at t0 and at the end, and the body roll at the end
     (:func:`selfright.geometry.orientation.roll_body`: +-pi upside down, +-pi/2 on a side, 0
-    upright); and the end state (:func:`classify_end_state`). Crossing times are interpolated linearly between the
-    samples that bracket them; a metric whose inputs are missing is None.
+    upright); the end state (:func:`classify_end_state`); and the path taken: rotation axes,
+    righting mode and first body contact (:func:`_path_metrics`). Crossing times are
+    interpolated linearly between bracketing samples; a metric without its inputs is None.
 
     Parameters
     ----------
@@ -541,6 +586,11 @@ def analyse(
     omega_window : float
         Half-width (s) of the least-squares window for omega_body_vertical; 0 for finite
         differences.
+    body_points : array_like, shape (k, 3), optional
+        The base body's collision shape in B (m), its ``penetration_geom`` (docs/robots.md);
+        without it the first contact is None.
+    body_contact : array_like of bool, shape (n,), optional
+        The base body's ground contact per sample, if recorded; else read from the pose.
 
     Returns
     -------
@@ -560,10 +610,10 @@ def analyse(
         t, theta, series.t_open_start, t_vert, thresholds, outcome
     )
     t_start = min(max(series.t_open_start, float(t[0])), float(t[-1]))
-    peak = None
-    if series.com is not None:
-        _, zw = _window(t, series.com[:, 2], t_start, float(t[-1]))
-        peak = float(np.max(zw))
+    peak, t_peak = _peak_com(series, t_start)
+    path = _path_metrics(
+        series, rot, (t_start, t_vert), thresholds, outcome, body_points, body_contact
+    )
     return TrialMetrics(
         outcome=outcome,
         p_right=P_RIGHT[outcome],
@@ -581,7 +631,79 @@ def analyse(
         t_vertical=t_vert,
         roll_body_final=float(orientation.roll_body(rot[-1].as_matrix())),
         end_state=classify_end_state(series.quat, thresholds),
+        t_peak_com=t_peak,
+        **dataclasses.asdict(path),
     )
+
+
+def _peak_com(series: PoseSeries, t_start: float) -> tuple[float | None, float | None]:
+    """The highest CoM height (m) from ``t_start`` on and its time from the opening start (s),
+    the first sample of the highest value; None without ``com``."""
+    if series.com is None:
+        return None, None
+    tw, zw = _window(series.t, series.com[:, 2], t_start, float(series.t[-1]))
+    k = int(np.argmax(zw))
+    return float(zw[k]), float(tw[k]) - series.t_open_start
+
+
+@dataclass(frozen=True)
+class _Path:
+    """The path metrics of :func:`_path_metrics`: fields of :class:`TrialMetrics`."""
+
+    rise_axis_angle: float | None = None  # rad
+    turn_axis_angle: float | None = None  # rad
+    righting_mode: str | None = None
+    first_contact: str | None = None
+    t_first_contact: float | None = None  # s from the opening start
+
+
+def _path_metrics(
+    series: PoseSeries,
+    rot: Rotation,
+    times: tuple[float, float | None],
+    thresholds: Thresholds,
+    outcome: str,
+    body_points: object,
+    contact: object,
+) -> _Path:
+    """The rotation axes, righting mode and first contact of a trial (docs/trials.md).
+
+    With ``times = (t_start, t_vert)``: ``rise_axis_angle`` is
+    :func:`selfright.trials.righting_path.rotation_axis_angle` from ``t_start`` to ``t_vert``;
+    ``turn_axis_angle`` from ``t_start`` to beta's instant (the first time at or after
+    ``t_vert`` at which the fore-aft axis lies within ``thresholds.parallel`` of horizontal),
+    or to the last sample if there is none; the mode is
+    :func:`selfright.trials.righting_path.righting_mode` of the turn axis, for a ``success``;
+    the first contact :func:`selfright.trials.righting_path.first_contact` from ``t_vert`` on,
+    with ``body_points``. Each is None without ``t_vert``.
+    """
+    t_start, t_vert = times
+    if t_vert is None:
+        return _Path()
+    t = series.t
+    t_par = _parallel_instant(t, rot, t_vert, thresholds.parallel)
+    t_end = float(t[-1]) if t_par is None else t_par
+    m = _rotation_at(t, rot, [t_start, t_vert, t_end]).as_matrix()
+    rise = righting_path.rotation_axis_angle(m[0], m[1])
+    turn = righting_path.rotation_axis_angle(m[0], m[2])
+    mode = righting_path.righting_mode(turn) if outcome == "success" and turn is not None else None
+    if body_points is None:
+        return _Path(rise, turn, mode)
+    flags = None
+    if contact is not None:
+        flags = np.asarray(contact, dtype=bool)
+        if flags.shape != t.shape:
+            raise InputError(f"body_contact must have shape {t.shape}, got {flags.shape}")
+    t_hit, region = righting_path.first_contact(
+        t,
+        series.position,
+        rot.as_matrix().reshape(-1, 3, 3),
+        t_from=t_vert,
+        body_points=body_points,
+        contact=flags,
+    )
+    t_rel = None if t_hit is None else t_hit - series.t_open_start
+    return _Path(rise, turn, mode, region, t_rel)
 
 
 def _righting_times(
