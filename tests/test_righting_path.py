@@ -256,7 +256,7 @@ def test_robot_83g_rights_by_pitch_and_lands_on_its_head_in_any_cad_frame(tmp_pa
             assert other[key] == value, key
 
 
-def test_store_rows_carry_the_path_and_old_stores_are_recomputed(tmp_path):
+def test_store_rows_carry_the_path_and_files_of_other_columns_are_recomputed(tmp_path):
     cfg = experiments.symmetric(
         presets.get("robot-83g"),
         theta_wing=[40 * DEG],
@@ -281,7 +281,10 @@ def test_store_rows_carry_the_path_and_old_stores_are_recomputed(tmp_path):
     assert row["t_first_contact_s"] == pytest.approx(1.28) and row["t_peak_com_s"] is None
     table = store.rows_to_table([row])
     assert table.schema == store.SCHEMA
-    # A part file of the release before these columns: foreign, moved aside and recomputed.
+    # The code of these columns is in the configuration's code digest: a folder of code
+    # before them is another configuration. A part file without them under this
+    # configuration's fingerprint is foreign to the schema: moved aside and recomputed.
+    assert "selfright.trials.righting_path" in experiments.RESULT_MODULES
     new = {c for c, _, _ in store.METRIC_COLUMNS[-4:]} | {c for c, _ in store.TEXT_METRIC_COLUMNS}
     old = table.select([c for c in table.column_names if c not in new])
     st = store.ResultsStore.open(tmp_path / "s", cfg)
@@ -295,4 +298,4 @@ def test_store_rows_carry_the_path_and_old_stores_are_recomputed(tmp_path):
         assert any("columns are not those of this release" in str(w.message) for w in caught)
         st.append([row])
         assert st.finished_keys() == {planned.key}
-    assert isinstance(old, pa.Table)
+    assert isinstance(old, pa.Table) and (st.directory / "quarantine").is_dir()

@@ -76,6 +76,7 @@ RESULT_MODULES = (
     "selfright.geometry.shape",
     "selfright.geometry.orientation",
     "selfright.trials.analysis",
+    "selfright.trials.righting_path",
     "selfright.sim.model",
     "selfright.sim.robot",
     "selfright.models.opening",

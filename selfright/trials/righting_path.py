@@ -116,7 +116,7 @@ def contact_region(rotation: object, body_points: object) -> str:
     With :math:`d = -R^T Z` the downward direction in B and :math:`h` the half-sizes of the
     box that bounds ``body_points`` (the base geom's corners or vertices), the face with
     normal :math:`\\pm e_k` spans heights :math:`2 \\sum_{j \\ne k} h_j |d_j|` across it, so the
-    flattest face is the one of axis :math:`k = \\arg\\max_k h_k |d_k|`, on the side of
+    flattest face is the one of axis :math:`k = \\operatorname{argmax}_k h_k |d_k|`, on the side of
     :math:`\\operatorname{sign} d_k`; it holds the lowest corner. A flat body tilted sideways
     by more than :math:`\\arctan(h_z / h_y)` therefore touches with the edge of its side
     (``left_side`` or ``right_side``), one pitched nose-down by more than
