@@ -1,5 +1,6 @@
 """Tests of the simulated trials (docs/simulation.md): determinism, symmetry, energy, batching, health."""
 
+import dataclasses
 import math
 
 import mujoco
@@ -205,7 +206,12 @@ def test_recordings_are_consistent():
     assert r.contact[0, 1] and r.contact[0, 2]  # starts on the shell
     assert r.contact[-1, 0]  # ends on the body's underside
     assert r.qpos.shape == (len(s.t), model.nq) and idx.body == 1
-    assert r.metrics == trial.analyse(s)
+    # The metrics are the analysis of the series with the body box and its contact sensor.
+    body = body_box_corners(ROBOT)
+    assert r.metrics == trial.analyse(s, body_points=body, body_contact=r.contact[:, 0])
+    assert dataclasses.replace(r.metrics, first_contact=None, t_first_contact=None) == (
+        trial.analyse(s)
+    )
     assert r.metrics.mean_power is not None and r.metrics.mean_power > 0
 
 
