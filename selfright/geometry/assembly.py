@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from selfright.errors import InputError, check_finite, check_finite_array, check_range
+from selfright.geometry.decompose import DecomposeOptions
 from selfright.geometry.shape import MassProperties
 from selfright.units import DEG
 
@@ -103,13 +104,18 @@ class Part:
         (Ixx, Iyy, Izz, Ixy, Ixz, Iyz); None: :attr:`inertia` comes from the mesh.
     friction : float or None
         The part's sliding friction coefficient; None: the assembly's.
-    collision : {"hull", "none"}
-        The part's collision shape in the simulator: the convex hull of its vertices, or none.
+    collision : {"hull", "decompose", "none"}
+        The part's collision shape in the simulator: the convex hull of its vertices, the
+        convex pieces of its mesh (:mod:`selfright.geometry.decompose`), or none.
     rgba : tuple of float or None
         Colour in renderings.
     hull_vertices : ndarray, shape (n, 3) or None
         A mesh part's vertices as the file lists them (none merged), after the pose, CAD
         frame (m): the simulator's collision hull; None for a box.
+    faces : ndarray, shape (k, 3) or None
+        The triangles of :attr:`vertices` (vertex indices) of a part to decompose; else None.
+    decompose : DecomposeOptions or None
+        CoACD's parameters of a part to decompose; else None.
     """
 
     name: str
@@ -126,6 +132,26 @@ class Part:
     collision: str = "hull"
     rgba: tuple[float, float, float, float] | None = None
     hull_vertices: np.ndarray | None = None
+    faces: np.ndarray | None = None
+    decompose: DecomposeOptions | None = None
+
+
+@dataclass(frozen=True)
+class Loop:
+    """A closed kinematic loop: a point of two parts held together (docs/robots.md).
+
+    Attributes
+    ----------
+    body1, body2 : str
+        The two parts' names.
+    anchor : ndarray, shape (3,)
+        The point they share, CAD frame (m), with every joint at zero: a MuJoCo ``connect``
+        equality (a ball joint closing the loop).
+    """
+
+    body1: str
+    body2: str
+    anchor: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -183,6 +209,8 @@ class Assembly:
     variation : dict or None
         The file's ``[variation]`` table as written (the keys of a morphology file's, read
         where a trial is made, docs/robots.md); None: none.
+    loops : tuple of Loop
+        The ``[[loop]]`` tables: closed loops of the simulator (docs/robots.md).
     """
 
     name: str
@@ -194,6 +222,7 @@ class Assembly:
     friction: float | None = None
     contact_stiffness: tuple[float, float] | None = None
     variation: dict[str, Any] | None = None
+    loops: tuple[Loop, ...] = ()
 
     @property
     def mass(self) -> float:
@@ -586,10 +615,31 @@ _PART_KEYS = {
     "parent",
     "friction",
     "collision",
+    "decompose",
     "rgba",
 }
-COLLISIONS = ("hull", "none")
-"""A part's collision shape in the simulator: the convex hull of its vertices, or none."""
+COLLISIONS = ("hull", "decompose", "none")
+"""A part's collision shape in the simulator: the convex hull of its vertices, the convex
+pieces of its mesh (CoACD, :mod:`selfright.geometry.decompose`), or none."""
+
+
+def _decompose_options(
+    name: str, raw: Mapping[str, Any], collision: str
+) -> DecomposeOptions | None:
+    """The part's ``decompose = {threshold, max_pieces, resolution}`` (CoACD's parameters)."""
+    table = raw.get("decompose")
+    if table is None:
+        return DecomposeOptions() if collision == "decompose" else None
+    keys = {"threshold", "max_pieces", "resolution"}
+    if collision != "decompose" or not isinstance(table, Mapping) or set(table) - keys:
+        raise InputError(
+            f"part {name!r} decompose must be a table of {', '.join(sorted(keys))} "
+            'and needs collision = "decompose"'
+        )
+    try:
+        return DecomposeOptions(**{k: table[k] for k in table})
+    except InputError as exc:
+        raise InputError(f"part {name!r} {exc}") from None
 
 
 def _box_mesh(name: str, raw: object, scale: float) -> tuple[Any, np.ndarray]:
@@ -675,6 +725,7 @@ def _part(folder: Path, raw: object, unit: float, index: int, variables: set[str
     collision = str(raw.get("collision", "hull"))
     if collision not in COLLISIONS:
         raise InputError(f"part {name!r} collision must be one of {', '.join(COLLISIONS)}")
+    decompose = _decompose_options(name, raw, collision)
     friction = raw.get("friction")
     if friction is not None:
         friction = check_range(f"part {name!r} friction", friction, 0.0, 10.0, lo_open=True)
@@ -698,6 +749,8 @@ def _part(folder: Path, raw: object, unit: float, index: int, variables: set[str
         collision=collision,
         rgba=rgba,
         hull_vertices=None if raw_vertices is None else raw_vertices @ rot.T + t,
+        faces=None if decompose is None else np.array(mesh.faces, dtype=np.int64),
+        decompose=decompose,
     )
 
 
@@ -808,7 +861,7 @@ def load_assembly(path: str | Path) -> Assembly:
         raise InputError(f"the parts have more than {MESH_VERTICES_MAX} vertices; decimate them")
     _check_parents(parts)
     variables = _variables(doc.get("variables"), used)
-    servos = _servos(doc.get("servo"), variables)
+    servos = _servos(doc.get("servo"), variables, parts)
     return Assembly(
         name=str(doc.get("name", path.stem)),
         parts=parts,
@@ -819,6 +872,7 @@ def load_assembly(path: str | Path) -> Assembly:
         friction=_friction(doc.get("contact")),
         contact_stiffness=_stiffness(doc.get("contact")),
         variation=_variation_table(doc.get("variation")),
+        loops=_loops(doc.get("loop"), parts, unit),
     )
 
 
@@ -832,7 +886,31 @@ _TOP_KEYS = {
     "trial",
     "contact",
     "variation",
+    "loop",
 }
+
+
+def _loops(raw: object, parts: tuple[Part, ...], unit: float) -> tuple[Loop, ...]:
+    """``[[loop]]`` tables: ``body1``, ``body2`` (part names) and ``anchor`` (file unit)."""
+    if raw is None:
+        return ()
+    if not isinstance(raw, list):
+        raise InputError("loop must be a list of [[loop]] tables {body1, body2, anchor}")
+    names = [p.name for p in parts]
+    out = []
+    for n, table in enumerate(raw, start=1):
+        if not isinstance(table, Mapping) or set(table) != {"body1", "body2", "anchor"}:
+            raise InputError(f"loop {n} must be a table {{body1, body2, anchor}}")
+        for key in ("body1", "body2"):
+            if table[key] not in names:
+                raise InputError(
+                    f"loop {n} {key} = {table[key]!r} names no part; parts: {', '.join(names)}"
+                )
+        if table["body1"] == table["body2"]:
+            raise InputError(f"loop {n} body2 must be another part than body1")
+        anchor = _vector(f"loop {n} anchor", table["anchor"], unit)
+        out.append(Loop(str(table["body1"]), str(table["body2"]), anchor))
+    return tuple(out)
 
 
 def _variation_table(raw: object) -> dict[str, Any] | None:
@@ -855,7 +933,9 @@ def _check_parents(parts: tuple[Part, ...]) -> None:
         seen.add(p.name)
 
 
-def _servos(raw: object, variables: Mapping[str, Variable]) -> dict[str, Servo]:
+def _servos(
+    raw: object, variables: Mapping[str, Variable], parts: tuple[Part, ...] = ()
+) -> dict[str, Servo]:
     """``[servo.<variable>]``: kp_n_m_per_rad, torque_max_n_m, damping_n_m_s_per_rad."""
     if raw is None:
         return {}
@@ -863,7 +943,13 @@ def _servos(raw: object, variables: Mapping[str, Variable]) -> dict[str, Servo]:
         raise InputError("servo must be a table of [servo.<variable>] tables")
     keys = {"kp_n_m_per_rad", "torque_max_n_m", "damping_n_m_s_per_rad"}
     out = {}
+    fixed = {p.name for p in parts if not p.joints}
     for name, spec in raw.items():
+        if name in fixed and name not in variables:
+            raise InputError(
+                f"servo.{name}: part {name!r} is fixed (it has no joint); a servo drives a "
+                f"joint variable: {', '.join(sorted(variables)) or 'none'}"
+            )
         if name not in variables:
             raise InputError(
                 f"servo.{name}: no joint variable {name!r}; joint variables: {sorted(variables)}"

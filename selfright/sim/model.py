@@ -214,6 +214,7 @@ def robot_spec(robot: Robot, options: SimOptions = DEFAULT_OPTIONS) -> mujoco.Mj
     for link in robot.links:
         bodies[link.name] = _add_link(bodies[link.parent or ""], link)
     _add_coupling(spec, robot, options)
+    _add_loops(spec, robot, options)
     _add_servos(spec, robot)
     _add_sensors(spec, robot)
     return spec
@@ -393,15 +394,30 @@ def _add_coupling(spec: mujoco.MjSpec, robot: Robot, o: SimOptions) -> None:
         eq.data[0:5] = list(c.coef)
 
 
+def _add_loops(spec: mujoco.MjSpec, robot: Robot, o: SimOptions) -> None:
+    """Each closed loop as a ``connect`` equality, at the couplings' ``solref``."""
+    for loop in robot.loops:
+        eq = spec.add_equality(
+            name=loop.name,
+            type=mujoco.mjtEq.mjEQ_CONNECT,
+            objtype=mujoco.mjtObj.mjOBJ_BODY,
+            name1=loop.body1,
+            name2=loop.body2,
+            solref=list(o.coupling_solref),
+        )
+        eq.data[0:3] = loop.anchor.tolist()
+
+
 def _add_servos(spec: mujoco.MjSpec, robot: Robot) -> None:
-    """A position servo per :class:`~selfright.sim.robot.Servo`."""
+    """A position servo per :class:`~selfright.sim.robot.Servo` (no force limit at ``inf``)."""
     for s in robot.servos:
+        limit = {} if np.isinf(s.torque_max) else {"forcerange": [-s.torque_max, s.torque_max]}
         servo = spec.add_actuator(
             name=s.name,
             trntype=mujoco.mjtTrn.mjTRN_JOINT,
             target=s.joint,
-            forcerange=[-s.torque_max, s.torque_max],
             ctrlrange=list(s.ctrl_range),
+            **limit,
         )
         servo.set_to_position(kp=s.kp)
 

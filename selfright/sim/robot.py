@@ -5,7 +5,8 @@ free joint; every other link hangs on its parent through hinge :class:`Joint` s,
 order (MuJoCo's joint composition: the first is the outermost). Each link has explicit mass
 properties and :class:`Geom` s (boxes and convex meshes) that collide with the ground only.
 :class:`Servo` s drive joints to commanded angles, :class:`Coupling` s tie a joint to another
-(``q = c0 + c1 p + c2 p^2 + c3 p^3 + c4 p^4``, a MuJoCo joint equality), and
+(``q = c0 + c1 p + c2 p^2 + c3 p^3 + c4 p^4``, a MuJoCo joint equality), :class:`Connect` s
+close kinematic loops (a MuJoCo connect equality), and
 :attr:`Robot.openings` names the two servos that a trial's left and right openings command.
 
 Two producers make one: :func:`description_of` for the study's parametric two-wing
@@ -191,7 +192,7 @@ class Servo:
     kp : float
         Stiffness (N m/rad).
     torque_max : float
-        Torque limit (N m).
+        Torque limit (N m); ``inf``: none (an MJCF actuator without ``forcerange``).
     ctrl_range : tuple of float
         Range of commands (rad).
     torque_sensor : str
@@ -226,6 +227,27 @@ class Coupling:
 
 
 @dataclass(frozen=True, eq=False)
+class Connect:
+    """A closed loop: a point of ``body2`` held at a point of ``body1``, a MuJoCo ``connect``
+    equality (docs/robots.md).
+
+    Attributes
+    ----------
+    name : str
+    body1, body2 : str
+        The two links.
+    anchor : ndarray, shape (3,)
+        The point in ``body1``'s frame (m); MuJoCo finds it in ``body2``'s frame at zero joint
+        angles, where the loop must be closed.
+    """
+
+    name: str
+    body1: str
+    body2: str
+    anchor: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
 class Robot:
     """The one description of a robot that the simulator builds its model from (docs/robots.md).
 
@@ -252,6 +274,8 @@ class Robot:
     contact_solref : tuple of float or None
         MuJoCo ``solref`` (time constant s, damping ratio) of every contact of this robot,
         with :data:`CONTACT_SOLIMP` (:func:`contact_solref`); None: the simulation options'.
+    loops : tuple of Connect
+        Closed kinematic loops (a four-bar linkage), each a ``connect`` equality.
     """
 
     name: str
@@ -264,6 +288,7 @@ class Robot:
     penetration_geom: str
     extent: float
     contact_solref: tuple[float, float] | None = None
+    loops: tuple[Connect, ...] = ()
 
     @property
     def base(self) -> Link:

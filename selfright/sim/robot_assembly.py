@@ -16,7 +16,9 @@ import numpy as np
 
 from selfright.errors import InputError
 from selfright.geometry.assembly import Assembly, Part, inertia_components
+from selfright.geometry.decompose import convex_pieces
 from selfright.sim.robot import (
+    Connect,
     Coupling,
     Geom,
     Inertial,
@@ -78,10 +80,42 @@ def _geoms(part: Part, b: np.ndarray, name: str) -> tuple[Geom, ...]:
                 ),
             )
         vertices = corners
+    elif part.collision == "decompose":
+        return _pieces(part, b, name, rgba)
     else:
         assert part.hull_vertices is not None
         vertices = _rotate(b, part.hull_vertices)
     return (Geom(name=name, kind="mesh", vertices=vertices, rgba=rgba, friction=part.friction),)
+
+
+def _pieces(
+    part: Part, b: np.ndarray, name: str, rgba: tuple[float, float, float, float]
+) -> tuple[Geom, ...]:
+    """``collision = "decompose"``: one mesh geom per convex piece, named ``<part>``,
+    ``<part>:1``, ``<part>:2``, ... (the first keeps the part's name; docs/robots.md)."""
+    assert part.faces is not None and part.decompose is not None
+    pieces = convex_pieces(
+        part.vertices, part.faces, part.decompose, key=f"part {part.name!r} collision"
+    )
+    return tuple(
+        Geom(
+            name=name if k == 0 else f"{name}:{k}",
+            kind="mesh",
+            vertices=_rotate(b, v),
+            rgba=rgba,
+            friction=part.friction,
+        )
+        for k, v in enumerate(pieces)
+    )
+
+
+def _loops(asm: Assembly) -> tuple[Connect, ...]:
+    """``[[loop]]`` as connect equalities, the anchor in ``body1``'s frame (the body frame:
+    an assembly's links have their frames at the base's origin at zero angles)."""
+    return tuple(
+        Connect(f"loop_{n}", loop.body1, loop.body2, _rotate(asm.body_from_cad, loop.anchor))
+        for n, loop in enumerate(asm.loops, start=1)
+    )
 
 
 def _joint_names(asm: Assembly) -> dict[tuple[int, int], str]:
@@ -104,8 +138,9 @@ def robot_of_assembly(asm: Assembly) -> Robot:
 
     Parts become links (the base: the first part without joint and parent), joints hinges in
     the body frame, ``[servo.<variable>]`` position servos on each variable's first joint,
-    further joints of a variable and coupled variables joint equalities, ``[trial]`` the
-    openings and ``[contact] friction`` the robot's friction.
+    further joints of a variable and coupled variables joint equalities, ``[[loop]]`` connect
+    equalities, ``[trial]`` the openings and ``[contact] friction`` the robot's friction; a
+    part with ``collision = "decompose"`` collides through its mesh's convex pieces.
 
     Parameters
     ----------
@@ -151,6 +186,7 @@ def robot_of_assembly(asm: Assembly) -> Robot:
         penetration_geom=base_geoms[0].name,
         extent=4.0 * float(np.max(np.ptp(points, axis=0))),
         contact_solref=solref,
+        loops=_loops(asm),
     )
 
 
