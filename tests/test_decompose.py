@@ -67,7 +67,7 @@ name = "channel"
 mesh = "channel.obj"
 mass_kg = 0.2
 collision = "{collision}"
-{'decompose = {threshold = 0.05, max_pieces = 3, resolution = 500}' if collision == "decompose" else ""}
+{"decompose = {threshold = 0.05, max_pieces = 3, resolution = 500}" if collision == "decompose" else ""}
 [[part]]
 name = "fa"
 {flap}joint = {{axis = [0, 1, 0], variable = "a"}}

@@ -320,3 +320,101 @@ def test_cli_export_bad_input_writes_nothing(tmp_path):
     ]
     assert runner.invoke(app, args).exit_code == 2
     assert not list(tmp_path.iterdir())
+
+
+# -- a closed loop: a four-bar linkage as a connect equality ----------------------------------
+
+_PIVOT_A, _PIVOT_D = (0.0, 0.05), (0.05, 0.05)  # (x, z) of the crank's and follower's pivots (m)
+_CRANK, _COUPLER, _FOLLOWER = 0.02, 0.05, 0.04  # link lengths (m): a Grashof crank-rocker
+
+
+def _circle_point(b: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """The coupler's end C: at the coupler's length from B and the follower's from D (the
+    branch above the line BD)."""
+    u = (d - b) / np.linalg.norm(d - b)
+    dist = float(np.linalg.norm(d - b))
+    x = (_COUPLER**2 - _FOLLOWER**2 + dist**2) / (2 * dist)
+    return b + x * u + math.sqrt(_COUPLER**2 - x**2) * np.array([-u[1], u[0]])
+
+
+def _four_bar(phi: float) -> tuple[np.ndarray, np.ndarray, float]:
+    """Closed-form four-bar: crank end B, coupler end C and the follower's angle (rad, from
+    +x towards +z) at the crank angle ``phi``."""
+    b = np.array(_PIVOT_A) + _CRANK * np.array([math.cos(phi), math.sin(phi)])
+    c = _circle_point(b, np.array(_PIVOT_D))
+    return b, c, math.atan2(c[1] - _PIVOT_D[1], c[0] - _PIVOT_D[0])
+
+
+def _four_bar_file(tmp_path: Path) -> Path:
+    b, c, _ = _four_bar(math.pi / 2)
+
+    def xz(p) -> str:
+        return f"[{float(p[0])!r}, 0.0, {float(p[1])!r}]"
+
+    def bar(name: str, p, q, joint: str) -> str:
+        mid = (np.asarray(p) + np.asarray(q)) / 2
+        return (
+            f'[[part]]\nname = "{name}"\nbox = {{size = [0.004, 0.004, 0.004], center = {xz(mid)}}}\n'
+            f'mass_kg = 0.005\ncollision = "none"\n{joint}\n'
+        )
+
+    # Hinges about -y turn from +x towards +z: the angles of _four_bar.
+    passive = "damping_n_m_s_per_rad = 0.0005"
+    text = (
+        _BASE.split("[servo.a]")[0].replace('"a"', '"crank"').replace('"b"', '"crank"')
+        + "[servo.crank]\nkp_n_m_per_rad = 2.0\ntorque_max_n_m = 1.0\n"
+        + "damping_n_m_s_per_rad = 0.01\n"
+        + '[[part]]\nname = "frame"\nbox = {size = [0.1, 0.05, 0.02], center = [0.025, 0, -0.01]}\n'
+        + "mass_kg = 1.0\n"
+        + bar(
+            "crank",
+            _PIVOT_A,
+            b,
+            f'joint = {{axis = [0, -1, 0], origin = {xz(_PIVOT_A)}, variable = "crank"}}',
+        )
+        + bar(
+            "coupler",
+            b,
+            c,
+            f'parent = "crank"\njoint = {{axis = [0, -1, 0], origin = {xz(b)}, variable = "coupler", {passive}}}',
+        )
+        + bar(
+            "follower",
+            _PIVOT_D,
+            c,
+            f'joint = {{axis = [0, -1, 0], origin = {xz(_PIVOT_D)}, variable = "follower", {passive}}}',
+        )
+        + f'[[loop]]\nbody1 = "coupler"\nbody2 = "follower"\nanchor = {xz(c)}\n'
+    )
+    return _write(tmp_path, text)
+
+
+def test_four_bar_linkage_follows_its_closed_form(tmp_path):
+    """A crank driven by its servo through 120 deg moves the follower of a four-bar linkage
+    (the loop closed by ``[[loop]]``, a connect equality) as the closed form says."""
+    import mujoco
+
+    robot = robot_of_assembly(load_assembly(_four_bar_file(tmp_path)))
+    assert [loop.body1 for loop in robot.loops] == ["coupler"]
+    model = build_model(robot)
+    assert model.neq == 1 and model.eq_type[0] == mujoco.mjtEq.mjEQ_CONNECT
+    data = mujoco.MjData(model)
+    crank = model.jnt_qposadr[model.joint("crank").id]
+    follower = model.jnt_qposadr[model.joint("follower").id]
+    psi0 = _four_bar(math.pi / 2)[2]
+    checked = 0
+    for k in range(2500):
+        data.ctrl[:] = min(1.0, k / 2000) * math.radians(120)
+        mujoco.mj_step(model, data)
+        if k % 250 == 249:
+            expect = _four_bar(math.pi / 2 + data.qpos[crank])[2] - psi0
+            assert data.qpos[follower] == pytest.approx(expect, abs=1e-3)
+            checked += 1
+    assert data.qpos[crank] == pytest.approx(math.radians(120), abs=0.02)
+    assert checked == 10
+
+
+def test_robots_without_loops_have_no_connect_equality():
+    m = presets.get("robot-83g")
+    assert robot_of(m).loops == ()
+    assert "connect" not in to_mjcf(m)

@@ -63,8 +63,9 @@ RobotAssemblyOpt = Annotated[
     Path | None,
     typer.Option(
         "--assembly",
-        help="Robot assembly file (TOML with servo, trial and contact tables; "
-        "docs/robots.md) in place of --preset or --morphology.",
+        help="Robot assembly file (TOML with servo, trial and contact tables, or a "
+        "[source] table naming an MJCF or URDF file; docs/robots.md) in place of --preset "
+        "or --morphology.",
     ),
 ]
 NoVariationOpt = Annotated[

@@ -184,9 +184,8 @@ def _simulate_assembly(
     variation, duration_s, json_out).
     """
     from selfright.cli.options import input_file
-    from selfright.geometry.assembly import load_assembly
     from selfright.presets import ASSUMED_VARIATION
-    from selfright.sim.robot_assembly import robot_of_assembly
+    from selfright.sim.robot_mjcf import load_robot
     from selfright.sim.rollout import run_trials
     from selfright.sim.trial import TrialSpec
     from selfright.trials.spec import variation_from_toml_dict
@@ -197,8 +196,7 @@ def _simulate_assembly(
         if value is not None:
             raise InputError(f"--assembly does not go with {flag}")
     input_file("--assembly", path)
-    asm = load_assembly(path)
-    robot = robot_of_assembly(asm)
+    robot, own_variation = load_robot(path)
     thetas, omegas = _opening(robot.opening_range(0)[1], *opening_flags)
     if robot.opening_range(1)[1] < thetas[1]:
         check_range(
@@ -210,7 +208,7 @@ def _simulate_assembly(
         )
     check_positive_int("--seed", seed, lo=0)
     check_range("--duration-s", duration_s, 0.0, 600.0, lo_open=True, unit="s")
-    own = variation_from_toml_dict(asm.variation or {}, ASSUMED_VARIATION, source=str(path))
+    own = variation_from_toml_dict(own_variation or {}, ASSUMED_VARIATION, source=str(path))
     spec = TrialSpec(
         *thetas, *omegas, seed, chosen_variation(own, no_variation, variation), duration_s
     )

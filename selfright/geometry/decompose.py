@@ -140,7 +140,9 @@ def _check_solid(vertices: np.ndarray, faces: np.ndarray, key: str) -> None:
     triangles, indices out of range, or vertices on one plane (a sheet encloses no solid)."""
     v, f = np.asarray(vertices, dtype=float), np.asarray(faces)
     if len(f) < 4 or f.ndim != 2 or f.shape[1] != 3 or f.min() < 0 or f.max() >= len(v):
-        raise InputError(f"{key}: CoACD cannot decompose the mesh (it needs a closed triangle mesh)")
+        raise InputError(
+            f"{key}: CoACD cannot decompose the mesh (it needs a closed triangle mesh)"
+        )
     if np.linalg.matrix_rank(v - v.mean(axis=0), tol=1e-9 * float(np.ptp(v))) < 3:
         raise InputError(
             f"{key}: CoACD cannot decompose the mesh (its vertices lie on one plane or line; "
