@@ -13,47 +13,16 @@ from pathlib import Path
 
 import pytest
 from bad_input import assert_one_error_line, listing
+from test_robot import _BASE
 from typer.testing import CliRunner
 
 from selfright.cli.app import app
 
 runner = CliRunner()
 
-GOOD = """
-[contact]
-friction = 0.8
-[trial]
-left = "a"
-right = "b"
-[servo.a]
-kp_n_m_per_rad = 0.01
-torque_max_n_m = 0.01
-[servo.b]
-kp_n_m_per_rad = 0.01
-torque_max_n_m = 0.01
-[variables.a]
-min_deg = 0
-max_deg = 90
-[variables.b]
-min_deg = 0
-max_deg = 90
-[[part]]
-name = "body"
-box = {size = [0.1, 0.05, 0.02], center = [-0.05, 0, 0.01]}
-mass_kg = 0.08
-[[part]]
-name = "wa"
-box = {size = [0.05, 0.02, 0.002], center = [-0.03, 0.015, 0.021]}
-mass_kg = 0.005
-joints = [{axis = [0, -1, 0], origin = [0, 0, 0.02], variable = "a"}]
-[[part]]
-name = "wb"
-box = {size = [0.05, 0.02, 0.002], center = [-0.03, -0.015, 0.021]}
-mass_kg = 0.005
-joints = [{axis = [0, -1, 0], origin = [0, 0, 0.02], variable = "b"}]
-"""
+GOOD = _BASE  # a good two-flap box robot (tests/test_robot.py)
 
-PLATE = 'v 0 0 0\nv 0.1 0 0\nv 0.1 0.1 0\nv 0 0.1 0\nf 1 2 3\nf 1 3 4\nf 1 3 2\nf 1 4 3\n'
+PLATE = "v 0 0 0\nv 0.1 0 0\nv 0.1 0.1 0\nv 0 0.1 0\nf 1 2 3\nf 1 3 4\nf 1 3 2\nf 1 4 3\n"
 
 MJCF = """<mujoco><worldbody><body name="base"><freejoint/>
 <geom type="box" size="0.05 0.025 0.01" mass="0.08"/>
@@ -82,7 +51,7 @@ KINDS: dict[str, tuple[str, str]] = {
     ),
     "assembly without a base part": (
         GOOD.replace(
-            'mass_kg = 0.08\n', 'mass_kg = 0.08\njoint = {axis = [0, 0, 1], variable = "z"}\n'
+            "mass_kg = 0.08\n", 'mass_kg = 0.08\njoint = {axis = [0, 0, 1], variable = "z"}\n'
         ),
         "part: an assembly needs a base part",
     ),
@@ -97,7 +66,7 @@ KINDS: dict[str, tuple[str, str]] = {
         "loop 1 body2 = 'nosuch' names no part",
     ),
     "decompose table without decompose": (
-        GOOD.replace('mass_kg = 0.08\n', 'mass_kg = 0.08\ndecompose = {threshold = 0.1}\n'),
+        GOOD.replace("mass_kg = 0.08\n", "mass_kg = 0.08\ndecompose = {threshold = 0.1}\n"),
         "part 'body' decompose must be a table",
     ),
     "MJCF joint the description cannot hold": (

@@ -182,9 +182,10 @@ def test_an_opening_without_an_actuator_names_the_servo_table(tmp_path):
     _, urdf = _files(tmp_path)
     with pytest.raises(InputError, match=r"^trial.left = 'hinge_left' names no actuator"):
         robot_of_mjcf(tmp_path / "flaps.urdf", ("hinge_left", "hinge_right"))
-    assert (
-        math.isinf(
-            robot_of_mjcf(tmp_path / "flaps.xml", ("left", "right"), key="x").servos[0].torque_max
-        )
-        is False
-    )
+    robot = robot_of_mjcf(tmp_path / "flaps.xml", ("left", "right"))
+    assert [s.torque_max for s in robot.servos] == [0.1, 0.1]  # the actuators' force ranges
+    unlimited = MJCF.replace(' forcerange="-0.1 0.1"', "")
+    (tmp_path / "free.xml").write_text(unlimited)
+    robot = robot_of_mjcf(tmp_path / "free.xml", ("left", "right"))
+    assert all(math.isinf(s.torque_max) for s in robot.servos)
+    assert build_model(robot).actuator_forcelimited.tolist() == [0, 0]

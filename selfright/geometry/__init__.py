@@ -4,5 +4,7 @@
 * :mod:`selfright.geometry.shape`: body and wing shells, poses, thin-shell mass properties;
 * :mod:`selfright.geometry.orientation`: frames, angle conventions and the conversions;
 * :mod:`selfright.geometry.assembly`: robots assembled from mesh parts (TOML files, units, body
-  frame, joints, mass properties; docs/assembly.md).
+  frame, joints, mass properties; docs/assembly.md);
+* :mod:`selfright.geometry.decompose`: convex decomposition of a part's mesh (CoACD), cached by
+  mesh hash (docs/robots.md).
 """

@@ -2,6 +2,7 @@
 
 * :mod:`selfright.sim.robot`: the one robot description that every model is built from;
 * :mod:`selfright.sim.robot_assembly`: robots from assembly files, and presets written as them;
+* :mod:`selfright.sim.robot_mjcf`: robots from MJCF and URDF files, through MuJoCo's loader;
 * :mod:`selfright.sim.model`: the description as a MuJoCo model (``MjSpec``), with sensors by name;
 * :mod:`selfright.sim.trial`: one trial's spec and result;
 * :mod:`selfright.sim.rollout`: settled trials, variation, batched rollout, health checks;
