@@ -189,9 +189,8 @@ def _simulate_assembly(
     variation, duration_s, json_out); ``schedule`` replaces the opening flags.
     """
     from selfright.cli.options import input_file
-    from selfright.geometry.assembly import load_assembly
     from selfright.presets import ASSUMED_VARIATION
-    from selfright.sim.robot_assembly import robot_of_assembly
+    from selfright.sim.robot_mjcf import load_robot
     from selfright.sim.rollout import run_trials
     from selfright.trials.spec import variation_from_toml_dict
 
@@ -201,10 +200,9 @@ def _simulate_assembly(
         if value is not None:
             raise InputError(f"--assembly does not go with {flag}")
     input_file("--assembly", path)
-    asm = load_assembly(path)
-    robot = robot_of_assembly(asm)
+    robot, own_variation = load_robot(path)
     _check_trial_flags(seed, duration_s)
-    own = variation_from_toml_dict(asm.variation or {}, ASSUMED_VARIATION, source=str(path))
+    own = variation_from_toml_dict(own_variation or {}, ASSUMED_VARIATION, source=str(path))
     var = chosen_variation(own, no_variation, variation)
     opening = None if schedule is not None else _assembly_opening(robot, opening_flags)
     spec = _trial_spec(opening, schedule, seed, var, duration_s)

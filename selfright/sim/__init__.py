@@ -3,6 +3,7 @@ docs/schedules.md).
 
 * :mod:`selfright.sim.robot`: the one robot description that every model is built from;
 * :mod:`selfright.sim.robot_assembly`: robots from assembly files, and presets written as them;
+* :mod:`selfright.sim.robot_mjcf`: robots from MJCF and URDF files, through MuJoCo's loader;
 * :mod:`selfright.sim.model`: the description as a MuJoCo model (``MjSpec``), with sensors by name;
 * :mod:`selfright.sim.schedule`: motion schedules (ramps, cycles, holds) of every servo variable;
 * :mod:`selfright.sim.trial`: one trial's spec and result;
