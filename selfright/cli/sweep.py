@@ -16,11 +16,15 @@ from selfright.cli.options import (
     MorphologyOpt,
     NoVariationOpt,
     PresetOpt,
+    RobotAssemblyOpt,
+    ScheduleOpt,
     SchedulerOpt,
     VariationOpt,
     WorkersOpt,
     chosen_variation,
+    input_file,
     load_preset,
+    load_schedule,
     output_folder,
     runner_from_flags,
     warn_mujoco_release,
@@ -29,10 +33,17 @@ from selfright.cli.output import emit_json
 from selfright.errors import InputError, check_choice, check_positive_int, check_range
 
 if TYPE_CHECKING:
+    from selfright.experiments.protocols import ExperimentConfig, SweepRobot
     from selfright.experiments.runners import SweepResult
-    from selfright.presets import Preset
+    from selfright.trials.spec import Variation
 
-_ExperimentArg = Annotated[str, typer.Argument(help="Experiment: symmetric or asymmetric.")]
+_ExperimentArg = Annotated[
+    str,
+    typer.Argument(
+        help="Experiment: symmetric or asymmetric (the study's protocols), or schedule "
+        "(a grid over one or two parameters of --schedule)."
+    ),
+]
 _OutOpt = Annotated[
     Path, typer.Option("--out", help="Sweep folder; a folder holding this sweep is resumed.")
 ]
@@ -59,7 +70,19 @@ _OmegaDegSOpt = Annotated[
 _HoldSOpt = Annotated[
     float | None,
     typer.Option(
-        "--hold-s", help="Simulated time after the opening ends, at most (s; default 1.5)."
+        "--hold-s",
+        help="Simulated time after the opening (or the schedule) ends, at most (s; default 1.5).",
+    ),
+]
+_VaryOpt = Annotated[
+    list[str] | None,
+    typer.Option(
+        "--vary",
+        help="sweep schedule: a schedule parameter and its grid, KEY=START:STOP:STEP or "
+        "KEY=V1,V2,...; KEY is VARIABLE.K.FIELD (motion K, from 0, of that variable) or "
+        "all.K.FIELD (motion K of every variable), FIELD a schedule-file key "
+        "(to_deg, speed_deg_s, delay_s, amplitude_deg, frequency_hz, phase_deg, offset_deg, "
+        "count, duration_s), values in its unit. Once or twice.",
     ),
 ]
 
@@ -70,6 +93,9 @@ def sweep(
     *,
     preset: PresetOpt = None,
     morphology: MorphologyOpt = None,
+    assembly: RobotAssemblyOpt = None,
+    schedule: ScheduleOpt = None,
+    vary: _VaryOpt = None,
     trials: _TrialsOpt = None,
     seed: _SeedOpt = 0,
     workers: WorkersOpt = None,
@@ -86,14 +112,28 @@ def sweep(
     from selfright.experiments import protocols as experiments
     from selfright.experiments import runners
 
-    check_choice("experiment", experiment, experiments.EXPERIMENTS)
+    check_choice("experiment", experiment, (*experiments.EXPERIMENTS, "schedule"))
     output_folder("--out", out)
-    chosen = load_preset(preset, morphology, default=experiments.DEFAULT_PRESET[experiment])
-    options = _protocol_options(experiment, chosen, trials, seed, hold_s, theta_deg, omega_deg_s)
-    options["variation"] = chosen_variation(chosen, no_variation, variation)
-    config = experiments.get(experiment, chosen.morphology, **options)
+    robot, own, chosen = _robot(experiment, preset, morphology, assembly)
+    var = chosen_variation(own, no_variation, variation)
+    if experiment == "schedule":
+        if theta_deg is not None or omega_deg_s is not None:
+            raise InputError("sweep schedule goes without --theta-deg and --omega-deg-s")
+        config = _schedule_config(robot, schedule, vary or [], trials, seed, hold_s, var)
+    else:
+        if schedule is not None or vary:
+            raise InputError("--schedule and --vary go with sweep schedule only")
+        options = _protocol_options(experiment, robot, trials, seed, hold_s, theta_deg, omega_deg_s)
+        options["variation"] = var
+        config = experiments.get(experiment, robot, **options)
     runner = runner_from_flags(scheduler, dask_local, workers)
-    warn_mujoco_release(chosen)
+    if chosen is not None:
+        warn_mujoco_release(chosen)
+    _run(runners, config, out, runner, json_out)
+
+
+def _run(runners: Any, config: ExperimentConfig, out: Path, runner: Any, json_out: bool) -> None:
+    """Run the sweep; an interrupt or a lost worker leaves the folder to resume."""
     with _repairs_as_warning_lines():
         try:
             result = runners.run_sweep(config, out, runner=runner, progress=not json_out)
@@ -108,6 +148,63 @@ def sweep(
             typer.echo(f"error: {exc} in {out}; run the same command again to resume", err=True)
             raise typer.Exit(1) from None
     _print_result(result, out, json_out)
+
+
+def _robot(
+    experiment: str, preset: str | None, morphology: Path | None, assembly: Path | None
+) -> tuple[SweepRobot, Any, Any]:
+    """The robot of ``--preset``, ``--morphology`` or ``--assembly``, its own variation (or
+    preset) for :func:`chosen_variation`, and the preset whose MuJoCo release to check."""
+    from selfright.experiments import protocols as experiments
+
+    if assembly is None:
+        default = experiments.DEFAULT_PRESET.get(experiment, "robot-83g")
+        chosen = load_preset(preset, morphology, default=default)
+        return chosen.morphology, chosen, chosen
+    for flag, value in (("--preset", preset), ("--morphology", morphology)):
+        if value is not None:
+            raise InputError(f"--assembly does not go with {flag}")
+    input_file("--assembly", assembly)
+    robot = experiments.assembly_robot(assembly)
+    return robot, robot.variation, None
+
+
+def _schedule_config(
+    robot: SweepRobot,
+    schedule: Path | None,
+    vary: list[str],
+    trials: int | None,
+    seed: int,
+    hold_s: float | None,
+    variation: Variation,
+) -> ExperimentConfig:
+    """The schedule sweep of the flags, checked (every cell's schedule too) before any work."""
+    from selfright.experiments import schedule_sweep as sweeps
+    from selfright.experiments.protocols import HOLD
+
+    if schedule is None:
+        raise InputError("sweep schedule needs --schedule FILE")
+    if not vary:
+        raise InputError("sweep schedule needs --vary KEY=START:STOP:STEP (once or twice)")
+    if len(vary) > sweeps.MAX_AXES:
+        raise InputError(f"--vary may be given at most {sweeps.MAX_AXES} times, got {len(vary)}")
+    if trials is not None:
+        check_positive_int("--trials", trials, lo=1)
+    check_positive_int("--seed", seed, lo=0)
+    if hold_s is not None:
+        check_range("--hold-s", hold_s, 0.0, 60.0, lo_open=True, unit="s")
+    base = load_schedule(schedule)
+    axes = [sweeps.parse_schedule_axis(v) for v in vary]
+    return sweeps.schedule_sweep(
+        robot,
+        base,
+        axes,
+        trials_per_cell=trials,
+        root_seed=seed,
+        variation=variation,
+        hold=HOLD if hold_s is None else hold_s,
+        schedule_source=schedule.read_text(),
+    )
 
 
 @contextmanager
@@ -148,7 +245,7 @@ def _grid_flag(flag: str, text: str, hi: float | None, unit: str) -> tuple[float
 
 def _protocol_options(
     experiment: str,
-    chosen: Preset,
+    robot: SweepRobot,
     trials: int | None,
     seed: int,
     hold_s: float | None,
@@ -162,7 +259,9 @@ def _protocol_options(
     check_positive_int("--seed", seed, lo=0)
     if hold_s is not None:
         check_range("--hold-s", hold_s, 0.0, 60.0, lo_open=True, unit="s")
-    theta_max_deg = math.degrees(chosen.morphology.theta_wing_max)
+    from selfright.experiments.protocols import theta_max
+
+    theta_max_deg = math.degrees(theta_max(robot))
     options: dict[str, Any] = {"trials_per_cell": trials, "root_seed": seed}
     if hold_s is not None:
         options["hold"] = hold_s

@@ -50,6 +50,7 @@ from selfright.errors import (
 from selfright.geometry.morphology import Morphology, to_toml_dict
 from selfright.models.opening import actuation_time, asymmetric_speeds
 from selfright.sim.model import model_hash
+from selfright.sim.robot import Robot
 from selfright.sim.trial import TrialSpec
 from selfright.trials.spec import Variation
 from selfright.units import DEG
@@ -121,7 +122,97 @@ docstrings): results computed by other code are never mixed with these (the fing
 the Dask workers' check carry it)."""
 
 
-def _default_variation(morphology: Morphology) -> Variation:
+@dataclass(frozen=True, eq=False)
+class AssemblyRobot:
+    """An assembly file's robot as a sweep runs it (docs/experiments.md, docs/robots.md).
+
+    It stands in a configuration where a :class:`Morphology` would: the trials simulate
+    :attr:`robot`, the rows and the configuration name it :attr:`name`, and the configuration
+    document holds :attr:`digest` and the model hash in place of the morphology table.
+
+    Attributes
+    ----------
+    name : str
+        The assembly's name (the rows' ``preset``).
+    robot : Robot
+        The simulator's description (:func:`selfright.sim.robot_assembly.robot_of_assembly`).
+    digest : str
+        SHA-256 (hex) of the assembly file's text.
+    variation : Variation
+        The file's own ``[variation]`` (the assumed values where it has none).
+    """
+
+    name: str
+    robot: Robot
+    digest: str
+    variation: Variation
+
+    def opening_max(self, side: int) -> float:
+        """The upper end of an opening's command range (rad).
+
+        Parameters
+        ----------
+        side : int
+            0 for the left opening, 1 for the right.
+        """
+        return float(self.robot.opening_range(side)[1])
+
+
+SweepRobot = Morphology | AssemblyRobot
+"""What a sweep configuration runs: the study's parametric robot or an assembly's."""
+
+
+def assembly_robot(path: str | Path) -> AssemblyRobot:
+    """Read an assembly file as the :class:`AssemblyRobot` that sweeps and designs run.
+
+    Parameters
+    ----------
+    path : str or Path
+        An assembly file with ``[servo]``, ``[trial]`` and ``[contact]`` tables
+        (docs/robots.md); bad input raises :class:`InputError` (one line, naming the key).
+    """
+    from selfright.geometry.assembly import load_assembly
+    from selfright.sim.robot_assembly import robot_of_assembly
+    from selfright.trials.spec import variation_from_toml_dict
+
+    p = Path(path)
+    asm = load_assembly(p)
+    robot = robot_of_assembly(asm)
+    own = variation_from_toml_dict(asm.variation or {}, presets.ASSUMED_VARIATION, source=str(p))
+    digest = hashlib.sha256(p.read_bytes()).hexdigest()
+    return AssemblyRobot(asm.name, robot, digest, own)
+
+
+def sim_robot(robot: SweepRobot | Robot) -> Morphology | Robot:
+    """What the simulator runs for ``robot``: the morphology, or the assembly's description.
+
+    Parameters
+    ----------
+    robot : Morphology, AssemblyRobot or Robot
+    """
+    return robot.robot if isinstance(robot, AssemblyRobot) else robot
+
+
+def theta_max(robot: SweepRobot, side: int | None = None) -> float:
+    """The largest opening of ``robot`` (rad): ``theta_wing_max``, or the upper end of an
+    assembly opening's command range (``side`` None: the smaller of the two).
+
+    Parameters
+    ----------
+    robot : Morphology or AssemblyRobot
+    side : int or None
+        0 for the left opening, 1 for the right, None for both.
+    """
+    if isinstance(robot, Morphology):
+        return robot.theta_wing_max
+    if side is None:
+        return min(robot.opening_max(0), robot.opening_max(1))
+    return robot.opening_max(side)
+
+
+def _default_variation(morphology: SweepRobot) -> Variation:
+    if isinstance(morphology, AssemblyRobot):
+        return morphology.variation
     return presets.default_variation(morphology)
 
 
@@ -180,8 +271,8 @@ class ExperimentConfig:
     """Behaviour shared by the experiment configurations (docs/protocols.md)."""
 
     experiment: ClassVar[str]
-    grid_keys: ClassVar[tuple[str, str]]
-    morphology: Morphology
+    grid_keys: ClassVar[tuple[str, ...]]
+    morphology: SweepRobot
     trials_per_cell: int
     root_seed: int
     variation: Variation
@@ -193,8 +284,14 @@ class ExperimentConfig:
 
     @property
     def preset(self) -> str:
-        """Name of the morphology (a preset's name, or the one a morphology file gives)."""
+        """Name of the robot (a preset's name, the one a morphology file gives, or the
+        assembly's)."""
         return self.morphology.name
+
+    @property
+    def robot(self) -> Morphology | Robot:
+        """What the trials simulate (:func:`sim_robot` of :attr:`morphology`)."""
+        return sim_robot(self.morphology)
 
     def trials(self) -> tuple[PlannedTrial, ...]:
         """Every trial, ordered by (cell, trial index); the seeds follow :func:`trial_seed`."""
@@ -203,25 +300,52 @@ class ExperimentConfig:
             for i in range(self.trials_per_cell):
                 key = trial_key(self.experiment, self.preset, cell.keys, i)
                 seed = trial_seed(key, self.root_seed)
-                opening = max(
-                    actuation_time(cell.theta_left, cell.omega_left),
-                    actuation_time(cell.theta_right, cell.omega_right),
-                )
-                spec = TrialSpec(
-                    theta_left=cell.theta_left,
-                    theta_right=cell.theta_right,
-                    omega_left=cell.omega_left,
-                    omega_right=cell.omega_right,
-                    seed=seed,
-                    variation=self.variation,
-                    duration=opening + self.hold,
-                )
+                spec = self.trial_spec(cell, seed)
                 out.append(PlannedTrial(cell=cell, trial=i, key=key, seed=seed, spec=spec))
         return tuple(out)
 
+    def trial_spec(self, cell: Cell, seed: int) -> TrialSpec:
+        """What the simulation runs for a trial of ``cell`` with ``seed``: the cell's opening
+        for ``opening + hold`` seconds at most.
+
+        Parameters
+        ----------
+        cell : Cell
+        seed : int
+        """
+        opening = max(
+            actuation_time(cell.theta_left, cell.omega_left),
+            actuation_time(cell.theta_right, cell.omega_right),
+        )
+        return TrialSpec(
+            theta_left=cell.theta_left,
+            theta_right=cell.theta_right,
+            omega_left=cell.omega_left,
+            omega_right=cell.omega_right,
+            seed=seed,
+            variation=self.variation,
+            duration=opening + self.hold,
+        )
+
     def grid(self) -> dict[str, tuple[float, ...]]:
-        """The grid's axes by key name (rad or rad/s), in the order of :attr:`grid_keys`."""
+        """The grid's axes by key name (SI: rad or rad/s), in the order of :attr:`grid_keys`."""
         return {k: getattr(self, k) for k in self.grid_keys}
+
+    def grid_document(self) -> dict[str, object]:
+        """The grid's entries of the configuration document: ``grid_deg`` (each axis in
+        degrees) and ``cells`` (each cell's theta_L, theta_R, omega_L, omega_R in degrees)."""
+        return {
+            "grid_deg": {k: [grid_deg(x) for x in v] for k, v in self.grid().items()},
+            "cells": [
+                [
+                    grid_deg(c.theta_left),
+                    grid_deg(c.theta_right),
+                    grid_deg(c.omega_left),
+                    grid_deg(c.omega_right),
+                ]
+                for c in self.cells()
+            ],
+        }
 
     @property
     def n_trials(self) -> int:
@@ -229,8 +353,8 @@ class ExperimentConfig:
         return len(self.cells()) * self.trials_per_cell
 
     def _check_common(self) -> None:
-        if not isinstance(self.morphology, Morphology):
-            raise InputError("morphology must be a selfright Morphology")
+        if not isinstance(self.morphology, (Morphology, AssemblyRobot)):
+            raise InputError("morphology must be a selfright Morphology or an AssemblyRobot")
         if self.variation is None:  # the preset's own (selfright.presets.default_variation)
             object.__setattr__(self, "variation", _default_variation(self.morphology))
         check_positive_int("trials_per_cell", self.trials_per_cell, lo=1)
@@ -247,7 +371,7 @@ class ExperimentConfig:
     def _check_trial_budget(self) -> None:
         """Refuse a plan of more than :data:`selfright.errors.MAX_TRIALS` trials, before the
         cells and trials are built (docs/inputs.md)."""
-        n_cells = math.prod(len(getattr(self, k)) for k in self.grid_keys)
+        n_cells = math.prod(len(v) for v in self.grid().values())
         check_trial_count(
             f"{n_cells} cells x {self.trials_per_cell} trials per cell",
             n_cells * self.trials_per_cell,
@@ -263,7 +387,8 @@ class SymmetricConfig(ExperimentConfig):
 
     Attributes
     ----------
-    morphology : Morphology
+    morphology : Morphology or AssemblyRobot
+        The robot (an assembly's: its openings' command ranges bound the grid).
     theta_wing : tuple of float
         Openings of both wings (rad), distinct, in (0, ``morphology.theta_wing_max``].
     omega_wing : tuple of float
@@ -282,7 +407,7 @@ class SymmetricConfig(ExperimentConfig):
     experiment: ClassVar[str] = "symmetric"
     grid_keys: ClassVar[tuple[str, str]] = ("theta_wing", "omega_wing")
 
-    morphology: Morphology
+    morphology: SweepRobot
     theta_wing: tuple[float, ...] = SYMMETRIC_THETA_WING  # rad
     omega_wing: tuple[float, ...] = SYMMETRIC_OMEGA_WING  # rad/s
     trials_per_cell: int = 3  # -
@@ -295,9 +420,7 @@ class SymmetricConfig(ExperimentConfig):
         object.__setattr__(
             self,
             "theta_wing",
-            check_grid(
-                "theta_wing", self.theta_wing, 0.0, self.morphology.theta_wing_max, unit="rad"
-            ),
+            check_grid("theta_wing", self.theta_wing, 0.0, theta_max(self.morphology), unit="rad"),
         )
         object.__setattr__(
             self, "omega_wing", check_grid("omega_wing", self.omega_wing, 0.0, None, unit="rad/s")
@@ -332,7 +455,8 @@ class AsymmetricConfig(ExperimentConfig):
 
     Attributes
     ----------
-    morphology : Morphology
+    morphology : Morphology or AssemblyRobot
+        The robot (an assembly's: its openings' command ranges bound the grid).
     theta_left, theta_right : tuple of float
         Openings of the left and right wing (rad), distinct, in
         (0, ``morphology.theta_wing_max``].
@@ -350,7 +474,7 @@ class AsymmetricConfig(ExperimentConfig):
     experiment: ClassVar[str] = "asymmetric"
     grid_keys: ClassVar[tuple[str, str]] = ("theta_left", "theta_right")
 
-    morphology: Morphology
+    morphology: SweepRobot
     theta_left: tuple[float, ...] = ASYMMETRIC_THETA  # rad
     theta_right: tuple[float, ...] = ASYMMETRIC_THETA  # rad
     trials_per_cell: int = ASYMMETRIC_TRIALS  # -
@@ -360,13 +484,10 @@ class AsymmetricConfig(ExperimentConfig):
 
     def __post_init__(self) -> None:
         self._check_common()
-        for name in ("theta_left", "theta_right"):
+        for side, name in enumerate(("theta_left", "theta_right")):
+            hi = theta_max(self.morphology, side)
             object.__setattr__(
-                self,
-                name,
-                check_grid(
-                    name, getattr(self, name), 0.0, self.morphology.theta_wing_max, unit="rad"
-                ),
+                self, name, check_grid(name, getattr(self, name), 0.0, hi, unit="rad")
             )
         self._check_trial_budget()
 
@@ -442,16 +563,49 @@ def grid_deg(x: float) -> float:
     return round(x / DEG, 9)
 
 
-def _key_value(x: float) -> str:
-    """A grid coordinate as it appears in trial keys: degrees (or deg/s) with six decimals."""
-    return f"{x / DEG:.6f}"
+def grid_factor(key: str) -> float:
+    """SI units per unit of grid key ``key``'s values in tables and keys (docs/experiments.md).
+
+    The protocols' keys (``theta_*``, ``omega_*``) and keys whose name ends in ``_deg`` or
+    ``_deg_s`` are in degrees (pi/180 rad per unit); any other key is in the SI unit its suffix
+    names (``_s``, ``_hz``, ``count``, ``friction``): 1.
+
+    Parameters
+    ----------
+    key : str
+        A grid key: ``theta_wing``, ``wing.0.to_deg``, ``all.1.delay_s``, ...
+    """
+    if "." not in key and key.split("_")[0] in ("theta", "omega"):
+        return DEG
+    return DEG if key.endswith(("_deg", "_deg_s")) else 1.0
+
+
+def grid_value(key: str, x: float) -> float:
+    """A grid coordinate in its key's unit (:func:`grid_factor`), rounded to 1e-9; for the
+    protocols' keys the same as :func:`grid_deg`.
+
+    Parameters
+    ----------
+    key : str
+        The grid key.
+    x : float
+        The coordinate (SI).
+    """
+    return round(x / grid_factor(key), 9)
+
+
+def _key_value(x: float, key: str = "theta") -> str:
+    """A grid coordinate as it appears in trial keys: in its key's unit (degrees or deg/s for
+    the protocols' keys) with six decimals."""
+    return f"{x / grid_factor(key):.6f}"
 
 
 def trial_key(experiment: str, preset: str, keys: Sequence[tuple[str, float]], trial: int) -> str:
     """The canonical key of one trial, e.g. ``symmetric/robot-83g/theta_wing=40.000000/...``.
 
-    Grid coordinates (rad, rad/s) appear in degrees with six decimals, so a value that went
-    through a degree-radian round trip keeps its key.
+    Grid coordinates (SI) appear in their key's unit (:func:`grid_factor`: degrees for angles
+    and angular speeds) with six decimals, so a value that went through a degree-radian round
+    trip keeps its key.
 
     Parameters
     ----------
@@ -460,11 +614,11 @@ def trial_key(experiment: str, preset: str, keys: Sequence[tuple[str, float]], t
     preset : str
         Name of the morphology.
     keys : sequence of (str, float)
-        The cell's grid coordinates (:attr:`Cell.keys`), rad or rad/s.
+        The cell's grid coordinates (:attr:`Cell.keys`), SI.
     trial : int
         Index within the cell.
     """
-    parts = [experiment, preset, *(f"{k}={_key_value(v)}" for k, v in keys), f"trial={trial}"]
+    parts = [experiment, preset, *(f"{k}={_key_value(v, k)}" for k, v in keys), f"trial={trial}"]
     return "/".join(parts)
 
 
@@ -487,36 +641,42 @@ def config_document(config: ExperimentConfig) -> dict[str, object]:
     """Everything a sweep's results depend on, as a JSON-ready dict (docs/protocols.md).
 
     Lengths, masses and angles of the morphology appear with their units in the key names, the
-    grid in degrees, the variation as its fields.
+    grid in degrees, the variation as its fields. An assembly's robot appears as its name and
+    the SHA-256 of its file (``assembly``) in place of the morphology table; the model hash
+    covers everything else it simulates.
 
     Parameters
     ----------
     config : ExperimentConfig
-        A :class:`SymmetricConfig` or :class:`AsymmetricConfig`.
+        A :class:`SymmetricConfig`, :class:`AsymmetricConfig` or a schedule sweep.
     """
     return {
         "experiment": config.experiment,
         "preset": config.preset,
-        "morphology": to_toml_dict(config.morphology),
-        "grid_deg": {k: [grid_deg(x) for x in v] for k, v in config.grid().items()},
-        "cells": [
-            [
-                grid_deg(c.theta_left),
-                grid_deg(c.theta_right),
-                grid_deg(c.omega_left),
-                grid_deg(c.omega_right),
-            ]
-            for c in config.cells()
-        ],
+        **robot_document(config.morphology),
+        **config.grid_document(),
         "trials_per_cell": config.trials_per_cell,
         "root_seed": config.root_seed,
         "variation": _plain(dataclasses.asdict(config.variation)),
         "hold_s": float(config.hold),
         "mujoco_version": mujoco.__version__,
-        "model_hash": model_hash(config.morphology),
+        "model_hash": model_hash(config.robot),
         "selfright_version": _release(),
         "code_digest": CODE_DIGEST,
     }
+
+
+def robot_document(robot: SweepRobot) -> dict[str, object]:
+    """The robot's entry of a configuration document: ``morphology`` (the morphology file's
+    table) or ``assembly`` (its name and file digest).
+
+    Parameters
+    ----------
+    robot : Morphology or AssemblyRobot
+    """
+    if isinstance(robot, AssemblyRobot):
+        return {"assembly": {"name": robot.name, "sha256": robot.digest}}
+    return {"morphology": to_toml_dict(robot)}
 
 
 def _release() -> str:
@@ -551,7 +711,7 @@ def fingerprint(document: dict[str, object]) -> str:
 
 
 def symmetric(
-    morphology: Morphology,
+    morphology: SweepRobot,
     *,
     trials_per_cell: int | None = None,
     root_seed: int = 0,
@@ -564,7 +724,7 @@ def symmetric(
 
     Parameters
     ----------
-    morphology : Morphology
+    morphology : Morphology or AssemblyRobot
     trials_per_cell : int, optional
         Trials in each cell, >= 1. Default: 3 (1 for ``robot-100g``, :data:`SYMMETRIC_TRIALS`).
     root_seed : int
@@ -594,7 +754,7 @@ def symmetric(
 
 
 def asymmetric(
-    morphology: Morphology,
+    morphology: SweepRobot,
     *,
     trials_per_cell: int | None = None,
     root_seed: int = 0,
@@ -607,7 +767,7 @@ def asymmetric(
 
     Parameters
     ----------
-    morphology : Morphology
+    morphology : Morphology or AssemblyRobot
     trials_per_cell : int, optional
         Trials in each cell, >= 1. Default: :data:`ASYMMETRIC_TRIALS`.
     root_seed : int
@@ -638,14 +798,14 @@ EXPERIMENTS: dict[str, Callable[..., ExperimentConfig]] = {
 """Named constructors of the protocols, the CLI's ``sweep`` choices."""
 
 
-def get(name: str, morphology: Morphology, **options: object) -> ExperimentConfig:
+def get(name: str, morphology: SweepRobot, **options: object) -> ExperimentConfig:
     """The experiment called ``name`` for ``morphology``; unknown names raise InputError.
 
     Parameters
     ----------
     name : str
         A key of :data:`EXPERIMENTS`.
-    morphology : Morphology
+    morphology : Morphology or AssemblyRobot
     **options
         Keyword arguments of the protocol's constructor (:func:`symmetric`,
         :func:`asymmetric`).

@@ -36,10 +36,16 @@ import pyarrow as pa
 
 from selfright import progress as progress_bars
 from selfright.errors import InputError, check_positive_int, check_range
-from selfright.experiments.protocols import CODE_DIGEST, ExperimentConfig, PlannedTrial
+from selfright.experiments.protocols import (
+    CODE_DIGEST,
+    ExperimentConfig,
+    PlannedTrial,
+    SweepRobot,
+    sim_robot,
+)
 from selfright.experiments.store import ResultsStore, trial_row
 from selfright.experiments.summary import SweepSummary, summarise
-from selfright.geometry.morphology import Morphology
+from selfright.sim.robot import Robot
 from selfright.sim.rollout import run_trials
 from selfright.sim.trial import TrialResult
 
@@ -47,13 +53,18 @@ if TYPE_CHECKING:
     from distributed import Client, LocalCluster
 
 Row = dict[str, object]
-BatchFunction = Callable[[Morphology, str, Sequence[PlannedTrial], int], list[Row]]
-"""What runs one batch: ``(morphology, experiment, trials, n_threads) -> rows``; a module-level
-function, so that a Dask task can carry it (:func:`run_batch` for a sweep)."""
+BatchFunction = Callable[[Any, str, Sequence[PlannedTrial], int], list[Row]]
+"""What runs one batch: ``(robot, experiment, trials, n_threads) -> rows``, the robot a
+:class:`~selfright.geometry.morphology.Morphology` or an
+:class:`~selfright.experiments.protocols.AssemblyRobot`; a module-level function, so that a
+Dask task can carry it (:func:`run_batch` for a sweep)."""
 
 
 def run_batch(
-    morphology: Morphology, experiment: str, trials: Sequence[PlannedTrial], n_threads: int = 1
+    morphology: SweepRobot | Robot,
+    experiment: str,
+    trials: Sequence[PlannedTrial],
+    n_threads: int = 1,
 ) -> list[Row]:
     """Simulate ``trials`` in one batched rollout and return their table rows.
 
@@ -61,8 +72,8 @@ def run_batch(
 
     Parameters
     ----------
-    morphology : Morphology
-        The robot the trials simulate.
+    morphology : Morphology, AssemblyRobot or Robot
+        The robot the trials simulate; its ``name`` is the rows' ``preset``.
     experiment : str
         The experiment's name, as the rows record it.
     trials : sequence of PlannedTrial
@@ -70,12 +81,12 @@ def run_batch(
     n_threads : int
         Threads of the batched rollout, >= 1.
     """
-    results = run_trials(morphology, [t.spec for t in trials], n_threads=n_threads)
+    results = run_trials(sim_robot(morphology), [t.spec for t in trials], n_threads=n_threads)
     return result_rows(morphology, experiment, trials, results)
 
 
 def result_rows(
-    morphology: Morphology,
+    morphology: SweepRobot | Robot,
     experiment: str,
     trials: Sequence[PlannedTrial],
     results: Sequence[TrialResult],
@@ -84,8 +95,8 @@ def result_rows(
 
     Parameters
     ----------
-    morphology : Morphology
-        The robot the trials simulated.
+    morphology : Morphology, AssemblyRobot or Robot
+        The robot the trials simulated; its ``name`` is the rows' ``preset``.
     experiment : str
         The experiment's name, as the rows record it.
     trials : sequence of PlannedTrial
@@ -127,7 +138,7 @@ class Runner(Protocol):
 
     def run(
         self,
-        morphology: Morphology,
+        morphology: SweepRobot,
         experiment: str,
         batches: Sequence[Sequence[PlannedTrial]],
         batch_function: BatchFunction = ...,
@@ -136,7 +147,7 @@ class Runner(Protocol):
 
         Parameters
         ----------
-        morphology : Morphology
+        morphology : Morphology or AssemblyRobot
             The robot the trials simulate.
         experiment : str
             The experiment's name, as the rows record it.
@@ -187,7 +198,7 @@ class LocalRunner:
 
     def run(
         self,
-        morphology: Morphology,
+        morphology: SweepRobot,
         experiment: str,
         batches: Sequence[Sequence[PlannedTrial]],
         batch_function: BatchFunction = run_batch,
@@ -196,7 +207,7 @@ class LocalRunner:
 
         Parameters
         ----------
-        morphology : Morphology
+        morphology : Morphology or AssemblyRobot
             The robot the trials simulate.
         experiment : str
             The experiment's name, as the rows record it.
@@ -430,7 +441,7 @@ class DaskRunner:
 
     def run(
         self,
-        morphology: Morphology,
+        morphology: SweepRobot,
         experiment: str,
         batches: Sequence[Sequence[PlannedTrial]],
         batch_function: BatchFunction = run_batch,
@@ -441,7 +452,7 @@ class DaskRunner:
 
         Parameters
         ----------
-        morphology : Morphology
+        morphology : Morphology or AssemblyRobot
             The robot the trials simulate; each task carries it.
         experiment : str
             The experiment's name, as the rows record it.
@@ -505,7 +516,7 @@ def _start_fork_server() -> bool:
 
 def _run_task(
     batch_function: BatchFunction,
-    morphology: Morphology,
+    morphology: SweepRobot,
     experiment: str,
     trials: Sequence[PlannedTrial],
 ) -> tuple[list[Row], float]:

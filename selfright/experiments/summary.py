@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from selfright.errors import InputError, parse_json_object
-from selfright.experiments.protocols import ExperimentConfig, grid_deg
+from selfright.experiments.protocols import ExperimentConfig, grid_factor, grid_value
 from selfright.units import DEG
 
 if TYPE_CHECKING:
@@ -33,16 +33,35 @@ failed its health checks (docs/protocols.md, docs/simulation.md)."""
 _UNIT_SUFFIX = {"theta": "_deg", "omega": "_deg_s"}
 
 
+def _protocol_key(grid_key: str) -> bool:
+    return "." not in grid_key and grid_key.split("_")[0] in _UNIT_SUFFIX
+
+
 def json_key(grid_key: str) -> str:
     """Name of a grid key in ``summary.json``: ``theta_wing`` -> ``theta_wing_deg`` and
-    ``omega_wing`` -> ``omega_wing_deg_s``.
+    ``omega_wing`` -> ``omega_wing_deg_s``; any other key (a schedule parameter such as
+    ``wing.0.to_deg`` or ``all.0.delay_s``) names its unit already and is kept.
 
     Parameters
     ----------
     grid_key : str
-        A grid key (``theta_...`` or ``omega_...``).
+        A grid key (``theta_...``, ``omega_...`` or a schedule parameter).
     """
-    return grid_key + _UNIT_SUFFIX[grid_key.split("_")[0]]
+    if _protocol_key(grid_key):
+        return grid_key + _UNIT_SUFFIX[grid_key.split("_")[0]]
+    return grid_key
+
+
+def grid_key_of(name: str) -> str:
+    """The grid key of a ``summary.json`` key: the inverse of :func:`json_key`.
+
+    Parameters
+    ----------
+    name : str
+        A key of ``summary.json``'s ``grid_keys``.
+    """
+    base = name.rsplit("_deg", 1)[0]
+    return base if _protocol_key(base) and json_key(base) == name else name
 
 
 @dataclass(frozen=True)
@@ -103,7 +122,8 @@ class SweepSummary:
     trials_per_cell : int
         Trials planned per cell.
     grid_keys : tuple of str
-        The two grid keys, e.g. ``("theta_wing", "omega_wing")``.
+        The grid keys, one or two: ``("theta_wing", "omega_wing")`` for the symmetric
+        protocol, schedule parameters (``("wing.0.to_deg",)``) for a schedule sweep.
     cells : tuple of CellSummary
         Every cell, in the experiment's cell order.
     """
@@ -111,8 +131,35 @@ class SweepSummary:
     experiment: str
     preset: str
     trials_per_cell: int
-    grid_keys: tuple[str, str]  # e.g. ("theta_wing", "omega_wing")
+    grid_keys: tuple[str, ...]  # e.g. ("theta_wing", "omega_wing")
     cells: tuple[CellSummary, ...]
+
+    def axis_values(self, name: str) -> np.ndarray:
+        """:meth:`axis` in the unit of the key (degrees for angles, :func:`grid_factor`).
+
+        Parameters
+        ----------
+        name : str
+            One of :attr:`grid_keys`.
+        """
+        return self.axis(name) / grid_factor(name)
+
+    def line(self, quantity: str) -> tuple[np.ndarray, np.ndarray]:
+        """``quantity`` along a one-key grid: ``(x, y)``, x the sorted :meth:`axis` (SI).
+
+        Parameters
+        ----------
+        quantity : str
+            As for :meth:`values`.
+        """
+        if len(self.grid_keys) != 1:
+            raise InputError(f"a line needs a grid of one key, got {len(self.grid_keys)}")
+        (k0,) = self.grid_keys
+        x = self.axis(k0)
+        y = np.full(len(x), np.nan)
+        for c, v in zip(self.cells, self.values(quantity), strict=True):
+            y[np.searchsorted(x, c.key(k0))] = v
+        return x, y
 
     def axis(self, name: str) -> np.ndarray:
         """Sorted distinct values of grid key ``name`` (rad or rad/s), shape (n,).
@@ -150,13 +197,15 @@ class SweepSummary:
         """``quantity`` on the grid: ``(x0, x1, Z)`` with Z of shape (len(x0), len(x1)).
 
         ``x0`` and ``x1`` are :meth:`axis` of the first and second grid key; cells missing
-        from the grid are NaN.
+        from the grid are NaN. The grid needs two keys (:meth:`line` for one).
 
         Parameters
         ----------
         quantity : str
             As for :meth:`values`.
         """
+        if len(self.grid_keys) != 2:
+            raise InputError(f"a map needs a grid of two keys, got {len(self.grid_keys)}")
         k0, k1 = self.grid_keys
         x0, x1 = self.axis(k0), self.axis(k1)
         z = np.full((len(x0), len(x1)), np.nan)
@@ -168,7 +217,7 @@ class SweepSummary:
         """The ``summary.json`` document: grid keys and times in the units of their names."""
         cells = []
         for c in self.cells:
-            d: dict[str, object] = {json_key(k): grid_deg(v) for k, v in c.keys}
+            d: dict[str, object] = {json_key(k): grid_value(k, v) for k, v in c.keys}
             d.update(
                 {
                     "n_trials": c.n_trials,
@@ -200,13 +249,15 @@ class SweepSummary:
             A ``summary.json`` document, as parsed from JSON.
         """
         json_keys = list(doc["grid_keys"])
-        names = tuple(k.rsplit("_deg", 1)[0] for k in json_keys)
+        names = tuple(grid_key_of(k) for k in json_keys)
         cells = []
         for d in doc["cells"]:
             beta = d["beta_mean_deg"]
             cells.append(
                 CellSummary(
-                    keys=tuple((n, d[j] * DEG) for n, j in zip(names, json_keys, strict=True)),
+                    keys=tuple(
+                        (n, d[j] * grid_factor(n)) for n, j in zip(names, json_keys, strict=True)
+                    ),
                     n_trials=int(d["n_trials"]),
                     p_right=d["p_right"],
                     t_right_mean=d["t_right_mean_s"],

@@ -342,6 +342,15 @@ _SWEEP_AXIS_LABELS = {
 SWEEP_OUTCOMES = ("success", "over_righting", "under_righting", "failure", "error")
 
 
+def _sweep_axis(summary: SweepSummary, key: str) -> np.ndarray:
+    """A grid key's sorted values in its unit: degrees for angles, else its SI unit
+    (:func:`selfright.experiments.protocols.grid_factor`)."""
+    from selfright.experiments.protocols import grid_factor
+
+    x = summary.axis(key)
+    return x / grid_factor(key) if grid_factor(key) == 1.0 else _deg(x)
+
+
 def _cell_edges(x: np.ndarray) -> np.ndarray:
     """Edges of cells centred on the sorted values ``x`` (shape (n,) -> (n + 1,))."""
     x = np.asarray(x, dtype=float)
@@ -423,7 +432,7 @@ def _sweep_map(
     """Draw ``z`` (shape (n0, n1)) over the grid: second grid key on x, first on y; cells
     without a value are marked by :func:`mark_missing` with ``missing``."""
     k0, k1 = summary.grid_keys
-    y, x = _deg(summary.axis(k0)), _deg(summary.axis(k1))
+    y, x = _sweep_axis(summary, k0), _sweep_axis(summary, k1)
     mesh = ax.pcolormesh(
         _cell_edges(x),
         _cell_edges(y),
@@ -554,6 +563,62 @@ def sweep_outcome_counts(summary: SweepSummary) -> Figure:
     return fig
 
 
+OUTCOME_COLOURS = {
+    "success": "tab:green",
+    "over_righting": "tab:orange",
+    "under_righting": "tab:purple",
+    "failure": "tab:red",
+    "error": "0.4",
+}
+"""The colour of each outcome in the line figure (:func:`sweep_p_right_line`)."""
+
+
+def sweep_p_right_line(summary: SweepSummary) -> Figure:
+    """P_right against the one parameter of a one-axis sweep, above the outcome counts
+    (docs/experiments.md).
+
+    Top: P_right per value, a line through the cells with a value (cells whose trials all
+    failed to simulate are left out). Bottom: each value's trials stacked by outcome. The
+    P_right line carries the gid ``"p_right"`` and each bar ``"<outcome> <i>"``.
+
+    Parameters
+    ----------
+    summary : selfright.experiments.summary.SweepSummary
+        A sweep's per-cell aggregates over one grid key.
+    """
+    (key,) = summary.grid_keys
+    x = _sweep_axis(summary, key)
+    _, p = summary.line("p_right")
+    fig, (ax_p, ax_n) = plt.subplots(
+        2, 1, figsize=(6.0, 5.6), sharex=True, constrained_layout=True
+    )
+    ok = np.isfinite(p)
+    (line,) = ax_p.plot(x[ok], p[ok], "o-", color="tab:blue")
+    line.set_gid("p_right")
+    ax_p.set(ylim=(-0.05, 1.05), ylabel=r"$P_\mathrm{right}$")
+    ax_p.grid(alpha=0.3)
+    width = 0.8 * float(np.min(np.diff(x))) if len(x) > 1 else 1.0
+    bottom = np.zeros(len(x))
+    for outcome in SWEEP_OUTCOMES:
+        _, n = summary.line(f"outcome:{outcome}")
+        n = np.nan_to_num(n)
+        bars = ax_n.bar(
+            x, n, width, bottom=bottom, color=OUTCOME_COLOURS[outcome],
+            label=outcome.replace("_", "-"),
+        )  # fmt: skip
+        for i, bar in enumerate(bars):
+            bar.set_gid(f"{outcome} {i}")
+        bottom += n
+    ax_n.set(xlabel=_SWEEP_AXIS_LABELS.get(key, key), ylabel="trials")
+    ax_n.set_xticks(x)
+    ax_n.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    fig.suptitle(
+        f"{_plain(summary.preset)}: {summary.experiment} sweep, "
+        f"{summary.trials_per_cell} trials/cell"
+    )
+    return fig
+
+
 OUTCOME_GLYPH = (
     # (outcome, colour, quadrant (column, row) of the cell glyph: 0 left/bottom, 1 right/top)
     ("success", "tab:green", (0, 1)),
@@ -610,7 +675,7 @@ def _outcome_glyphs(ax: Axes, summary: SweepSummary) -> None:
     from matplotlib.patches import Patch, Rectangle
 
     k0, k1 = summary.grid_keys
-    y, x = _deg(summary.axis(k0)), _deg(summary.axis(k1))
+    y, x = _sweep_axis(summary, k0), _sweep_axis(summary, k1)
     ye, xe = _cell_edges(y), _cell_edges(x)
     _, _, n = summary.grid("n_trials")
     _, _, errors = summary.grid("outcome:error")

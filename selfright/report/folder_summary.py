@@ -12,6 +12,10 @@ Figures by kind of folder:
 * an asymmetric sweep (theta_L x theta_R): P_right, the outcome map, the mean heading change,
   the ellipsoid heading model's dz at the mean heading change (semi-axes L, W and eps L of the
   sweep's morphology, as the study's Fig. 11c), the outcome counts;
+* a schedule sweep (docs/experiments.md) over one parameter: P_right against it above the
+  outcome counts; over two: the P_right map and the outcome counts (an asymmetric or symmetric
+  sweep of an assembly: as above, without the ellipsoid heading model, which needs a
+  morphology's L, W and eps);
 * a design map: the map with the base design marked.
 """
 
@@ -66,7 +70,7 @@ def _fmt(value: object, spec: str) -> str:
 def cell_table(summary: SweepSummary) -> tuple[list[str], list[list[str]]]:
     """The per-cell table of a sweep: header and rows of text (degrees, seconds).
 
-    Columns: the two grid keys (deg or deg/s), trials, P_right, mean t_right (s), mean beta
+    Columns: the grid keys (in their units: deg or deg/s for angles), trials, P_right, mean t_right (s), mean beta
     (deg), and the count of successes and errors.
 
     Parameters
@@ -74,13 +78,14 @@ def cell_table(summary: SweepSummary) -> tuple[list[str], list[list[str]]]:
     summary : SweepSummary
         A sweep's per-cell aggregates.
     """
+    from selfright.experiments.protocols import grid_factor
     from selfright.experiments.summary import json_key
 
     header = [json_key(k) for k in summary.grid_keys]
     header += ["n_trials", "p_right", "t_right_mean_s", "beta_mean_deg", "success", "error"]
     rows = []
     for c in summary.cells:
-        row = [f"{c.key(k) / DEG:g}" for k in summary.grid_keys]
+        row = [f"{c.key(k) / grid_factor(k):g}" for k in summary.grid_keys]
         row += [
             str(c.n_trials),
             _fmt(c.p_right, ".2f"),
@@ -156,46 +161,62 @@ def sweep_plots(summary: SweepSummary, document: Mapping[str, object]) -> Folder
     document : mapping
         The folder's configuration document (``config.json``'s ``config``).
     """
-    from selfright.report import figures
-
     stem = f"{summary.experiment}_{_stem(summary.preset)}"
-    if tuple(summary.grid_keys) == ("theta_wing", "omega_wing"):
-        plots = [
-            (figures.sweep_p_right_map, "p_right", "P_right (Figs. 4a, 5a)"),
-            (figures.sweep_t_right_map, "t_right", "mean t_right (Figs. 4b, 5b)"),
-            (figures.sweep_rise_fall, "rise_fall", "t_rise and t_fall against omega_wing"),
-            (figures.sweep_outcome_counts, "outcomes", "outcome counts"),
-        ]
-    else:
-        morphology = document.get("morphology", {})
-        dz = heading_dz(summary, heading_semi_axes(morphology))  # type: ignore[arg-type]
-        plots = [
-            (figures.sweep_p_right_map, "p_right", "P_right (Fig. 10b)"),
-            (figures.sweep_outcome_map, "outcome_map", "outcome map beside P_right"),
-            (figures.sweep_beta_map, "beta", "mean heading change beta (Fig. 12c)"),
-            (
-                partial(figures.sweep_dz_map, dz=dz),
-                "dz",
-                "dz of the ellipsoid heading model at the mean beta (Fig. 11c)",
-            ),
-            (figures.sweep_outcome_counts, "outcomes", "outcome counts"),
-        ]
+    plots = _sweep_figures(summary, document)
     figs = tuple(
         ReportFigure(f"{stem}_{tag}.png", caption, partial(draw, summary))
         for draw, tag, caption in plots
     )
     header, rows = cell_table(summary)
     n = sum(c.n_trials for c in summary.cells)
+    page = "docs/experiments.md" if summary.experiment == "schedule" else "docs/protocols.md"
     text = "\n".join(
         [
             f"The {summary.experiment} sweep of {summary.preset}: {len(summary.cells)} cells, "
             f"{summary.trials_per_cell} trials per cell, {n} trials "
-            "(docs/protocols.md).",
+            f"({page}).",
             "",
             *_markdown_table(header, rows),
         ]
     )
     return FolderPlots(f"Sweep: {summary.experiment}, {summary.preset}", text, figs)
+
+
+def _sweep_figures(summary: SweepSummary, document: Mapping[str, object]) -> list[tuple]:
+    """The (draw, tag, caption) of each figure of a sweep, by its grid keys."""
+    from selfright.report import figures
+
+    keys = tuple(summary.grid_keys)
+    if keys == ("theta_wing", "omega_wing"):
+        return [
+            (figures.sweep_p_right_map, "p_right", "P_right (Figs. 4a, 5a)"),
+            (figures.sweep_t_right_map, "t_right", "mean t_right (Figs. 4b, 5b)"),
+            (figures.sweep_rise_fall, "rise_fall", "t_rise and t_fall against omega_wing"),
+            (figures.sweep_outcome_counts, "outcomes", "outcome counts"),
+        ]
+    if len(keys) == 1:
+        return [(figures.sweep_p_right_line, "p_right", f"P_right and outcomes against {keys[0]}")]
+    if keys != ("theta_left", "theta_right"):
+        return [
+            (figures.sweep_p_right_map, "p_right", f"P_right over {keys[0]} x {keys[1]}"),
+            (figures.sweep_outcome_counts, "outcomes", "outcome counts"),
+        ]
+    plots: list[tuple] = [
+        (figures.sweep_p_right_map, "p_right", "P_right (Fig. 10b)"),
+        (figures.sweep_outcome_map, "outcome_map", "outcome map beside P_right"),
+        (figures.sweep_beta_map, "beta", "mean heading change beta (Fig. 12c)"),
+    ]
+    morphology = document.get("morphology")
+    if isinstance(morphology, Mapping):
+        dz = heading_dz(summary, heading_semi_axes(morphology))
+        plots.append(
+            (
+                partial(figures.sweep_dz_map, dz=dz),
+                "dz",
+                "dz of the ellipsoid heading model at the mean beta (Fig. 11c)",
+            )
+        )
+    return plots + [(figures.sweep_outcome_counts, "outcomes", "outcome counts")]
 
 
 def design_plots(dm: DesignMap) -> FolderPlots:

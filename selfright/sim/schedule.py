@@ -321,6 +321,31 @@ def sequence_window(
     return first, last
 
 
+def sequence_end(motions: Sequence[Motion], timing: Timing = Timing()) -> float:
+    """When one variable's sequence ends (s): the end of its last motion, holds included.
+
+    Parameters
+    ----------
+    motions : sequence of Motion
+    timing : Timing
+    """
+    start, angle = timing.delay, 0.0
+    for m in motions:
+        piece = _place(m, start, angle, timing)
+        start, angle = piece.end, piece.angle_end
+    return start
+
+
+def schedule_span(schedule: Schedule) -> float:
+    """When the last motion of ``schedule`` ends, without variation (s), from 0.
+
+    Parameters
+    ----------
+    schedule : Schedule
+    """
+    return max((sequence_end(seq) for _, seq in schedule.motions), default=0.0)
+
+
 def sequence_commands(
     motions: Sequence[Motion], t: np.ndarray, timing: Timing = Timing()
 ) -> np.ndarray:
