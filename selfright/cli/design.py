@@ -1,4 +1,5 @@
-"""``selfright design``: a design map of one measure over one or two morphology fields."""
+"""``selfright design``: a design map of one measure over one or two morphology fields, or of
+an assembly's P_right over its friction and the parameters of a schedule."""
 
 from __future__ import annotations
 
@@ -14,11 +15,15 @@ from selfright.cli.options import (
     MorphologyOpt,
     NoVariationOpt,
     PresetOpt,
+    RobotAssemblyOpt,
+    ScheduleOpt,
     SchedulerOpt,
     VariationOpt,
     WorkersOpt,
     chosen_variation,
+    input_file,
     load_preset,
+    load_schedule,
     output_folder,
     runner_from_flags,
     warn_mujoco_release,
@@ -27,6 +32,7 @@ from selfright.cli.output import emit_json
 from selfright.errors import InputError, check_positive_int, check_range
 
 if TYPE_CHECKING:
+    from selfright.experiments.assembly_design import AssemblyDesignConfig
     from selfright.experiments.design import DesignConfig, DesignResult
     from selfright.presets import Preset
     from selfright.trials.spec import Variation
@@ -40,7 +46,8 @@ _VaryOpt = Annotated[
         "--vary",
         help="A morphology field to vary, by its morphology-file key, as FIELD=START:STOP:STEP "
         "(STOP included) or FIELD=V1,V2,...: e.g. eps=0.02:0.30:0.01, m_total_kg=0.08:0.2:0.02, "
-        "theta_wing_max_deg=60,75,90. Give it once or twice.",
+        "theta_wing_max_deg=60,75,90. With --assembly: friction, or a --schedule parameter "
+        "VARIABLE.K.FIELD or all.K.FIELD (as for sweep schedule). Give it once or twice.",
     ),
 ]
 _MeasureOpt = Annotated[
@@ -108,18 +115,30 @@ def design(
     scheduler: SchedulerOpt = None,
     dask_local: DaskLocalOpt = None,
     json_out: JsonFlag = False,
+    assembly: RobotAssemblyOpt = None,
+    schedule: ScheduleOpt = None,
 ) -> None:
     """Map theta_req, dz_min, the landscape barrier or P_right over one or two design fields."""
     from selfright.experiments import design as designs
 
     output_folder("--out", out)
-    chosen = load_preset(preset, morphology, default="study-planar-robot")
-    config = _config(
-        chosen, vary, measure, theta_deg, omega_wing_deg_s, trials, seed, hold_s,
-        chosen_variation(chosen, no_variation, variation), dz_limit_deg, resolution_deg,
-    )  # fmt: skip
+    config: DesignConfig | AssemblyDesignConfig
+    if assembly is not None:
+        for flag, value in (("--preset", preset), ("--morphology", morphology)):
+            if value is not None:
+                raise InputError(f"--assembly does not go with {flag}")
+        run = (theta_deg, omega_wing_deg_s, trials, seed, hold_s)
+        config = _assembly_config(assembly, schedule, vary, measure, run, no_variation, variation)
+    else:
+        if schedule is not None:
+            raise InputError("--schedule goes with --assembly in a design map")
+        chosen = load_preset(preset, morphology, default="study-planar-robot")
+        config = _config(
+            chosen, vary, measure, theta_deg, omega_wing_deg_s, trials, seed, hold_s,
+            chosen_variation(chosen, no_variation, variation), dz_limit_deg, resolution_deg,
+        )  # fmt: skip
     runner = runner_from_flags(scheduler, dask_local, workers)
-    if measure == "p_right":
+    if measure == "p_right" and assembly is None:
         warn_mujoco_release(chosen)
     try:
         result = designs.run_design(config, out, runner=runner, progress=not json_out)
@@ -176,6 +195,50 @@ def _config(
         trials_per_cell=trials,
         root_seed=seed,
         variation=variation,
+        hold=hold_s,
+    )
+    config.points()  # every design validated now, before the folder is touched
+    return config
+
+
+def _assembly_config(
+    assembly: Path,
+    schedule: Path | None,
+    vary: list[str],
+    measure: str,
+    run: tuple[float | None, float, int, int, float],
+    no_variation: bool,
+    variation: list[str] | None,
+) -> AssemblyDesignConfig:
+    """The assembly design map of the flags, checked (every point too) before any work;
+    ``run`` is (theta_deg, omega_wing_deg_s, trials, seed, hold_s)."""
+    from selfright.experiments import design as designs
+    from selfright.experiments.assembly_design import AssemblyDesignConfig
+    from selfright.experiments.protocols import assembly_robot
+
+    theta_deg, omega_wing_deg_s, trials, seed, hold_s = run
+    if not vary:
+        raise InputError("--vary is required: KEY=START:STOP:STEP or KEY=V1,V2,...")
+    axes = tuple(designs.parse_axis(v) for v in vary)
+    check_positive_int("--trials", trials, lo=1)
+    check_range("--hold-s", hold_s, 0.0, 60.0, lo_open=True, unit="s")
+    check_range("--omega-wing-deg-s", omega_wing_deg_s, 0.0, 5000.0, lo_open=True, unit="deg/s")
+    if theta_deg is not None:
+        check_range("--theta-deg", theta_deg, 0.0, 180.0, lo_open=True, unit="deg")
+    input_file("--assembly", assembly)
+    robot = assembly_robot(assembly)
+    base = None if schedule is None else load_schedule(schedule)
+    config = AssemblyDesignConfig(
+        robot=robot,
+        axes=axes,
+        measure=measure,
+        schedule=base,
+        schedule_source="" if schedule is None else schedule.read_text(),
+        theta_wing=None if theta_deg is None else math.radians(theta_deg),
+        omega_wing=math.radians(omega_wing_deg_s),
+        trials_per_cell=trials,
+        root_seed=seed,
+        variation=chosen_variation(robot.variation, no_variation, variation),
         hold=hold_s,
     )
     config.points()  # every design validated now, before the folder is touched

@@ -162,15 +162,30 @@ def simulate(
 
 
 def export_mjcf(
-    output: _MjcfOutputOpt, preset: PresetOpt = None, morphology: MorphologyOpt = None
+    output: _MjcfOutputOpt,
+    preset: PresetOpt = None,
+    morphology: MorphologyOpt = None,
+    assembly: RobotAssemblyOpt = None,
 ) -> None:
-    """Write the MuJoCo model of a morphology as one MJCF file, meshes inline."""
+    """Write the MuJoCo model of a morphology or an assembly as one MJCF file, meshes inline."""
     from selfright.sim.model import to_mjcf
 
-    m = load_morphology(preset, morphology)
+    robot: Morphology | Robot
+    if assembly is not None:
+        from selfright.cli.options import input_file
+        from selfright.geometry.assembly import load_assembly
+        from selfright.sim.robot_assembly import robot_of_assembly
+
+        for flag, value in (("--preset", preset), ("--morphology", morphology)):
+            if value is not None:
+                raise InputError(f"--assembly does not go with {flag}")
+        input_file("--assembly", assembly)
+        robot = robot_of_assembly(load_assembly(assembly))
+    else:
+        robot = load_morphology(preset, morphology)
     path = output_file("-o", output, ".xml")
     assert path is not None
-    text = to_mjcf(m)
+    text = to_mjcf(robot)
     with writing_outputs([("-o", path)]) as (tmp,):
         tmp.write_text(text)
     typer.echo(f"wrote {path}")

@@ -12,6 +12,10 @@ measure at every grid point:
   given opening and speed (docs/protocols.md), exactly the P_right that ``selfright sweep``
   gives for that cell.
 
+An assembly's robot has design maps of its own (``p_right`` over its friction and the
+parameters of a schedule, :mod:`selfright.experiments.assembly_design`); they share this
+module's store, runner and figures.
+
 The study's Fig. 9 is the map of theta_req over eps x mu. A design folder ``DIR`` is
 resumable like a sweep folder (docs/experiments.md): ``design.json`` holds the configuration
 and its fingerprint, ``parts/`` the finished points, ``design.parquet`` every point once the
@@ -269,14 +273,27 @@ class DesignConfig:
         return tuple(float(doc[a.key]) if a.key in doc else math.nan for a in self.axes)  # type: ignore[arg-type]
 
 
-def design_document(config: DesignConfig) -> dict[str, object]:
+AnyDesign = Any
+"""A :class:`DesignConfig` or an
+:class:`~selfright.experiments.assembly_design.AssemblyDesignConfig`."""
+
+
+def _assembly_design(config: object) -> bool:
+    from selfright.experiments.assembly_design import AssemblyDesignConfig
+
+    return isinstance(config, AssemblyDesignConfig)
+
+
+def design_document(config: AnyDesign) -> dict[str, object]:
     """Everything a design map's values depend on, as a JSON-ready dict.
 
     Parameters
     ----------
-    config : DesignConfig
+    config : DesignConfig or AssemblyDesignConfig
         The design map.
     """
+    if _assembly_design(config):
+        return dict(config.document())
     doc: dict[str, object] = {
         "measure": config.measure,
         "morphology": to_toml_dict(config.morphology),
@@ -328,7 +345,7 @@ def protocols_config(config: DesignConfig, point: DesignPoint) -> protocols.Symm
     )
 
 
-def measure_point(config: DesignConfig, point: DesignPoint, n_threads: int = 1) -> float | None:
+def measure_point(config: AnyDesign, point: Any, n_threads: int = 1) -> float | None:
     """The measure of ``config`` at ``point``, in the unit of :attr:`DesignConfig.column`.
 
     theta_req in degrees (None where the path never rights up to 180 deg), dz_min and the
@@ -336,13 +353,17 @@ def measure_point(config: DesignConfig, point: DesignPoint, n_threads: int = 1) 
 
     Parameters
     ----------
-    config : DesignConfig
+    config : DesignConfig or AssemblyDesignConfig
         The design map.
-    point : DesignPoint
+    point : DesignPoint or AssemblyPoint
         One of its points.
     n_threads : int
         Threads of the batched rollout (``p_right`` only).
     """
+    if _assembly_design(config):
+        one = config.point_config(point)
+        rows = run_batch(one.morphology, one.experiment, one.trials(), n_threads=n_threads)
+        return summarise(rows_to_table(rows), one).cells[0].p_right
     m = point.morphology
     if config.measure in ("theta_req", "dz_min"):
         from selfright.models import planar
@@ -431,7 +452,7 @@ class DesignResult:
     wall_time: float
 
 
-def _schema(config: DesignConfig) -> pa.Schema:
+def _schema(config: AnyDesign) -> pa.Schema:
     return pa.schema(
         [("point", pa.int32())]
         + [(a.key, pa.float64()) for a in config.axes]
@@ -460,7 +481,7 @@ class DesignStore:
     CONFIG = "design.json"
     TABLE = "design.parquet"
 
-    def __init__(self, directory: Path, config: DesignConfig):
+    def __init__(self, directory: Path, config: AnyDesign):
         self.directory = Path(directory)
         self.config = config
         self.points = config.points()
@@ -562,12 +583,12 @@ class DesignStore:
         return row
 
 
-def design_map(config: DesignConfig, values: dict[int, float | None]) -> DesignMap:
+def design_map(config: AnyDesign, values: dict[int, float | None]) -> DesignMap:
     """The :class:`DesignMap` of ``config`` from every point's value.
 
     Parameters
     ----------
-    config : DesignConfig
+    config : DesignConfig or AssemblyDesignConfig
     values : dict of int to float or None
         Every point's value by index.
     """
@@ -578,13 +599,13 @@ def design_map(config: DesignConfig, values: dict[int, float | None]) -> DesignM
         axes=config.axes,
         values=np.array(flat, dtype=float).reshape(shape),
         base=config.base_values(),
-        name=config.morphology.name,
+        name=config.name if _assembly_design(config) else config.morphology.name,
     )
 
 
 def _evaluate(
-    config: DesignConfig, pending: Sequence[DesignPoint], runner: Runner
-) -> Iterator[tuple[DesignPoint, float | None]]:
+    config: AnyDesign, pending: Sequence[Any], runner: Runner
+) -> Iterator[tuple[Any, float | None]]:
     """Each pending point with its value, as it finishes: on Dask one task per point."""
     if isinstance(runner, DaskRunner):
         from distributed import as_completed
@@ -600,7 +621,7 @@ def _evaluate(
 
 
 def run_design(
-    config: DesignConfig,
+    config: AnyDesign,
     out: str | Path,
     runner: Runner | None = None,
     progress: bool = False,
@@ -613,7 +634,7 @@ def run_design(
 
     Parameters
     ----------
-    config : DesignConfig
+    config : DesignConfig or AssemblyDesignConfig
         The design map.
     out : str or Path
         The design folder.
@@ -693,9 +714,14 @@ def read_design(directory: str | Path) -> DesignMap:
     flat = [
         math.nan if values.get(i) is None else float(values[i]) for i in range(math.prod(shape))
     ]
-    morph: dict[str, Any] = dict(doc["morphology"])
-    base = tuple(float(morph[a.key]) if a.key in morph else math.nan for a in axes)
-    return DesignMap(measure, axes, np.array(flat).reshape(shape), base, str(morph.get("name", "")))
+    if "assembly" in doc:  # an assembly's map: its base values and name are recorded
+        base = tuple(math.nan if v is None else float(v) for v in doc["base_values"])
+        name = str(doc["assembly"]["name"])
+    else:
+        morph: dict[str, Any] = dict(doc["morphology"])
+        base = tuple(float(morph[a.key]) if a.key in morph else math.nan for a in axes)
+        name = str(morph.get("name", ""))
+    return DesignMap(measure, axes, np.array(flat).reshape(shape), base, name)
 
 
 def _held(directory: Path) -> str:

@@ -25,7 +25,6 @@ from dataclasses import dataclass, field
 from typing import ClassVar
 
 from selfright.errors import InputError
-from selfright.geometry.morphology import Morphology
 from selfright.experiments.protocols import (
     HOLD,
     Cell,
@@ -35,6 +34,7 @@ from selfright.experiments.protocols import (
     grid_value,
     sim_robot,
 )
+from selfright.geometry.morphology import Morphology
 from selfright.sim.robot import Robot
 from selfright.sim.schedule import (
     Cycle,

@@ -589,9 +589,7 @@ def sweep_p_right_line(summary: SweepSummary) -> Figure:
     (key,) = summary.grid_keys
     x = _sweep_axis(summary, key)
     _, p = summary.line("p_right")
-    fig, (ax_p, ax_n) = plt.subplots(
-        2, 1, figsize=(6.0, 5.6), sharex=True, constrained_layout=True
-    )
+    fig, (ax_p, ax_n) = plt.subplots(2, 1, figsize=(6.0, 5.6), sharex=True, constrained_layout=True)
     ok = np.isfinite(p)
     (line,) = ax_p.plot(x[ok], p[ok], "o-", color="tab:blue")
     line.set_gid("p_right")
