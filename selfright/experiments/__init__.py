@@ -5,5 +5,9 @@
 * :mod:`selfright.experiments.summary`: a sweep's per-cell summaries, read without the store;
 * :mod:`selfright.experiments.runners`: the local (threaded) and Dask runners;
 * :mod:`selfright.experiments.design`: design maps of one measure over one or two morphology
-  fields (docs/design.md).
+  fields (docs/design.md);
+* :mod:`selfright.experiments.schedule_sweep`: sweeps over one or two parameters of a motion
+  schedule, of any robot (docs/experiments.md);
+* :mod:`selfright.experiments.assembly_design`: design maps of an assembly's P_right over its
+  friction and schedule parameters (docs/design.md).
 """
