@@ -134,8 +134,14 @@ def test_a_changed_schedule_is_another_configuration(tmp_path):
     assert "schedule" in res.stderr
 
 
-def test_dask_gives_the_local_table(tmp_path):
-    config = _config(["all.0.to_deg=45,70"])
+def test_dask_gives_the_local_table_of_an_assembly(exported, tmp_path):
+    config = schedule_sweep.schedule_sweep(
+        protocols.assembly_robot(exported),
+        read_schedule(OPENING),
+        [parse_vary("all.0.to_deg=45,70")],
+        trials_per_cell=1,
+        hold=0.4,
+    )
     local = runners.run_sweep(config, tmp_path / "local")
     dask = runners.run_sweep(config, tmp_path / "dask", runners.DaskRunner(local_workers=2))
     assert dask.table.equals(local.table)

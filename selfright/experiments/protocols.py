@@ -1,16 +1,19 @@
 """The study's experiment protocols as named, seeded grids of trials (docs/protocols.md).
 
 An experiment is a frozen configuration (:class:`SymmetricConfig`, :class:`AsymmetricConfig`)
-built by a named constructor of the registry :data:`EXPERIMENTS`. It expands into cells (one
-opening command of both wings) and trials (a cell, a trial index and a seed).
+built by a named constructor of the registry :data:`EXPERIMENTS`, of a :class:`Morphology` or
+of an assembly's robot (:class:`AssemblyRobot`); a schedule sweep
+(:mod:`selfright.experiments.schedule_sweep`) is one more configuration of the same kind. It
+expands into cells (one opening command of both wings) and trials (a cell, a trial index and a
+seed).
 
 Seeds. Each trial's seed is derived from the root seed and the trial's key alone,
 
 .. math:: \\mathrm{seed} = \\lfloor \\mathrm{SHA256}(\\mathrm{key} \\,|\\, \\mathrm{root})_{0..7}
           / 2 \\rfloor,
 
-where the key names the experiment, the morphology, the cell's grid values (in degrees, six
-decimals) and the trial index. A trial's result therefore depends on nothing else: not on the
+where the key names the experiment, the robot, the cell's grid values (in their units,
+:func:`grid_factor`: degrees for angles; six decimals) and the trial index. A trial's result therefore depends on nothing else: not on the
 batch it runs in, the order of the grid, the number of workers, nor on Python's per-process
 ``hash``. Seeds lie in [0, 2**63) so that they fit a signed 64-bit Parquet column.
 
