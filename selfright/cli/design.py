@@ -36,6 +36,7 @@ if TYPE_CHECKING:
     from selfright.experiments.design import DesignConfig, DesignResult
     from selfright.presets import Preset
     from selfright.trials.spec import Variation
+    from selfright.vary import VaryAxis
 
 DESIGN_FIGURE = "design_map.png"
 """The map figure's file name in the design folder."""
@@ -172,16 +173,9 @@ def _config(
     from selfright.experiments import design as designs
     from selfright.models.landscape import check_resolution
 
-    if not vary:
-        raise InputError("--vary is required: FIELD=START:STOP:STEP or FIELD=V1,V2,...")
-    axes = tuple(designs.parse_axis(v) for v in vary)
-    check_positive_int("--trials", trials, lo=1)
-    check_range("--hold-s", hold_s, 0.0, 60.0, lo_open=True, unit="s")
-    check_range("--omega-wing-deg-s", omega_wing_deg_s, 0.0, 5000.0, lo_open=True, unit="deg/s")
+    axes = _run_flags(vary, "FIELD", theta_deg, omega_wing_deg_s, trials, hold_s)
     check_range("--resolution-deg", resolution_deg, 0.0, 30.0, lo_open=True, unit="deg")
     check_resolution(math.radians(resolution_deg), name="--resolution-deg")
-    if theta_deg is not None:
-        check_range("--theta-deg", theta_deg, 0.0, 180.0, lo_open=True, unit="deg")
     if dz_limit_deg is not None:
         check_range("--dz-limit-deg", dz_limit_deg, 0.0, 180.0, unit="deg")
     config = designs.DesignConfig(
@@ -201,6 +195,28 @@ def _config(
     return config
 
 
+def _run_flags(
+    vary: list[str],
+    key: str,
+    theta_deg: float | None,
+    omega_wing_deg_s: float,
+    trials: int,
+    hold_s: float,
+) -> tuple[VaryAxis, ...]:
+    """The ``--vary`` axes, after checking them and the flags of the trials and the opening."""
+    from selfright.experiments import design as designs
+
+    if not vary:
+        raise InputError(f"--vary is required: {key}=START:STOP:STEP or {key}=V1,V2,...")
+    axes = tuple(designs.parse_axis(v) for v in vary)
+    check_positive_int("--trials", trials, lo=1)
+    check_range("--hold-s", hold_s, 0.0, 60.0, lo_open=True, unit="s")
+    check_range("--omega-wing-deg-s", omega_wing_deg_s, 0.0, 5000.0, lo_open=True, unit="deg/s")
+    if theta_deg is not None:
+        check_range("--theta-deg", theta_deg, 0.0, 180.0, lo_open=True, unit="deg")
+    return axes
+
+
 def _assembly_config(
     assembly: Path,
     schedule: Path | None,
@@ -212,19 +228,11 @@ def _assembly_config(
 ) -> AssemblyDesignConfig:
     """The assembly design map of the flags, checked (every point too) before any work;
     ``run`` is (theta_deg, omega_wing_deg_s, trials, seed, hold_s)."""
-    from selfright.experiments import design as designs
     from selfright.experiments.assembly_design import AssemblyDesignConfig
     from selfright.experiments.protocols import assembly_robot
 
     theta_deg, omega_wing_deg_s, trials, seed, hold_s = run
-    if not vary:
-        raise InputError("--vary is required: KEY=START:STOP:STEP or KEY=V1,V2,...")
-    axes = tuple(designs.parse_axis(v) for v in vary)
-    check_positive_int("--trials", trials, lo=1)
-    check_range("--hold-s", hold_s, 0.0, 60.0, lo_open=True, unit="s")
-    check_range("--omega-wing-deg-s", omega_wing_deg_s, 0.0, 5000.0, lo_open=True, unit="deg/s")
-    if theta_deg is not None:
-        check_range("--theta-deg", theta_deg, 0.0, 180.0, lo_open=True, unit="deg")
+    axes = _run_flags(vary, "KEY", theta_deg, omega_wing_deg_s, trials, hold_s)
     input_file("--assembly", assembly)
     robot = assembly_robot(assembly)
     base = None if schedule is None else load_schedule(schedule)
