@@ -47,6 +47,7 @@ nav:
       - A robot designer's study: tutorials/designer.md
       - A tracked trial: tutorials/biomechanist.md
       - A sweep on a Dask cluster: tutorials/dask.md
+      - From CAD to a P_right map: tutorials/cad-robot.md
   - Reference:
       - Conventions: conventions.md
       - Morphology: morphology.md

@@ -18,6 +18,7 @@ from __future__ import annotations
 import os
 import pkgutil
 import re
+import shutil
 import subprocess
 import sys
 from dataclasses import dataclass
@@ -42,6 +43,7 @@ BASH_PAGES = (
     "tutorials/designer.md",
     "tutorials/biomechanist.md",
     "tutorials/dask.md",
+    "tutorials/cad-robot.md",
 )
 """Pages whose bash blocks run (every page's python blocks run)."""
 BLOCK_TIMEOUT = 300.0  # s
@@ -177,6 +179,8 @@ def test_code_blocks_run(path: Path, tmp_path: Path) -> None:
                     pytest.fail(f"{where}: in CI, where rendering must work: {gl_reason}")
                 skipped.append(where)
                 continue
+        if not (tmp_path / "examples").exists():  # pages run from a clone's root read examples/
+            shutil.copytree(ROOT / "examples", tmp_path / "examples")
         done = _run(block, tmp_path, env)
         assert done.returncode == 0, (
             f"{where}: the {block.lang} block failed (exit code {done.returncode}):\n"

@@ -673,10 +673,7 @@ def _path_metrics(
     ``turn_axis_angle`` from ``t_start`` to beta's instant (the first time at or after
     ``t_vert`` at which the fore-aft axis lies within ``thresholds.parallel`` of horizontal),
     or to the last sample if there is none; the mode is
-    :func:`selfright.trials.righting_path.righting_mode` of the axis of the rotation from
-    ``t_start`` to the last sample, for a ``success`` (upright at the end: for a single opening
-    the turn axis; for a schedule of several attempts the turn of the one that rights, where an
-    earlier fall back would leave a small rotation of no definite axis);
+    :func:`selfright.trials.righting_path.righting_mode` of the turn axis, for a ``success``;
     the first contact :func:`selfright.trials.righting_path.first_contact` from ``t_vert`` on,
     with ``body_points``. Each is None without ``t_vert``.
     """
@@ -686,13 +683,10 @@ def _path_metrics(
     t = series.t
     t_par = _parallel_instant(t, rot, t_vert, thresholds.parallel)
     t_end = float(t[-1]) if t_par is None else t_par
-    m = _rotation_at(t, rot, [t_start, t_vert, t_end, float(t[-1])]).as_matrix()
+    m = _rotation_at(t, rot, [t_start, t_vert, t_end]).as_matrix()
     rise = righting_path.rotation_axis_angle(m[0], m[1])
     turn = righting_path.rotation_axis_angle(m[0], m[2])
-    whole = righting_path.rotation_axis_angle(m[0], m[3])
-    mode = (
-        righting_path.righting_mode(whole) if outcome == "success" and whole is not None else None
-    )
+    mode = righting_path.righting_mode(turn) if outcome == "success" and turn is not None else None
     if body_points is None:
         return _Path(rise, turn, mode)
     flags = None
