@@ -14,7 +14,7 @@ import pytest
 
 from selfright import presets
 from selfright.errors import InputError
-from selfright.geometry.morphology import Morphology
+from selfright.geometry.morphology import STRUCTURE_OPTIONS, Morphology
 from selfright.trials.spec import Variation
 
 DEG = math.pi / 180.0
@@ -139,7 +139,9 @@ def _bits(value: object) -> object:
 def test_each_preset_file_gives_the_golden_values_bit_for_bit(name):
     table, var, var_source = GOLDEN[name]
     m = presets.get(name)
-    assert {f.name for f in dataclasses.fields(m)} == set(table)
+    # The structural options (docs/morphology.md) are unset in every preset: today's model.
+    assert all(getattr(m, f) is None for f in STRUCTURE_OPTIONS)
+    assert {f.name for f in dataclasses.fields(m)} - set(STRUCTURE_OPTIONS) == set(table)
     for field, (value, _) in table.items():
         assert _bits(getattr(m, field)) == _bits(value), field
     assert presets.provenance(name) == {k: src for k, (_, src) in table.items()}
@@ -163,6 +165,8 @@ def test_the_package_holds_one_file_per_registered_preset():
 def test_every_value_has_a_provenance(name):
     p = presets.load(name)
     for f in dataclasses.fields(p.morphology):
+        if f.name in STRUCTURE_OPTIONS and getattr(p.morphology, f.name) is None:
+            continue  # an unset structural option has no value to source
         assert p.provenance[f.name] in presets.SOURCES, f.name
     for f in dataclasses.fields(p.variation):
         assert p.variation_provenance[f.name] in presets.SOURCES, f.name

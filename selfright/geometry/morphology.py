@@ -94,6 +94,28 @@ class Morphology:
     wing_pivot : tuple of 3 float or None
         A point in B on the left wing's hinge (m), x and z in [-L, L], y in [-W/2, W/2];
         None: ``(x_hinge, 0, z_hinge)``.
+    roll_quadratic, roll_cubic, roll_quartic : float or None
+        Coefficients c2 (1/rad), c3 (1/rad^2) and c4 (1/rad^3) of the wing's roll as a
+        polynomial of its pitch, ``roll = roll_per_pitch theta + c2 theta^2 + c3 theta^3 +
+        c4 theta^4``, each in [-4, 4]; None: 0, a roll proportional to the pitch
+        (docs/morphology.md).
+    wing_root_stiffness : float or None
+        Stiffness of a passive hinge at each wing's root, about the wing's fore-aft axis between
+        the servo's joint and the shell (N m/rad), in (0, 1e6]; None: a rigid root.
+    wing_root_damping : float or None
+        Damping of that hinge (N m s/rad), in [0, 1e3]; None: 0. Needs ``wing_root_stiffness``.
+    servo_series_stiffness : float or None
+        Stiffness of a spring in series between each servo and its wing's opening (N m/rad),
+        in (0, 1e6]; None: a rigid servo (docs/morphology.md).
+    servo_series_damping : float or None
+        Damping across that spring (N m s/rad), in [0, 1e3]; None: 0.
+    servo_rotor_inertia : float or None
+        Inertia of the servo's output that the spring separates from the wing (kg m^2), in
+        (0, 1]; None: :data:`SERVO_ROTOR_INERTIA`. Both need ``servo_series_stiffness``.
+    body_front_chamfer, body_front_radius : float or None
+        A 45-degree chamfer of the given leg length, or a rounding of the given radius, of the
+        body box's dorsal and ventral front edges (m), in [0, min(h_body / 2, l_body)]; at
+        most one of them; None: square edges.
     """
 
     name: str
@@ -126,6 +148,17 @@ class Morphology:
     # within [-L, L], y within [-W/2, W/2]; None is (x_hinge, 0, z_hinge).
     wing_axis: tuple[float, float, float] | None = None  # -, unit vector in B
     wing_pivot: tuple[float, float, float] | None = None  # m, point in B
+    # Structural options (docs/morphology.md); None keeps the rigid, proportional model.
+    roll_quadratic: float | None = None  # 1/rad, c2 of roll(theta)
+    roll_cubic: float | None = None  # 1/rad^2, c3 of roll(theta)
+    roll_quartic: float | None = None  # 1/rad^3, c4 of roll(theta)
+    wing_root_stiffness: float | None = None  # N m / rad, passive hinge at the wing root
+    wing_root_damping: float | None = None  # N m s / rad
+    servo_series_stiffness: float | None = None  # N m / rad, spring between servo and wing
+    servo_series_damping: float | None = None  # N m s / rad
+    servo_rotor_inertia: float | None = None  # kg m^2, the servo's output inertia
+    body_front_chamfer: float | None = None  # m, leg of the front edges' 45-degree chamfer
+    body_front_radius: float | None = None  # m, radius of the front edges' rounding
 
     def __post_init__(self) -> None:
         if self.wing_axis is not None:
@@ -169,6 +202,36 @@ class Morphology:
         """Semi-axis of the shell along z (m): eps * L."""
         return self.eps * self.L
 
+    @property
+    def roll_coef(self) -> tuple[float, float, float, float, float]:
+        """Coefficients (c0 .. c4) of the wing's roll as a polynomial of its pitch (rad^(1-k)).
+
+        ``c0 = 0`` (the closed wing is the shell), ``c1 = roll_per_pitch``, and c2 .. c4 the
+        structural options (0 when None): what MuJoCo's joint equality takes
+        (docs/morphology.md).
+        """
+        c2, c3, c4 = (0.0 if v is None else v for v in self._roll_higher)
+        return (0.0, self.roll_per_pitch, c2, c3, c4)
+
+    @property
+    def _roll_higher(self) -> tuple[float | None, float | None, float | None]:
+        return (self.roll_quadratic, self.roll_cubic, self.roll_quartic)
+
+    @property
+    def roll_is_linear(self) -> bool:
+        """Whether the roll is ``roll_per_pitch * theta`` (no higher coefficient is nonzero)."""
+        return not any(self._roll_higher)
+
+    @property
+    def front_bevel(self) -> float:
+        """Length (m) of the body front edges' chamfer or rounding; 0: square edges."""
+        v = (
+            self.body_front_chamfer
+            if self.body_front_chamfer is not None
+            else self.body_front_radius
+        )
+        return 0.0 if v is None else float(v)
+
     def replace(self, **changes: object) -> Morphology:
         """Return a validated copy with ``changes`` applied (``dataclasses.replace``)."""
         return dataclasses.replace(self, **changes)  # type: ignore[arg-type]
@@ -201,7 +264,34 @@ RANGES: dict[str, tuple[float | None, float | None, bool, bool, str]] = {
     "servo_kp": (0.0, 1e6, True, False, "N m/rad"),
     "servo_damping": (0.0, 1e3, False, False, "N m s/rad"),
     "servo_torque_max": (0.0, 1e6, True, False, "N m"),
+    "roll_quadratic": (-4.0, 4.0, False, False, "1/rad"),
+    "roll_cubic": (-4.0, 4.0, False, False, "1/rad^2"),
+    "roll_quartic": (-4.0, 4.0, False, False, "1/rad^3"),
+    "wing_root_stiffness": (0.0, 1e6, True, False, "N m/rad"),
+    "wing_root_damping": (0.0, 1e3, False, False, "N m s/rad"),
+    "servo_series_stiffness": (0.0, 1e6, True, False, "N m/rad"),
+    "servo_series_damping": (0.0, 1e3, False, False, "N m s/rad"),
+    "servo_rotor_inertia": (0.0, 1.0, True, False, "kg m^2"),
 }
+STRUCTURE_OPTIONS = (
+    "roll_quadratic",
+    "roll_cubic",
+    "roll_quartic",
+    "wing_root_stiffness",
+    "wing_root_damping",
+    "servo_series_stiffness",
+    "servo_series_damping",
+    "servo_rotor_inertia",
+    "body_front_chamfer",
+    "body_front_radius",
+)
+"""The structural options (docs/morphology.md): each None by default, which keeps the rigid
+wing with a roll proportional to its pitch and the square body box, bit for bit."""
+SERVO_ROTOR_INERTIA = 1e-4
+"""Inertia of the servo's output (kg m^2) with a series spring and no ``servo_rotor_inertia``:
+of the order of a hobby servo's rotor seen through its gears (docs/morphology.md). With the
+default ``servo_kp`` its position loop's natural frequency times the 1 ms step is 0.14."""
+_NONE_ALLOWED = {"L_pivot", "I_pitch", *STRUCTURE_OPTIONS}
 INERTIA_BODY_MAX = 100.0
 """Largest principal inertia of the body (kg m^2) that ``inertia_body`` may give."""
 
@@ -218,11 +308,12 @@ def validate(m: Morphology) -> None:
         raise InputError("name must be a non-empty string")
     for name, (lo, hi, lo_open, hi_open, unit) in RANGES.items():
         value = getattr(m, name)
-        if value is None and name in ("L_pivot", "I_pitch"):
+        if value is None and name in _NONE_ALLOWED:
             continue
         check_range(name, value, lo, hi, lo_open=lo_open, hi_open=hi_open, unit=unit)
     if m.D > m.L:
         raise InputError(f"D must be in (0, L] = (0, {m.L:g}] m, got {m.D:g}")
+    _validate_structure(m)
     if m.com_body is not None:
         if len(m.com_body) != 3:
             raise InputError("com_body must have 3 components (x, y, z) in m")
@@ -242,6 +333,23 @@ def validate(m: Morphology) -> None:
             check_range(
                 f"inertia_body_{axis}", v, 0.0, INERTIA_BODY_MAX, lo_open=True, unit="kg m^2"
             )
+
+
+def _validate_structure(m: Morphology) -> None:
+    """The structural options' cross-field rules (docs/morphology.md)."""
+    for needs, given in (
+        ("wing_root_stiffness", "wing_root_damping"),
+        ("servo_series_stiffness", "servo_series_damping"),
+        ("servo_series_stiffness", "servo_rotor_inertia"),
+    ):
+        if getattr(m, given) is not None and getattr(m, needs) is None:
+            raise InputError(f"{given} needs {needs} (N m/rad, in (0, 1e6])")
+    if m.body_front_chamfer is not None and m.body_front_radius is not None:
+        raise InputError("give body_front_chamfer or body_front_radius, not both")
+    top = min(m.h_body / 2.0, m.l_body)
+    for name in ("body_front_chamfer", "body_front_radius"):
+        if getattr(m, name) is not None:
+            check_range(name, getattr(m, name), 0.0, top, unit="m")
 
 
 def _vector3(name: str, value: object, unit: str = "") -> tuple[float, float, float]:
@@ -320,6 +428,16 @@ _TOML_KEYS: dict[str, tuple[str, float]] = {
     "servo_torque_max": ("servo_torque_max_N_m", 1.0),
     "wing_axis": ("wing_axis", 1.0),
     "wing_pivot": ("wing_pivot_m", 1.0),
+    "roll_quadratic": ("roll_quadratic_per_rad", 1.0),
+    "roll_cubic": ("roll_cubic_per_rad2", 1.0),
+    "roll_quartic": ("roll_quartic_per_rad3", 1.0),
+    "wing_root_stiffness": ("wing_root_stiffness_N_m_per_rad", 1.0),
+    "wing_root_damping": ("wing_root_damping_N_m_s_per_rad", 1.0),
+    "servo_series_stiffness": ("servo_series_stiffness_N_m_per_rad", 1.0),
+    "servo_series_damping": ("servo_series_damping_N_m_s_per_rad", 1.0),
+    "servo_rotor_inertia": ("servo_rotor_inertia_kg_m2", 1.0),
+    "body_front_chamfer": ("body_front_chamfer_m", 1.0),
+    "body_front_radius": ("body_front_radius_m", 1.0),
 }
 _OPTIONAL = {
     "roll_per_pitch",
@@ -334,6 +452,7 @@ _OPTIONAL = {
     "servo_torque_max",
     "wing_axis",
     "wing_pivot",
+    *STRUCTURE_OPTIONS,
 }
 
 

@@ -30,14 +30,21 @@ the anterior-ventral edge of the body box.
   positive angle lifts the rear end dorsally; ``Morphology.wing_axis`` and ``wing_pivot`` give
   an oblique hinge, docs/roll.md), and rolls by roll_per_pitch * theta about a fore-aft axis
   through P = (x_hinge, +-roll_axis_y, z_hinge) that turns with the wing (the hinge is the
-  outer joint, roll the inner one, as in the MuJoCo model). Positive roll is right-handed
+  outer joint, roll the inner one, as in the MuJoCo model); with ``roll_quadratic``,
+  ``roll_cubic`` or ``roll_quartic`` the roll is the polynomial k(theta) theta =
+  roll_per_pitch theta + c2 theta^2 + c3 theta^3 + c4 theta^4 of :func:`wing_roll` (the
+  simulation's joint equality). Positive roll is right-handed
   about +x for the left wing and about -x for the right wing, so that it lifts the outer rim.
   The right wing's hinge is the mirror image of the left one's in the sagittal plane. A wing
   point p at theta = 0 moves to
 
   .. math:: p' = Q + R_a(\\theta)\\,[P + R_{\\pm x}(k\\theta)(p - P) - Q],
 
-  with R_a Rodrigues' rotation about a (R_y for the default hinge).
+  with R_a Rodrigues' rotation about a (R_y for the default hinge) and k theta the roll of
+  :func:`wing_roll`.
+* Body front (docs/morphology.md): ``body_front_chamfer`` or ``body_front_radius`` cut the box's
+  dorsal and ventral front edges (x = 0, z = 0 and z = h_body); the body's collision shape is
+  then the hull of :func:`body_hull_points`, the landscape's and the simulation's alike.
 """
 
 from __future__ import annotations
@@ -366,6 +373,46 @@ def wing_hinge(m: Morphology, side: str) -> tuple[np.ndarray, np.ndarray]:
     return axis, pivot
 
 
+def wing_roll(m: Morphology, theta: float) -> float:
+    """The wing's roll (rad) at opening ``theta`` (rad): the coupling's polynomial.
+
+    .. math:: \\rho(\\theta) = k\\,\\theta + c_2\\theta^2 + c_3\\theta^3 + c_4\\theta^4
+
+    with k = ``roll_per_pitch`` and c2 .. c4 ``roll_quadratic``, ``roll_cubic`` and
+    ``roll_quartic`` (:attr:`Morphology.roll_coef`, the coefficients that the simulation's
+    joint equality takes; docs/morphology.md). Without the higher terms it is ``k * theta``,
+    exactly as before they existed.
+
+    Parameters
+    ----------
+    m : Morphology
+        The morphology.
+    theta : float
+        Opening angle (rad).
+    """
+    roll = m.roll_per_pitch * theta
+    if m.roll_is_linear:
+        return roll
+    _, _, c2, c3, c4 = m.roll_coef
+    return roll + theta * theta * (c2 + theta * (c3 + theta * c4))
+
+
+def wing_roll_rate(m: Morphology, theta: float) -> float:
+    """The derivative d roll / d theta (-) of :func:`wing_roll` at ``theta`` (rad).
+
+    Parameters
+    ----------
+    m : Morphology
+        The morphology.
+    theta : float
+        Opening angle (rad).
+    """
+    if m.roll_is_linear:
+        return m.roll_per_pitch
+    _, k, c2, c3, c4 = m.roll_coef
+    return k + theta * (2.0 * c2 + theta * (3.0 * c3 + theta * 4.0 * c4))
+
+
 def wing_pose(m: Morphology, side: str, theta: float) -> tuple[np.ndarray, np.ndarray]:
     """Rigid transform of a wing opened by ``theta`` (rad): ``p' = R @ p + t``.
 
@@ -396,7 +443,7 @@ def wing_pose(m: Morphology, side: str, theta: float) -> tuple[np.ndarray, np.nd
         Rp = rot_y(theta)  # the lateral axis, by the exact arithmetic of rot_y
     else:
         Rp = rodrigues(axis, math.sin(theta), math.cos(theta))
-    Rr = rot_x(sgn * m.roll_per_pitch * theta)
+    Rr = rot_x(sgn * wing_roll(m, theta))
     R = Rp @ Rr
     t = H + Rp @ (P - Rr @ P - H)
     return R, t
@@ -414,6 +461,88 @@ def body_box_corners(m: Morphology) -> np.ndarray:
     ys = (-m.w_body / 2.0, m.w_body / 2.0)
     zs = (0.0, m.h_body)
     return np.array([[x, y, z] for x in xs for y in ys for z in zs])
+
+
+N_ROUND = 8
+"""Segments of each rounded body front edge (``body_front_radius``): the hull's vertices lie
+on the arc, so the hull is inside the rounded body by at most r (1 - cos(pi / 32)), 0.5 % of
+r."""
+
+
+def body_profile(m: Morphology) -> np.ndarray:
+    """The body's outline in its (x, z) plane (m), counter-clockwise from the rear-bottom corner.
+
+    The box's rectangle, its dorsal and ventral front edges (x = 0) cut by a 45-degree chamfer
+    of legs ``body_front_chamfer`` or rounded with radius ``body_front_radius`` (sampled at
+    :data:`N_ROUND` segments each; docs/morphology.md).
+
+    Parameters
+    ----------
+    m : Morphology
+        The body box and its front edges.
+
+    Returns
+    -------
+    ndarray, shape (n, 2)
+        4 points for square edges, 6 for a chamfer, 4 + 2 * N_ROUND for a rounding.
+    """
+    lb, hb, c = m.l_body, m.h_body, m.front_bevel
+    if c <= 0.0:
+        return np.array([[-lb, 0.0], [0.0, 0.0], [0.0, hb], [-lb, hb]])
+    if m.body_front_chamfer is not None:
+        front = [[-c, 0.0], [0.0, c], [0.0, hb - c], [-c, hb]]
+    else:
+        phi = np.linspace(0.0, math.pi / 2.0, N_ROUND + 1)
+        ventral = np.c_[-c + c * np.sin(phi), c - c * np.cos(phi)]
+        dorsal = np.c_[-c + c * np.cos(phi), hb - c + c * np.sin(phi)]
+        front = np.vstack([ventral, dorsal]).tolist()
+    return np.array([[-lb, 0.0], *front, [-lb, hb]])
+
+
+def body_hull_points(m: Morphology) -> np.ndarray:
+    """The points whose convex hull is the body's collision shape, in B (m), shape (n, 3).
+
+    The box's 8 corners (:func:`body_box_corners`, in its order) without a front chamfer or
+    rounding; otherwise :func:`body_profile` at y = -w_body/2, then at y = +w_body/2.
+
+    Parameters
+    ----------
+    m : Morphology
+        The body box and its front edges.
+    """
+    if m.front_bevel <= 0.0:
+        return body_box_corners(m)
+    xz = body_profile(m)
+    half = m.w_body / 2.0
+    return np.vstack([np.c_[xz[:, 0], np.full(len(xz), y), xz[:, 1]] for y in (-half, half)])
+
+
+def body_hull_mesh(m: Morphology) -> tuple[np.ndarray, np.ndarray]:
+    """A triangulated surface of the body's prism of :func:`body_profile` (m), in B.
+
+    Parameters
+    ----------
+    m : Morphology
+        The body box and its front edges.
+
+    Returns
+    -------
+    vertices : ndarray, shape (2 n, 3)
+        :func:`body_hull_points` for a chamfered or rounded front (the box's corners else).
+    triangles : ndarray of int, shape (4 n - 4, 3)
+        The two end caps (fans) and the side quads, two triangles each.
+    """
+    n = len(body_profile(m))
+    verts = body_hull_points(m)
+    if m.front_bevel <= 0.0:  # box corners, ordered x, y, z: back to the prism's order
+        verts = verts[[0, 4, 5, 1, 2, 6, 7, 3]]
+    i = np.arange(n)
+    j = (i + 1) % n
+    caps = [[0, k, k + 1] for k in range(1, n - 1)] + [
+        [n, n + k + 1, n + k] for k in range(1, n - 1)
+    ]
+    sides = np.r_[np.c_[i, j, n + j], np.c_[i, n + j, n + i]]
+    return verts, np.vstack([np.array(caps), sides]).astype(int)
 
 
 def shape_points(
@@ -435,11 +564,12 @@ def shape_points(
 
     Returns
     -------
-    ndarray, shape (8 + 2 * n_psi * n_phi, 3)
-        The body box corners, then the left and the right wing shells, each moved by
+    ndarray, shape (n_body + 2 * n_psi * n_phi, 3)
+        The body's hull points (:func:`body_hull_points`: the box's 8 corners unless its front
+        edges are chamfered or rounded), then the left and the right wing shells, each moved by
         :func:`wing_pose`.
     """
-    parts = [body_box_corners(m)]
+    parts = [body_hull_points(m)]
     for side, theta in (("left", theta_L), ("right", theta_R)):
         v, _ = wing_shell_mesh(m, side, n_psi, n_phi)
         R, t = wing_pose(m, side, theta)

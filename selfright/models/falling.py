@@ -34,7 +34,7 @@ from selfright.errors import (
     check_range,
 )
 from selfright.geometry.morphology import G, Morphology
-from selfright.geometry.shape import wing_mass_properties, wing_pose
+from selfright.geometry.shape import wing_mass_properties, wing_pose, wing_roll_rate
 from selfright.models.opening import RAMP_FRACTION, trapezoid_timing
 
 METHODS = ("euler", "accurate", "exact")
@@ -651,7 +651,7 @@ def wing_kinetic_energy(m: Morphology, theta: float, omega: float) -> float:
 
     Each wing (a thin shell) turns about the fixed point where its roll axis meets the pitch
     axis, with angular velocity ``omega (e_y + R_y(theta) (+-k e_x))`` in the body frame
-    (k = roll_per_pitch); the body is held still.
+    (k = d roll / d theta, ``roll_per_pitch`` for a proportional roll); the body is held still.
 
     Parameters
     ----------
@@ -663,6 +663,7 @@ def wing_kinetic_energy(m: Morphology, theta: float, omega: float) -> float:
         Opening rate of each wing (rad/s).
     """
     total = 0.0
+    k = wing_roll_rate(m, theta)
     for side, sgn in (("left", 1.0), ("right", -1.0)):
         props = wing_mass_properties(m, side)
         R, t = wing_pose(m, side, theta)
@@ -673,9 +674,9 @@ def wing_kinetic_energy(m: Morphology, theta: float, omega: float) -> float:
         I_p = inertia + props.mass * (float(d @ d) * np.eye(3) - np.outer(d, d))
         w = omega * np.array(
             [
-                sgn * m.roll_per_pitch * math.cos(theta),
+                sgn * k * math.cos(theta),
                 1.0,
-                -sgn * m.roll_per_pitch * math.sin(theta),
+                -sgn * k * math.sin(theta),
             ]
         )
         total += 0.5 * float(w @ I_p @ w)

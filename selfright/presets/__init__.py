@@ -36,7 +36,13 @@ from importlib import resources
 from pathlib import Path
 
 from selfright.errors import InputError, check_choice
-from selfright.geometry.morphology import _TOML_KEYS, Morphology, from_toml_dict, to_toml_dict
+from selfright.geometry.morphology import (
+    _TOML_KEYS,
+    STRUCTURE_OPTIONS,
+    Morphology,
+    from_toml_dict,
+    to_toml_dict,
+)
 from selfright.trials.spec import (
     VARIATION_TOML_KEYS,
     Variation,
@@ -153,7 +159,10 @@ def _check_complete(p: Preset, variation_keys: set[str], source: str) -> None:
     morph_key = {name: key for key, name in _MORPHOLOGY_KEYS.items()}
     missing = [f"variation.{k}" for f, k in VARIATION_TOML_KEYS.items() if f not in variation_keys]
     missing += [
-        f"provenance.{morph_key[f.name]}" for f in fields(Morphology) if f.name not in p.provenance
+        f"provenance.{morph_key[f.name]}"
+        for f in fields(Morphology)
+        if f.name not in p.provenance
+        and not (f.name in STRUCTURE_OPTIONS and getattr(p.morphology, f.name) is None)
     ]
     missing += [
         f"provenance.variation.{k}"

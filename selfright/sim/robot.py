@@ -22,8 +22,14 @@ from functools import lru_cache
 
 import numpy as np
 
-from selfright.geometry.morphology import Morphology
-from selfright.geometry.shape import wing_hinge, wing_mass_properties, wing_shell_mesh
+from selfright.geometry.morphology import SERVO_ROTOR_INERTIA, Morphology
+from selfright.geometry.shape import (
+    MassProperties,
+    body_hull_mesh,
+    wing_hinge,
+    wing_mass_properties,
+    wing_shell_mesh,
+)
 
 GEOM_KINDS = ("box", "mesh")
 """Collision shapes of a link: a box (``size`` its half-sizes) or the convex hull of a mesh's
@@ -398,7 +404,12 @@ def description_of(m: Morphology, *, n_psi: int, n_phi: int, timestep: float) ->
 
     The structure is that of :mod:`selfright.sim.model`'s docstring: the body box on a free
     joint, two wing shells each on a pitch hinge (outer) and a roll hinge coupled to it
-    (``roll = roll_per_pitch * pitch``), a position servo per pitch hinge.
+    (``roll = poly(pitch)``, :attr:`Morphology.roll_coef`), a position servo per pitch hinge.
+    The structural options add to each wing's chain (docs/morphology.md): a spring hinge
+    ``series_<side>`` after the pitch hinge for ``servo_series_stiffness``, and a spring hinge
+    ``root_<side>`` after the roll hinge for ``wing_root_stiffness``; a chamfered or rounded
+    body front makes the body's geom the hull of its points (a mesh, still named
+    ``body_box``).
 
     Parameters
     ----------
@@ -413,21 +424,13 @@ def description_of(m: Morphology, *, n_psi: int, n_phi: int, timestep: float) ->
 
 @lru_cache(maxsize=64)
 def _description_cached(m: Morphology, n_psi: int, n_phi: int, timestep: float) -> Robot:
-    lb, wb, hb = m.l_body, m.w_body, m.h_body
+    hb = m.h_body
     base = Link(
         name="body",
         parent=None,
         joints=(),
         inertial=Inertial(m.m_body, np.asarray(m.body_com), np.asarray(m.body_inertia)),
-        geoms=(
-            Geom(
-                name="body_box",
-                kind="box",
-                size=np.array([lb / 2, wb / 2, hb / 2]),
-                pos=np.array([-lb / 2, 0.0, hb / 2]),
-                rgba=(0.25, 0.25, 0.3, 1.0),
-            ),
-        ),
+        geoms=(_body_geom(m),),
         # A marker of B's nose for rendering only.
         sites=(
             Site(
@@ -452,8 +455,7 @@ def _description_cached(m: Morphology, n_psi: int, n_phi: int, timestep: float) 
         for side in SIDES
     )
     couplings = tuple(
-        Coupling(f"coupling_{s}", f"roll_{s}", f"pitch_{s}", (0.0, m.roll_per_pitch, 0.0, 0.0, 0.0))
-        for s in SIDES
+        Coupling(f"coupling_{s}", f"roll_{s}", f"pitch_{s}", m.roll_coef) for s in SIDES
     )
     return Robot(
         name=f"selfright {m.name}",
@@ -468,35 +470,89 @@ def _description_cached(m: Morphology, n_psi: int, n_phi: int, timestep: float) 
     )
 
 
+def _body_geom(m: Morphology) -> Geom:
+    """The body's collision shape: its box, or the hull of a chamfered or rounded front."""
+    lb, wb, hb = m.l_body, m.w_body, m.h_body
+    rgba = (0.25, 0.25, 0.3, 1.0)
+    if m.front_bevel > 0.0:
+        verts, faces = body_hull_mesh(m)
+        return Geom(name="body_box", kind="mesh", vertices=verts, faces=faces, rgba=rgba)
+    return Geom(
+        name="body_box",
+        kind="box",
+        size=np.array([lb / 2, wb / 2, hb / 2]),
+        pos=np.array([-lb / 2, 0.0, hb / 2]),
+        rgba=rgba,
+    )
+
+
+ROOT_ARMATURE = 0.01
+"""Armature of a compliant wing root's hinge, as a fraction of the wing's moment of inertia
+about the roll axis (kg m^2): the root and roll hinges share their axis, and without it the
+joint-space inertia is singular (docs/morphology.md)."""
+
+
+def _wing_joints(
+    m: Morphology, side: str, armature: float, props: MassProperties
+) -> tuple[Joint, ...]:
+    """The wing's hinges, outermost first: pitch (the servo's), the series spring, the coupled
+    roll, the compliant root (docs/morphology.md)."""
+    sgn = 1.0 if side == "left" else -1.0
+    hinge_axis, hinge_pivot = wing_hinge(m, side)
+    roll_pivot = np.array([m.x_hinge, sgn * m.roll_axis_y, m.z_hinge])
+    roll_axis = np.array([sgn, 0.0, 0.0])
+    series = m.servo_series_stiffness is not None
+    rotor = m.servo_rotor_inertia if m.servo_rotor_inertia is not None else SERVO_ROTOR_INERTIA
+    joints = [
+        Joint(
+            name=f"pitch_{side}",
+            pos=hinge_pivot,
+            axis=hinge_axis,
+            range=(0.0, m.theta_wing_max),
+            damping=m.servo_damping,
+            armature=armature + rotor if series else armature,
+        )
+    ]
+    if m.servo_series_stiffness is not None:
+        joints.append(
+            Joint(
+                name=f"series_{side}",
+                pos=hinge_pivot,
+                axis=hinge_axis,
+                damping=m.servo_series_damping or 0.0,
+                armature=armature,
+                stiffness=m.servo_series_stiffness,
+            )
+        )
+    joints.append(Joint(name=f"roll_{side}", pos=roll_pivot, axis=roll_axis, armature=armature))
+    if m.wing_root_stiffness is not None:
+        d = np.asarray(props.com) - roll_pivot
+        i_axis = float(props.inertia[0, 0]) + props.mass * float(d[1] ** 2 + d[2] ** 2)
+        joints.append(
+            Joint(
+                name=f"root_{side}",
+                pos=roll_pivot,
+                axis=roll_axis,
+                damping=m.wing_root_damping or 0.0,
+                armature=armature + ROOT_ARMATURE * i_axis,
+                stiffness=m.wing_root_stiffness,
+            )
+        )
+    return tuple(joints)
+
+
 def _wing_link(m: Morphology, side: str, n_psi: int, n_phi: int, timestep: float) -> Link:
     """One wing: thin-shell inertia (floored for negligible wings), pitch then roll hinge."""
-    sgn = 1.0 if side == "left" else -1.0
     floor = WING_MASS_FLOOR * m.m_body
     negligible = m.m_wing < floor
     props = wing_mass_properties(m.replace(mu=2.0 * floor / m.m_total) if negligible else m, side)
     i = props.inertia
     armature = WING_ARMATURE * m.servo_kp * timestep**2 if negligible else 0.0
-    hinge_axis, hinge_pivot = wing_hinge(m, side)
     verts, faces = wing_shell_mesh(m, side, n_psi, n_phi)
     return Link(
         name=f"wing_{side}",
         parent="body",
-        joints=(
-            Joint(
-                name=f"pitch_{side}",
-                pos=hinge_pivot,
-                axis=hinge_axis,
-                range=(0.0, m.theta_wing_max),
-                damping=m.servo_damping,
-                armature=armature,
-            ),
-            Joint(
-                name=f"roll_{side}",
-                pos=np.array([m.x_hinge, sgn * m.roll_axis_y, m.z_hinge]),
-                axis=np.array([sgn, 0.0, 0.0]),
-                armature=armature,
-            ),
-        ),
+        joints=_wing_joints(m, side, armature, props),
         inertial=Inertial(
             props.mass,
             np.asarray(props.com),
