@@ -78,7 +78,7 @@ def _motion(
     )
 
 
-MOTIONS = (_motion(), _motion(start=-82.0), _motion(outcome="failure", end=-30.0, rebounded=None))
+MOTIONS = (_motion(), _motion(start=-82.0), _motion(outcome="failure", end=-12.0, rebounded=None))
 
 
 def test_the_ideal_pattern_has_zero_misfit_and_meets_every_weighted_observation():
@@ -106,10 +106,35 @@ def test_the_ideal_pattern_has_zero_misfit_and_meets_every_weighted_observation(
     assert rows["sd"].value == pytest.approx(0.03)
     assert rows["start"].value == pytest.approx(-81 * DEG)
     assert rows["start"].margin == pytest.approx(4 * DEG)
-    # The failed trial rests at -30 deg, not near vertical: reported, not weighted.
-    assert rows["failure_posture"].met is False and not rows["failure_posture"].weighted
-    assert rows["failure_posture"].margin == pytest.approx(-10 * DEG)
+    # The failed trial rests at -12 deg, nearly vertical: 8 deg inside the band.
+    assert rows["failure_posture"].met is True and rows["failure_posture"].weighted
+    assert rows["failure_posture"].margin == pytest.approx(8 * DEG)
     assert rows["oscillation"].value == 1.0
+
+
+def test_the_failure_posture_is_the_failed_trials_mean_distance_from_the_band():
+    s = _summary(P_IDEAL, RIGHT, RISE, FALL, SD)
+
+    def fail(end):
+        return _motion(outcome="failure", end=end, rebounded=None)
+
+    ok = (_motion(), _motion(start=-82.0))
+    pen = cal.penalties(s, (*ok, fail(-30.0), fail(50.0), fail(5.0)))
+    assert pen["failure_posture"] == pytest.approx((10 / 20 + 30 / 20 + 0.0) / 3)
+    # Failures on both sides of the band do not cancel, as their mean posture would.
+    assert cal.penalties(s, (*ok, fail(-40.0), fail(40.0)))["failure_posture"] == pytest.approx(1.0)
+    # A step toward vertical lowers it: a search can follow it.
+    assert (
+        cal.penalties(s, (*ok, fail(-39.0)))["failure_posture"]
+        > cal.penalties(s, (*ok, fail(-35.0)))["failure_posture"]
+    )
+    assert cal.penalties(s, ok)["failure_posture"] == 0.0  # no failed trial: nothing to judge
+    assert cal.objective(s, (*ok, fail(-40.0))) == pytest.approx(cal.WEIGHTS["failure_posture"])
+    rows = {r.key: r for r in cal.observations(s, (*ok, fail(-30.0), fail(50.0), fail(5.0)))}
+    row = rows["failure_posture"]
+    assert row.weighted and row.met is False
+    assert row.margin == pytest.approx(-30 * DEG) and row.value == pytest.approx(25 / 3 * DEG)
+    assert "2 outside the band" in row.detail
 
 
 def test_penalties_of_violations_match_hand_computed_values():

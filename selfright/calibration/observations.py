@@ -106,13 +106,16 @@ WEIGHTS: Mapping[str, float] = {
     "start": 1.0,
     "end": 1.0,
     "sd": 1.0,
+    "failure_posture": 5.0,
     "servo_angle": 1.0,
     "servo_speed": 1.0,
     "servo_torque": 1.0,
     "errors": 5.0,
 }
 """Weight w_k of each penalty in the misfit J_obs. The P_right bands and the time trends carry
-more weight: one wrong cell of a band costs 1, and the trends' penalties are relative rises."""
+more weight: one wrong cell of a band costs 1, and the trends' penalties are relative rises.
+The failure posture weighs as a band: failed trials resting on average 40 deg from vertical
+(20 deg outside the band) cost as much as one wrong cell of ``never`` (docs/calibration.md)."""
 
 Array = npt.NDArray[np.float64]
 
@@ -1123,9 +1126,13 @@ class Oscillation(Observation[Evidence]):
 
 
 @dataclass(frozen=True)
-class FailurePosture(Observation[Evidence]):
-    """The failed trials settled nearly vertical (reported only: the posture that a rigid model
-    with a front hinge reaches is reported, not fitted).
+class FailurePosture(WeightedObservation[Evidence]):
+    """The failed trials settled nearly vertical: within :data:`FAILURE_VERTICAL` of
+    theta_body = 0 (docs/calibration.md).
+
+    The study's description of every failed trial, and the one observation that says where
+    the rising phase goes; its penalty is the failed trials' mean distance from the band, so
+    that a search can reduce it trial by trial.
 
     Attributes
     ----------
@@ -1147,8 +1154,24 @@ class FailurePosture(Observation[Evidence]):
             if mo.outcome == "failure" and mo.theta_body_final is not None
         ]
 
+    def penalty(self, ev: Evidence) -> float:
+        """Mean over the failed trials of max(0, |theta_body_final| - 20 deg) / 20 deg (-).
+
+        0 without failed trials (the P_right bands judge whether there should be some).
+
+        Parameters
+        ----------
+        ev : Evidence
+            The evaluation, as for :meth:`measure`.
+        """
+        fail = self.measure(ev)
+        if not fail:
+            return 0.0
+        return float(np.mean([_excess(abs(v), FAILURE_VERTICAL) for v in fail]))
+
     def check(self, ev: Evidence) -> ObservationCheck:
-        """The row: the failed trials' mean final theta_body.
+        """The row: the failed trials' mean final theta_body; met when every one is within
+        the band, the margin that of the farthest.
 
         Parameters
         ----------
@@ -1157,21 +1180,22 @@ class FailurePosture(Observation[Evidence]):
         """
         fail = self.measure(ev)
         crit = (
-            f"|mean final theta_body of failed trials| <= {FAILURE_VERTICAL / DEG:g} deg "
-            "(reported only: a rigid model with a front hinge rests pitched about as far as "
-            "the wings)"
+            f"every failed trial's |final theta_body| <= {FAILURE_VERTICAL / DEG:g} deg; penalty "
+            f"their mean distance outside the band / {FAILURE_VERTICAL / DEG:g} deg"
         )
         if not fail:
             return self._unevaluated(crit, "rad", "no failed trial with motion data")
         v = float(np.mean(fail))
+        margin = FAILURE_VERTICAL - max(abs(x) for x in fail)
+        outside = sum(abs(x) > FAILURE_VERTICAL for x in fail)
         return self._row(
             crit,
             v,
             "rad",
-            abs(v) <= FAILURE_VERTICAL,
-            FAILURE_VERTICAL - abs(v),
+            margin >= 0.0,
+            margin,
             f"mean over {len(fail)} failed trials, range {min(fail) / DEG:.1f} to "
-            f"{max(fail) / DEG:.1f} deg",
+            f"{max(fail) / DEG:.1f} deg; {outside} outside the band",
         )
 
 
