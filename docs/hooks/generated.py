@@ -39,6 +39,8 @@ _OTHER_RANGES = {
     "inertia_body": "each component in (0, 100] kg m^2; none: the uniform box's",
     "wing_axis": "any nonzero direction, normalised on construction; none: +y",
     "wing_pivot": "x and z in [-L, L], y in [-W/2, W/2]; none: (x_hinge, 0, z_hinge)",
+    "body_front_chamfer": "[0, min(h_body / 2, l_body)] m, not with body_front_radius; none: square",
+    "body_front_radius": "[0, min(h_body / 2, l_body)] m, not with body_front_chamfer; none: square",
 }
 # The figures of the site: file name -> (drawing function, preset drawn).
 _FIGURES = {

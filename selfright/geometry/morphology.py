@@ -148,15 +148,16 @@ class Morphology:
     # within [-L, L], y within [-W/2, W/2]; None is (x_hinge, 0, z_hinge).
     wing_axis: tuple[float, float, float] | None = None  # -, unit vector in B
     wing_pivot: tuple[float, float, float] | None = None  # m, point in B
-    # Structural options (docs/morphology.md); None keeps the rigid, proportional model.
-    roll_quadratic: float | None = None  # 1/rad, c2 of roll(theta)
-    roll_cubic: float | None = None  # 1/rad^2, c3 of roll(theta)
-    roll_quartic: float | None = None  # 1/rad^3, c4 of roll(theta)
-    wing_root_stiffness: float | None = None  # N m / rad, passive hinge at the wing root
-    wing_root_damping: float | None = None  # N m s / rad
-    servo_series_stiffness: float | None = None  # N m / rad, spring between servo and wing
-    servo_series_damping: float | None = None  # N m s / rad
-    servo_rotor_inertia: float | None = None  # kg m^2, the servo's output inertia
+    # The structural options (docs/morphology.md): unset (None), the rigid wing with a roll
+    # proportional to its pitch and the square body box of the study's model.
+    roll_quadratic: float | None = None  # 1/rad, c2 of the roll's polynomial of the pitch
+    roll_cubic: float | None = None  # 1/rad^2, c3 of the roll's polynomial of the pitch
+    roll_quartic: float | None = None  # 1/rad^3, c4 of the roll's polynomial of the pitch
+    wing_root_stiffness: float | None = None  # N m/rad, passive hinge at each wing's root
+    wing_root_damping: float | None = None  # N m s/rad, of that hinge; none: 0
+    servo_series_stiffness: float | None = None  # N m/rad, spring between servo and wing
+    servo_series_damping: float | None = None  # N m s/rad, across that spring; none: 0
+    servo_rotor_inertia: float | None = None  # kg m^2, the servo's output; none: 1e-4
     body_front_chamfer: float | None = None  # m, leg of the front edges' 45-degree chamfer
     body_front_radius: float | None = None  # m, radius of the front edges' rounding
 
