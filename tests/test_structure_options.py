@@ -10,6 +10,8 @@ from pathlib import Path
 import mujoco
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from selfright import presets
 from selfright.errors import InputError
@@ -163,12 +165,16 @@ def test_the_opening_energy_takes_the_polynomial_roll_rate():
 # -- b. and c. the compliant root and the series spring ----------------------------------------
 
 
-def _held_upright(m, ctrl, steps=3000):
-    """The body held still, upright in the air (a huge armature on its free joint), wings free."""
+UPRIGHT = (1.0, 0.0, 0.0, 0.0)
+NOSE_UP = (math.sqrt(0.5), 0.0, -math.sqrt(0.5), 0.0)  # B's x along the world's z
+
+
+def _held(m, ctrl, quat=UPRIGHT, steps=3000):
+    """The body held still in the air (a huge armature on its free joint), the wings free."""
     model = build_model(m)
     model.dof_armature[0:6] = 1e4
     data = mujoco.MjData(model)
-    data.qpos[0:7] = [0, 0, 0.5, 1, 0, 0, 0]
+    data.qpos[0:7] = [0, 0, 0.5, *quat]
     q0 = data.qpos[0:7].copy()
     data.ctrl[:] = ctrl
     for _ in range(steps):
@@ -182,19 +188,21 @@ def _joint(model, name):
     return mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
 
 
-def test_a_compliant_root_droops_under_the_wings_weight_by_its_statics():
+def test_a_compliant_root_swings_under_the_wings_weight_by_its_statics():
+    """Nose up, each wing hangs from its root, whose default axis is B's z: the weight swings
+    the rear of each wing in toward the midline, as far as the spring lets it."""
     k = 0.05
     m = ROBOT.replace(wing_root_stiffness=k, wing_root_damping=0.002)
-    model, data = _held_upright(m, [0.0, 0.0])
+    model, data = _held(m, [0.0, 0.0], NOSE_UP)
     props = wing_mass_properties(ROBOT, "left")
+    dx = props.com[0] - ROBOT.x_hinge
     dy = props.com[1] - ROBOT.roll_axis_y
-    dz = props.com[2] - ROBOT.z_hinge
     w = props.mass * 9.81
     q = 0.0
-    for _ in range(50):  # k q = -w (dy cos q - dz sin q): the weight's moment about the axis
-        q = -w * (dy * math.cos(q) - dz * math.sin(q)) / k
+    for _ in range(200):  # k q = w (dx sin q + dy cos q): the weight's moment about B's z
+        q = 0.5 * q + 0.5 * w * (dx * math.sin(q) + dy * math.cos(q)) / k
     got = [data.qpos[model.jnt_qposadr[_joint(model, f"root_{s}")]] for s in ("left", "right")]
-    assert got[0] < 0.0 and got[1] < 0.0  # the outer rims droop: mirror images
+    assert got[0] > 0.0 and got[1] > 0.0  # both rears swing inward: mirror images
     assert got[1] == pytest.approx(got[0], rel=1e-9)
     assert got[0] == pytest.approx(q, rel=0.02)  # the coupling's and the limit's give aside
     # Exactly: the spring balances the weight's moment about the root's axis at the pose reached.
@@ -204,12 +212,15 @@ def test_a_compliant_root_droops_under_the_wings_weight_by_its_statics():
         arm = data.xipos[b] - data.xanchor[j]
         moment = np.cross(arm, [0.0, 0.0, -model.body_mass[b] * 9.81]) @ data.xaxis[j]
         assert k * data.qpos[model.jnt_qposadr[j]] == pytest.approx(moment, rel=1e-4)
+    # Upright, the weight has no moment about the vertical root axis: only the coupling's give.
+    model, data = _held(m, [0.0, 0.0])
+    assert abs(data.qpos[model.jnt_qposadr[_joint(model, "root_left")]]) < 0.01 * abs(q)
 
 
 def test_a_series_spring_lets_the_wing_sag_below_the_servo():
     ks = 1.0
     m = ROBOT.replace(servo_series_stiffness=ks, servo_series_damping=0.002)
-    model, data = _held_upright(m, [30 * DEG, 30 * DEG])
+    model, data = _held(m, [30 * DEG, 30 * DEG])
     for side in ("left", "right"):
         j = _joint(model, f"series_{side}")
         q = data.qpos[model.jnt_qposadr[j]]
@@ -221,22 +232,31 @@ def test_a_series_spring_lets_the_wing_sag_below_the_servo():
 
 
 def test_the_compliant_options_add_their_joints_and_keep_the_rest():
-    m = ROBOT.replace(wing_root_stiffness=2.0, servo_series_stiffness=3.0, servo_rotor_inertia=2e-4)
+    m = ROBOT.replace(
+        wing_root_stiffness=2.0,
+        wing_root_axis=(0.0, 1.0, 1.0),
+        servo_series_stiffness=3.0,
+        servo_rotor_inertia=2e-4,
+    )
+    assert m.wing_root_axis == pytest.approx((0.0, math.sqrt(0.5), math.sqrt(0.5)))
     model = build_model(m)
     names = [model.joint(i).name for i in range(model.njnt)]
     assert names == [
         "root",
         "pitch_left",
         "series_left",
-        "roll_left",
         "root_left",
+        "roll_left",
         "pitch_right",
         "series_right",
-        "roll_right",
         "root_right",
+        "roll_right",
     ]
     assert model.jnt_stiffness[_joint(model, "series_left")] == 3.0
     assert model.jnt_stiffness[_joint(model, "root_right")] == 2.0
+    np.testing.assert_allclose(
+        model.jnt_axis[_joint(model, "root_right")], (0, 0.5**0.5, -(0.5**0.5))
+    )
     spec = TrialSpec(70 * DEG, 70 * DEG, 125 * DEG, 125 * DEG, 0, Variation.none(), 2.0)
     (r,) = run_trials(m, [spec])
     assert r.error is None and r.metrics.outcome != "error"
@@ -302,6 +322,19 @@ def test_the_simulated_body_is_the_landscapes_bevelled_hull():
         ({"wing_root_stiffness": 0.0}, "wing_root_stiffness must be in (0, 1e+06] N m/rad"),
         ({"wing_root_damping": 0.1}, "wing_root_damping needs wing_root_stiffness"),
         ({"wing_root_stiffness": 1.0, "wing_root_damping": -1.0}, "wing_root_damping must be in"),
+        ({"wing_root_axis": (0.0, 0.0, 1.0)}, "wing_root_axis needs wing_root_stiffness"),
+        (
+            {"wing_root_stiffness": 1.0, "wing_root_axis": (1.0, 0.0, 0.2)},
+            "wing_root_axis must be at least 30 deg from the roll axis (+x), got 11.3 deg",
+        ),
+        (
+            {"wing_root_stiffness": 1.0, "wing_root_axis": (0.0, 1.0, 0.5)},
+            "wing_root_axis must be at least 30 deg from the opening hinge, got 26.6 deg",
+        ),
+        (
+            {"wing_root_stiffness": 1.0, "wing_root_axis": (0.0, 0.0, 0.0)},
+            "wing_root_axis must be a",
+        ),
         ({"servo_series_stiffness": -1.0}, "servo_series_stiffness must be in (0, 1e+06]"),
         ({"servo_series_damping": 0.1}, "servo_series_damping needs servo_series_stiffness"),
         ({"servo_rotor_inertia": 1e-4}, "servo_rotor_inertia needs servo_series_stiffness"),
@@ -326,6 +359,7 @@ def test_the_morphology_file_keys_of_the_options_carry_their_units():
         **POLY,
         wing_root_stiffness=2.0,
         wing_root_damping=0.01,
+        wing_root_axis=(0.0, 0.0, 1.0),
         servo_series_stiffness=3.0,
         servo_series_damping=0.02,
         servo_rotor_inertia=2e-4,
@@ -335,10 +369,71 @@ def test_the_morphology_file_keys_of_the_options_carry_their_units():
     assert doc["roll_quadratic_per_rad"] == 0.3 and doc["roll_cubic_per_rad2"] == -0.1
     assert doc["roll_quartic_per_rad3"] == 0.05
     assert doc["wing_root_stiffness_N_m_per_rad"] == 2.0
-    assert doc["wing_root_damping_N_m_s_per_rad"] == 0.01
+    assert doc["wing_root_damping_N_m_s_per_rad"] == 0.01 and doc["wing_root_axis"] == [0, 0, 1]
     assert doc["servo_series_stiffness_N_m_per_rad"] == 3.0
     assert doc["servo_series_damping_N_m_s_per_rad"] == 0.02
     assert doc["servo_rotor_inertia_kg_m2"] == 2e-4 and doc["body_front_chamfer_m"] == 0.004
     assert from_toml_dict(doc) == m
     with pytest.raises(InputError, match="body_front_radius must be in"):
         from_toml_dict({**to_toml_dict(ROBOT), "body_front_radius_m": 1.0})
+    with pytest.raises(InputError, match="wing_root_axis must be a list of 3 numbers"):
+        from_toml_dict(
+            {**to_toml_dict(ROBOT), "wing_root_stiffness_N_m_per_rad": 1.0, "wing_root_axis": 1.0}
+        )
+
+
+_OPTION_KEYS = [
+    "roll_quadratic_per_rad",
+    "roll_cubic_per_rad2",
+    "roll_quartic_per_rad3",
+    "wing_root_stiffness_N_m_per_rad",
+    "wing_root_damping_N_m_s_per_rad",
+    "servo_series_stiffness_N_m_per_rad",
+    "servo_series_damping_N_m_s_per_rad",
+    "servo_rotor_inertia_kg_m2",
+    "body_front_chamfer_m",
+    "body_front_radius_m",
+]
+
+
+@pytest.mark.parametrize("key", _OPTION_KEYS)
+@pytest.mark.parametrize("value", ["stiff", math.inf])
+def test_a_non_number_in_a_file_is_refused_naming_its_key(key, value):
+    with pytest.raises(InputError, match=f"^{key} must be a finite"):
+        from_toml_dict({**to_toml_dict(ROBOT), key: value})
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    share=st.floats(0.0, 1.0),
+    rounded=st.booleans(),
+    direction=st.tuples(*[st.floats(-1.0, 1.0)] * 3).filter(lambda v: sum(x * x for x in v) > 1e-6),
+)
+def test_a_bevelled_body_lies_inside_its_box(share, rounded, direction):
+    """The hull of a chamfered or rounded front never reaches beyond the box in any direction,
+    and keeps the box's extent along x, y and z."""
+    c = share * min(ROBOT.h_body / 2, ROBOT.l_body)
+    m = ROBOT.replace(**{"body_front_radius" if rounded else "body_front_chamfer": c})
+    pts, box = body_hull_points(m), body_hull_points(ROBOT)
+    u = np.asarray(direction)
+    assert (pts @ u).max() <= (box @ u).max() + 1e-15
+    for axis in range(3):
+        assert pts[:, axis].min() == box[:, axis].min() and pts[:, axis].max() == box[:, axis].max()
+
+
+def test_a_left_right_swap_mirrors_a_trial_with_every_option_set():
+    m = ROBOT.replace(
+        **POLY,
+        wing_root_stiffness=0.5,
+        wing_root_damping=0.002,
+        servo_series_stiffness=2.0,
+        servo_series_damping=0.002,
+        body_front_chamfer=0.004,
+    )
+    spec = TrialSpec(40 * DEG, 70 * DEG, 125 * 40 / 70 * DEG, 125 * DEG, 0, Variation.none(), 2.0)
+    r, s = run_trials(m, [spec, spec.mirrored()], n_threads=2)
+    assert r.error is None and s.error is None
+    assert r.metrics.outcome == s.metrics.outcome
+    wrapped = math.remainder(r.metrics.roll_body_final + s.metrics.roll_body_final, 2 * math.pi)
+    assert abs(wrapped) < 0.05 * DEG
+    assert r.metrics.theta_body_final == pytest.approx(s.metrics.theta_body_final, abs=0.05 * DEG)

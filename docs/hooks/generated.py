@@ -39,6 +39,7 @@ _OTHER_RANGES = {
     "inertia_body": "each component in (0, 100] kg m^2; none: the uniform box's",
     "wing_axis": "any nonzero direction, normalised on construction; none: +y",
     "wing_pivot": "x and z in [-L, L], y in [-W/2, W/2]; none: (x_hinge, 0, z_hinge)",
+    "wing_root_axis": "nonzero, at least 30 deg from +x and the opening hinge; none: +z",
     "body_front_chamfer": "[0, min(h_body / 2, l_body)] m, not with body_front_radius; none: square",
     "body_front_radius": "[0, min(h_body / 2, l_body)] m, not with body_front_chamfer; none: square",
 }

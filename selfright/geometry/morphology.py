@@ -100,10 +100,15 @@ class Morphology:
         c4 theta^4``, each in [-4, 4]; None: 0, a roll proportional to the pitch
         (docs/morphology.md).
     wing_root_stiffness : float or None
-        Stiffness of a passive hinge at each wing's root, about the wing's fore-aft axis between
-        the servo's joint and the shell (N m/rad), in (0, 1e6]; None: a rigid root.
+        Stiffness of a passive hinge at each wing's root, between the servo's joint and the
+        shell (N m/rad), in (0, 1e6]; None: a rigid root.
     wing_root_damping : float or None
-        Damping of that hinge (N m s/rad), in [0, 1e3]; None: 0. Needs ``wing_root_stiffness``.
+        Damping of that hinge (N m s/rad), in [0, 1e3]; None: 0.
+    wing_root_axis : tuple of 3 float or None
+        Direction in B of the left wing's root hinge at theta = 0 (-), normalised on
+        construction, at least :data:`ROOT_AXIS_MIN_ANGLE` from the roll axis (+x) and from
+        the opening hinge; the right wing's is its mirror image. None: +z, the wing swings
+        sideways on its root. Both need ``wing_root_stiffness``.
     servo_series_stiffness : float or None
         Stiffness of a spring in series between each servo and its wing's opening (N m/rad),
         in (0, 1e6]; None: a rigid servo (docs/morphology.md).
@@ -155,6 +160,7 @@ class Morphology:
     roll_quartic: float | None = None  # 1/rad^3, c4 of the roll's polynomial of the pitch
     wing_root_stiffness: float | None = None  # N m/rad, passive hinge at each wing's root
     wing_root_damping: float | None = None  # N m s/rad, of that hinge; none: 0
+    wing_root_axis: tuple[float, float, float] | None = None  # -, unit vector in B; none: +z
     servo_series_stiffness: float | None = None  # N m/rad, spring between servo and wing
     servo_series_damping: float | None = None  # N m s/rad, across that spring; none: 0
     servo_rotor_inertia: float | None = None  # kg m^2, the servo's output; none: 1e-4
@@ -166,6 +172,10 @@ class Morphology:
             object.__setattr__(self, "wing_axis", unit_wing_axis(self.wing_axis))
         if self.wing_pivot is not None:
             object.__setattr__(self, "wing_pivot", _vector3("wing_pivot", self.wing_pivot, "m"))
+        if self.wing_root_axis is not None:
+            object.__setattr__(
+                self, "wing_root_axis", _unit_vector("wing_root_axis", self.wing_root_axis)
+            )
         validate(self)
 
     @property
@@ -280,6 +290,7 @@ STRUCTURE_OPTIONS = (
     "roll_quartic",
     "wing_root_stiffness",
     "wing_root_damping",
+    "wing_root_axis",
     "servo_series_stiffness",
     "servo_series_damping",
     "servo_rotor_inertia",
@@ -293,6 +304,11 @@ SERVO_ROTOR_INERTIA = 1e-4
 of the order of a hobby servo's rotor seen through its gears (docs/morphology.md). With the
 default ``servo_kp`` its position loop's natural frequency times the 1 ms step is 0.14."""
 _NONE_ALLOWED = {"L_pivot", "I_pitch", *STRUCTURE_OPTIONS}
+ROOT_AXIS_MIN_ANGLE = 30.0 * DEG
+"""Smallest angle (rad) between a wing's root hinge and its roll or opening hinge. The hinges
+are on one body: on a shared axis their joint-space inertia is singular, and near one the
+motion in which they turn against each other has almost no inertia, which the explicit spring
+cannot follow at the 1 ms step (docs/morphology.md)."""
 INERTIA_BODY_MAX = 100.0
 """Largest principal inertia of the body (kg m^2) that ``inertia_body`` may give."""
 
@@ -340,11 +356,21 @@ def _validate_structure(m: Morphology) -> None:
     """The structural options' cross-field rules (docs/morphology.md)."""
     for needs, given in (
         ("wing_root_stiffness", "wing_root_damping"),
+        ("wing_root_stiffness", "wing_root_axis"),
         ("servo_series_stiffness", "servo_series_damping"),
         ("servo_series_stiffness", "servo_rotor_inertia"),
     ):
         if getattr(m, given) is not None and getattr(m, needs) is None:
             raise InputError(f"{given} needs {needs} (N m/rad, in (0, 1e6])")
+    if m.wing_root_axis is not None:
+        hinge = (0.0, 1.0, 0.0) if m.wing_axis is None else m.wing_axis
+        for other, name in (((1.0, 0.0, 0.0), "the roll axis (+x)"), (hinge, "the opening hinge")):
+            cos = abs(sum(a * b for a, b in zip(m.wing_root_axis, other, strict=True)))
+            if cos > math.cos(ROOT_AXIS_MIN_ANGLE):
+                raise InputError(
+                    f"wing_root_axis must be at least {ROOT_AXIS_MIN_ANGLE / DEG:g} deg from "
+                    f"{name}, got {math.degrees(math.acos(min(cos, 1.0))):.3g} deg"
+                )
     if m.body_front_chamfer is not None and m.body_front_radius is not None:
         raise InputError("give body_front_chamfer or body_front_radius, not both")
     top = min(m.h_body / 2.0, m.l_body)
@@ -387,11 +413,16 @@ def unit_wing_axis(axis: object) -> tuple[float, float, float]:
         If ``axis`` does not have 3 finite components or is shorter than
         :data:`WING_AXIS_MIN_NORM`.
     """
-    x, y, z = _vector3("wing_axis", axis)
+    return _unit_vector("wing_axis", axis)
+
+
+def _unit_vector(name: str, axis: object) -> tuple[float, float, float]:
+    """``axis`` scaled to unit length, kept as given within 1e-12 of it (:func:`unit_wing_axis`)."""
+    x, y, z = _vector3(name, axis)
     norm = math.sqrt(x * x + y * y + z * z)
     if not norm >= WING_AXIS_MIN_NORM:
         raise InputError(
-            f"wing_axis must be a nonzero direction (norm >= {WING_AXIS_MIN_NORM:g}), "
+            f"{name} must be a nonzero direction (norm >= {WING_AXIS_MIN_NORM:g}), "
             f"got norm {norm:g}"
         )
     if abs(norm - 1.0) <= 1e-12:
@@ -434,6 +465,7 @@ _TOML_KEYS: dict[str, tuple[str, float]] = {
     "roll_quartic": ("roll_quartic_per_rad3", 1.0),
     "wing_root_stiffness": ("wing_root_stiffness_N_m_per_rad", 1.0),
     "wing_root_damping": ("wing_root_damping_N_m_s_per_rad", 1.0),
+    "wing_root_axis": ("wing_root_axis", 1.0),
     "servo_series_stiffness": ("servo_series_stiffness_N_m_per_rad", 1.0),
     "servo_series_damping": ("servo_series_damping_N_m_s_per_rad", 1.0),
     "servo_rotor_inertia": ("servo_rotor_inertia_kg_m2", 1.0),
@@ -525,7 +557,7 @@ def from_toml_dict(data: dict[str, object], source: str = "morphology file") -> 
                 continue
             raise InputError(f"{source}: missing key {key!r}")
         value = data[key]
-        if name in ("com_body", "inertia_body", "wing_axis", "wing_pivot"):
+        if name in ("com_body", "inertia_body", "wing_axis", "wing_pivot", "wing_root_axis"):
             if not isinstance(value, list) or len(value) != 3:
                 raise InputError(f"{source}: {key} must be a list of 3 numbers")
             kwargs[name] = tuple(check_finite(key, v) * factor for v in value)

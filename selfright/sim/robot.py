@@ -24,7 +24,6 @@ import numpy as np
 
 from selfright.geometry.morphology import SERVO_ROTOR_INERTIA, Morphology
 from selfright.geometry.shape import (
-    MassProperties,
     body_hull_mesh,
     wing_hinge,
     wing_mass_properties,
@@ -407,7 +406,7 @@ def description_of(m: Morphology, *, n_psi: int, n_phi: int, timestep: float) ->
     (``roll = poly(pitch)``, :attr:`Morphology.roll_coef`), a position servo per pitch hinge.
     The structural options add to each wing's chain (docs/morphology.md): a spring hinge
     ``series_<side>`` after the pitch hinge for ``servo_series_stiffness``, and a spring hinge
-    ``root_<side>`` after the roll hinge for ``wing_root_stiffness``; a chamfered or rounded
+    ``root_<side>`` about ``wing_root_axis`` before the roll hinge for ``wing_root_stiffness``; a chamfered or rounded
     body front makes the body's geom the hull of its points (a mesh, still named
     ``body_box``).
 
@@ -486,17 +485,9 @@ def _body_geom(m: Morphology) -> Geom:
     )
 
 
-ROOT_ARMATURE = 0.01
-"""Armature of a compliant wing root's hinge, as a fraction of the wing's moment of inertia
-about the roll axis (kg m^2): the root and roll hinges share their axis, and without it the
-joint-space inertia is singular (docs/morphology.md)."""
-
-
-def _wing_joints(
-    m: Morphology, side: str, armature: float, props: MassProperties
-) -> tuple[Joint, ...]:
-    """The wing's hinges, outermost first: pitch (the servo's), the series spring, the coupled
-    roll, the compliant root (docs/morphology.md)."""
+def _wing_joints(m: Morphology, side: str, armature: float) -> tuple[Joint, ...]:
+    """The wing's hinges, outermost first: pitch (the servo's), the series spring, the
+    compliant root, the coupled roll (docs/morphology.md)."""
     sgn = 1.0 if side == "left" else -1.0
     hinge_axis, hinge_pivot = wing_hinge(m, side)
     roll_pivot = np.array([m.x_hinge, sgn * m.roll_axis_y, m.z_hinge])
@@ -524,20 +515,20 @@ def _wing_joints(
                 stiffness=m.servo_series_stiffness,
             )
         )
-    joints.append(Joint(name=f"roll_{side}", pos=roll_pivot, axis=roll_axis, armature=armature))
     if m.wing_root_stiffness is not None:
-        d = np.asarray(props.com) - roll_pivot
-        i_axis = float(props.inertia[0, 0]) + props.mass * float(d[1] ** 2 + d[2] ** 2)
+        u = (0.0, 0.0, 1.0) if m.wing_root_axis is None else m.wing_root_axis
+        root_axis = np.array(u) if sgn > 0.0 else np.array([0.0 - u[0], u[1], 0.0 - u[2]])
         joints.append(
             Joint(
                 name=f"root_{side}",
                 pos=roll_pivot,
-                axis=roll_axis,
+                axis=root_axis,
                 damping=m.wing_root_damping or 0.0,
-                armature=armature + ROOT_ARMATURE * i_axis,
+                armature=armature,
                 stiffness=m.wing_root_stiffness,
             )
         )
+    joints.append(Joint(name=f"roll_{side}", pos=roll_pivot, axis=roll_axis, armature=armature))
     return tuple(joints)
 
 
@@ -552,7 +543,7 @@ def _wing_link(m: Morphology, side: str, n_psi: int, n_phi: int, timestep: float
     return Link(
         name=f"wing_{side}",
         parent="body",
-        joints=_wing_joints(m, side, armature, props),
+        joints=_wing_joints(m, side, armature),
         inertial=Inertial(
             props.mass,
             np.asarray(props.com),
