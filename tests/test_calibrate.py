@@ -439,3 +439,22 @@ def test_cli_text_output_prints_the_observation_table(tmp_path):
     assert "wrote" in res.stdout and (tmp_path / "calibration.json").exists()
     doc = json.loads((tmp_path / "calibration.json").read_text())
     assert doc["design"]["stages"] == [1] and doc["design"]["points"][0]["stage"] == 0
+
+
+def test_the_failure_posture_takes_its_target_from_an_observation_file(tmp_path):
+    from selfright.calibration.observation_file import read_observations
+
+    own = tmp_path / "mine.toml"
+    own.write_text("[symmetric]\nfailure_theta_deg = -30\n")
+    targets = read_observations(own).symmetric
+    assert targets.failure_theta == pytest.approx(-30 * DEG)
+    s = _summary(P_IDEAL, RIGHT, RISE, FALL, SD)
+    fail = _motion(outcome="failure", end=-45.0, rebounded=None)
+    assert cal.penalties(s, (fail,), targets)["failure_posture"] == 0.0  # 15 deg from -30
+    assert cal.penalties(s, (fail,))["failure_posture"] == pytest.approx(25 / 20)
+    rows = {r.key: r for r in cal.observations(s, (fail,), targets)}
+    assert "theta_body about -30 deg" in rows["failure_posture"].observation
+    assert rows["failure_posture"].margin == pytest.approx(5 * DEG)
+    own.write_text("[symmetric]\nfailure_theta_deg = 400\n")
+    with pytest.raises(InputError, match="^failure_theta must be in"):
+        read_observations(own)

@@ -25,6 +25,7 @@ _SYMMETRIC_KEYS = {
     "start_theta_deg": ("start_theta", DEG),
     "end_theta_deg": ("end_theta", DEG),
     "sd_limit_s": ("sd_limit", 1.0),
+    "failure_theta_deg": ("failure_theta", DEG),
 }
 _ASYMMETRIC_KEYS = {
     "small_theta_deg": ("small_theta", DEG),

@@ -70,6 +70,8 @@ class SymmetricTargets:
         theta_body at which righted trials ended (rad).
     sd_limit : float
         Upper limit of the SD of t_right in a cell (s).
+    failure_theta : float
+        theta_body at which failed trials settled (rad): 0, nearly vertical.
     """
 
     never_theta: float = NEVER_THETA  # rad
@@ -77,6 +79,7 @@ class SymmetricTargets:
     start_theta: float = START_THETA  # rad
     end_theta: float = END_THETA  # rad
     sd_limit: float = SD_LIMIT  # s
+    failure_theta: float = 0.0  # rad
 
     def __post_init__(self) -> None:
         check_range("never_theta", self.never_theta, 0.0, math.pi, unit="rad")
@@ -89,6 +92,7 @@ class SymmetricTargets:
         check_range("start_theta", self.start_theta, -math.pi, math.pi, unit="rad")
         check_range("end_theta", self.end_theta, -math.pi, math.pi, unit="rad")
         check_range("sd_limit", self.sd_limit, 0.0, 10.0, lo_open=True, unit="s")
+        check_range("failure_theta", self.failure_theta, -math.pi, math.pi, unit="rad")
 
 
 WEIGHTS: Mapping[str, float] = {
@@ -1128,7 +1132,7 @@ class Oscillation(Observation[Evidence]):
 @dataclass(frozen=True)
 class FailurePosture(WeightedObservation[Evidence]):
     """The failed trials settled nearly vertical: within :data:`FAILURE_VERTICAL` of
-    theta_body = 0 (docs/calibration.md).
+    theta_body = ``target`` (0 for the study's robot; docs/calibration.md).
 
     The study's description of every failed trial, and the one observation that says where
     the rising phase goes; its penalty is the failed trials' mean distance from the band, so
@@ -1138,7 +1142,11 @@ class FailurePosture(WeightedObservation[Evidence]):
     ----------
     key, text : str
         As for :class:`Observation`.
+    target : float
+        The posture's theta_body (rad).
     """
+
+    target: float = 0.0  # rad, theta_body
 
     def measure(self, ev: Evidence) -> list[float]:
         """The final theta_body (rad) of each failed trial with motion data.
@@ -1155,7 +1163,8 @@ class FailurePosture(WeightedObservation[Evidence]):
         ]
 
     def penalty(self, ev: Evidence) -> float:
-        """Mean over the failed trials of max(0, |theta_body_final| - 20 deg) / 20 deg (-).
+        """Mean over the failed trials of max(0, |theta_body_final - target| - 20 deg) / 20 deg
+        (-).
 
         0 without failed trials (the P_right bands judge whether there should be some).
 
@@ -1167,7 +1176,7 @@ class FailurePosture(WeightedObservation[Evidence]):
         fail = self.measure(ev)
         if not fail:
             return 0.0
-        return float(np.mean([_excess(abs(v), FAILURE_VERTICAL) for v in fail]))
+        return float(np.mean([_excess(abs(v - self.target), FAILURE_VERTICAL) for v in fail]))
 
     def check(self, ev: Evidence) -> ObservationCheck:
         """The row: the failed trials' mean final theta_body; met when every one is within
@@ -1179,15 +1188,16 @@ class FailurePosture(WeightedObservation[Evidence]):
             The evaluation, as for :meth:`measure`.
         """
         fail = self.measure(ev)
+        band, target = FAILURE_VERTICAL / DEG, self.target / DEG
         crit = (
-            f"every failed trial's |final theta_body| <= {FAILURE_VERTICAL / DEG:g} deg; penalty "
-            f"their mean distance outside the band / {FAILURE_VERTICAL / DEG:g} deg"
+            f"every failed trial's |final theta_body - ({target:+.0f} deg)| <= {band:g} deg; "
+            f"penalty their mean distance outside the band / {band:g} deg"
         )
         if not fail:
             return self._unevaluated(crit, "rad", "no failed trial with motion data")
         v = float(np.mean(fail))
-        margin = FAILURE_VERTICAL - max(abs(x) for x in fail)
-        outside = sum(abs(x) > FAILURE_VERTICAL for x in fail)
+        margin = FAILURE_VERTICAL - max(abs(x - self.target) for x in fail)
+        outside = sum(abs(x - self.target) > FAILURE_VERTICAL for x in fail)
         return self._row(
             crit,
             v,
@@ -1313,7 +1323,9 @@ def symmetric_observations(
         Oscillation("oscillation", "successful trials often oscillated on impact before settling"),
         FailurePosture(
             "failure_posture",
-            "failed trials settled nearly vertical (theta_body about 0; the study's description)",
+            f"failed trials settled nearly vertical (theta_body about {t.failure_theta / DEG:g} "
+            "deg; the study's description)",
+            t.failure_theta,
         ),
         Repeatable("sd", f"trials were highly repeatable: SD of t_right < {t.sd_limit:g} s"),
         ServoTracking(
