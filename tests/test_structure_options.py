@@ -437,3 +437,41 @@ def test_a_left_right_swap_mirrors_a_trial_with_every_option_set():
     wrapped = math.remainder(r.metrics.roll_body_final + s.metrics.roll_body_final, 2 * math.pi)
     assert abs(wrapped) < 0.05 * DEG
     assert r.metrics.theta_body_final == pytest.approx(s.metrics.theta_body_final, abs=0.05 * DEG)
+
+
+def test_a_morphology_file_with_the_options_simulates_and_poses_the_landscape(tmp_path):
+    import json
+
+    import tomli_w
+    from typer.testing import CliRunner
+
+    from selfright.cli.app import app
+    from selfright.models.landscape import robot_shape
+
+    m = ROBOT.replace(
+        name="options",
+        **POLY,
+        wing_root_stiffness=1.0,
+        servo_series_stiffness=5.0,
+        body_front_radius=0.005,
+    )
+    path = tmp_path / "options.toml"
+    path.write_text(tomli_w.dumps(to_toml_dict(m)))
+    args = ["simulate", "--morphology", str(path), "--theta-wing-deg", "60"]
+    res = CliRunner().invoke(app, [*args, "--omega-wing-deg-s", "125", "--json"])
+    assert res.exit_code == 0, res.output
+    assert json.loads(res.stdout)["error"] is None
+    # The landscape's robot is the bevelled hull with the polynomial roll.
+    shape = robot_shape(m, 0.4, 0.9)
+    np.testing.assert_allclose(shape.com, total_com(m, 0.4, 0.9), rtol=0, atol=1e-15)
+
+    def rounded(points):
+        return {tuple(p) for p in np.round(points, 12)}
+
+    hull, bevelled, box = (
+        rounded(shape.points),
+        rounded(body_hull_points(m)),
+        rounded(body_hull_points(ROBOT)),
+    )
+    assert bevelled & hull  # the rounded front's points are hull vertices
+    assert not (box - bevelled) & hull  # the cut-off front corners are not
