@@ -23,6 +23,7 @@ from typer.core import TyperGroup
 
 from selfright.cli import (
     analyze,
+    attempts,
     calibrate,
     design,
     explore,
@@ -202,6 +203,7 @@ _command(plot.plot)
 _command(analyze.analyze)
 _command(reconstruct.reconstruct)
 _command(simulate.simulate)
+_command(attempts.attempts)
 _command(simulate.export_mjcf, "export-mjcf")
 _command(falling.fall)
 _command(falling.opening_power, "opening-power")

@@ -42,11 +42,17 @@ def assembly_shape(assembly: Assembly, values: Mapping[str, float] | None = None
     values : mapping of str to float, optional
         Joint variables (rad); missing ones take their defaults.
     """
-    vals = joint_values(assembly, values)
-    props = mass_properties(assembly, vals)
+    # Coupled values (as joint_values returns them) follow from their drivers: drop them.
+    drivers = {
+        k: v
+        for k, v in (values or {}).items()
+        if k not in assembly.variables or assembly.variables[k].coupled_to is None
+    }
+    vals = joint_values(assembly, drivers)
+    props = mass_properties(assembly, drivers)
     setting = ", ".join(f"{k} = {v / DEG:g} deg" for k, v in vals.items())
     label = f"{assembly.name}, {setting}" if setting else assembly.name
-    return point_shape(posed_points(assembly, vals), props.com, props.mass, label=label)
+    return point_shape(posed_points(assembly, drivers), props.com, props.mass, label=label)
 
 
 @dataclass(frozen=True)
