@@ -63,6 +63,8 @@ nav:
       - Simulation: simulation.md
       - Your robot in the simulator: robots.md
       - Motion schedules: schedules.md
+      - Attempts until righted: attempts.md
+      - The leg-assisted robot: leg-robot.md
       - Trial analysis: trials.md
       - Tracking, cameras and IMUs: tracking.md
       - Protocols and P_right: protocols.md

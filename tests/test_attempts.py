@@ -81,22 +81,36 @@ def test_policies_scale_the_attempts() -> None:
     rng = np.random.default_rng(0)
     c = AttemptController(_opening(60.0), period=2.0, policy=AttemptPolicy("alternate"))
     lr = ("pitch_left", "pitch_right")
-    first = attempt_timings(c, lr, {}, 0, rng)
-    second = attempt_timings(c, lr, {}, 1, rng)
+    first = attempt_timings(c, variables=lr, base={}, k=0, rng=rng)
+    second = attempt_timings(c, variables=lr, base={}, k=1, rng=rng)
     assert (first["pitch_left"].amplitude_scale, first["pitch_right"].amplitude_scale) == (1, 0.5)
     assert (second["pitch_left"].amplitude_scale, second["pitch_right"].amplitude_scale) == (0.5, 1)
     c = AttemptController(_opening(60.0), period=2.0, policy=AttemptPolicy("escalate"))
-    scales = [attempt_timings(c, lr, {}, k, rng)["pitch_left"].amplitude_scale for k in range(4)]
+    scales = [
+        attempt_timings(c, variables=lr, base={}, k=k, rng=rng)["pitch_left"].amplitude_scale
+        for k in range(4)
+    ]
     assert scales == pytest.approx([0.6, 0.8, 1.0, 1.0])
 
 
 def test_righting_mode_names_the_axis_turned_about() -> None:
     from selfright.geometry import orientation
+    from selfright.sim.attempts import body_turn
 
     down = orientation.axis_angle_quat((1.0, 0.0, 0.0), math.pi)
-    rolled = orientation.quat_multiply(down, orientation.axis_angle_quat((1.0, 0.0, 0.0), 2.8))
-    pitched = orientation.quat_multiply(down, orientation.axis_angle_quat((0.0, 1.0, 0.0), 2.8))
-    assert righting_mode(down, rolled) == "roll" and righting_mode(down, pitched) == "pitch"
+
+    def path(axis: tuple[float, float, float], angles: np.ndarray) -> np.ndarray:
+        return np.array(
+            [orientation.quat_multiply(down, orientation.axis_angle_quat(axis, a)) for a in angles]
+        )
+
+    roll = path((1.0, 0.0, 0.0), np.linspace(0.0, math.pi, 50))
+    assert body_turn(roll) == pytest.approx([math.pi, 0.0, 0.0], abs=1e-9)
+    assert righting_mode(body_turn(roll)) == "roll"
+    # A pitch up and back down, then a roll: the pitch cancels.
+    pitch_back = path((0.0, 1.0, 0.0), np.r_[np.linspace(0, 1.0, 20), np.linspace(1.0, 0, 20)])
+    assert righting_mode(body_turn(np.vstack([pitch_back, roll]))) == "roll"
+    assert righting_mode(body_turn(path((0.0, 1.0, 0.0), np.linspace(0, 3.0, 40)))) == "pitch"
 
 
 @pytest.mark.parametrize(

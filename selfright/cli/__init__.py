@@ -12,6 +12,7 @@ paths; :mod:`selfright.cli.output` the JSON and table output. One module per com
 * :mod:`selfright.cli.analyze`: ``analyze``;
 * :mod:`selfright.cli.reconstruct`: ``reconstruct``;
 * :mod:`selfright.cli.simulate`: ``simulate`` and ``export-mjcf``;
+* :mod:`selfright.cli.attempts`: ``attempts``;
 * :mod:`selfright.cli.falling`: ``fall`` and ``opening-power``;
 * :mod:`selfright.cli.landscape`: ``heading`` and ``landscape``;
 * :mod:`selfright.cli.landscape_scan`: ``landscape-scan``;

@@ -5,5 +5,7 @@
 * :mod:`selfright.experiments.summary`: a sweep's per-cell summaries, read without the store;
 * :mod:`selfright.experiments.runners`: the local (threaded) and Dask runners;
 * :mod:`selfright.experiments.design`: design maps of one measure over one or two morphology
-  fields (docs/design.md).
+  fields (docs/design.md);
+* :mod:`selfright.experiments.leg_robot`: the leg-assisted winged robot's barriers and
+  protocol (docs/leg-robot.md).
 """

@@ -7,7 +7,10 @@ docs/schedules.md).
 * :mod:`selfright.sim.schedule`: motion schedules (ramps, cycles, holds) of every servo variable;
 * :mod:`selfright.sim.trial`: one trial's spec and result;
 * :mod:`selfright.sim.rollout`: settled trials, variation, batched rollout, health checks;
+* :mod:`selfright.sim.imu`: a simulated IMU with rate, latency, noise and bias (docs/attempts.md);
+* :mod:`selfright.sim.attempts`: attempts until righted, a feedback controller on the IMU;
 * :mod:`selfright.sim.render`: offscreen PNG frames and MP4 videos, with GL backend selection;
+* :mod:`selfright.sim.render_robot`: offscreen frames of any robot's description;
 * :mod:`selfright.sim.markers`: virtual motion capture, the files ``selfright analyze`` reads;
 * :mod:`selfright.sim.slow_opening`: very slow openings against the planar analysis.
 """

@@ -283,27 +283,47 @@ class AttemptTrial:
         }
 
 
-def righting_mode(quat_start: np.ndarray, quat_upright: np.ndarray) -> str:
+def righting_mode(turn: np.ndarray) -> str:
     """``roll`` or ``pitch``: the body axis about which the body turned most (docs/attempts.md).
 
-    The rotation from ``quat_start`` to ``quat_upright``, expressed in the body's frame at the
-    start, has an axis; a roll turns about the fore-aft axis x_B more than about the lateral
-    axis y_B, a pitch the other way (a yaw about the vertical counts for neither).
+    ``turn`` is the body's rotation integrated along its path, in its own frame: the integral
+    of the body-frame angular velocity (:func:`body_turn` for a pose series). A roll turns
+    more about the fore-aft axis x_B than about the lateral axis y_B, a pitch the other way;
+    a pitch up and back down cancels, and a yaw about the dorsal axis counts for neither.
 
     Parameters
     ----------
-    quat_start, quat_upright : array_like, shape (4,)
-        Scalar-first orientations before the attempt and at its first upright instant.
+    turn : array_like, shape (3,)
+        Integrated body-frame rotation (rad).
     """
-    p = np.asarray(quat_start, dtype=float)
-    q = np.asarray(quat_upright, dtype=float)
-    w1, v1 = p[0], -p[1:]  # the conjugate of p, times q: the rotation in the start's frame
-    w2, v2 = q[0], q[1:]
-    w = w1 * w2 - float(v1 @ v2)
-    v = w1 * v2 + w2 * v1 + np.cross(v1, v2)
-    if w < 0:
-        v = -v
+    v = np.asarray(turn, dtype=float)
     return "roll" if abs(v[0]) >= abs(v[1]) else "pitch"
+
+
+def body_turn(quat: np.ndarray) -> np.ndarray:
+    """The body-frame rotation integrated along a pose series, shape (3,) (rad).
+
+    The sum over consecutive samples of the rotation vector of ``q_i^-1 q_(i+1)``: the
+    integral of the body-frame angular velocity, to the samples' resolution.
+
+    Parameters
+    ----------
+    quat : array_like, shape (n, 4)
+        Scalar-first orientations, n >= 1.
+    """
+    q = np.asarray(quat, dtype=float).reshape(-1, 4)
+    if len(q) < 2:
+        return np.zeros(3)
+    a, b = q[:-1], q[1:]
+    w = np.sum(a * b, axis=1)  # scalar part of conj(a) b
+    v = a[:, :1] * b[:, 1:] - b[:, :1] * a[:, 1:] - np.cross(a[:, 1:], b[:, 1:])
+    sign = np.where(w < 0, -1.0, 1.0)[:, None]
+    w, v = np.abs(w), v * sign
+    norm = np.linalg.norm(v, axis=1)
+    angle = 2.0 * np.arctan2(norm, w)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        scale = np.where(norm > 1e-15, angle / np.where(norm > 1e-15, norm, 1.0), 2.0)
+    return (v * scale[:, None]).sum(axis=0)
 
 
 def check_controller(m: RobotLike, controller: AttemptController, options: SimOptions) -> None:
@@ -344,6 +364,7 @@ def _policy_variables(robot: Any, controller: AttemptController) -> tuple[str, .
 
 def attempt_timings(
     controller: AttemptController,
+    *,
     variables: tuple[str, ...],
     base: dict[str, Timing],
     k: int,
@@ -447,8 +468,8 @@ class _Controlled:
     t_motion_end: float = 0.0
     calm_since: float | None = None
     timings: dict[str, Timing] = field(default_factory=dict)
-    quat_start: np.ndarray = field(default_factory=lambda: np.zeros(4))
-    quat_up: np.ndarray | None = None
+    turn: np.ndarray = field(default_factory=lambda: np.zeros(3))  # rad, body frame
+    upright_seen: bool = False
     records: list[AttemptRecord] = field(default_factory=list)
     mode: str | None = None
     work: float = 0.0
@@ -471,15 +492,17 @@ class _Controlled:
     def start_attempt(self, t: float) -> None:
         c = self.controller
         k = len(self.records)
-        self.timings = attempt_timings(c, self.variables, self.plan.timings, k, self.rng)
+        self.timings = attempt_timings(
+            c, variables=self.variables, base=self.plan.timings, k=k, rng=self.rng
+        )
         ends = [
             sequence_window(c.attempt.sequence(v), self.timings[v])[1] for v in c.attempt.variables
         ]
         moving = [e for e in ends if e is not None]
-        self.t_attempt, self.phase, self.calm_since, self.quat_up = t, "attempt", None, None
+        self.t_attempt, self.phase, self.calm_since = t, "attempt", None
+        self.turn, self.upright_seen = np.zeros(3), False
         self.t_motion_end = t + (max(moving) if moving else 0.0)
         self.t_first = t if self.t_first is None else self.t_first
-        self.quat_start = self.current[4:8].copy()
 
     def decide(self, t: float, ts: float) -> None:
         """The controller's step at time ``t`` with the sample taken at ``ts`` (s)."""
@@ -521,8 +544,7 @@ class _Controlled:
         )
         assert self.t_first is not None
         if righted:
-            up = self.quat_up if self.quat_up is not None else self.current[4:8]
-            self.mode = righting_mode(self.quat_start, up)
+            self.mode = righting_mode(self.turn)
             self.phase = "done"
         elif index < c.max_attempts and t < self.t_first + c.max_time - 1e-9:
             self.start_attempt(t)
@@ -563,10 +585,13 @@ class _Controlled:
         # Work: sensors of a step belong to the state it starts from.
         before = np.vstack([state0[None], out[:-1]])
         self.work += dt * float(np.abs(sens[:, self._torque_cols] * before[:, self._dofs]).sum())
-        if self.phase == "attempt" and self.quat_up is None:
+        if self.phase == "attempt" and not self.upright_seen:
+            # The mode's turn: body rates integrated from the attempt's start to upright.
             up = dorsal_up(out[:, 4:8]) >= math.cos(self.controller.upright_cone)
-            if np.any(up):
-                self.quat_up = out[int(np.argmax(up)), 4:8].copy()
+            last = int(np.argmax(up)) + 1 if np.any(up) else n
+            nq = model.nq
+            self.turn += dt * before[:last, 1 + nq + 3 : 1 + nq + 6].sum(axis=0)
+            self.upright_seen = bool(np.any(up))
         self.tables.append(control)
         self.sensors.append(sens[k % every == 0])
         self.frames.append(out[(k + 1) % every == 0])
