@@ -478,6 +478,8 @@ class _Controlled:
     tables: list[np.ndarray] = field(default_factory=list)
     frames: list[np.ndarray] = field(default_factory=list)
     sensors: list[np.ndarray] = field(default_factory=list)
+    _torque_cols: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))  # sensordata
+    _dofs: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))  # state columns
 
     @property
     def done(self) -> bool:
@@ -602,14 +604,11 @@ class _Controlled:
         if err is not None:
             self.error, self.phase = err, "done"
 
-    _torque_cols: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
-    _dofs: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
-
     def result(self, mhash: str, steps: _Steps) -> AttemptTrial:
         """The trial's outputs and recordings."""
         model = self.plan.model
         end = sum(len(t) for t in self.tables)
-        if end % steps.every != 0 or not self.frames:
+        if self.tables and end % steps.every != 0:
             self.frames.append(self.current[None])
         table = np.vstack(self.tables) if self.tables else np.zeros((1, model.nu))
         states = np.vstack([self.plan.state0[None]] + self.frames)
