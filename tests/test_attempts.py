@@ -201,3 +201,19 @@ def test_the_command_prints_every_attempt() -> None:
     (trial,) = doc["trials"]
     assert len(trial["attempts"]) == 1 and doc["summary"]["n_trials"] == 1
     assert set(trial) >= {"attempts_to_right", "time_to_right_s", "actuator_work_J", "mode"}
+
+
+def test_the_attempt_table_has_one_row_per_attempt(tmp_path: Path) -> None:
+    import pyarrow.parquet as pq
+
+    from selfright.experiments.attempt_table import SCHEMA, write_attempt_table
+
+    c = AttemptController(_opening(20.0), period=0.6, max_attempts=2)
+    trials = run_attempts(presets.get("robot-83g"), c, [0, 1], variation=Variation.none())
+    path = tmp_path / "new" / "attempts.parquet"
+    write_attempt_table(path, trials, {"policy": "repeat"})
+    table = pq.read_table(path)
+    assert table.schema.names == SCHEMA.names
+    assert table.num_rows == sum(len(t.attempts) for t in trials) == 4
+    assert table.column("attempt").to_pylist() == [1, 2, 1, 2]
+    assert (path.parent / "attempts.parquet.sha256").exists()

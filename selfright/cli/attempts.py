@@ -94,6 +94,12 @@ _SettleOpt = Annotated[
 _TrialsOpt = Annotated[int, typer.Option("--trials", help="Trials, seeds SEED, SEED + 1, ...")]
 _SeedOpt = Annotated[int, typer.Option("--seed", help="Seed of the first trial.")]
 _ThreadsOpt = Annotated[int, typer.Option("--threads", help="Rollout threads.")]
+_ParquetOpt = Annotated[
+    Path | None,
+    typer.Option(
+        "--parquet", help="Also write one row per attempt to this Parquet file (docs/attempts.md)."
+    ),
+]
 
 
 def attempts(
@@ -124,6 +130,7 @@ def attempts(
     threads: _ThreadsOpt = 1,
     no_variation: NoVariationOpt = False,
     variation: VariationOpt = None,
+    parquet: _ParquetOpt = None,
     json_out: JsonFlag = False,
 ) -> None:
     """Run trials in attempts until righted: an IMU detects the overturn, each attempt runs
@@ -132,8 +139,10 @@ def attempts(
     Prints each trial's attempts to right, time to right, actuator work (J), mode of the
     righting (roll or pitch) and the outcome of every attempt.
     """
+    from selfright.cli.options import output_file
     from selfright.sim.attempts import run_attempts
 
+    parquet = output_file("--parquet", parquet, ".parquet")
     imu = _imu_flags(
         imu_rate_hz,
         imu_latency_s,
@@ -157,6 +166,11 @@ def attempts(
         robot, controller, range(seed, seed + trials), variation=var, n_threads=threads
     )
     doc = _document(controller, out)
+    if parquet is not None:
+        from selfright.experiments.attempt_table import write_attempt_table
+
+        write_attempt_table(parquet, out, doc["controller"])
+        doc["parquet"] = str(parquet)
     if json_out:
         emit_json(doc)
         return

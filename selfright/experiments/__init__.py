@@ -6,6 +6,7 @@
 * :mod:`selfright.experiments.runners`: the local (threaded) and Dask runners;
 * :mod:`selfright.experiments.design`: design maps of one measure over one or two morphology
   fields (docs/design.md);
+* :mod:`selfright.experiments.attempt_table`: attempt trials as one row per attempt;
 * :mod:`selfright.experiments.leg_robot`: the leg-assisted winged robot's barriers and
   protocol (docs/leg-robot.md).
 """
