@@ -9,5 +9,8 @@
 * :mod:`selfright.experiments.schedule_sweep`: sweeps over one or two parameters of a motion
   schedule, of any robot (docs/experiments.md);
 * :mod:`selfright.experiments.assembly_design`: design maps of an assembly's P_right over its
-  friction and schedule parameters (docs/design.md).
+  friction and schedule parameters (docs/design.md);
+* :mod:`selfright.experiments.attempt_table`: attempt trials as one row per attempt;
+* :mod:`selfright.experiments.leg_robot`: the leg-assisted winged robot's barriers and
+  protocol (docs/leg-robot.md).
 """
