@@ -604,8 +604,9 @@ class _Controlled:
         if err is not None:
             self.error, self.phase = err, "done"
 
-    def result(self, mhash: str, steps: _Steps) -> AttemptTrial:
-        """The trial's outputs and recordings."""
+    def result(self, mhash: str, steps: _Steps, corners: np.ndarray) -> AttemptTrial:
+        """The trial's outputs and recordings; ``corners`` (k, 3) are the base geom's points
+        in B (m)."""
         model = self.plan.model
         end = sum(len(t) for t in self.tables)
         if self.tables and end % steps.every != 0:
@@ -622,7 +623,7 @@ class _Controlled:
         )
         plan = _replace_window(plan, t_start, max(t_start, min(self.t_motion_end, last)))
         at_rest = bool(self.records and self.records[-1].settled)
-        res = _record(plan, states, sensors, self.error, at_rest, mhash)
+        res = _record(plan, states, sensors, self.error, at_rest, mhash, corners)
         righted = bool(self.records and self.records[-1].righted) and self.error is None
         return AttemptTrial(
             seed=self.plan.spec.seed,
@@ -751,10 +752,11 @@ def run_attempts(
     if error is not None:
         for tr in trials:
             tr.error, tr.phase = error, "done"
-    else:
-        _run_controlled(base, trials, steps, _penetration_corners(m, options), n_threads)
+    corners = _penetration_corners(m, options)
+    if error is None:
+        _run_controlled(base, trials, steps, corners, n_threads)
     mhash = model_hash(m, options)
-    return [tr.result(mhash, steps) for tr in trials]
+    return [tr.result(mhash, steps, corners) for tr in trials]
 
 
 def _run_controlled(
