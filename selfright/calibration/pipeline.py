@@ -20,7 +20,14 @@ import numpy.typing as npt
 
 from selfright import presets as preset_registry
 from selfright.calibration.parameters import ParameterSet
-from selfright.calibration.search import Candidate, Scored, SearchStrategy, best_index
+from selfright.calibration.search import (
+    Candidate,
+    Scored,
+    SearchStrategy,
+    StagedSearch,
+    best_index,
+    convergence,
+)
 from selfright.experiments import protocols as experiments
 from selfright.geometry.morphology import Morphology
 from selfright.trials.spec import Variation
@@ -178,8 +185,10 @@ class CalibrationResult(Generic[Ev]):
 
     def to_dict(self) -> dict[str, object]:
         """The ``calibration.json`` document (SI values with their units; tables in degrees)."""
+        extra = {} if isinstance(self.search, StagedSearch) else {"search": search_document(self)}
         return {
             **self.problem.document(self),
+            **extra,
             "wall_time_s": self.wall_time,
             "mujoco_version": self.mujoco_version,
             "selfright_version": experiments._release(),
@@ -230,6 +239,31 @@ def points_document(names: Sequence[str], history: Sequence[Candidate]) -> list[
     ]
 
 
+def search_document(result: CalibrationResult[Ev]) -> dict[str, object]:
+    """The ``search`` entry of ``calibration.json`` for a strategy other than the staged
+    search (docs/calibration.md): its method and settings, the misfit at the fit and on the
+    check (the other half of the seeds), and the convergence curve.
+
+    Parameters
+    ----------
+    result : CalibrationResult
+        A finished calibration.
+    """
+    curve = convergence(result.history)
+    return {
+        "method": result.search.method(),
+        "settings": result.search.settings(),
+        "evaluations": len(result.history),
+        "stopped": result.stopped,
+        "seed": result.seed,
+        "fit_misfit": result.fit.misfit,
+        "check_misfit": None if result.check is None else result.check.misfit,
+        "split": "fit: root seed 1 + seed, the fit's grids; check: root seed 0, the "
+        "protocols' own grids and trial counts",
+        "convergence": curve.to_dict(),
+    }
+
+
 def run_calibration(
     problem: CalibrationProblem[Ev],
     search: SearchStrategy,
@@ -262,6 +296,11 @@ def run_calibration(
     )
     best = trace.best()
     x = trace.history[best].x
+    fit, start = trace.evaluations[best], trace.evaluations[0]
+    # a strategy keeps only some evaluations (a resumed log holds misfits, not evaluations):
+    # the objective is deterministic, so the others are evaluated again where needed
+    fit = problem.evaluate(x) if fit is None else fit
+    start = problem.evaluate(trace.history[0].x) if start is None else start
     morphologies, variation = problem.fitted(x)
     return CalibrationResult(
         problem=problem,
@@ -269,8 +308,8 @@ def run_calibration(
         morphologies=morphologies,
         variation=variation,
         x=x,
-        fit=trace.evaluations[best],
-        start=trace.evaluations[0],
+        fit=fit,
+        start=start,
         criterion=trace.history[best].criterion,
         check=problem.check(x),
         history=trace.history,

@@ -188,13 +188,15 @@ class SearchTrace(Generic[E]):
     history : tuple of Candidate
         Every evaluated candidate; the first is the starting point.
     evaluations : tuple
-        The evaluation of each candidate of ``history``.
+        The evaluation of each candidate of ``history``; None where the strategy did not keep
+        it (:class:`~selfright.calibration.cmaes_search.CmaesSearch` keeps the starting
+        point's and the best one's), and the pipeline evaluates it again if it needs it.
     stopped : str
         Why the search stopped: ``"budget"`` or ``"stalled"`` for :class:`StagedSearch`.
     """
 
     history: tuple[Candidate, ...]
-    evaluations: tuple[E, ...]
+    evaluations: tuple[E | None, ...]
     stopped: str
 
     def best(self) -> int:
@@ -211,6 +213,63 @@ def best_index(history: Sequence[Candidate]) -> int:
         The candidates, at least one.
     """
     return min(range(len(history)), key=lambda i: history[i].criterion)
+
+
+@dataclass(frozen=True)
+class ConvergenceCurve:
+    """The convergence of a search (docs/calibration.md): each candidate's criterion in the
+    order evaluated, and the best so far.
+
+    Attributes
+    ----------
+    criterion : tuple of float
+        J of each candidate (-), shape (n,).
+    best_criterion : tuple of float
+        The lowest J up to and including each candidate (-), shape (n,).
+    best_misfit : tuple of float
+        J_obs of that best candidate (-), shape (n,).
+    stage : tuple of int
+        The strategy's round of each candidate, shape (n,).
+    """
+
+    criterion: tuple[float, ...]
+    best_criterion: tuple[float, ...]
+    best_misfit: tuple[float, ...]
+    stage: tuple[int, ...]
+
+    def to_dict(self) -> dict[str, object]:
+        """JSON-ready: the four series."""
+        return {
+            "criterion": list(self.criterion),
+            "best_criterion": list(self.best_criterion),
+            "best_misfit": list(self.best_misfit),
+            "stage": list(self.stage),
+        }
+
+
+def convergence(history: Sequence[Candidate]) -> ConvergenceCurve:
+    """The convergence curve of ``history``: the best criterion so far after each candidate.
+
+    Parameters
+    ----------
+    history : sequence of Candidate
+        The candidates in the order evaluated.
+    """
+    best: list[float] = []
+    best_misfit: list[float] = []
+    for h in history:
+        if not best or h.criterion < best[-1]:
+            best.append(h.criterion)
+            best_misfit.append(h.misfit)
+        else:
+            best.append(best[-1])
+            best_misfit.append(best_misfit[-1])
+    return ConvergenceCurve(
+        tuple(h.criterion for h in history),
+        tuple(best),
+        tuple(best_misfit),
+        tuple(h.stage for h in history),
+    )
 
 
 class SearchStrategy(Protocol):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import os
 import sys
 from pathlib import Path
@@ -10,7 +11,9 @@ from typing import TYPE_CHECKING, Annotated, Any, NamedTuple
 import typer
 
 if TYPE_CHECKING:
+    from selfright.calibration.cmaes_search import CmaesSearch
     from selfright.calibration.observation_file import ObservationSet
+    from selfright.calibration.pipeline import CalibrationResult
     from selfright.experiments.runners import Runner
 
 from selfright import presets as preset_registry
@@ -24,11 +27,19 @@ from selfright.cli.options import (
     load_preset,
     output_file,
     output_folder,
+    require_extra,
     runner_from_flags,
     writing_outputs,
 )
 from selfright.cli.output import json_text
-from selfright.errors import MAX_TRIALS, InputError, check_positive_int, check_trial_count
+from selfright.errors import (
+    MAX_TRIALS,
+    InputError,
+    check_choice,
+    check_positive_int,
+    check_range,
+    check_trial_count,
+)
 
 _BudgetOpt = Annotated[
     int | None,
@@ -77,6 +88,35 @@ _QuickOpt = Annotated[
 ]
 
 
+_SearchOpt = Annotated[
+    str,
+    typer.Option(
+        "--search",
+        help="The parameter search: staged (the staged Sobol search) or cmaes (CMA-ES in the "
+        "fit ranges, resumable from <out>/search-log.jsonl; needs the search extra).",
+    ),
+]
+_TimeBudgetOpt = Annotated[
+    float | None,
+    typer.Option(
+        "--time-budget-min",
+        help="With --search cmaes: start no evaluation after this many minutes (> 0).",
+    ),
+]
+_PopulationOpt = Annotated[
+    int | None,
+    typer.Option(
+        "--population",
+        help="With --search cmaes: candidates per generation, >= 4 (default 4 + 3 ln d).",
+    ),
+]
+_NoRobustnessOpt = Annotated[
+    bool,
+    typer.Option(
+        "--no-robustness",
+        help="With --search cmaes: skip the misfits at each parameter's neighbouring values.",
+    ),
+]
 _ObservationsOpt = Annotated[
     Path | None,
     typer.Option(
@@ -117,6 +157,10 @@ def calibrate(
     joint: _JointOpt = False,
     check_only: _CheckOnlyOpt = False,
     observations: _ObservationsOpt = None,
+    search: _SearchOpt = "staged",
+    time_budget_min: _TimeBudgetOpt = None,
+    population: _PopulationOpt = None,
+    no_robustness: _NoRobustnessOpt = False,
     preset: PresetOpt = None,
     morphology: MorphologyOpt = None,
     scheduler: SchedulerOpt = None,
@@ -126,9 +170,12 @@ def calibrate(
     """Fit a robot's unknown parameters to the physical robot's observations."""
     from selfright.calibration.observation_file import read_observations
 
+    strategy = _SearchFlags(search, time_budget_min, population, not no_robustness).checked()
     obs = None if observations is None else read_observations(observations)
     if check_only and not joint:
         raise InputError("--check-only needs --joint")
+    if check_only and strategy.name != "staged":
+        raise InputError("--check-only fits nothing: it takes no --search")
     base = load_preset(preset, morphology, default="robot-83g")
     if joint:
         runner = runner_from_flags(scheduler, dask_local, workers)
@@ -136,7 +183,12 @@ def calibrate(
             _check_joint(base, runner, obs, json_out)
         else:
             _calibrate_joint(
-                _JointSettings(budget, seed, trials, quick), out, base, runner, obs, json_out
+                _JointSettings(budget, seed, trials, quick, strategy),
+                out,
+                base,
+                runner,
+                obs,
+                json_out,
             )
         return
     if scheduler or dask_local:
@@ -145,7 +197,13 @@ def calibrate(
             "local threads (--workers)"
         )
     _calibrate_symmetric(
-        _JointSettings(budget, seed, trials, quick), out, out_preset, workers, base, obs, json_out
+        _JointSettings(budget, seed, trials, quick, strategy),
+        out,
+        out_preset,
+        workers,
+        base,
+        obs,
+        json_out,
     )
 
 
@@ -181,28 +239,34 @@ def _calibrate_symmetric(
     preset_flag = "--out" if preset_file is None else "--out-preset"
     name = base.morphology.name
     preset_file = out / f"{name}.toml" if preset_file is None else preset_file
+    context = {"calibration": "symmetric", "base": base.morphology, "obs": obs, **settings}
+    search = flags.strategy.build(out, settings["budget"], context)
     result = calibration.calibrate(
         base.morphology,
         seed=flags.seed,
         n_threads=n,
         progress=not json_out,
         targets=None if obs is None else obs.symmetric,
+        search=search,
         **settings,
     )
-    text = json_text(result.to_dict())
+    extra = _search_outputs(result, flags.strategy, search, out, not json_out)
+    text = json_text({**result.to_dict(), **extra.document})
     header = [
         f"{name} as fitted by `selfright calibrate` (seed {flags.seed}); "
         "calibration.json has the observations and the design."
     ]
     outputs = [("--out", out / "calibration.json"), (preset_flag, preset_file)]
-    with writing_outputs(outputs) as (json_tmp, preset_tmp):
-        json_tmp.write_text(text)
-        preset_registry.write(result.to_preset(base), preset_tmp, header=header)
+    with writing_outputs(outputs + extra.outputs(out)) as tmps:
+        tmps[0].write_text(text)
+        preset_registry.write(result.to_preset(base), tmps[1], header=header)
+        extra.write(tmps[2:])
     if json_out:
         sys.stdout.write(text)
         return
     checks = (result.check or result.fit).observations()
     typer.echo(calibration.format_table(checks))
+    extra.echo()
     typer.echo(
         f"criterion {result.criterion:.4g} (misfit {result.fit.misfit:.4g}; at the "
         f"start {result.start.misfit:.4g}); wrote {out / 'calibration.json'} and "
@@ -225,6 +289,132 @@ def _check_trial_budget(settings: dict[str, Any]) -> None:
     )
 
 
+class _SearchFlags(NamedTuple):
+    """The flags of the search strategy as given (``--search`` and its options)."""
+
+    name: str
+    time_budget_min: float | None
+    population: int | None
+    robustness: bool
+
+    def checked(self) -> _SearchFlags:
+        """These flags, checked before anything runs (one-line errors)."""
+        check_choice("--search", self.name, SEARCHES)
+        if self.name == "staged":
+            for flag, given in (
+                ("--time-budget-min", self.time_budget_min is not None),
+                ("--population", self.population is not None),
+                ("--no-robustness", not self.robustness),
+            ):
+                if given:
+                    raise InputError(f"{flag} needs --search cmaes")
+            return self
+        if self.time_budget_min is not None:
+            check_range("--time-budget-min", self.time_budget_min, 0.0, None, lo_open=True)
+        if self.population is not None:
+            check_positive_int("--population", self.population, lo=4, hi=10_000)
+        require_extra("search", "--search cmaes needs")
+        return self
+
+    def build(self, out: Path, budget: int, context: dict[str, object]) -> CmaesSearch | None:
+        """The strategy of these flags for ``budget`` evaluations, logging into ``out``; None
+        for the staged search (each calibration's default).
+
+        Parameters
+        ----------
+        out : Path
+            The calibration's folder, which holds the search's log.
+        budget : int
+            Evaluations at most.
+        context : dict
+            What the objective is; its digest goes into the log's header.
+        """
+        if self.name == "staged":
+            return None
+        from selfright.calibration.cmaes_search import CmaesSearch
+        from selfright.calibration.search_log import LOG_NAME
+
+        digest = hashlib.sha256(repr(sorted(context.items())).encode()).hexdigest()
+        minutes = self.time_budget_min
+        return CmaesSearch(
+            budget,
+            population_size=self.population,
+            time_budget=None if minutes is None else 60.0 * minutes,
+            log=out / LOG_NAME,
+            context={"problem_sha256": digest},
+        )
+
+
+SEARCHES = ("staged", "cmaes")
+"""The names of ``--search``."""
+
+
+class _SearchOutputs(NamedTuple):
+    """What a search other than the staged one adds: entries of ``calibration.json``, the
+    convergence figure and the robustness table."""
+
+    document: dict[str, object]
+    figure: Any = None  # the convergence Figure, or None
+    lines: tuple[str, ...] = ()
+
+    def outputs(self, out: Path) -> list[tuple[str, Path]]:
+        """The extra files, as ``(flag, path)``."""
+        return [] if self.figure is None else [("--out", out / "convergence.png")]
+
+    def write(self, tmps: list[Path]) -> None:
+        """Write the extra files to their staging paths."""
+        if self.figure is not None:
+            from selfright.report import figures
+
+            figures.save(self.figure, tmps[0])
+
+    def echo(self) -> None:
+        """Print the split and the robustness table."""
+        for line in self.lines:
+            typer.echo(line)
+
+
+def _search_outputs(
+    result: CalibrationResult[Any],
+    flags: _SearchFlags,
+    search: CmaesSearch | None,
+    out: Path,
+    progress: bool,
+) -> _SearchOutputs:
+    """The split, convergence figure and robustness table of a CMA-ES calibration; nothing
+    for the staged search."""
+    if search is None:
+        return _SearchOutputs({})
+    from selfright.calibration.robustness import robustness
+    from selfright.calibration.search import convergence
+    from selfright.calibration.search_log import SearchLog
+    from selfright.report.search_figure import convergence_figure
+
+    fit, check = result.fit.misfit, None if result.check is None else result.check.misfit
+    lines = [
+        f"misfit at the fit {fit:.4g} (root seed {getattr(result.problem, 'root_seed', '?')}); "
+        "on the check "
+        + ("skipped" if check is None else f"{check:.4g} (root seed 0, the protocols' grids)"),
+        f"convergence in {out / 'convergence.png'}; the search's log, which a rerun resumes "
+        f"from, is {search.log}",
+    ]
+    doc: dict[str, object] = {}
+    if flags.robustness:
+        log = (
+            None
+            if search.log is None
+            else SearchLog.open(search.log, search.header(result.parameters, result.seed))
+        )
+        best = result.history[result.best_index()]
+        table = robustness(
+            result.problem.evaluate, result.parameters, best, log=log, progress=progress
+        )
+        doc["robustness"] = table.to_dict()
+        lines.append(table.format())
+    fig = convergence_figure({result.parameters.name: convergence(result.history)})
+    return _SearchOutputs(doc, fig, tuple(lines))
+
+
 class _JointSettings(NamedTuple):
     """The search flags of ``calibrate --joint`` as given (None: the default)."""
 
@@ -232,6 +422,7 @@ class _JointSettings(NamedTuple):
     seed: int
     trials: int | None
     quick: bool
+    strategy: _SearchFlags
 
 
 def _calibrate_joint(
@@ -262,6 +453,8 @@ def _calibrate_joint(
     )
     check_positive_int("--seed", flags.seed, lo=0)
     output_folder("--out", out)
+    context = {"calibration": "joint", "base": base.morphology, "obs": obs, "grid": grid}
+    search = flags.strategy.build(out, budget, {**context, "check": not flags.quick})
     with runner:
         result = joint_fit.calibrate_joint(
             base.morphology,
@@ -271,22 +464,26 @@ def _calibrate_joint(
             check=not flags.quick,
             runner=runner,
             progress=not json_out,
+            search=search,
             **_target_options(obs),
         )
+        extra = _search_outputs(result, flags.strategy, search, out, not json_out)
     light, heavy = result.to_presets(base)
     files = [out / f"{light.morphology.name}.toml", out / f"{heavy.morphology.name}.toml"]
-    text = json_text(result.to_dict())
+    text = json_text({**result.to_dict(), **extra.document})
     header = [f"{light.morphology.name} as fitted by `selfright calibrate --joint`."]
     outputs = [("--out", out / "calibration.json"), ("--out", files[0]), ("--out", files[1])]
-    with writing_outputs(outputs) as (json_tmp, light_tmp, heavy_tmp):
-        json_tmp.write_text(text)
-        preset_registry.write(light, light_tmp, header=header)
-        preset_registry.write(heavy, heavy_tmp, header=header)
+    with writing_outputs(outputs + extra.outputs(out)) as tmps:
+        tmps[0].write_text(text)
+        preset_registry.write(light, tmps[1], header=header)
+        preset_registry.write(heavy, tmps[2], header=header)
+        extra.write(tmps[3:])
     if json_out:
         sys.stdout.write(text)
         return
     checks = (result.check or result.fit).observations()
     typer.echo(calibration.format_table(checks))
+    extra.echo()
     typer.echo(
         f"criterion {result.criterion:.4g} (misfit {result.fit.misfit:.4g}; at the start "
         f"{result.start.misfit:.4g}); {len(result.history)} evaluations, stopped: "

@@ -210,6 +210,7 @@ EXTRAS = {
     "video": ("imageio", "imageio_ffmpeg"),
     "dask": ("dask", "distributed"),
     "hdf5": ("h5py",),
+    "search": ("cmaes",),
 }
 """The optional extras of the toolkit and the modules each installs (docs/cli.md)."""
 
