@@ -3,7 +3,9 @@
 The parameters that the study does not give (:mod:`~selfright.calibration.parameters`) are
 fitted by one pipeline (:mod:`~selfright.calibration.pipeline`): a problem, the observations
 over the protocols that it runs, and a search strategy (:mod:`~selfright.calibration.search`,
-by default the seeded staged Sobol search), which give one result that writes
+by default the seeded staged Sobol search; :mod:`~selfright.calibration.cmaes_search` is the
+global CMA-ES search, resumable from its log, :mod:`~selfright.calibration.search_log`), which
+give one result that writes
 ``calibration.json`` and the fitted preset files. The symmetric calibration
 (:mod:`~selfright.calibration.symmetric`) fits the simulated symmetric protocol
 (:mod:`~selfright.calibration.evaluation`) to the robot's observations
@@ -11,10 +13,13 @@ by default the seeded staged Sobol search), which give one result that writes
 :mod:`~selfright.calibration.motion`); the joint calibration
 (:mod:`~selfright.calibration.joint`) fits a robot and its heavier twin together, adding the
 asymmetric protocol's observations (:mod:`~selfright.calibration.asymmetric`). A robot's own
-observations come from a TOML file (:mod:`~selfright.calibration.observation_file`). The previous
+observations come from a TOML file (:mod:`~selfright.calibration.observation_file`). How robust a
+fit is, the misfits at each parameter's neighbouring values, is
+:mod:`~selfright.calibration.robustness`. The previous
 release's names are kept for one release (:mod:`~selfright.calibration.renamed`).
 """
 
+from selfright.calibration.cmaes_search import SIGMA0, CmaesSearch
 from selfright.calibration.evaluation import FIT_ROOT_SEED, FIT_TRIALS, Evaluation, evaluate
 from selfright.calibration.motion import REBOUND, TrialMotion, trial_motion
 from selfright.calibration.observations import (
@@ -63,19 +68,23 @@ from selfright.calibration.pipeline import (
     CalibrationResult,
     run_calibration,
 )
+from selfright.calibration.robustness import ROBUSTNESS_STEP, RobustnessTable, robustness
 from selfright.calibration.search import (
     DEFAULT_BUDGET,
     GLOBAL_FRACTION,
     LOCAL_HALF_WIDTHS,
     Candidate,
+    ConvergenceCurve,
     SearchStrategy,
     SearchTrace,
     StagedSearch,
+    convergence,
     global_samples,
     local_samples,
     stage_sizes,
     staged_search,
 )
+from selfright.calibration.search_log import SearchLog
 from selfright.calibration.symmetric import QUICK, SymmetricFit, calibrate
 
 __all__ = [
@@ -100,10 +109,12 @@ __all__ = [
     "PRIOR_WEIGHT",
     "QUICK",
     "REBOUND",
+    "ROBUSTNESS_STEP",
     "RISE_TOLERANCE",
     "SD_LIMIT",
     "SERVO_ANGLE_TOLERANCE",
     "SERVO_SATURATION_TOLERANCE",
+    "SIGMA0",
     "SERVO_SPEED_TOLERANCE",
     "START",
     "START_THETA",
@@ -111,11 +122,15 @@ __all__ = [
     "CalibrationProblem",
     "CalibrationResult",
     "Candidate",
+    "CmaesSearch",
+    "ConvergenceCurve",
     "Evaluation",
     "FittedParameter",
     "ParameterSet",
     "Observation",
     "ObservationCheck",
+    "RobustnessTable",
+    "SearchLog",
     "SearchStrategy",
     "SearchTrace",
     "StagedSearch",
@@ -124,6 +139,7 @@ __all__ = [
     "apply",
     "boundary",
     "calibrate",
+    "convergence",
     "evaluate",
     "format_table",
     "from_scaled",
@@ -134,6 +150,7 @@ __all__ = [
     "parameter_set",
     "penalties",
     "prior",
+    "robustness",
     "run_calibration",
     "stage_sizes",
     "staged_search",

@@ -3,7 +3,8 @@
 :mod:`selfright.report.figures` has one function per figure, each taking result objects, with
 :mod:`selfright.report.study_maps` (the study's maps beside the model's),
 :mod:`selfright.report.design_figure` (design maps), :mod:`selfright.report.landscape_scan_figure`
-(barriers over joint angles) and :mod:`selfright.report.diagrams` (the documentation's drawings).
+(barriers over joint angles), :mod:`selfright.report.search_figure` (the convergence of a
+calibration's search) and :mod:`selfright.report.diagrams` (the documentation's drawings).
 :mod:`selfright.report.document` is the report itself (sections, the headline table, Markdown
 and HTML, the staged report folder). One module per section formats the results of its
 models without computing anything: :mod:`selfright.report.planar_section`,
