@@ -242,7 +242,8 @@ def points_document(names: Sequence[str], history: Sequence[Candidate]) -> list[
 def search_document(result: CalibrationResult[Ev]) -> dict[str, object]:
     """The ``search`` entry of ``calibration.json`` for a strategy other than the staged
     search (docs/calibration.md): its method and settings, the misfit at the fit and on the
-    check (the other half of the seeds), and the convergence curve.
+    check (the other half of the seeds), the convergence curve, and the check's own document
+    (its summaries).
 
     Parameters
     ----------
@@ -261,7 +262,14 @@ def search_document(result: CalibrationResult[Ev]) -> dict[str, object]:
         "split": "fit: root seed 1 + seed, the fit's grids; check: root seed 0, the "
         "protocols' own grids and trial counts",
         "convergence": curve.to_dict(),
+        "check": None if result.check is None else _document_of(result.check),
     }
+
+
+def _document_of(evaluation: object) -> object:
+    """An evaluation's own JSON document (its ``to_dict``), else its misfit alone."""
+    to_dict = getattr(evaluation, "to_dict", None)
+    return to_dict() if callable(to_dict) else {"misfit": getattr(evaluation, "misfit", None)}
 
 
 def run_calibration(

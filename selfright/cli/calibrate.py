@@ -394,7 +394,7 @@ def _search_outputs(
     lines = [
         f"misfit at the fit {fit:.4g} (root seed {getattr(result.problem, 'root_seed', '?')}); "
         "on the check "
-        + ("skipped" if check is None else f"{check:.4g} (root seed 0, the protocols' grids)"),
+        + ("skipped" if check is None else f"{check:.4g} (root seed 0, the check's trials)"),
         f"convergence in {out / 'convergence.png'}; the search's log, which a rerun resumes "
         f"from, is {search.log}",
     ]

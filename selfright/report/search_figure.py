@@ -18,8 +18,9 @@ import matplotlib.pyplot as plt  # noqa: E402  (after figures, which selects the
 
 
 def convergence_figure(curves: Mapping[str, ConvergenceCurve], title: str = "") -> Figure:
-    """The best criterion J so far against the evaluation (log scale where all J > 0), with
-    each candidate's J as dots, for each named search.
+    """The best criterion J so far against the evaluation, with the misfit J_obs of that best
+    candidate dashed and each candidate's J as dots, for each named search (a log scale where
+    every J > 0 and they span more than a factor of 10).
 
     Parameters
     ----------
@@ -29,7 +30,7 @@ def convergence_figure(curves: Mapping[str, ConvergenceCurve], title: str = "") 
         The figure's title.
     """
     fig, ax = plt.subplots(figsize=(6.4, 4.0))
-    positive = True
+    values: list[float] = []
     for k, (label, c) in enumerate(curves.items()):
         n = np.arange(1, len(c.criterion) + 1)
         colour = f"C{k}"
@@ -44,11 +45,11 @@ def convergence_figure(curves: Mapping[str, ConvergenceCurve], title: str = "") 
             lw=0.8,
             label=f"{label}: its misfit",
         )
-        positive &= bool(np.all(np.asarray(c.criterion) > 0))
-    if positive and curves:
+        values += list(c.criterion)
+    if values and min(values) > 0 and max(values) > 10.0 * min(values):
         ax.set_yscale("log")
     ax.set_xlabel("evaluation")
-    ax.set_ylabel("criterion J (-)")
+    ax.set_ylabel("criterion J, misfit J_obs (-)")
     ax.set_title(title or "convergence of the search")
     ax.grid(True, alpha=0.3)
     if curves:
