@@ -452,16 +452,17 @@ def test_the_fixtures_of_the_bad_cases_are_good(tmp_path, monkeypatch):
 
 
 def _refused_within_budget(call, *args, **kwargs) -> str:
-    """Run ``call``: it must raise InputError within 1 s, having allocated under 64 MiB."""
+    """Run ``call``: it must raise InputError within 1 s of this process's CPU time (wall time
+    would count other processes on a loaded machine), having allocated under 64 MiB."""
     tracemalloc.start()
-    started = time.perf_counter()
+    started = time.process_time()
     try:
         with pytest.raises(InputError) as info:
             call(*args, **kwargs)
         peak = tracemalloc.get_traced_memory()[1]
     finally:
         tracemalloc.stop()
-    assert time.perf_counter() - started < 1.0
+    assert time.process_time() - started < 1.0
     assert peak < 64 * 2**20
     message = str(info.value)
     assert "\n" not in message

@@ -212,6 +212,7 @@ EXTRAS = {
     "dask": ("dask", "distributed"),
     "hdf5": ("h5py",),
     "decompose": ("coacd",),
+    "search": ("cmaes",),
 }
 """The optional extras of the toolkit and the modules each installs (docs/cli.md)."""
 
