@@ -18,11 +18,19 @@ Measures, on this machine:
   simulating, :class:`selfright.experiments.runners.DaskRunStats`) and the round trip of an
   empty task.
 
+* ``asymmetric_vs_ideal`` (issue 19, point 8): the asymmetric protocol of ``robot-100g``
+  (1,000 trials), as ``selfright sweep asymmetric --workers W`` runs it (the local runner on
+  ``--workers`` threads, into a fresh folder), ``--asymmetric-repeats`` times, each time
+  against the ideal ``W``-core stepping measured right after it: raw ``mj_step`` time per step
+  (the plain loop above) x the steps the sweep took / ``W``. Each repeat's ratio, their
+  median and spread; the machine's load average is printed beside them, since a machine
+  shared with other work slows the sweep's ``W`` threads more than the one raw thread.
+
 Targets: symmetric (both masses together) < 5 s, asymmetric < 20 s, Dask at most 1.15 times
-the local runner's time.
+the local runner's time, the asymmetric sweep at most 1.15 times the ideal stepping.
 
 Usage: ``python benchmarks/bench_sweep.py [--workers N] [--raw-every K] [--dask-workers N]
-[--dask-repeats R] [--quick]``.
+[--dask-repeats R] [--asymmetric-repeats R] [--only asymmetric] [--quick]``.
 """
 
 from __future__ import annotations
@@ -53,6 +61,7 @@ from selfright.sim.model import DEFAULT_OPTIONS, build_model
 
 TARGETS_S = {"symmetric": 5.0, "asymmetric": 20.0}
 DASK_OVER_LOCAL_TARGET = 1.15
+IDEAL_STEPPING_TARGET = 1.15
 
 
 def raw_step_time(
@@ -107,6 +116,37 @@ def measure(
         "raw_ideal_parallel_s": raw_serial / workers,
         "wall_over_raw_ideal_parallel": res.wall_time / (raw_serial / workers),
         "errors": outcomes.count("error"),
+    }
+
+
+def asymmetric_vs_ideal(
+    workers: int, repeats: int, raw_every: int, quick: bool
+) -> dict[str, object]:
+    """The asymmetric sweep against ideal ``workers``-core stepping, ``repeats`` times
+    (module docstring)."""
+    config = asymmetric_config(quick)
+    runs = []
+    for _ in range(repeats):
+        load = os.getloadavg()[0]
+        r = measure(config, runners.LocalRunner(workers), raw_every, workers)
+        runs.append({**r, "load_average_1min": [load, os.getloadavg()[0]]})
+    ratios = [float(r["wall_over_raw_ideal_parallel"]) for r in runs]  # type: ignore[arg-type]
+    median = statistics.median(ratios)
+    return {
+        "sweep": "selfright sweep asymmetric --preset robot-100g",
+        "n_trials": config.n_trials,
+        "workers": workers,
+        "repeats": repeats,
+        "wall_s": [r["wall_s"] for r in runs],
+        "steps": runs[0]["steps"],
+        "raw_step_us": [r["raw_step_us"] for r in runs],
+        "ideal_s": [r["raw_ideal_parallel_s"] for r in runs],
+        "wall_over_ideal_each": ratios,
+        "wall_over_ideal_median": median,
+        "wall_over_ideal_spread": max(ratios) - min(ratios),
+        "load_average_1min": [r["load_average_1min"] for r in runs],
+        "target": IDEAL_STEPPING_TARGET,
+        "meets_target": median <= IDEAL_STEPPING_TARGET,
     }
 
 
@@ -218,6 +258,10 @@ def main(argv: list[str] | None = None) -> dict[str, object]:
     parser.add_argument("--raw-every", type=int, default=10)
     parser.add_argument("--dask-workers", type=int, default=2)
     parser.add_argument("--dask-repeats", type=int, default=3)
+    parser.add_argument("--asymmetric-repeats", type=int, default=3)
+    parser.add_argument(
+        "--only", choices=("asymmetric",), help="Only the asymmetric sweep against ideal stepping."
+    )
     parser.add_argument("--quick", action="store_true", help="Reduced grids (a smoke run).")
     parser.add_argument("--one", choices=("local", "dask", "startup"), help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
@@ -226,6 +270,12 @@ def main(argv: list[str] | None = None) -> dict[str, object]:
         json.dump(doc, sys.stdout)
         return doc
     w = args.workers
+    ideal = asymmetric_vs_ideal(w, args.asymmetric_repeats, args.raw_every, args.quick)
+    if args.only == "asymmetric":
+        doc = {"benchmark": "sweep", "quick": args.quick, "asymmetric_vs_ideal": ideal}
+        json.dump(doc, sys.stdout, indent=2)
+        sys.stdout.write("\n")
+        return doc
     m83, m100 = presets.get("robot-83g"), presets.get("robot-100g")
     grid: dict[str, object] = {}
     if args.quick:
@@ -258,7 +308,9 @@ def main(argv: list[str] | None = None) -> dict[str, object]:
             "symmetric": symmetric_s < TARGETS_S["symmetric"],
             "asymmetric": asymmetric_s < TARGETS_S["asymmetric"],
             "dask": dask["meets_target"],
+            "asymmetric_vs_ideal": ideal["meets_target"],
         },
+        "asymmetric_vs_ideal": ideal,
         "dask_local_cluster": dask,
     }
     json.dump(doc, sys.stdout, indent=2)

@@ -19,6 +19,7 @@ whatever the number of workers and however the batches are cut.
 
 from __future__ import annotations
 
+import concurrent.futures
 import importlib.util
 import math
 import multiprocessing
@@ -148,20 +149,34 @@ class Runner(Protocol):
         ...
 
 
+LOCAL_BATCH_MAX = 16
+"""The most trials in one batch of the local runner on several workers: at about 25 ms a trial,
+some 0.4 s, fifty times the cost of storing the batch (one part file)."""
+LOCAL_BATCH_MIN = 2
+"""The fewest trials in one batch of the local runner on several workers (the last ones)."""
+
+
 @dataclass(frozen=True)
 class LocalRunner:
-    """Batches run one after another on ``workers`` threads of the batched rollout.
+    """Batches run on ``workers`` threads of this process (docs/experiments.md).
+
+    One worker runs the batches one after another. Several workers each run whole batches,
+    one at a time, each batch a one-thread batched rollout: MuJoCo releases the interpreter
+    while it steps, so the Python work of one batch (planning, health checks, recording,
+    analysis) overlaps the stepping of the others, and no thread waits for the slowest trial
+    of a shared segment. Without a fixed ``batch``, the batches shrink towards the end of the
+    sweep (:meth:`batches`), so that the workers finish together.
 
     Attributes
     ----------
     workers : int
-        Threads of the rollout, in [1, 256].
+        Threads, in [1, 256].
     batch : int or None
-        Trials per batch; None: 8 per worker.
+        Trials per batch; None: 8 for one worker, else :meth:`batches` chooses.
     """
 
-    workers: int = 1  # -, threads of the rollout
-    batch: int | None = None  # -, trials per batch; None: 8 per worker
+    workers: int = 1  # -, threads
+    batch: int | None = None  # -, trials per batch; None: chosen (see the class docstring)
 
     def __post_init__(self) -> None:
         check_positive_int("workers", self.workers, lo=1, hi=256)
@@ -169,15 +184,45 @@ class LocalRunner:
             check_positive_int("batch", self.batch, lo=1)
 
     def batch_size(self, n_pending: int) -> int:
-        """``batch``, or 8 trials per worker: few enough to persist often, enough to keep
-        every thread busy.
+        """``batch``, or 8 trials for one worker and at most :data:`LOCAL_BATCH_MAX` for
+        several, :data:`TASKS_PER_THREAD` batches per worker at least when the trials allow:
+        few enough to persist often, enough to keep every thread busy.
 
         Parameters
         ----------
         n_pending : int
-            Trials of the sweep not stored yet (unused: the size is fixed).
+            Trials of the sweep not stored yet.
         """
-        return self.batch if self.batch is not None else 8 * self.workers
+        if self.batch is not None:
+            return self.batch
+        if self.workers == 1:
+            return 8
+        return self._guided(n_pending)
+
+    def _guided(self, n_left: int) -> int:
+        per_thread = math.ceil(n_left / (TASKS_PER_THREAD * self.workers))
+        return max(1, min(n_left, max(LOCAL_BATCH_MIN, min(LOCAL_BATCH_MAX, per_thread))))
+
+    def batches(self, batches: Sequence[Sequence[PlannedTrial]]) -> list[list[PlannedTrial]]:
+        """The batches that :meth:`run` runs: ``batches`` as they are for one worker or a fixed
+        ``batch``; else their trials, in order, cut anew so that each batch holds about
+        1 / :data:`TASKS_PER_THREAD` of a worker's share of the trials still to come,
+        between :data:`LOCAL_BATCH_MIN` and :data:`LOCAL_BATCH_MAX`.
+
+        Parameters
+        ----------
+        batches : sequence of sequences of PlannedTrial
+            The batches of :func:`run_sweep`.
+        """
+        if self.workers == 1 or self.batch is not None:
+            return [list(b) for b in batches]
+        trials = [t for b in batches for t in b]
+        out, i = [], 0
+        while i < len(trials):
+            size = self._guided(len(trials) - i)
+            out.append(trials[i : i + size])
+            i += size
+        return out
 
     def __enter__(self) -> LocalRunner:
         return self
@@ -192,7 +237,8 @@ class LocalRunner:
         batches: Sequence[Sequence[PlannedTrial]],
         batch_function: BatchFunction = run_batch,
     ) -> Iterator[list[Row]]:
-        """Yield each batch's rows in turn.
+        """Yield the rows of each batch of :meth:`batches` as it finishes: in turn for one
+        worker, else in the order they finish.
 
         Parameters
         ----------
@@ -201,12 +247,35 @@ class LocalRunner:
         experiment : str
             The experiment's name, as the rows record it.
         batches : sequence of sequences of PlannedTrial
-            The batches, each run in one batched rollout on all the threads.
+            The trials, in batches; each batch runs in one batched rollout on one thread.
         batch_function : BatchFunction
             What runs a batch (default :func:`run_batch`).
         """
-        for b in batches:
-            yield batch_function(morphology, experiment, b, self.workers)
+        units = self.batches(batches)
+        if self.workers == 1 or len(units) == 1:
+            for b in units:
+                yield batch_function(morphology, experiment, b, self.workers)
+            return
+        _compile_and_settle(morphology)
+        pool = concurrent.futures.ThreadPoolExecutor(self.workers, thread_name_prefix="selfright")
+        try:
+            futures = [pool.submit(batch_function, morphology, experiment, b, 1) for b in units]
+            for fut in concurrent.futures.as_completed(futures):
+                yield fut.result()
+        finally:
+            pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _compile_and_settle(m: object) -> None:
+    """Compile and settle ``m`` once in this thread (both are cached), so that the worker
+    threads do not all do it at once."""
+    from selfright.sim.model import model_hash
+    from selfright.sim.robot import Robot
+    from selfright.sim.rollout import settle
+
+    if isinstance(m, Morphology | Robot):
+        settle(m)
+        model_hash(m)
 
 
 _ADDRESS = re.compile(r"^tcp://(?P<host>\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9_.-]+):(?P<port>\d{1,5})$")

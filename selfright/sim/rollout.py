@@ -467,17 +467,31 @@ def _healthy(
 ) -> np.ndarray:
     """Quick screen of a batch's segment (nbatch, nstep, nstate): True where all is well.
 
-    The same tests as :func:`_health` at once; a trial it flags is then examined alone.
+    The same tests as :func:`_health` at once, with a margin of round-off: a trial it flags is
+    then examined alone by :func:`_health`, which alone decides, so the screen may only err on
+    the side of flagging.
     """
     nq, nv = model.nq, model.nv
-    with np.errstate(invalid="ignore"):
-        ok = np.all(np.isfinite(out), axis=(1, 2))
+    with np.errstate(invalid="ignore", over="ignore"):
+        # A sum is non-finite where any term is (or where it overflows: flagged, examined).
+        ok = np.isfinite(out.sum(axis=2)).all(axis=1)
         expected = t0 + dt * np.arange(1, out.shape[1] + 1)
-        ok &= np.all(np.abs(out[:, :, 0] - expected) <= 0.5 * dt, axis=1)
-        ok &= np.all(np.abs(out[:, :, 1 + nq : 1 + nq + nv]) <= MAX_SPEED, axis=(1, 2))
-        ok &= np.all(np.linalg.norm(out[:, :, 1:4], axis=2) <= MAX_DISTANCE, axis=1)
-        ok &= np.all(_corner_heights(out[:, :, 1:8], corners) >= -MAX_PENETRATION, axis=1)
+        ok &= (np.abs(out[:, :, 0] - expected) <= 0.5 * dt).all(axis=1)
+        ok &= np.abs(out[:, :, 1 + nq : 1 + nq + nv]).max(axis=(1, 2)) <= MAX_SPEED
+        pos = out[:, :, 1:4]
+        distance2 = np.einsum("bsi,bsi->bs", pos, pos).max(axis=1)
+        ok &= distance2 <= MAX_DISTANCE**2 * (1.0 - 1e-9)
+        ok &= _lowest_corner(out[:, :, 1:8], corners).min(axis=1) >= -MAX_PENETRATION + 1e-9
     return ok
+
+
+def _lowest_corner(free: np.ndarray, corners: np.ndarray) -> np.ndarray:
+    """:func:`_corner_heights` as one matrix product (m), shape (...): equal to round-off."""
+    w, x, y, z = free[..., 3], free[..., 4], free[..., 5], free[..., 6]
+    n2 = w * w + x * x + y * y + z * z
+    # Third row of the rotation matrix of the normalised quaternion, times |q|^2.
+    r2 = np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), n2 - 2 * (x * x + y * y)], axis=-1)
+    return free[..., 2] + (r2 @ corners.T).min(axis=-1) / n2
 
 
 def _at_rest(model: mujoco.MjModel, states: np.ndarray, window: int) -> bool:
@@ -556,7 +570,8 @@ def run_trials(
             run.error = settled_error
     else:
         _run_batched(base, runs, steps, _penetration_corners(m, options), n_threads)
-    return [run.result(mhash) for run in runs]
+    layout, data = _Layout.of(base, runs[0].plan.actuators), mujoco.MjData(base)
+    return [run.result(mhash, layout, data) for run in runs]
 
 
 @dataclass(frozen=True)
@@ -620,10 +635,10 @@ class _RunningTrial:
         err = None if healthy else _health(model, corners, states, k0 * dt, dt)
         if err is not None and err.startswith("MuJoCo warning"):
             err += f" ({_diagnose_warning(model, state0, control)})"
-        # Keep the frames only: steps that are multiples of every.
-        k = k0 + np.arange(take)
-        self.sensors.append(sens[:take][k % every == 0])
-        self.frames.append(states[(k + 1) % every == 0])
+        # Keep the frames only: steps that are multiples of every (copies, so that the
+        # batch's segment arrays are freed).
+        self.sensors.append(sens[(-k0) % every : take : every].copy())
+        self.frames.append(states[(-k0 - 1) % every :: every].copy())
         self.current = states[-1].copy()
         end = k0 + take
         stop = err is not None or end >= self.limit
@@ -635,11 +650,12 @@ class _RunningTrial:
             self.frames.append(states[-1:])
         return not stop
 
-    def result(self, mhash: str) -> TrialResult:
-        """The trial's recordings (:func:`_record`)."""
+    def result(self, mhash: str, layout: _Layout, data: mujoco.MjData) -> TrialResult:
+        """The trial's recordings (:func:`_record`); ``data`` is scratch space for the last
+        frame's sensors."""
         states = np.vstack([self.plan.state0[None]] + self.frames)
-        sensors = np.vstack(self.sensors + [_sensors(self.plan, states[-1])])
-        return _record(self.plan, states, sensors, self.error, self.at_rest, mhash)
+        sensors = np.vstack(self.sensors + [_sensors(self.plan, states[-1], data)])
+        return _record(self.plan, states, sensors, self.error, self.at_rest, mhash, layout)
 
 
 def _run_batched(
@@ -673,14 +689,47 @@ def _run_batched(
             k0 += seg
 
 
-def _sensors(plan: TrialPlan, state: np.ndarray) -> np.ndarray:
-    """The model's sensors (1, nsensordata) at one state, as the rollout computes them."""
+def _sensors(plan: TrialPlan, state: np.ndarray, data: mujoco.MjData) -> np.ndarray:
+    """The model's sensors (1, nsensordata) at one state, as the rollout computes them.
+
+    ``data`` is any ``MjData`` of the model's structure; its solver warm start is cleared, so
+    that the values are those of a fresh ``MjData``.
+    """
     model = plan.model
-    data = mujoco.MjData(model)
+    data.qacc_warmstart[:] = 0.0
     mujoco.mj_setState(model, data, state, FULLPHYSICS)
     data.ctrl[:] = plan.controls(np.array([state[0]]))[0]
     mujoco.mj_forward(model, data)
     return data.sensordata[None].copy()
+
+
+@dataclass(frozen=True)
+class _Layout:
+    """What :func:`_record` reads from a model's structure, found once per batch (every
+    trial's model is the batch's base model, its friction aside)."""
+
+    sensors: SensorLayout
+    torque: tuple[str, ...]  # the opening actuators' force sensors
+    touch: tuple[str, ...]  # the touch sensors
+    joints: np.ndarray  # (2,) the opening joints' ids
+    qposadr: np.ndarray  # (2,) their qpos addresses
+    dofadr: np.ndarray  # (2,) their dof addresses
+    roll_qposadr: tuple[int | None, int | None]  # qpos address of each one's coupled roll
+
+    @staticmethod
+    def of(model: mujoco.MjModel, actuators: tuple[int, int]) -> _Layout:
+        """The layout of ``model`` with the (left, right) opening ``actuators``."""
+        layout = SensorLayout.of(model)
+        joints = model.actuator_trnid[list(actuators), 0]
+        return _Layout(
+            sensors=layout,
+            torque=tuple(model.sensor(int(k)).name for k in _torque_sensors(model, actuators)),
+            touch=tuple(name for name in layout.columns if name.startswith("touch_")),
+            joints=joints,
+            qposadr=model.jnt_qposadr[joints],
+            dofadr=model.jnt_dofadr[joints],
+            roll_qposadr=_roll_qposadr(model, joints),
+        )
 
 
 def _record(
@@ -690,26 +739,29 @@ def _record(
     error: str | None,
     at_rest: bool,
     mhash: str,
+    layout: _Layout | None = None,
 ) -> TrialResult:
-    """A trial's recordings from its frame states (n, nstate) and sensors (n, nsensordata)."""
+    """A trial's recordings from its frame states (n, nstate) and sensors (n, nsensordata);
+    ``layout``: the model's (:meth:`_Layout.of`, found here if not given)."""
     model = plan.model
+    if layout is None:
+        layout = _Layout.of(model, plan.actuators)
     t = frames[:, 0].copy()
     ctrl = plan.commands(t)
     nq = model.nq
-    layout = SensorLayout.of(model)
-    com = layout.read(sensors, "com")
-    potential = layout.read(sensors, "potential")[:, 0]
+    com = layout.sensors.read(sensors, "com")
+    potential = layout.sensors.read(sensors, "potential")[:, 0]
     kinetic = kinetic_energy(model, sensors)
-    torque_names = [model.sensor(int(k)).name for k in _torque_sensors(model, plan.actuators)]
-    torque = layout.read(sensors, *torque_names)
-    touch = [name for name in layout.columns if name.startswith("touch_")]
-    contact = layout.read(sensors, *touch) > 0
+    torque = layout.sensors.read(sensors, *layout.torque)
+    contact = layout.sensors.read(sensors, *layout.touch) > 0
     qpos = frames[:, 1 : 1 + nq]
     qvel = frames[:, 1 + nq : 1 + nq + model.nv]
-    joints = model.actuator_trnid[list(plan.actuators), 0]
-    wing = qpos[:, model.jnt_qposadr[joints]]
-    power = (torque * qvel[:, model.jnt_dofadr[joints]]).sum(axis=1)
-    roll = _recorded_roll(model, joints, qpos)
+    wing = qpos[:, layout.qposadr]
+    power = (torque * qvel[:, layout.dofadr]).sum(axis=1)
+    roll = np.zeros((len(qpos), 2))
+    for k, adr in enumerate(layout.roll_qposadr):
+        if adr is not None:
+            roll[:, k] = qpos[:, adr]
     if error is None and not np.all(np.isfinite(np.c_[kinetic, potential, power])):
         error = "simulation diverged: non-finite energy or power"
     series = trial.PoseSeries(
@@ -754,13 +806,13 @@ def _torque_sensors(model: mujoco.MjModel, actuators: tuple[int, int]) -> list[i
     return out
 
 
-def _recorded_roll(model: mujoco.MjModel, joints: np.ndarray, qpos: np.ndarray) -> np.ndarray:
-    """Each opening joint's coupled roll angle (rad), shape (n, 2): the joint that a joint
-    equality ties to it, 0 where there is none."""
-    out = np.zeros((len(qpos), 2))
+def _roll_qposadr(model: mujoco.MjModel, joints: np.ndarray) -> tuple[int | None, int | None]:
+    """The qpos address of each opening joint's coupled roll angle: the joint that a joint
+    equality ties to it, None where there is none (the recorded roll is then 0)."""
+    out: list[int | None] = [None, None]
     for k, j in enumerate(joints):
         for e in range(model.neq):
             if model.eq_type[e] == mujoco.mjtEq.mjEQ_JOINT and model.eq_obj2id[e] == j:
-                out[:, k] = qpos[:, model.jnt_qposadr[model.eq_obj1id[e]]]
+                out[k] = int(model.jnt_qposadr[model.eq_obj1id[e]])
                 break
-    return out
+    return out[0], out[1]
