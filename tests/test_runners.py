@@ -71,6 +71,36 @@ def test_local_table_does_not_depend_on_workers_or_batches(reference, runner, tm
     assert res.summary.to_dict() == reference.summary.to_dict()
 
 
+@pytest.mark.parametrize("n", [1, 2, 5, 17, 105, 1000])
+@pytest.mark.parametrize("workers", [1, 2, 3])
+def test_local_batches_keep_every_trial_in_order_and_shrink_at_the_end(n, workers):
+    runner = runners.LocalRunner(workers=workers)
+    given = [list(range(i, min(i + 8, n))) for i in range(0, n, 8)]
+    cut = runner.batches(given)
+    assert [t for b in cut for t in b] == list(range(n))
+    if workers == 1:
+        assert cut == given
+        return
+    sizes = [len(b) for b in cut]
+    assert max(sizes) <= runners.LOCAL_BATCH_MAX and sizes == sorted(sizes, reverse=True)
+    assert min(sizes[:-1], default=runners.LOCAL_BATCH_MIN) >= runners.LOCAL_BATCH_MIN
+    assert len(cut) >= min(n // runners.LOCAL_BATCH_MIN, runners.TASKS_PER_THREAD * workers)
+    assert runners.LocalRunner(workers=workers, batch=3).batches(given) == given
+
+
+def test_a_failing_batch_stops_the_local_workers():
+    calls = []
+
+    def fails(morphology, experiment, trials, n_threads):
+        calls.append(n_threads)
+        raise RuntimeError("batch failed")
+
+    batches = [[p] for p in _config().trials()]
+    with pytest.raises(RuntimeError, match="batch failed"):
+        list(runners.LocalRunner(workers=2, batch=1).run(M83, "symmetric", batches, fails))
+    assert set(calls) == {1} and len(calls) <= len(batches)
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("n_workers", [1, 3])
 def test_dask_table_does_not_depend_on_the_number_of_workers(reference, tmp_path, n_workers):

@@ -318,6 +318,41 @@ def test_health_check_flags_divergence():
     assert "warning" in R._health(model, corners, stalled, 0.0, 0.001)
 
 
+@settings(max_examples=60, deadline=None)
+@given(
+    kind=st.sampled_from(["none", "nan", "inf", "speed", "distance", "sunk", "stalled"]),
+    step=st.integers(0, 19),
+    excess=st.floats(-1e-6, 1e-6),
+)
+def test_the_batch_screen_passes_only_what_the_health_check_passes(kind, step, excess):
+    # The screen may flag a healthy segment (the check then decides) but never pass a sick one,
+    # also within round-off of each threshold.
+    model = build_model(ROBOT)
+    corners = body_box_corners(ROBOT)
+    plan = R.plan_trial(ROBOT, _spec(50, 50, 50, 50))
+    good = python_rollout(model, mujoco.MjData(model), plan.state0, np.zeros((20, 2)))
+    seg = good.copy()
+    if kind in ("nan", "inf"):
+        seg[step, 5] = np.nan if kind == "nan" else np.inf
+    elif kind == "speed":
+        seg[step, 1 + model.nq + 4] = -(R.MAX_SPEED + excess)
+    elif kind == "distance":
+        seg[step, 1:4] = np.array([0.6, 0.0, 0.8]) * (R.MAX_DISTANCE + excess)
+    elif kind == "sunk":
+        z = R._corner_heights(seg[step, 1:8], corners)
+        seg[step, 3] += -R.MAX_PENETRATION + excess - z
+    elif kind == "stalled":
+        seg[step:, 0] = seg[step, 0] - 0.5e-3 - abs(excess)
+    other = good.copy()
+    batch = np.stack([good, seg, other])
+    screened = R._healthy(model, corners, batch, 0.0, 0.001)
+    assert screened[0] and screened[2]
+    if screened[1]:
+        assert R._health(model, corners, seg, 0.0, 0.001) is None
+    if kind in ("nan", "inf", "stalled"):
+        assert not screened[1]
+
+
 @pytest.mark.parametrize(
     "kwargs, name",
     [
