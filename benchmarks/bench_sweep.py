@@ -24,7 +24,11 @@ Measures, on this machine:
   against the ideal ``W``-core stepping measured right after it: raw ``mj_step`` time per step
   (the plain loop above) x the steps the sweep took / ``W``. Each repeat's ratio, their
   median and spread; the machine's load average is printed beside them, since a machine
-  shared with other work slows the sweep's ``W`` threads more than the one raw thread.
+  shared with other work slows the sweep's ``W`` threads more than the one raw thread. The
+  ratio splits into two measured factors: ``cpu_over_raw_cpu``, the sweep's CPU time (all its
+  threads) over the raw loop's CPU time for as many steps (the work beside stepping), and
+  ``cpu_per_worker_over_wall``, the share of the ``W`` cores the sweep had (1 when nothing
+  waits and nothing else runs); the wall ratio is about their quotient.
 
 Targets: symmetric (both masses together) < 5 s, asymmetric < 20 s, Dask at most 1.15 times
 the local runner's time, the asymmetric sweep at most 1.15 times the ideal stepping.
@@ -69,10 +73,18 @@ def raw_step_time(
 ) -> tuple[float, int]:
     """Mean wall time of one plain ``mj_step`` (s) over every ``every``-th trial, and the number
     of steps replayed. ``t_end`` (s), shape (n_trials,): how long the sweep simulated each."""
+    step_s, _, steps = raw_step_times(config, t_end, every)
+    return step_s, steps
+
+
+def raw_step_times(
+    config: experiments.ExperimentConfig, t_end: np.ndarray, every: int
+) -> tuple[float, float, int]:
+    """:func:`raw_step_time` with the CPU time of one step (s) beside the wall time."""
     m = config.morphology
     dt = DEFAULT_OPTIONS.timestep
     base = build_model(m, DEFAULT_OPTIONS)
-    total_s, total_steps = 0.0, 0
+    total_s, total_cpu, total_steps = 0.0, 0.0, 0
     for planned, t in list(zip(config.trials(), t_end, strict=True))[::every]:
         # The rollout's own plan (model with the trial's friction, initial state, command
         # timing), so that the replay steps exactly the trial the sweep ran.
@@ -81,24 +93,29 @@ def raw_step_time(
         control = plan.commands(np.arange(n) * dt)
         data = mujoco.MjData(plan.model)
         mujoco.mj_setState(plan.model, data, plan.state0, rollout.FULLPHYSICS)
-        t0 = time.perf_counter()
+        t0, cpu0 = time.perf_counter(), time.thread_time()
         for k in range(n):
             data.ctrl[:] = control[k]
             mujoco.mj_step(plan.model, data)
         total_s += time.perf_counter() - t0
+        total_cpu += time.thread_time() - cpu0
         total_steps += n
-    return total_s / max(total_steps, 1), total_steps
+    n_steps = max(total_steps, 1)
+    return total_s / n_steps, total_cpu / n_steps, total_steps
 
 
 def measure(
     config: experiments.ExperimentConfig, runner: runners.Runner, raw_every: int, workers: int
 ) -> dict[str, object]:
-    """Run ``config`` into a fresh folder and compare with raw stepping."""
+    """Run ``config`` into a fresh folder and compare with raw stepping, in wall time and in
+    CPU time (the sweep's process, all its threads, against the raw loop's thread)."""
+    cpu0 = time.process_time()
     with tempfile.TemporaryDirectory() as d:
         res = runners.run_sweep(config, Path(d) / "sweep", runner)
+    cpu = time.process_time() - cpu0
     t_end = np.asarray(res.table.column("t_end_s").to_pylist(), dtype=float)
     steps = int(np.round(t_end / DEFAULT_OPTIONS.timestep).sum())
-    step_s, replayed = raw_step_time(config, t_end, raw_every)
+    step_s, step_cpu, replayed = raw_step_times(config, t_end, raw_every)
     raw_serial = step_s * steps
     outcomes = res.table.column("outcome").to_pylist()
     return {
@@ -115,6 +132,10 @@ def measure(
         "raw_serial_s": raw_serial,
         "raw_ideal_parallel_s": raw_serial / workers,
         "wall_over_raw_ideal_parallel": res.wall_time / (raw_serial / workers),
+        "cpu_s": cpu,
+        "raw_step_cpu_us": step_cpu * 1e6,
+        "cpu_over_raw_cpu": cpu / (step_cpu * steps),
+        "cpu_per_worker_over_wall": cpu / workers / res.wall_time,
         "errors": outcomes.count("error"),
     }
 
@@ -144,6 +165,8 @@ def asymmetric_vs_ideal(
         "wall_over_ideal_each": ratios,
         "wall_over_ideal_median": median,
         "wall_over_ideal_spread": max(ratios) - min(ratios),
+        "cpu_over_raw_cpu_each": [r["cpu_over_raw_cpu"] for r in runs],
+        "cpu_per_worker_over_wall_each": [r["cpu_per_worker_over_wall"] for r in runs],
         "load_average_1min": [r["load_average_1min"] for r in runs],
         "target": IDEAL_STEPPING_TARGET,
         "meets_target": median <= IDEAL_STEPPING_TARGET,
