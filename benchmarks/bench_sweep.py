@@ -18,11 +18,23 @@ Measures, on this machine:
   simulating, :class:`selfright.experiments.runners.DaskRunStats`) and the round trip of an
   empty task.
 
+* ``asymmetric_vs_ideal`` (issue 19, point 8): the asymmetric protocol of ``robot-100g``
+  (1,000 trials), as ``selfright sweep asymmetric --workers W`` runs it (the local runner on
+  ``--workers`` threads, into a fresh folder), ``--asymmetric-repeats`` times, each time
+  against the ideal ``W``-core stepping measured right after it: raw ``mj_step`` time per step
+  (the plain loop above) x the steps the sweep took / ``W``. Each repeat's ratio, their
+  median and spread; the machine's load average is printed beside them, since a machine
+  shared with other work slows the sweep's ``W`` threads more than the one raw thread. The
+  ratio splits into two measured factors: ``cpu_over_raw_cpu``, the sweep's CPU time (all its
+  threads) over the raw loop's CPU time for as many steps (the work beside stepping), and
+  ``cpu_per_worker_over_wall``, the share of the ``W`` cores the sweep had (1 when nothing
+  waits and nothing else runs); the wall ratio is about their quotient.
+
 Targets: symmetric (both masses together) < 5 s, asymmetric < 20 s, Dask at most 1.15 times
-the local runner's time.
+the local runner's time, the asymmetric sweep at most 1.15 times the ideal stepping.
 
 Usage: ``python benchmarks/bench_sweep.py [--workers N] [--raw-every K] [--dask-workers N]
-[--dask-repeats R] [--quick]``.
+[--dask-repeats R] [--asymmetric-repeats R] [--only asymmetric] [--quick]``.
 """
 
 from __future__ import annotations
@@ -53,6 +65,7 @@ from selfright.sim.model import DEFAULT_OPTIONS, build_model
 
 TARGETS_S = {"symmetric": 5.0, "asymmetric": 20.0}
 DASK_OVER_LOCAL_TARGET = 1.15
+IDEAL_STEPPING_TARGET = 1.15
 
 
 def raw_step_time(
@@ -60,10 +73,18 @@ def raw_step_time(
 ) -> tuple[float, int]:
     """Mean wall time of one plain ``mj_step`` (s) over every ``every``-th trial, and the number
     of steps replayed. ``t_end`` (s), shape (n_trials,): how long the sweep simulated each."""
+    step_s, _, steps = raw_step_times(config, t_end, every)
+    return step_s, steps
+
+
+def raw_step_times(
+    config: experiments.ExperimentConfig, t_end: np.ndarray, every: int
+) -> tuple[float, float, int]:
+    """:func:`raw_step_time` with the CPU time of one step (s) beside the wall time."""
     m = config.morphology
     dt = DEFAULT_OPTIONS.timestep
     base = build_model(m, DEFAULT_OPTIONS)
-    total_s, total_steps = 0.0, 0
+    total_s, total_cpu, total_steps = 0.0, 0.0, 0
     for planned, t in list(zip(config.trials(), t_end, strict=True))[::every]:
         # The rollout's own plan (model with the trial's friction, initial state, command
         # timing), so that the replay steps exactly the trial the sweep ran.
@@ -72,24 +93,29 @@ def raw_step_time(
         control = plan.commands(np.arange(n) * dt)
         data = mujoco.MjData(plan.model)
         mujoco.mj_setState(plan.model, data, plan.state0, rollout.FULLPHYSICS)
-        t0 = time.perf_counter()
+        t0, cpu0 = time.perf_counter(), time.thread_time()
         for k in range(n):
             data.ctrl[:] = control[k]
             mujoco.mj_step(plan.model, data)
         total_s += time.perf_counter() - t0
+        total_cpu += time.thread_time() - cpu0
         total_steps += n
-    return total_s / max(total_steps, 1), total_steps
+    n_steps = max(total_steps, 1)
+    return total_s / n_steps, total_cpu / n_steps, total_steps
 
 
 def measure(
     config: experiments.ExperimentConfig, runner: runners.Runner, raw_every: int, workers: int
 ) -> dict[str, object]:
-    """Run ``config`` into a fresh folder and compare with raw stepping."""
+    """Run ``config`` into a fresh folder and compare with raw stepping, in wall time and in
+    CPU time (the sweep's process, all its threads, against the raw loop's thread)."""
+    cpu0 = time.process_time()
     with tempfile.TemporaryDirectory() as d:
         res = runners.run_sweep(config, Path(d) / "sweep", runner)
+    cpu = time.process_time() - cpu0
     t_end = np.asarray(res.table.column("t_end_s").to_pylist(), dtype=float)
     steps = int(np.round(t_end / DEFAULT_OPTIONS.timestep).sum())
-    step_s, replayed = raw_step_time(config, t_end, raw_every)
+    step_s, step_cpu, replayed = raw_step_times(config, t_end, raw_every)
     raw_serial = step_s * steps
     outcomes = res.table.column("outcome").to_pylist()
     return {
@@ -106,7 +132,44 @@ def measure(
         "raw_serial_s": raw_serial,
         "raw_ideal_parallel_s": raw_serial / workers,
         "wall_over_raw_ideal_parallel": res.wall_time / (raw_serial / workers),
+        "cpu_s": cpu,
+        "raw_step_cpu_us": step_cpu * 1e6,
+        "cpu_over_raw_cpu": cpu / (step_cpu * steps),
+        "cpu_per_worker_over_wall": cpu / workers / res.wall_time,
         "errors": outcomes.count("error"),
+    }
+
+
+def asymmetric_vs_ideal(
+    workers: int, repeats: int, raw_every: int, quick: bool
+) -> dict[str, object]:
+    """The asymmetric sweep against ideal ``workers``-core stepping, ``repeats`` times
+    (module docstring)."""
+    config = asymmetric_config(quick)
+    runs = []
+    for _ in range(repeats):
+        load = os.getloadavg()[0]
+        r = measure(config, runners.LocalRunner(workers), raw_every, workers)
+        runs.append({**r, "load_average_1min": [load, os.getloadavg()[0]]})
+    ratios = [float(r["wall_over_raw_ideal_parallel"]) for r in runs]  # type: ignore[arg-type]
+    median = statistics.median(ratios)
+    return {
+        "sweep": "selfright sweep asymmetric --preset robot-100g",
+        "n_trials": config.n_trials,
+        "workers": workers,
+        "repeats": repeats,
+        "wall_s": [r["wall_s"] for r in runs],
+        "steps": runs[0]["steps"],
+        "raw_step_us": [r["raw_step_us"] for r in runs],
+        "ideal_s": [r["raw_ideal_parallel_s"] for r in runs],
+        "wall_over_ideal_each": ratios,
+        "wall_over_ideal_median": median,
+        "wall_over_ideal_spread": max(ratios) - min(ratios),
+        "cpu_over_raw_cpu_each": [r["cpu_over_raw_cpu"] for r in runs],
+        "cpu_per_worker_over_wall_each": [r["cpu_per_worker_over_wall"] for r in runs],
+        "load_average_1min": [r["load_average_1min"] for r in runs],
+        "target": IDEAL_STEPPING_TARGET,
+        "meets_target": median <= IDEAL_STEPPING_TARGET,
     }
 
 
@@ -218,6 +281,10 @@ def main(argv: list[str] | None = None) -> dict[str, object]:
     parser.add_argument("--raw-every", type=int, default=10)
     parser.add_argument("--dask-workers", type=int, default=2)
     parser.add_argument("--dask-repeats", type=int, default=3)
+    parser.add_argument("--asymmetric-repeats", type=int, default=3)
+    parser.add_argument(
+        "--only", choices=("asymmetric",), help="Only the asymmetric sweep against ideal stepping."
+    )
     parser.add_argument("--quick", action="store_true", help="Reduced grids (a smoke run).")
     parser.add_argument("--one", choices=("local", "dask", "startup"), help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
@@ -226,6 +293,12 @@ def main(argv: list[str] | None = None) -> dict[str, object]:
         json.dump(doc, sys.stdout)
         return doc
     w = args.workers
+    ideal = asymmetric_vs_ideal(w, args.asymmetric_repeats, args.raw_every, args.quick)
+    if args.only == "asymmetric":
+        doc = {"benchmark": "sweep", "quick": args.quick, "asymmetric_vs_ideal": ideal}
+        json.dump(doc, sys.stdout, indent=2)
+        sys.stdout.write("\n")
+        return doc
     m83, m100 = presets.get("robot-83g"), presets.get("robot-100g")
     grid: dict[str, object] = {}
     if args.quick:
@@ -258,7 +331,9 @@ def main(argv: list[str] | None = None) -> dict[str, object]:
             "symmetric": symmetric_s < TARGETS_S["symmetric"],
             "asymmetric": asymmetric_s < TARGETS_S["asymmetric"],
             "dask": dask["meets_target"],
+            "asymmetric_vs_ideal": ideal["meets_target"],
         },
+        "asymmetric_vs_ideal": ideal,
         "dask_local_cluster": dask,
     }
     json.dump(doc, sys.stdout, indent=2)
