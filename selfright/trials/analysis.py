@@ -524,18 +524,22 @@ def _rotation_at(t: np.ndarray, rot: Rotation, times: object) -> Rotation:
     return a * Rotation.from_rotvec((a.inv() * rot[i + 1]).as_rotvec() * frac[:, None])
 
 
-def _parallel_instant(t: np.ndarray, rot: Rotation, t_from: float, tol: float) -> float | None:
+def _parallel_instant(
+    t: np.ndarray, rot: Rotation, t_from: float, tol: float, fore: np.ndarray | None = None
+) -> float | None:
     """First time >= t_from when |fore-aft elevation| <= tol, or None.
 
     The elevation is interpolated linearly between samples, so a sign change between two
     samples that both lie outside the band still counts: the axis crossed horizontal.
+    ``fore``: the fore-aft elevation of every sample (rad), if already known.
     """
     if t_from > t[-1]:
         return None
     keep = t > t_from
     ts = np.concatenate([[t_from], t[keep]])
-    start = _rotation_at(t, rot, t_from)
-    e = _elevation(Rotation.concatenate([start, rot[keep]]) if keep.any() else start, 0)
+    start = _elevation(_rotation_at(t, rot, t_from), 0)
+    fore = _elevation(rot, 0) if fore is None else fore
+    e = np.concatenate([start, fore[keep]])
     if abs(e[0]) <= tol:
         return float(ts[0])
     ea, eb = e[:-1], e[1:]
@@ -611,8 +615,11 @@ def analyse(
     )
     t_start = min(max(series.t_open_start, float(t[0])), float(t[-1]))
     peak, t_peak = _peak_com(series, t_start)
+    t_par = None
+    if t_vert is not None:
+        t_par = _parallel_instant(t, rot, t_vert, thresholds.parallel, _elevation(rot, 0))
     path = _path_metrics(
-        series, rot, (t_start, t_vert), thresholds, outcome, body_points, body_contact
+        series, rot, (t_start, t_vert, t_par), thresholds, outcome, body_points, body_contact
     )
     return TrialMetrics(
         outcome=outcome,
@@ -620,7 +627,7 @@ def analyse(
         t_rise=t_rise,
         t_fall=t_fall,
         t_right=t_right,
-        beta=_heading_change(t, rot, t_start, t_vert, thresholds.parallel),
+        beta=_heading_change(t, rot, t_start, t_vert, thresholds.parallel, t_par),
         omega_body_vertical=_omega_vertical(t, theta, t_vert, omega_window),
         mean_power=_mean_power(series, t_start),
         theta_body_final=float(theta[-1]),
@@ -660,7 +667,7 @@ class _Path:
 def _path_metrics(
     series: PoseSeries,
     rot: Rotation,
-    times: tuple[float, float | None],
+    times: tuple[float, float | None, float | None],
     thresholds: Thresholds,
     outcome: str,
     body_points: object,
@@ -668,7 +675,7 @@ def _path_metrics(
 ) -> _Path:
     """The rotation axes, righting mode and first contact of a trial (docs/trials.md).
 
-    With ``times = (t_start, t_vert)``: ``rise_axis_angle`` is
+    With ``times = (t_start, t_vert, t_par)`` (t_par: beta's instant, :func:`_parallel_instant`): ``rise_axis_angle`` is
     :func:`selfright.trials.righting_path.rotation_axis_angle` from ``t_start`` to ``t_vert``;
     ``turn_axis_angle`` from ``t_start`` to beta's instant (the first time at or after
     ``t_vert`` at which the fore-aft axis lies within ``thresholds.parallel`` of horizontal),
@@ -677,11 +684,10 @@ def _path_metrics(
     the first contact :func:`selfright.trials.righting_path.first_contact` from ``t_vert`` on,
     with ``body_points``. Each is None without ``t_vert``.
     """
-    t_start, t_vert = times
+    t_start, t_vert, t_par = times
     if t_vert is None:
         return _Path()
     t = series.t
-    t_par = _parallel_instant(t, rot, t_vert, thresholds.parallel)
     t_end = float(t[-1]) if t_par is None else t_par
     m = _rotation_at(t, rot, [t_start, t_vert, t_end]).as_matrix()
     rise = righting_path.rotation_axis_angle(m[0], m[1])
@@ -752,7 +758,12 @@ def _omega_vertical(
 
 
 def _heading_change(
-    t: np.ndarray, rot: Rotation, t_start: float, t_vert: float | None, parallel: float
+    t: np.ndarray,
+    rot: Rotation,
+    t_start: float,
+    t_vert: float | None,
+    parallel: float,
+    t_par: float | None = None,
 ) -> float | None:
     """beta = |heading(t*) - heading(t_start)| wrapped to [0, pi] (rad), or None.
 
@@ -760,10 +771,12 @@ def _heading_change(
     ``parallel`` (rad) of horizontal (:func:`_parallel_instant`); the poses at t_start and t*
     are slerped between samples. Defined whenever both instants exist and both headings are
     defined, for any outcome. A pitch over the head gives pi, a roll onto the side and over 0.
+    ``t_par``: t*, if already known.
     """
     if t_vert is None:
         return None
-    t_par = _parallel_instant(t, rot, t_vert, parallel)
+    if t_par is None:
+        t_par = _parallel_instant(t, rot, t_vert, parallel)
     if t_par is None:
         return None
     h0, h1 = _heading_of(_rotation_at(t, rot, [t_start, t_par]))
