@@ -58,7 +58,7 @@ def rotation_axis_angle(start: object, end: object) -> float | None:
     :math:`u` (from its rotation vector) is projected onto the ground, and the fore-aft axis
     :math:`x_B` of ``start`` too. Both are lines, so the angle is
 
-    .. math:: \\alpha = \\arccos \\frac{|u_h \\cdot x_h|}{|u_h|\\,|x_h|} \\in [0, \\pi/2].
+    .. math:: \\alpha = \\arctan \\frac{|u_h \\times x_h|}{|u_h \\cdot x_h|} \\in [0, \\pi/2].
 
     A half turn about a horizontal axis at :math:`\\alpha` from the fore-aft axis, from a pose
     with :math:`x_B` horizontal, changes the heading by :math:`\\beta = 2\\alpha`: the fore-aft
@@ -83,8 +83,9 @@ def rotation_axis_angle(start: object, end: object) -> float | None:
     nu, nx = float(np.hypot(*u)), float(np.hypot(*x))
     if nu < _AXIS_EPS or nx < _AXIS_EPS:
         return None
-    c = abs(float(u @ x)) / (nu * nx)
-    return math.acos(min(c, 1.0))
+    # atan2 of the cross and dot products: as precise near 0 and pi/2 as anywhere (arccos of
+    # the normalised dot product loses half the digits near 0).
+    return math.atan2(abs(float(u[0] * x[1] - u[1] * x[0])), abs(float(u @ x)))
 
 
 def righting_mode(axis_angle: float) -> str:
