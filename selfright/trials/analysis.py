@@ -615,9 +615,7 @@ def analyse(
     )
     t_start = min(max(series.t_open_start, float(t[0])), float(t[-1]))
     peak, t_peak = _peak_com(series, t_start)
-    t_par = None
-    if t_vert is not None:
-        t_par = _parallel_instant(t, rot, t_vert, thresholds.parallel, _elevation(rot, 0))
+    t_par = _beta_instant(t, rot, t_vert, thresholds.parallel)
     path = _path_metrics(
         series, rot, (t_start, t_vert, t_par), thresholds, outcome, body_points, body_contact
     )
@@ -641,6 +639,16 @@ def analyse(
         t_peak_com=t_peak,
         **dataclasses.asdict(path),
     )
+
+
+def _beta_instant(
+    t: np.ndarray, rot: Rotation, t_vert: float | None, parallel: float
+) -> float | None:
+    """Beta's instant: the first time at or after ``t_vert`` at which the fore-aft axis lies
+    within ``parallel`` (rad) of horizontal (:func:`_parallel_instant`), or None."""
+    if t_vert is None:
+        return None
+    return _parallel_instant(t, rot, t_vert, parallel, _elevation(rot, 0))
 
 
 def _peak_com(series: PoseSeries, t_start: float) -> tuple[float | None, float | None]:
