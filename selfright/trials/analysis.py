@@ -576,9 +576,8 @@ def analyse(
     from t0 on; the kinetic energy injected before vertical (:func:`_kinetic_injected`); and
     theta_body at t0 and at the end, and the body roll at the end
     (:func:`selfright.geometry.orientation.roll_body`: +-pi upside down, +-pi/2 on a side, 0
-    upright); the end state (:func:`classify_end_state`); and the path taken: rotation axes,
-    righting mode and first body contact (:func:`_path_metrics`). Crossing times are
-    interpolated linearly between bracketing samples; a metric without its inputs is None.
+    upright); the end state (:func:`classify_end_state`); the path taken (:func:`_path_metrics`).
+    Crossing times are interpolated between bracketing samples; a metric without inputs is None.
 
     Parameters
     ----------
