@@ -12,5 +12,7 @@
   friction and schedule parameters (docs/design.md);
 * :mod:`selfright.experiments.attempt_table`: attempt trials as one row per attempt;
 * :mod:`selfright.experiments.leg_robot`: the leg-assisted winged robot's barriers and
-  protocol (docs/leg-robot.md).
+  protocol (docs/leg-robot.md);
+* :mod:`selfright.experiments.opening_energy`: each trial's kinetic energy at the end of
+  opening against its landscape's barriers, with the path measures (docs/trials.md).
 """
