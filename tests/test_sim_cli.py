@@ -263,3 +263,49 @@ def test_python_dash_m_simulate():
         check=False,
     )
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1
+
+
+def test_simulate_assembly_writes_video_and_png(tmp_path, gl_backend):
+    """An assembly's robot renders through selfright.sim.render_robot (docs/robots.md)."""
+    res = runner.invoke(
+        app,
+        [
+            "simulate",
+            "--assembly",
+            "examples/assemblies/leg-robot/leg-robot.toml",
+            "--schedule",
+            "examples/assemblies/leg-robot/schedules/protocol-wing83-leg0.toml",
+            "--duration-s",
+            "0.3",
+            "--video",
+            str(tmp_path / "v.mp4"),
+            "--png",
+            str(tmp_path / "f.png"),
+            "--json",
+        ],
+    )
+    assert res.exit_code == 0, res.stderr
+    assert json.loads(res.stdout)["gl_backend"] == gl_backend
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["f.png", "v.mp4"]
+    assert (tmp_path / "v.mp4").read_bytes()[4:8] == b"ftyp"
+    import imageio.v3 as iio
+
+    frame = iio.imread(tmp_path / "f.png")
+    assert frame.shape == (360, 480, 3) and frame.reshape(-1, 3).std(axis=0).mean() > 10.0
+
+
+def test_simulate_assembly_png_refuses_a_bad_target_before_the_trial(tmp_path):
+    res = runner.invoke(
+        app,
+        [
+            "simulate",
+            "--assembly",
+            "examples/assemblies/leg-robot/leg-robot.toml",
+            "--schedule",
+            "examples/assemblies/leg-robot/schedules/protocol-wing83-leg0.toml",
+            "--png",
+            str(tmp_path / "f.jpg"),
+        ],
+    )
+    assert res.exit_code == 2 and "--png" in res.stderr
+    assert list(tmp_path.iterdir()) == []

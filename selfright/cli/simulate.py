@@ -115,9 +115,9 @@ def simulate(
     if schedule is not None and any(f is not None for f in flags):
         raise InputError("--schedule goes without the opening flags (--theta-*, --omega-*)")
     if assembly is not None:
-        others = (preset, morphology, video, png, markers_csv)
+        others = (preset, morphology, markers_csv)
         trial = (seed, no_variation, variation, duration_s, json_out)
-        return _simulate_assembly(assembly, others, flags, trial, schedule)
+        return _simulate_assembly(assembly, others, flags, trial, schedule, (video, png))
     chosen = load_preset(preset, morphology)
     m = chosen.morphology
     if schedule is None:
@@ -197,11 +197,13 @@ def _simulate_assembly(
     opening_flags: tuple[float | None, ...],
     trial: tuple[int, bool, list[str] | None, float, bool],
     schedule: Path | None,
+    renders: tuple[Path | None, Path | None] = (None, None),
 ) -> None:
     """``simulate --assembly``: one trial of an assembly's robot (docs/robots.md).
 
     ``others`` are the flags that do not go with it; ``trial`` is (seed, no_variation,
-    variation, duration_s, json_out); ``schedule`` replaces the opening flags.
+    variation, duration_s, json_out); ``schedule`` replaces the opening flags; ``renders``
+    are ``--video`` and ``--png``, rendered by :mod:`selfright.sim.render_robot`.
     """
     from selfright.cli.options import input_file
     from selfright.presets import ASSUMED_VARIATION
@@ -210,11 +212,13 @@ def _simulate_assembly(
     from selfright.trials.spec import variation_from_toml_dict
 
     seed, no_variation, variation, duration_s, json_out = trial
-    flags = ("--preset", "--morphology", "--video", "--png", "--markers-csv")
+    flags = ("--preset", "--morphology", "--markers-csv")
     for flag, value in zip(flags, others, strict=True):
         if value is not None:
             raise InputError(f"--assembly does not go with {flag}")
     input_file("--assembly", path)
+    video = output_file("--video", renders[0], ".mp4")
+    png = output_file("--png", renders[1], ".png")
     robot, own_variation = load_robot(path)
     _check_trial_flags(seed, duration_s)
     own = variation_from_toml_dict(own_variation or {}, ASSUMED_VARIATION, source=str(path))
@@ -225,10 +229,17 @@ def _simulate_assembly(
     for key, value in result.metrics.to_json().items():
         check_finite_result(key, value)
     doc = result.metrics.to_json()
+    render_error = None
+    if video is not None or png is not None:
+        doc["gl_backend"], render_error = _write_renders(robot, result, video, png)
     if json_out:
         emit_json(doc)
     else:
-        _print_trial(doc, [], None, None)
+        written = [] if render_error is not None else [p for p in (video, png) if p is not None]
+        _print_trial(doc, written, None, None)
+    if render_error is not None:
+        typer.echo(f"error: {render_error}", err=True)
+        raise typer.Exit(2)
 
 
 def _trial_spec(
@@ -332,9 +343,10 @@ def _check_render_extra(video: Path | None, png: Path | None) -> None:
 
 
 def _write_renders(
-    m: Morphology, result: TrialResult, video: Path | None, png: Path | None
+    m: Morphology | Robot, result: TrialResult, video: Path | None, png: Path | None
 ) -> tuple[str | None, str | None]:
-    """Write ``--video`` and ``--png``, both or neither.
+    """Write ``--video`` and ``--png``, both or neither; a robot that is not a morphology (an
+    assembly's) is rendered by :mod:`selfright.sim.render_robot`.
 
     Returns
     -------
@@ -350,7 +362,15 @@ def _write_renders(
             if video is not None:
                 render.write_video(tmps[0], m, result)
             if png is not None:
-                frame = render.render_frames(m, result, times=[float(result.series.t[-1])])[0]
+                last = [float(result.series.t[-1])]
+                if isinstance(m, Morphology):
+                    frame = render.render_frames(m, result, times=last)[0]
+                else:
+                    from selfright.sim.render_robot import render_robot_frames
+
+                    frame = render_robot_frames(
+                        m, result, last, width=render.WIDTH, height=render.HEIGHT
+                    )[0]
                 render.write_png(tmps[-1], frame)
         return render.gl_backend(), None
     except render.RenderError as exc:

@@ -38,6 +38,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from types import ModuleType
+from typing import TYPE_CHECKING
 
 import mujoco
 import numpy as np
@@ -47,6 +48,9 @@ from selfright.errors import InputError, check_positive_int, check_range
 from selfright.geometry.morphology import Morphology
 from selfright.sim.model import DEFAULT_OPTIONS, ModelIndex, SimOptions, build_model
 from selfright.sim.trial import TrialResult
+
+if TYPE_CHECKING:
+    from selfright.sim.robot import Robot
 
 WIDTH, HEIGHT = 480, 360
 """Default image size (pixels)."""
@@ -508,7 +512,7 @@ def video_times(result: TrialResult, fps: float = 50.0, speed: float = 1.0) -> n
 
 def write_video(
     path: str | Path,
-    m: Morphology,
+    m: Morphology | Robot,
     result: TrialResult,
     *,
     fps: float = 50.0,
@@ -523,8 +527,9 @@ def write_video(
     ----------
     path : str or path
         Output ``.mp4`` file; its folder must exist.
-    m : Morphology
-        The morphology the trial ran on.
+    m : Morphology or Robot
+        The morphology the trial ran on, or any robot's description (an assembly's,
+        rendered by :func:`selfright.sim.render_robot.render_robot_frames`).
     result : TrialResult
     fps : float
         Video frame rate (frames/s), in [1, 240].
@@ -550,14 +555,15 @@ def write_video(
         ) from None
 
     path = _check_target(Path(path), ".mp4")
-    frames = render_frames(
-        m,
-        result,
-        times=video_times(result, fps, speed),
-        width=width,
-        height=height,
-        options=options,
-    )
+    times = video_times(result, fps, speed)
+    if isinstance(m, Morphology):
+        frames = render_frames(m, result, times=times, width=width, height=height, options=options)
+    else:
+        from selfright.sim.render_robot import render_robot_frames
+
+        frames = render_robot_frames(
+            m, result, list(times), width=width, height=height, options=options
+        )
     with staged(path) as tmp:
         writer = iio.get_writer(
             tmp,
