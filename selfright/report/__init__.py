@@ -10,8 +10,10 @@ calibration's search) and :mod:`selfright.report.diagrams` (the documentation's 
 and HTML, the staged report folder). One module per section formats the results of its
 models without computing anything: :mod:`selfright.report.planar_section`,
 :mod:`selfright.report.falling_section`, :mod:`selfright.report.landscape_section`,
-:mod:`selfright.report.simulation_section` and :mod:`selfright.report.sweep_section` (the
-sweeps and the calibration check). :mod:`selfright.report.reproduce` runs the steps: it
+:mod:`selfright.report.simulation_section`, :mod:`selfright.report.sweep_section` (the
+sweeps and the calibration check), :mod:`selfright.report.asymmetric_path_section` (the path
+of small asymmetric trials) and :mod:`selfright.report.leg_robot_section` (the leg-assisted
+robot). :mod:`selfright.report.reproduce` runs the steps: it
 computes each section's results through the library and hands them to its builder.
 :mod:`selfright.report.folder_summary` writes the summary of a sweep or design folder
 (``selfright plot``), and :mod:`selfright.report.explorer` the offline landscape explorer.

@@ -19,11 +19,15 @@ import numpy as np
 
 from selfright import calibration, presets
 from selfright.calibration.joint import asymmetric_evidence
-from selfright.experiments import protocols, runners
+from selfright.experiments import opening_energy, protocols, runners
 from selfright.geometry.morphology import Morphology
 from selfright.models import falling, landscape, planar
 from selfright.progress import steps
 from selfright.report import document
+from selfright.report.asymmetric_path_section import (
+    AsymmetricPathFindings,
+    asymmetric_path_section,
+)
 from selfright.report.document import ReportFigure, Section
 from selfright.report.falling_section import FallingFindings, falling_section
 from selfright.report.landscape_section import (
@@ -32,6 +36,7 @@ from selfright.report.landscape_section import (
     WingRollRow,
     landscape_section,
 )
+from selfright.report.leg_robot_section import LegRobotFindings, leg_robot_section
 from selfright.report.planar_section import PlanarFindings, planar_section, side_view_angles
 from selfright.report.simulation_section import SimulationFindings, simulation_section
 from selfright.report.sweep_section import SweepRun, calibration_text, sweep_section
@@ -133,9 +138,18 @@ def _symmetric_spec(theta: int, omega: int) -> TrialSpec:
     )
 
 
-def _frame_strip(out: Path, m: Morphology, trial: TrialResult, label: str) -> tuple[str, str] | str:
-    """Render a frame of ``trial`` at each of its events (start, rise, vertical, impact, rest;
-    :func:`selfright.sim.render.event_times`) into ``out/sim_frames.png``.
+def _frame_strip(
+    out: Path,
+    m: Morphology,
+    trial: TrialResult,
+    label: str,
+    *,
+    file_name: str = "sim_frames.png",
+    events: dict[str, float] | None = None,
+    what: str = "a righting trial",
+) -> tuple[str, str] | str:
+    """Render a frame of ``trial`` at each of its events (default: start, rise, vertical,
+    impact, rest; :func:`selfright.sim.render.event_times`) into ``out/file_name``.
 
     Returns
     -------
@@ -143,20 +157,20 @@ def _frame_strip(out: Path, m: Morphology, trial: TrialResult, label: str) -> tu
         The figure's (file name, caption), the caption naming the OpenGL backend; or, where
         nothing can be rendered, the one-line reason, which the report prints instead.
     """
-    events = render.event_times(trial)
+    events = render.event_times(trial) if events is None else events
     times = list(events.values())
     try:
         frames = render.render_frames(m, trial, times=times, width=320, height=240)
-        render.write_png(out / "sim_frames.png", render.frame_strip(frames))
+        render.write_png(out / file_name, render.frame_strip(frames))
         backend = render.gl_backend()
     except render.RenderError as exc:
         return str(exc)
     caption = (
-        f"Rendered frames of a righting trial, {label}, at its events: "
+        f"Rendered frames of {what}, {label}, at its events: "
         + ", ".join(f"{name} t = {t:.2f} s" for name, t in events.items())
         + f" (OpenGL backend {backend})"
     )
-    return "sim_frames.png", caption
+    return file_name, caption
 
 
 def _simulation_step(folder: Path, quick: bool) -> Section:
@@ -197,9 +211,9 @@ def _simulation_step(folder: Path, quick: bool) -> Section:
     return simulation_section(findings)
 
 
-def _sweep_run(folder: Path, experiment: str, name: str, quick: bool) -> SweepRun:
-    m = presets.get(name)
-    presets.warn_mujoco_mismatch(presets.load(name))
+def _sweep_options(experiment: str, quick: bool) -> dict[str, object]:
+    """The protocol options of the report's sweeps: with ``quick``, one trial per cell and a
+    coarser asymmetric grid."""
     options: dict[str, object] = {}
     if quick:
         options["trials_per_cell"] = 1
@@ -207,7 +221,13 @@ def _sweep_run(folder: Path, experiment: str, name: str, quick: bool) -> SweepRu
             options["theta_left"] = options["theta_right"] = tuple(
                 x * DEG for x in (25.0, 40.0, 55.0, 70.0)
             )
-    config = protocols.get(experiment, m, **options)
+    return options
+
+
+def _sweep_run(folder: Path, experiment: str, name: str, quick: bool) -> SweepRun:
+    m = presets.get(name)
+    presets.warn_mujoco_mismatch(presets.load(name))
+    config = protocols.get(experiment, m, **_sweep_options(experiment, quick))
     result = runners.run_sweep(
         config, folder / "sweeps" / f"{experiment}-{name}", runners.LocalRunner(workers=2)
     )
@@ -263,6 +283,102 @@ def _sweep_step(folder: Path, quick: bool) -> Section:
     )
 
 
+ASYMMETRIC_PRESET = "robot-100g"
+"""The robot of the asymmetric sweep, whose small asymmetric cells the path section measures."""
+
+STRIP_OPENING_DEG = (25.0, 45.0)
+"""The (theta_L, theta_R) cell (deg) of the asymmetric frame strip: a small asymmetric one."""
+
+
+def _asymmetric_strip(folder: Path, config: protocols.ExperimentConfig) -> ReportFigure | str:
+    """The frame strip of trial 0 of the :data:`STRIP_OPENING_DEG` cell of ``config``'s sweep
+    (the same key and seed as in the sweep), at its events and its first body contact."""
+    tl, tr = (x * DEG for x in STRIP_OPENING_DEG)
+    one = protocols.get(
+        "asymmetric", config.morphology, theta_left=(tl,), theta_right=(tr,), trials_per_cell=1
+    ).trials()[0]
+    m = presets.get(ASYMMETRIC_PRESET)
+    trial = rollout.run_trials(m, [one.spec])[0]
+    events = render.event_times(trial)
+    if trial.metrics.t_first_contact is not None:
+        events["first contact"] = float(trial.series.t_open_start) + trial.metrics.t_first_contact
+        events = dict(sorted(events.items(), key=lambda kv: kv[1]))
+    label = (
+        f"{ASYMMETRIC_PRESET}, {STRIP_OPENING_DEG[0]:g} / {STRIP_OPENING_DEG[1]:g} deg, "
+        f"trial 0 of the asymmetric sweep (outcome {trial.metrics.outcome}, final theta_body "
+        f"{(trial.metrics.theta_body_final or math.nan) / DEG:.0f} deg)"
+    )
+    strip = _frame_strip(
+        folder,
+        m,
+        trial,
+        label,
+        file_name="asymmetric_frames.png",
+        events=events,
+        what="a small asymmetric trial",
+    )
+    return strip if isinstance(strip, str) else ReportFigure(*strip)
+
+
+def _asymmetric_path_step(folder: Path, quick: bool) -> Section:
+    """The path measures of the small asymmetric cells of the report's asymmetric sweep."""
+    m = presets.get(ASYMMETRIC_PRESET)
+    config = protocols.get("asymmetric", m, **_sweep_options("asymmetric", quick))
+    small = [
+        p.spec
+        for p in config.trials()
+        if p.cell.theta_left != p.cell.theta_right
+        and max(p.cell.theta_left, p.cell.theta_right) <= 40 * DEG + 1e-9
+    ]
+    results = rollout.run_trials(config.robot, small, n_threads=2)
+    rows = opening_energy.cell_rows(opening_energy.path_energies(m, results))
+    command = (
+        f"selfright sweep asymmetric --preset {ASYMMETRIC_PRESET} "
+        f"--trials {config.trials_per_cell} --out sweeps/asymmetric-{ASYMMETRIC_PRESET} --json"
+    )
+    findings = AsymmetricPathFindings(
+        ASYMMETRIC_PRESET, rows, config.trials_per_cell, command, _asymmetric_strip(folder, config)
+    )
+    return asymmetric_path_section(findings)
+
+
+LEG_ROBOT_FILE = (
+    Path(__file__).resolve().parents[2] / "examples/assemblies/leg-robot/leg-robot.toml"
+)
+"""The leg-assisted robot's assembly (docs/leg-robot.md), in the source tree."""
+
+LEG_WINGS = ("pitch_left", "pitch_right")
+
+
+def _leg_robot_step(folder: Path, quick: bool) -> Section:
+    """The leg-assisted robot: its barriers, and the open-loop protocol on a small grid
+    (--quick: wings 72 and 83 deg x leg 0 and 45 deg, one trial each)."""
+    from selfright.experiments import leg_robot
+    from selfright.geometry.assembly import load_assembly
+    from selfright.sim.robot_assembly import robot_of_assembly
+
+    if not LEG_ROBOT_FILE.is_file():
+        return leg_robot_section(
+            "the leg robot's assembly (examples/assemblies/leg-robot) is not in this installation"
+        )
+    asm = load_assembly(LEG_ROBOT_FILE)
+    angles = [float(a) * DEG for a in np.arange(0.0, 91.0, 10.0 if quick else 5.0)]
+    barriers = leg_robot.landscape_barriers(asm, LEG_WINGS, angles, fixed={"leg": 0.0})
+    wings = (72.0, 83.0) if quick else (60.0, 72.0, 83.0)
+    legs = (0.0, 45.0) if quick else (0.0, 15.0, 30.0, 45.0)
+    n = 1 if quick else 5
+    grid = leg_robot.protocol_grid(
+        robot_of_assembly(asm),
+        [w * DEG for w in wings],
+        [g * DEG for g in legs],
+        n_trials=n,
+        variation=presets.ASSUMED_VARIATION,
+        n_threads=2,
+    )
+    errors = sum(t.error is not None for t in grid)
+    return leg_robot_section(LegRobotFindings(barriers, leg_robot.p_right_table(grid), n, errors))
+
+
 STEPS: tuple[tuple[str, Step], ...] = (
     ("planar", _planar_step),
     ("falling", _falling_step),
@@ -270,6 +386,8 @@ STEPS: tuple[tuple[str, Step], ...] = (
     ("explorer", _explorer_step),
     ("simulation", _simulation_step),
     ("experiments", _sweep_step),
+    ("asymmetric path", _asymmetric_path_step),
+    ("leg robot", _leg_robot_step),
 )
 """The report's steps, in the order of its sections."""
 
