@@ -62,6 +62,32 @@ _StaticsPlotDirOpt = Annotated[
         "CoM-height curves (Fig. 8g) as PNG into this folder.",
     ),
 ]
+_SlopeDegOpt = Annotated[
+    float | None,
+    typer.Option(
+        "--slope-deg",
+        help="Ground slope (deg), in [0, 60): the analysis on a slope (docs/planar.md, "
+        "'On a slope'); default: level ground.",
+        show_default=False,
+    ),
+]
+_FacingOpt = Annotated[
+    str | None,
+    typer.Option(
+        "--facing",
+        help="With --slope-deg: the robot's initial heading, downhill (the default) or uphill.",
+        show_default=False,
+    ),
+]
+_SlopeDirDegOpt = Annotated[
+    float | None,
+    typer.Option(
+        "--slope-dir-deg",
+        help="With --slope-deg: the downhill direction relative to the robot's initial "
+        "heading (deg): 0 facing downhill, 180 uphill; instead of --facing.",
+        show_default=False,
+    ),
+]
 _EpsMinOpt = Annotated[float, typer.Option("--eps-min", help="Smallest eps, in (0, 2].")]
 _EpsMaxOpt = Annotated[float, typer.Option("--eps-max", help="Largest eps, in (0, 2].")]
 _EpsStepOpt = Annotated[float, typer.Option("--eps-step", help="eps step, > 0.")]
@@ -84,11 +110,15 @@ def statics(
     step_deg: _StepDegOpt = 0.25,
     dz_limit_deg: _DzLimitDegOpt = None,
     plot_dir: _StaticsPlotDirOpt = None,
+    slope_deg: _SlopeDegOpt = None,
+    facing: _FacingOpt = None,
+    slope_dir_deg: _SlopeDirDegOpt = None,
     json_out: JsonFlag = False,
 ) -> None:
-    """Planar quasi-static analysis: theta_req, dz_min and dz_shell."""
+    """Planar quasi-static analysis: theta_req, dz_min and dz_shell, on a slope if given."""
     from selfright.models import planar
 
+    slope = _slope_flags(slope_deg, facing, slope_dir_deg)
     m = load_morphology(preset, morphology)
     dz_limit_deg = _dz_limit_deg(m, dz_limit_deg)
     n, step, limit = _grid_flags(n_arc, step_deg, dz_limit_deg)
@@ -100,6 +130,14 @@ def statics(
     if mu is not None:
         changes["mu"] = check_range("--mu", mu, 0.0, 1.0, hi_open=True)
     m = m.replace(**changes) if changes else m
+    if slope is not None:
+        res = planar.analyse(
+            m, n_arc=n, step=step, dz_limit=limit, slope=slope[0], slope_dir=slope[1]
+        )
+        _sloped_report(m, res, dz_limit_deg, slope, json_out)
+        if plot_dir is not None:
+            _statics_plots(m, res, n, plot_dir)
+        return
     res = planar.analyse(m, n_arc=n, step=step, dz_limit=limit)
     for key in ("dz_min", "dz_shell", "dz_min_over_L", "dz_shell_over_L"):
         check_finite_result(key, getattr(res, key))
@@ -199,6 +237,72 @@ def statics_map(
             f"{r['eps']:6.3g} {r['mu']:5.3g} {tr:>16} {r['dz_min_m'] / m.L:9.4f} "
             f"{r['dz_shell_m'] / m.L:10.4f}"
         )
+
+
+def _slope_flags(
+    slope_deg: float | None, facing: str | None, slope_dir_deg: float | None
+) -> tuple[float, float] | None:
+    """``--slope-deg``, ``--facing`` and ``--slope-dir-deg``, checked: (slope, slope_dir) in
+    rad, or None on level ground (no ``--slope-deg``)."""
+    if slope_deg is None:
+        if facing is not None or slope_dir_deg is not None:
+            raise InputError("--facing and --slope-dir-deg need --slope-deg")
+        return None
+    slope = check_range("--slope-deg", slope_deg, 0.0, 60.0, hi_open=True, unit="deg")
+    if facing is not None and slope_dir_deg is not None:
+        raise InputError("give --facing or --slope-dir-deg, not both")
+    if facing is not None:
+        if facing not in ("downhill", "uphill"):
+            raise InputError(f"--facing must be downhill or uphill, got {facing!r}")
+        slope_dir_deg = 0.0 if facing == "downhill" else 180.0
+    direction = check_range(
+        "--slope-dir-deg",
+        0.0 if slope_dir_deg is None else slope_dir_deg,
+        -360.0,
+        360.0,
+        unit="deg",
+    )
+    return math.radians(slope), math.radians(direction)
+
+
+def _finite_or_none(x: float | None) -> float | None:
+    return None if x is None or not math.isfinite(x) else float(x)
+
+
+def _sloped_report(
+    m: Morphology,
+    res: PlanarResult,
+    dz_limit_deg: float,
+    slope: tuple[float, float],
+    json_out: bool,
+) -> None:
+    """The statics on a slope: JSON, or lines; a value that does not exist is null/never."""
+    doc = {
+        "preset": m.name,
+        "eps": m.eps,
+        "mu": m.mu,
+        "slope_deg": round(math.degrees(slope[0]), 9),
+        "slope_dir_deg": round(math.degrees(slope[1]), 9),
+        "theta_req_deg": _theta_req_deg(res.theta_req),
+        "dz_min_m": _finite_or_none(res.dz_min),
+        "dz_shell_m": _finite_or_none(res.dz_shell),
+        "dz_min_over_L": _finite_or_none(res.dz_min_over_L),
+        "dz_shell_over_L": _finite_or_none(res.dz_shell_over_L),
+    }
+    if json_out:
+        emit_json(doc)
+        return
+    tr = doc["theta_req_deg"]
+    typer.echo(
+        f"{m.name}: eps = {m.eps:g}, mu = {m.mu:g}, slope = {doc['slope_deg']:g} deg, "
+        f"downhill at {doc['slope_dir_deg']:g} deg from the heading"
+    )
+    typer.echo("  theta_req = " + ("never (up to 180 deg)" if tr is None else f"{tr:.2f} deg"))
+    for key, label in (("dz_min", "dz_min   "), ("dz_shell", "dz_shell ")):
+        v = doc[f"{key}_m"]
+        text = "none (no resting state)" if v is None else f"{v * 100:.4g} cm ({v / m.L:.4g} L)"
+        extra = f", 0 to {dz_limit_deg:g} deg" if key == "dz_min" and v is not None else ""
+        typer.echo(f"  {label} = {text}{extra}")
 
 
 def _dz_limit_deg(m: Morphology, dz_limit_deg: float | None) -> float:

@@ -51,6 +51,13 @@ from selfright.models.planar_grid import (
     eps_grid,
     theta_wing_grid,
 )
+from selfright.models.planar_slope import (
+    SLOPE_MAX,
+    check_slope,
+    sagittal_slope,
+    slope_edges,
+    solve_slope,
+)
 from selfright.models.section_outline import SectionMasses, SectionOutlines
 from selfright.models.stable_states import (
     CONTACTS,
@@ -71,6 +78,7 @@ __all__ = [
     "DEFAULT_N_ARC",
     "DEFAULT_STEP",
     "DEG",
+    "SLOPE_MAX",
     "MAP_EPS",
     "MAP_MU",
     "TOL_ANGLE",
@@ -85,9 +93,11 @@ __all__ = [
     "analyse",
     "analyse_section",
     "check_size",
+    "check_slope",
     "com_height",
     "eps_grid",
     "morphology_map",
+    "sagittal_slope",
     "shape_stable_states",
     "side_views",
     "theta_wing_grid",
@@ -130,6 +140,9 @@ class PlanarResult:
         Upper end of the dz_min range (rad).
     n_arc : int
         Arc samples of the wing outline.
+    slope, slope_dir : float
+        Ground slope and downhill direction relative to the initial heading (rad); 0, 0 on
+        level ground (docs/planar.md, "On a slope").
     """
 
     name: str
@@ -148,6 +161,8 @@ class PlanarResult:
     dz_shell: float
     dz_limit: float
     n_arc: int
+    slope: float = 0.0
+    slope_dir: float = 0.0
 
     @property
     def dz_min_over_L(self) -> float:
@@ -197,8 +212,10 @@ def analyse(
     step: float = DEFAULT_STEP,
     end: float = DEFAULT_END,
     dz_limit: float = DEFAULT_DZ_LIMIT,
+    slope: float = 0.0,
+    slope_dir: float = 0.0,
 ) -> PlanarResult:
-    """The planar quasi-static analysis of ``m`` (docs/planar.md).
+    """The planar quasi-static analysis of ``m`` (docs/planar.md), on a slope if one is given.
 
     Parameters
     ----------
@@ -210,6 +227,10 @@ def analyse(
         Wing-angle grid (rad): 0 to ``end`` (at most pi) by ``step``.
     dz_limit : float
         Upper end (rad) of the range of dz_min, in [0, end].
+    slope, slope_dir : float
+        Ground slope (rad, in [0, 60 deg)) and downhill direction relative to the robot's
+        initial heading (rad: 0 facing downhill, pi uphill); docs/planar.md, "On a slope".
+        0 is level ground, computed as without a slope.
     """
     n_arc = check_positive_int("n_arc", n_arc, lo=3, hi=100_000)
     check_size(n_arc, step, end=end)
@@ -221,6 +242,8 @@ def analyse(
         eps=m.eps,
         mu=m.mu,
         n_arc=n_arc,
+        slope=slope,
+        slope_dir=slope_dir,
     )
 
 
@@ -233,6 +256,8 @@ def analyse_section(
     eps: float = math.nan,
     mu: float = math.nan,
     n_arc: int | None = None,
+    slope: float = 0.0,
+    slope_dir: float = 0.0,
 ) -> PlanarResult:
     """The analysis of a given sagittal section (docs/planar.md), for example a bare rectangle.
 
@@ -252,10 +277,18 @@ def analyse_section(
         Shell height and wing mass ratios recorded in the result; NaN when unknown.
     n_arc : int, optional
         Arc samples recorded in the result; default ``len(section.wing) - 1``.
+    slope, slope_dir : float
+        Ground slope and downhill direction (rad), as :func:`analyse`.
     """
     _check_section(section)
     grid = _check_grid(theta_wing)
     dz_limit = check_range("dz_limit", dz_limit, 0.0, float(grid[-1]) + 1e-12, unit="rad")
+    slope, slope_dir = check_slope(slope, slope_dir)
+    arcs = int(n_arc if n_arc is not None else len(section.wing) - 1)
+    if slope != 0.0:
+        return _sloped_result(
+            section, grid, dz_limit, (name, float(eps), float(mu), arcs), slope, slope_dir
+        )
     geom = SectionOutlines.stack([section])
     masses = SectionMasses.stack([[section]])
     out = solve(geom, masses, theta=grid, dz_limit=dz_limit, keep_states=True)
@@ -275,7 +308,40 @@ def analyse_section(
         dz_min=float(out["dz_min"][0, 0]),
         dz_shell=float(out["dz_shell"][0, 0]),
         dz_limit=dz_limit,
-        n_arc=int(n_arc if n_arc is not None else len(section.wing) - 1),
+        n_arc=arcs,
+    )
+
+
+def _sloped_result(
+    section: SagittalSection,
+    grid: np.ndarray,
+    dz_limit: float,
+    labels: tuple[str, float, float, int],
+    slope: float,
+    slope_dir: float,
+) -> PlanarResult:
+    """:func:`analyse_section` on a slope (docs/planar.md, "On a slope")."""
+    out = solve_slope(section, grid, slope=slope, slope_dir=slope_dir, dz_limit=dz_limit)
+    name, eps, mu, n_arc = labels
+    return PlanarResult(
+        name=name,
+        L=float(section.L),
+        eps=eps,
+        mu=mu,
+        theta_wing=grid,
+        states=out["states"],  # type: ignore[arg-type]
+        path=out["path"],  # type: ignore[arg-type]
+        z_overturn=out["z_overturn"],  # type: ignore[arg-type]
+        z_right=out["z_right"],  # type: ignore[arg-type]
+        z_req=out["z_req"],  # type: ignore[arg-type]
+        dz=out["dz"],  # type: ignore[arg-type]
+        theta_req=_optional(out["theta_req"]),  # type: ignore[arg-type]
+        dz_min=float(out["dz_min"]),  # type: ignore[arg-type]
+        dz_shell=float(out["dz_shell"]),  # type: ignore[arg-type]
+        dz_limit=dz_limit,
+        n_arc=n_arc,
+        slope=slope,
+        slope_dir=slope_dir,
     )
 
 
@@ -347,7 +413,9 @@ def com_height(points: object, com: object, theta_body: object) -> np.ndarray:
     return (u @ v.T).max(axis=-1)
 
 
-def shape_stable_states(points: object, com: object) -> tuple[np.ndarray, np.ndarray]:
+def shape_stable_states(
+    points: object, com: object, *, slope: float = 0.0, slope_dir: float = 0.0
+) -> tuple[np.ndarray, np.ndarray]:
     """Stable states of a rigid planar shape (docs/planar.md), by the same code as :func:`analyse`.
 
     Parameters
@@ -356,6 +424,10 @@ def shape_stable_states(points: object, com: object) -> tuple[np.ndarray, np.nda
         Outline points (m); their hull must have a positive area.
     com : array, shape (2,)
         CoM (m), inside the hull.
+    slope, slope_dir : float
+        Ground slope and downhill direction (rad), as :func:`analyse`: a state on a slope is a
+        hull edge that the gravity line through the CoM meets, and its height is the CoM's
+        height above the edge's start along true vertical (docs/planar.md, "On a slope").
 
     Returns
     -------
@@ -376,6 +448,13 @@ def shape_stable_states(points: object, com: object) -> tuple[np.ndarray, np.nda
     if int(e["valid"].sum()) < 3:
         raise InputError("points must span a polygon of positive area")
     ok = e["valid"][0]
+    slope, slope_dir = check_slope(slope, slope_dir)
+    if slope != 0.0:
+        sa, r = sagittal_slope(slope, slope_dir)
+        found = slope_edges(e["ax"][0, ok], e["az"][0, ok], c, sa)
+        th_s, h_s = found["theta"][found["stable"]], r * found["height"][found["stable"]]
+        order = np.argsort(th_s)
+        return th_s[order], h_s[order]
     ax, az, bx, bz = e["ax"][0, ok], e["az"][0, ok], e["bx"][0, ok], e["bz"][0, ok]
     ex, ez, e2, nx, nz, theta = edge_frame(ax, az, bx, bz)
     foot = ((c[0] - ax) * ex + (c[1] - az) * ez) / e2
