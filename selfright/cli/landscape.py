@@ -48,6 +48,24 @@ _CCmOpt = Annotated[
         "--c-cm", help="Dorso-ventral semi-axis (cm), in [0.01, 1000] (the study's value)."
     ),
 ]
+_SlopeDegOpt = Annotated[
+    float | None,
+    typer.Option(
+        "--slope-deg",
+        help="Ground slope (deg), in [0, 60): add the barriers of the routes on the slope "
+        "(docs/landscape.md, 'On a slope'); default: level ground only.",
+        show_default=False,
+    ),
+]
+_SlopeDirDegOpt = Annotated[
+    float | None,
+    typer.Option(
+        "--slope-dir-deg",
+        help="With --slope-deg: the downhill direction relative to the robot's initial "
+        "heading (deg): 0 facing downhill (default), 180 uphill, 90 across.",
+        show_default=False,
+    ),
+]
 _ThetaLeftOpt = Annotated[
     float | None,
     typer.Option(
@@ -184,12 +202,15 @@ def landscape(
     lab_rays_mm: _LabRaysOpt = None,
     plot_dir: _PlotDirOpt = None,
     grid_out: _GridOutOpt = None,
+    slope_deg: _SlopeDegOpt = None,
+    slope_dir_deg: _SlopeDirDegOpt = None,
     json_out: JsonFlag = False,
 ) -> None:
-    """Pitch-roll potential-energy landscape and its barrier to upright."""
+    """Pitch-roll potential-energy landscape and its barrier to upright (on a slope if given)."""
     from selfright.models import landscape as ls_model
     from selfright.report import figures
 
+    slope = _slope_flags(slope_deg, slope_dir_deg)
     res_deg = check_resolution_flag(resolution_deg)
     depth = check_range("--min-depth-mm", min_depth_mm, 0.0, 1e3, unit="mm") / 1e3
     check_plot_folder(plot_dir)
@@ -216,6 +237,8 @@ def landscape(
     for key in _FINITE_KEYS:
         check_finite_result(key, doc[key])
     doc.update(_extras(shape, ls, refine_deg, lab_rays_mm, depth))
+    if slope is not None:
+        doc.update(_slope_doc(shape, ls, slope))
     _write_outputs(ls, stem, plot_dir, grid_out, doc, figures)
     if json_out:
         emit_json({**doc, **_documented_angles(ls)})  # the plain rows keep their layout
@@ -224,6 +247,38 @@ def landscape(
             (key, f"{value:.6g}" if isinstance(value, float) else str(value))
             for key, value in doc.items()
         )
+
+
+def _slope_flags(
+    slope_deg: float | None, slope_dir_deg: float | None
+) -> tuple[float, float] | None:
+    """``--slope-deg`` and ``--slope-dir-deg``, checked: (slope, slope_dir) in rad, or None."""
+    if slope_deg is None:
+        if slope_dir_deg is not None:
+            raise InputError("--slope-dir-deg needs --slope-deg")
+        return None
+    slope = check_range("--slope-deg", slope_deg, 0.0, 60.0, hi_open=True, unit="deg")
+    direction = 0.0 if slope_dir_deg is None else slope_dir_deg
+    direction = check_range("--slope-dir-deg", direction, -360.0, 360.0, unit="deg")
+    return math.radians(slope), math.radians(direction)
+
+
+def _slope_doc(shape: Shape, ls: Landscape, slope: tuple[float, float]) -> dict[str, Any]:
+    """The route barriers on a slope (docs/landscape.md, "On a slope") as JSON keys."""
+    from selfright.models.landscape_slope import slope_routes
+
+    sl = slope_routes(shape, ls, slope=slope[0], slope_dir=slope[1])
+    doc: dict[str, Any] = {
+        "slope_deg": round(math.degrees(sl.slope), 9),
+        "slope_dir_deg": round(math.degrees(sl.slope_dir), 9),
+        "slope_barrier_m": sl.barrier,
+        "slope_barrier_J": shape.mass * G * sl.barrier,
+        "slope_best_route": sl.best_route,
+        "slope_start_rests": sl.start_rests,
+    }
+    for route in sl.routes:
+        doc[f"slope_barrier_{route.name.replace('-', '_')}_m"] = route.barrier
+    return doc
 
 
 def check_resolution_flag(resolution_deg: float) -> float:
