@@ -13,6 +13,7 @@ from selfright.errors import InputError
 from selfright.geometry.orientation import rot_x
 from selfright.models import landscape as ls_model
 from selfright.models.landscape_slope import (
+    ROUTES,
     facet_rests,
     rolling_heights,
     slope_landscape,
@@ -63,7 +64,7 @@ def test_cube_routes_match_the_planar_closed_form(alpha_deg: float) -> None:
     across = math.cos(a) * (r2 - s / 2)
     assert got["roll-minus-y"] == pytest.approx(across, rel=1e-9)
     assert got["roll-plus-y"] == pytest.approx(across, rel=1e-9)
-    assert sl.best_route == "over-head" and sl.start_rests
+    assert sl.best_route == "over-head"
 
 
 @settings(max_examples=40, deadline=None)
@@ -145,3 +146,32 @@ def test_upside_down_on_a_slope_flips_the_heading_over_the_head() -> None:
 def test_bad_slope(slope: float) -> None:
     with pytest.raises(InputError):
         slope_landscape(_box(0.05, 0.04, 0.02), slope=slope, resolution=RES)
+
+
+def test_landscape_cli_on_a_slope() -> None:
+    import json
+
+    from typer.testing import CliRunner
+
+    from selfright.cli.app import app
+
+    runner = CliRunner()
+    base = ["landscape", "--preset", "robot-83g", "--resolution-deg", "5", "--json"]
+    level = json.loads(runner.invoke(app, base).stdout)
+    res = runner.invoke(app, [*base, "--slope-deg", "15", "--slope-dir-deg", "90"])
+    assert res.exit_code == 0, res.stderr
+    doc = json.loads(res.stdout)
+    assert {k: v for k, v in doc.items() if not k.startswith("slope_")} == level
+    assert doc["slope_dir_deg"] == 90.0 and doc["slope_best_route"] in (
+        "over-head",
+        "over-tail",
+        "roll-minus-y",
+        "roll-plus-y",
+        "level-path",
+    )
+    routes = [f"slope_barrier_{r.replace('-', '_')}_m" for r in (*ROUTES, "level-path")]
+    assert doc["slope_barrier_m"] == min(doc[k] for k in routes)
+    for bad in (["--slope-deg", "75"], ["--slope-dir-deg", "10"]):
+        res = runner.invoke(app, [*base, *bad])
+        assert res.exit_code == 2, bad
+        assert len(res.stderr.strip().splitlines()) == 1

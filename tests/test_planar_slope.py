@@ -130,3 +130,31 @@ def test_across_the_slope_is_level_in_the_plane() -> None:
 def test_bad_slope(slope: float) -> None:
     with pytest.raises(InputError):
         planar.analyse(preset("study-planar-robot"), slope=slope)
+
+
+def test_statics_cli_on_a_slope() -> None:
+    import json
+
+    from typer.testing import CliRunner
+
+    from selfright.cli.app import app
+
+    runner = CliRunner()
+    fast = ["statics", "--preset", "study-planar-robot", "--step-deg", "2", "--n-arc", "40"]
+    res = runner.invoke(app, [*fast, "--slope-deg", "10", "--facing", "uphill", "--json"])
+    assert res.exit_code == 0, res.stderr
+    doc = json.loads(res.stdout)
+    assert doc["slope_deg"] == 10.0 and doc["slope_dir_deg"] == 180.0
+    level = json.loads(runner.invoke(app, [*fast, "--json"]).stdout)
+    assert "slope_deg" not in level
+    assert doc["theta_req_deg"] > level["theta_req_deg"]
+    for bad in (
+        ["--slope-deg", "60"],
+        ["--slope-deg", "-1"],
+        ["--slope-deg", "5", "--facing", "across"],
+        ["--slope-deg", "5", "--facing", "uphill", "--slope-dir-deg", "0"],
+        ["--facing", "uphill"],
+    ):
+        res = runner.invoke(app, [*fast, *bad])
+        assert res.exit_code == 2, bad
+        assert len(res.stderr.strip().splitlines()) == 1

@@ -274,7 +274,6 @@ def _slope_doc(shape: Shape, ls: Landscape, slope: tuple[float, float]) -> dict[
         "slope_barrier_m": sl.barrier,
         "slope_barrier_J": shape.mass * G * sl.barrier,
         "slope_best_route": sl.best_route,
-        "slope_start_rests": sl.start_rests,
     }
     for route in sl.routes:
         doc[f"slope_barrier_{route.name.replace('-', '_')}_m"] = route.barrier

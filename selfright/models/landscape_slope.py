@@ -54,7 +54,8 @@ class SlopeRoute:
         CoM height along true vertical (m), relative to the start contact's height, along the
         route's q orientations.
     barrier : float
-        ``max(z_com) - z_com[0]`` (m).
+        The route's highest CoM height minus its lowest before it (m): from the state the body
+        settles in along the route (upside down itself when it holds there).
     """
 
     name: str
@@ -78,8 +79,6 @@ class SlopeLandscape:
         The smallest route barrier (m): an upper bound of the minimax barrier on the slope.
     best_route : str
         The route that gives it.
-    start_rests : bool
-        Whether upside down holds on the slope: the first step of every tilt route climbs.
     """
 
     level: Landscape
@@ -88,7 +87,6 @@ class SlopeLandscape:
     routes: tuple[SlopeRoute, ...]
     barrier: float
     best_route: str
-    start_rests: bool
 
 
 def gravity_up(slope: float, slope_dir: float) -> np.ndarray:
@@ -292,7 +290,6 @@ def slope_routes(
         routes=tuple(routes),
         barrier=best.barrier,
         best_route=best.name,
-        start_rests=all(rt.z_com[1] > rt.z_com[0] for rt in routes[: len(ROUTES)]),
     )
 
 
@@ -300,4 +297,5 @@ def _route(
     name: str, shape: Shape, rotations: np.ndarray, slope: float, slope_dir: float
 ) -> SlopeRoute:
     z = rolling_heights(shape, rotations, slope=slope, slope_dir=slope_dir)
-    return SlopeRoute(name=name, z_com=z, barrier=float(z.max() - z[0]))
+    top = int(np.argmax(z))
+    return SlopeRoute(name=name, z_com=z, barrier=float(z[top] - z[: top + 1].min()))
