@@ -277,7 +277,7 @@ def _sloped_report(
     json_out: bool,
 ) -> None:
     """The statics on a slope: JSON, or lines; a value that does not exist is null/never."""
-    doc = {
+    doc: dict[str, Any] = {
         "preset": m.name,
         "eps": m.eps,
         "mu": m.mu,

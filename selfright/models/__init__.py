@@ -11,6 +11,7 @@
   barrier at fine resolution, :mod:`selfright.models.ray_barrier` casts rays in the research
   group's convention, and :mod:`selfright.models.landscape_scan` scans an assembly's joint
   variables (:mod:`selfright.models.landscape_sweep` keeps its previous names for one release),
-  and :mod:`selfright.models.landscape_slope` follows the rolling contact on a slope;
+  :mod:`selfright.models.landscape_slope` follows the rolling contact on a slope and
+  :mod:`selfright.models.height_field_rest` finds the resting pose on rough ground;
 * :mod:`selfright.models.opening`: the trapezoidal wing-opening command.
 """

@@ -177,8 +177,8 @@ def _row(
     e = slope_edges(hx, hz, c, sa)
     ks = np.flatnonzero(e["stable"])
     contact, upright = np.zeros(len(ks), dtype=int), np.zeros(len(ks), dtype=bool)
-    for i, k in enumerate(ks):
-        on = _on_line(x, z, hx[k], hz[k], e["nx"][k], e["nz"][k], tol)
+    for i, edge in enumerate(ks):
+        on = _on_line(x, z, hx[edge], hz[edge], e["nx"][edge], e["nz"][edge], tol)
         body, wing = bool(on[:4].any()), bool(on[4:].any())
         contact[i] = 2 if body and wing else (1 if body else 0)
         upright[i] = bool(on[0] and on[1])
