@@ -34,7 +34,7 @@ def _plane(slope: float) -> object:
 
 def test_box_on_flat_ground_rests_on_its_bottom_face() -> None:
     pts = _box_points(0.05, 0.04, 0.03)
-    pose = resting_pose(pts, np.zeros(3), _plane(0.0), rotation=rot_x(0.3) @ rot_y(0.2))
+    pose = resting_pose(pts, np.zeros(3), ground=_plane(0.0), rotation=rot_x(0.3) @ rot_y(0.2))
     assert pose.com[2] == pytest.approx(0.03, abs=1e-9)
     assert len(pose.contacts) >= 4 and pose.pivots >= 1
 
@@ -47,14 +47,14 @@ def test_box_on_a_plane_tips_at_the_closed_form_slope(a: float, c: float) -> Non
     tip = math.atan(a / c)
     pts = _box_points(a, 0.04, c)
     below = tip * 0.97
-    pose = resting_pose(pts, np.zeros(3), _plane(below), rotation=rot_y(0.01))
+    pose = resting_pose(pts, np.zeros(3), ground=_plane(below), rotation=rot_y(0.01))
     normal = np.array([math.sin(below), 0.0, math.cos(below)])
     assert pose.rotation[:, 2] @ normal == pytest.approx(1.0, abs=1e-9)
     above = tip * 1.03
     if above < math.radians(75.0):
         normal = np.array([math.sin(above), 0.0, math.cos(above)])
         try:
-            pose = resting_pose(pts, np.zeros(3), _plane(above), rotation=rot_y(0.01))
+            pose = resting_pose(pts, np.zeros(3), ground=_plane(above), rotation=rot_y(0.01))
         except InputError:
             return
         assert pose.rotation[:, 2] @ normal < 0.5
@@ -69,7 +69,7 @@ def test_rest_on_rough_ground_is_a_stable_contact(seed: int, rms: float) -> None
     ground = height_field(rng.normal(0.0, rms, (201, 201)), 0.01)
     pts = _box_points(0.05, 0.04, 0.03)
     start = rot_x(rng.uniform(-0.4, 0.4)) @ rot_y(rng.uniform(-0.4, 0.4))
-    pose = resting_pose(pts, np.zeros(3), ground, rotation=start)
+    pose = resting_pose(pts, np.zeros(3), ground=ground, rotation=start)
     gap = ground.at(pose.points[:, 0], pose.points[:, 1]) - pose.points[:, 2]
     assert gap.max() <= 1e-9
     hull = ConvexHull(pose.contacts[:, :2])

@@ -181,8 +181,8 @@ def _next_touch(
 def resting_pose(
     points: object,
     com: object,
-    ground: HeightField,
     *,
+    ground: HeightField,
     rotation: object | None = None,
     position: tuple[float, float] = (0.0, 0.0),
     max_pivots: int = 200,
