@@ -23,11 +23,13 @@ from selfright import presets as preset_registry
 from selfright.atomic import staged_files, written_folders
 from selfright.errors import InputError, check_positive_int
 from selfright.file_safety import STAGING_ROOM, staged_target
+from selfright.geometry.ground import Ground
 from selfright.geometry.morphology import Morphology
 from selfright.trials.spec import VARIATION_TOML_KEYS, Variation, variation_from_toml_dict
 
 if TYPE_CHECKING:
     from selfright.experiments.runners import Runner
+    from selfright.sim.model import SimOptions
     from selfright.sim.schedule import Schedule
 
 
@@ -524,3 +526,95 @@ def load_schedule(path: Path) -> Schedule:
 
     input_file("--schedule", path)
     return read_schedule(path)
+
+
+GroundFileOpt = Annotated[
+    Path | None,
+    typer.Option(
+        "--ground",
+        help="Ground file (TOML with a [ground] table: slope, friction, compliance, "
+        "roughness; docs/terrain.md). Level, rigid ground if not given.",
+    ),
+]
+SlopeDegOpt = Annotated[
+    float | None,
+    typer.Option("--slope-deg", help="Slope of the ground (deg), in [0, 60); overrides --ground."),
+]
+SlopeDirDegOpt = Annotated[
+    float | None,
+    typer.Option(
+        "--slope-dir-deg",
+        help="Downhill direction from the robot's initial heading (deg, counter-clockwise "
+        "from above): 0 faces downhill, 90 across, 180 uphill; overrides --ground.",
+    ),
+]
+GroundStiffnessOpt = Annotated[
+    float | None,
+    typer.Option(
+        "--ground-stiffness-n-per-m",
+        help="Compliant ground: its stiffness under the robot (N/m), > 0; overrides --ground.",
+    ),
+]
+GroundFrictionOpt = Annotated[
+    float | None,
+    typer.Option(
+        "--ground-friction",
+        help="Sliding friction of the ground contacts, in (0, 10]; the robot's own if not "
+        "given; overrides --ground.",
+    ),
+]
+
+
+def chosen_ground(
+    path: Path | None,
+    slope_deg: float | None = None,
+    slope_dir_deg: float | None = None,
+    stiffness_n_per_m: float | None = None,
+    friction: float | None = None,
+) -> Ground:
+    """The ground of ``--ground`` and the flags that override its keys (docs/terrain.md).
+
+    Parameters
+    ----------
+    path : Path or None
+        A TOML file with a ``[ground]`` table (:func:`selfright.geometry.ground.load_ground`);
+        None: the level, rigid ground.
+    slope_deg, slope_dir_deg : float or None
+        ``--slope-deg`` and ``--slope-dir-deg`` (deg).
+    stiffness_n_per_m : float or None
+        ``--ground-stiffness-n-per-m`` (N/m).
+    friction : float or None
+        ``--ground-friction``.
+
+    Returns
+    -------
+    Ground
+    """
+    import dataclasses
+    import math
+
+    from selfright.geometry.ground import LEVEL_GROUND, load_ground
+
+    ground = LEVEL_GROUND if path is None else load_ground(input_file("--ground", path) or path)
+    changes: dict[str, float] = {}
+    if slope_deg is not None:
+        changes["slope"] = math.radians(slope_deg)
+    if slope_dir_deg is not None:
+        changes["slope_dir"] = math.radians(slope_dir_deg)
+    if stiffness_n_per_m is not None:
+        changes["stiffness"] = stiffness_n_per_m
+    if friction is not None:
+        changes["friction"] = friction
+    return dataclasses.replace(ground, **changes) if changes else ground
+
+
+def sim_options_of(ground: Ground) -> SimOptions:
+    """The simulation options of a trial on ``ground`` (the defaults on the level ground).
+
+    Parameters
+    ----------
+    ground : Ground
+    """
+    from selfright.sim.model import DEFAULT_OPTIONS, SimOptions
+
+    return DEFAULT_OPTIONS if ground == Ground() else SimOptions(ground=ground)

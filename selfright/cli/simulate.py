@@ -9,19 +9,26 @@ from typing import TYPE_CHECKING, Annotated, Any
 import typer
 
 from selfright.cli.options import (
+    GroundFileOpt,
+    GroundFrictionOpt,
+    GroundStiffnessOpt,
     JsonFlag,
     MorphologyOpt,
     NoVariationOpt,
     PresetOpt,
     RobotAssemblyOpt,
     ScheduleOpt,
+    SlopeDegOpt,
+    SlopeDirDegOpt,
     VariationOpt,
+    chosen_ground,
     chosen_variation,
     load_morphology,
     load_preset,
     load_schedule,
     output_file,
     require_extra,
+    sim_options_of,
     warn_mujoco_release,
     writing_outputs,
 )
@@ -31,6 +38,7 @@ from selfright.geometry.morphology import Morphology
 
 if TYPE_CHECKING:
     from selfright.sim.markers import VirtualTracking
+    from selfright.sim.model import SimOptions
     from selfright.sim.robot import Robot
     from selfright.sim.trial import TrialResult, TrialSpec
     from selfright.trials.spec import Variation
@@ -99,8 +107,17 @@ def simulate(
     json_out: JsonFlag = False,
     assembly: RobotAssemblyOpt = None,
     schedule: ScheduleOpt = None,
+    ground: GroundFileOpt = None,
+    slope_deg: SlopeDegOpt = None,
+    slope_dir_deg: SlopeDirDegOpt = None,
+    ground_stiffness_n_per_m: GroundStiffnessOpt = None,
+    ground_friction: GroundFrictionOpt = None,
 ) -> None:
     """Simulate one self-righting trial in MuJoCo; print its metrics.
+
+    `--ground` and the slope, stiffness and friction flags set the ground (docs/terrain.md);
+    a robot that slides downhill still overturned has the outcome `slid`. Renderings show
+    the trial in the ground's frame, on a level plane.
 
     With `--video` or `--png` the output gains `gl_backend`, the OpenGL backend used (null
     if none works). Where none works, the metrics and `--markers-csv` are still written,
@@ -114,10 +131,13 @@ def simulate(
     flags = (theta_wing_deg, omega_wing_deg_s, theta_left_deg, theta_right_deg)
     if schedule is not None and any(f is not None for f in flags):
         raise InputError("--schedule goes without the opening flags (--theta-*, --omega-*)")
+    options = sim_options_of(
+        chosen_ground(ground, slope_deg, slope_dir_deg, ground_stiffness_n_per_m, ground_friction)
+    )
     if assembly is not None:
         others = (preset, morphology, video, png, markers_csv)
         trial = (seed, no_variation, variation, duration_s, json_out)
-        return _simulate_assembly(assembly, others, flags, trial, schedule)
+        return _simulate_assembly(assembly, others, flags, trial, schedule, options)
     chosen = load_preset(preset, morphology)
     m = chosen.morphology
     if schedule is None:
@@ -135,7 +155,7 @@ def simulate(
     opening = None if schedule is not None else (*thetas, *omegas)
     spec = _trial_spec(opening, schedule, seed, var, duration_s)
     warn_mujoco_release(chosen)
-    result = run_trials(m, [spec])[0]
+    result = run_trials(m, [spec], options=options)[0]
     for key, value in result.metrics.to_json().items():
         check_finite_result(key, value)
 
@@ -197,11 +217,13 @@ def _simulate_assembly(
     opening_flags: tuple[float | None, ...],
     trial: tuple[int, bool, list[str] | None, float, bool],
     schedule: Path | None,
+    options: SimOptions,
 ) -> None:
     """``simulate --assembly``: one trial of an assembly's robot (docs/robots.md).
 
     ``others`` are the flags that do not go with it; ``trial`` is (seed, no_variation,
-    variation, duration_s, json_out); ``schedule`` replaces the opening flags.
+    variation, duration_s, json_out); ``schedule`` replaces the opening flags; ``options``
+    carry the ground.
     """
     from selfright.cli.options import input_file
     from selfright.presets import ASSUMED_VARIATION
@@ -221,7 +243,7 @@ def _simulate_assembly(
     var = chosen_variation(own, no_variation, variation)
     opening = None if schedule is not None else _assembly_opening(robot, opening_flags)
     spec = _trial_spec(opening, schedule, seed, var, duration_s)
-    result = run_trials(robot, [spec])[0]
+    result = run_trials(robot, [spec], options=options)[0]
     for key, value in result.metrics.to_json().items():
         check_finite_result(key, value)
     doc = result.metrics.to_json()

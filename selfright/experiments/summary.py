@@ -23,11 +23,15 @@ from selfright.units import DEG
 if TYPE_CHECKING:
     import pyarrow as pa
 
-OUTCOMES = ("success", "over_righting", "under_righting", "failure")
-"""The outcomes of a trial that did not fail to simulate (docs/protocols.md)."""
+OUTCOMES = ("success", "over_righting", "under_righting", "failure", "slid")
+"""The outcomes of a trial that did not fail to simulate (docs/protocols.md); ``slid``, a
+robot that slid downhill still overturned, only on a slope (docs/terrain.md)."""
 OUTCOME_KEYS = (*OUTCOMES, "error")
-"""Every outcome a row may carry: the four scored ones and ``error``, a trial whose simulation
+"""Every outcome a row may carry: the scored ones and ``error``, a trial whose simulation
 failed its health checks (docs/protocols.md, docs/simulation.md)."""
+SLOPE_ONLY_OUTCOMES = ("slid",)
+"""Outcomes that a ``summary.json`` cell lists only where they occur, so that a level
+ground's summary is that of the toolkit before slopes (docs/terrain.md)."""
 
 
 _UNIT_SUFFIX = {"theta": "_deg", "omega": "_deg_s"}
@@ -227,7 +231,11 @@ class SweepSummary:
                     "t_rise_mean_s": c.t_rise_mean,
                     "t_fall_mean_s": c.t_fall_mean,
                     "beta_mean_deg": None if c.beta_mean is None else c.beta_mean / DEG,
-                    "outcomes": {k: int(c.outcomes.get(k, 0)) for k in OUTCOME_KEYS},
+                    "outcomes": {
+                        k: int(c.outcomes.get(k, 0))
+                        for k in OUTCOME_KEYS
+                        if k not in SLOPE_ONLY_OUTCOMES or c.outcomes.get(k, 0)
+                    },
                 }
             )
             cells.append(d)

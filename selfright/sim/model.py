@@ -62,6 +62,7 @@ import mujoco
 import numpy as np
 
 from selfright.errors import InputError, check_positive_int, check_range
+from selfright.geometry.ground import LEVEL_GROUND, Ground
 from selfright.geometry.morphology import G, Morphology
 from selfright.geometry.shape import N_PHI, N_PSI, wing_shell_mesh
 from selfright.sim.robot import (
@@ -71,6 +72,7 @@ from selfright.sim.robot import (
     Geom,
     Link,
     Robot,
+    contact_solref,
     description_of,
 )
 
@@ -107,6 +109,10 @@ class SimOptions:
         Maximum solver iterations per step.
     tolerance : float
         Solver tolerance.
+    ground : Ground
+        The ground (docs/terrain.md): its slope tilts gravity, its friction and compliance set
+        the ground contacts' parameters and its roughness replaces the plane by a height
+        field; ``Ground()`` is the study's level, rigid plane.
     """
 
     timestep: float = 0.001
@@ -116,6 +122,7 @@ class SimOptions:
     coupling_solref: tuple[float, float] = (0.004, 1.0)
     iterations: int = 100
     tolerance: float = 1e-10
+    ground: Ground = LEVEL_GROUND
 
     def __post_init__(self) -> None:
         check_range("timestep", self.timestep, 1e-5, 0.01, unit="s")
@@ -129,6 +136,8 @@ class SimOptions:
             check_range(f"{name} damping ratio", value[1], 0.0, 10.0, lo_open=True)
         check_positive_int("iterations", self.iterations, lo=1, hi=10000)
         check_range("tolerance", self.tolerance, 0.0, 1e-3)
+        if not isinstance(self.ground, Ground):
+            raise InputError("ground must be a selfright.geometry.ground.Ground")
 
 
 DEFAULT_OPTIONS = SimOptions()
@@ -205,12 +214,8 @@ def robot_spec(robot: Robot, options: SimOptions = DEFAULT_OPTIONS) -> mujoco.Mj
     _set_visual(spec, robot.extent)
     _add_assets(spec, robot)
     _set_geom_defaults(spec, robot, options)
-    bodies = {"": _add_world(spec, robot.extent)}
-    own = [g.friction for link in robot.links for g in link.geoms if g.friction is not None]
-    if own:
-        # MuJoCo takes the larger friction of a contact's two geoms: the ground takes the
-        # smallest, so that each part's contacts have its own.
-        spec.geom("ground").friction = [min([robot.friction, *own]), 0.005, 0.0001]
+    bodies = {"": _add_world(spec, robot.extent, options.ground)}
+    _set_ground_contact(spec, robot, options)
     for link in robot.links:
         bodies[link.name] = _add_link(bodies[link.parent or ""], link)
     _add_coupling(spec, robot, options)
@@ -226,7 +231,8 @@ def _set_compiler_and_options(spec: mujoco.MjSpec, o: SimOptions) -> None:
     spec.compiler.autolimits = True
     opt = spec.option
     opt.timestep = o.timestep
-    opt.gravity = [0.0, 0.0, -G]
+    # A slope tilts gravity, not the ground: world z stays the ground's normal (docs/terrain.md).
+    opt.gravity = list(o.ground.gravity(G))
     opt.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     opt.solver = mujoco.mjtSolver.mjSOL_NEWTON
     opt.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
@@ -287,7 +293,12 @@ def _set_geom_defaults(spec: mujoco.MjSpec, robot: Robot, o: SimOptions) -> None
     """Every geom: ``condim = 3``, the robot's friction and the contact ``solref``."""
     geom = spec.default.geom
     geom.condim = 3
-    geom.friction = [robot.friction, 0.005, 0.0001]
+    geom.friction = [_robot_friction(robot, o.ground), 0.005, 0.0001]
+    ground_solref = _ground_solref(robot, o)
+    if robot.contact_solref is None and ground_solref is not None:
+        geom.solref = list(ground_solref)
+        geom.solimp = list(CONTACT_SOLIMP)
+        return
     if robot.contact_solref is None:
         geom.solref = list(o.contact_solref)
         return
@@ -301,8 +312,59 @@ def _set_geom_defaults(spec: mujoco.MjSpec, robot: Robot, o: SimOptions) -> None
     geom.solimp = list(CONTACT_SOLIMP)
 
 
-def _add_world(spec: mujoco.MjSpec, extent: float) -> mujoco.MjsBody:
-    """Light and ground; returns the world body."""
+def _robot_friction(robot: Robot, ground: Ground) -> float:
+    """The sliding friction of every geom without its own: the ground's, else the robot's."""
+    return robot.friction if ground.friction is None else ground.friction
+
+
+def _ground_solref(robot: Robot, o: SimOptions) -> tuple[float, float] | None:
+    """The ``solref`` of a compliant ground (:func:`selfright.sim.robot.contact_solref` under
+    the robot's total mass), or None for the stiff contact."""
+    ground = o.ground
+    if ground.stiffness is None:
+        return None
+    zeta = 1.0 if ground.damping_ratio is None else ground.damping_ratio
+    mass = sum(link.inertial.mass for link in robot.links)
+    solref = contact_solref(ground.stiffness, zeta, mass)
+    if solref[0] < 2 * o.timestep:
+        raise InputError(
+            f"ground.stiffness_n_per_m: the contact's time constant {solref[0]:.3g} s is below "
+            f"two time steps ({2 * o.timestep:g} s); make the ground softer or the time step "
+            "smaller"
+        )
+    return solref
+
+
+def _set_ground_contact(spec: mujoco.MjSpec, robot: Robot, o: SimOptions) -> None:
+    """The ground geom's friction, ``condim`` and compliance (docs/terrain.md).
+
+    MuJoCo gives a contact the larger friction of its two geoms (each of sliding, torsional and
+    rolling) and the larger ``condim``, and the ``solmix``-weighted mean (here the plain mean)
+    of their ``solref`` and ``solimp``.
+    """
+    ground = o.ground
+    geom = spec.geom("ground")
+    own = [g.friction for link in robot.links for g in link.geoms if g.friction is not None]
+    friction = _robot_friction(robot, ground)
+    torsion = 0.005 if ground.torsional_friction is None else ground.torsional_friction
+    rolling = 0.0001 if ground.rolling_friction is None else ground.rolling_friction
+    if own or ground.torsional_friction is not None or ground.rolling_friction is not None:
+        # The ground takes the smallest sliding friction, so that each part's contacts have
+        # its own.
+        geom.friction = [min([friction, *own]), torsion, rolling]
+    if ground.rolling_friction is not None:
+        geom.condim = 6
+    elif ground.torsional_friction is not None:
+        geom.condim = 4
+    solref = _ground_solref(robot, o)
+    if solref is not None:
+        geom.solref = list(solref)
+        geom.solimp = list(CONTACT_SOLIMP)
+
+
+def _add_world(spec: mujoco.MjSpec, extent: float, ground: Ground) -> mujoco.MjsBody:
+    """Light and ground (a plane, or the height field of a rough ground); returns the world
+    body."""
     world = spec.worldbody
     world.add_light(
         name="sun",
@@ -311,6 +373,9 @@ def _add_world(spec: mujoco.MjSpec, extent: float) -> mujoco.MjsBody:
         type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL,
         diffuse=[0.8, 0.8, 0.8],
     )
+    if ground.roughness is not None:
+        _add_height_field(spec, world, ground)
+        return world
     world.add_geom(
         name="ground",
         type=mujoco.mjtGeom.mjGEOM_PLANE,
@@ -320,6 +385,35 @@ def _add_world(spec: mujoco.MjSpec, extent: float) -> mujoco.MjsBody:
         conaffinity=_GROUND_CONTACT[1],
     )
     return world
+
+
+def _add_height_field(spec: mujoco.MjSpec, world: mujoco.MjsBody, ground: Ground) -> None:
+    """The rough ground as a MuJoCo height field named ``ground``, its surface at the field's
+    heights (m): MuJoCo scales its elevations in [0, 1] by ``size[2]`` above the geom's z."""
+    field = ground.roughness
+    assert field is not None
+    h = np.asarray(field.heights)
+    lo, span = float(h.min()), float(h.max() - h.min())
+    # A flat field still needs a positive elevation range.
+    span = max(span, 1e-6)
+    size_x, size_y = field.size
+    n_y, n_x = h.shape
+    spec.add_hfield(
+        name="ground_heights",
+        nrow=n_y,
+        ncol=n_x,
+        size=[size_x / 2, size_y / 2, span, max(span, 0.01)],
+        userdata=((h - lo) / span).ravel().tolist(),
+    )
+    world.add_geom(
+        name="ground",
+        type=mujoco.mjtGeom.mjGEOM_HFIELD,
+        hfieldname="ground_heights",
+        pos=[0.0, 0.0, lo],
+        material="ground",
+        contype=_GROUND_CONTACT[0],
+        conaffinity=_GROUND_CONTACT[1],
+    )
 
 
 def _add_link(parent: mujoco.MjsBody, link: Link) -> mujoco.MjsBody:

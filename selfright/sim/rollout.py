@@ -38,6 +38,7 @@ every step; the sensors of a step belong to the state it starts from.
 from __future__ import annotations
 
 import copy
+import dataclasses
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -181,12 +182,25 @@ def settle(m: RobotLike, options: SimOptions = DEFAULT_OPTIONS) -> Settled:
 
 @lru_cache(maxsize=64)
 def _settle_cached(m: RobotLike, options: SimOptions) -> Settled:
+    settled = _settle_on(m, options)
+    ground = options.ground
+    if settled.error is None or ground.is_level or not settled.error.endswith(_NOT_AT_REST):
+        return settled
+    # Too steep to hold upside down: the trial starts from the rest on the level ground
+    # and slides from t = 0 (docs/terrain.md).
+    return _settle_on(m, dataclasses.replace(options, ground=dataclasses.replace(ground, slope=0.0)))
+
+
+_NOT_AT_REST = "the robot did not come to rest upside down"
+
+
+def _settle_on(m: RobotLike, options: SimOptions) -> Settled:
     model = build_model(m, options)
     base = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, _robot(m, options).base.name)
     data = mujoco.MjData(model)
     points = _hull_points_closed(m, options)
     data.qpos[:] = model.qpos0
-    data.qpos[0:3] = (0.0, 0.0, float(points[:, 2].max()) + 0.001)
+    data.qpos[0:3] = (0.0, 0.0, float(points[:, 2].max()) + 0.001 + _ground_top(options))
     data.qpos[3:7] = orientation.axis_angle_quat((1.0, 0.0, 0.0), math.pi)
     state = np.empty(mujoco.mj_stateSize(model, FULLPHYSICS))
     mujoco.mj_getState(model, data, state, FULLPHYSICS)
@@ -209,7 +223,7 @@ def _settle_cached(m: RobotLike, options: SimOptions) -> Settled:
         state = out[0, -1].copy()
         t0 += nstep * dt
     if error is None and not _at_rest(model, out[0], int(round(REST_WINDOW / dt))):
-        error = "the robot did not come to rest upside down"
+        error = _NOT_AT_REST
     if error is not None:
         start.flags.writeable = False
         return Settled(
@@ -219,7 +233,8 @@ def _settle_cached(m: RobotLike, options: SimOptions) -> Settled:
             error=f"settling failed: {error}",
         )
     data.qpos[:] = state[1 : 1 + model.nq]
-    data.qpos[0:2] = 0.0
+    if options.ground.roughness is None:
+        data.qpos[0:2] = 0.0
     # Heading 0: the settled pose is symmetric in y, so only a round-off yaw is removed here.
     q = data.qpos[3:7].copy()
     yaw = float(orientation.heading(orientation.quat_to_matrix(q), undefined_below=0.0))
@@ -235,6 +250,20 @@ def _settle_cached(m: RobotLike, options: SimOptions) -> Settled:
     mujoco.mj_getState(model, data, out_state, FULLPHYSICS)
     out_state.flags.writeable = False
     return Settled(state=out_state, z_lowest=z_low, com_body=com)
+
+
+def _ground_top(options: SimOptions) -> float:
+    """Height (m) of the ground's highest point: 0, or a rough ground's highest sample."""
+    field = options.ground.roughness
+    return 0.0 if field is None else float(np.max(field.heights))
+
+
+def _ground_floor(model: mujoco.MjModel) -> float:
+    """Height (m) of the ground's lowest point: 0 for the plane, a height field's base."""
+    ground = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "ground")
+    if ground < 0 or model.geom_type[ground] != mujoco.mjtGeom.mjGEOM_HFIELD:
+        return 0.0
+    return float(model.geom_pos[ground, 2])
 
 
 def initial_state(
@@ -487,6 +516,9 @@ def _health(
         k = int(np.argmax(np.linalg.norm(qpos[:, 0:3], axis=1) > MAX_DISTANCE))
         return f"simulation diverged: body beyond {MAX_DISTANCE:g} m at t = {t[k]:.3f} s"
     z = _corner_heights(qpos[:, 0:7], corners)
+    floor = _ground_floor(model)
+    if floor != 0.0:
+        z = z - floor
     if np.any(z < -MAX_PENETRATION):
         k = int(np.argmax(z < -MAX_PENETRATION))
         return f"body below the ground ({-z[k] * 1e3:.1f} mm) at t = {t[k]:.3f} s"
@@ -530,7 +562,8 @@ def _healthy(
         pos = out[:, :, 1:4]
         distance2 = np.einsum("bsi,bsi->bs", pos, pos).max(axis=1)
         ok &= distance2 <= MAX_DISTANCE**2 * (1.0 - 1e-9)
-        ok &= _lowest_corner(out[:, :, 1:8], corners).min(axis=1) >= -MAX_PENETRATION + 1e-9
+        low = _lowest_corner(out[:, :, 1:8], corners).min(axis=1) - _ground_floor(model)
+        ok &= low >= -MAX_PENETRATION + 1e-9
     return ok
 
 
@@ -835,7 +868,12 @@ def _record(
     return TrialResult(
         spec=plan.spec,
         series=series,
-        metrics=trial.analyse(series, body_points=corners, body_contact=contact[:, 0]),
+        metrics=trial.analyse(
+            series,
+            body_points=corners,
+            body_contact=contact[:, 0],
+            downhill=_downhill(model),
+        ),
         sample=plan.sample,
         wing_angle=wing.copy(),
         wing_roll=roll,
@@ -846,6 +884,14 @@ def _record(
         at_rest=at_rest,
         model_hash=mhash,
     )
+
+
+def _downhill(model: mujoco.MjModel) -> tuple[float, float] | None:
+    """The downhill unit vector in the ground's plane (world x, y), from the model's tilted
+    gravity; None on level ground (docs/terrain.md)."""
+    gx, gy = float(model.opt.gravity[0]), float(model.opt.gravity[1])
+    norm = math.hypot(gx, gy)
+    return None if norm == 0.0 else (gx / norm, gy / norm)
 
 
 def _torque_sensors(model: mujoco.MjModel, actuators: tuple[int, int]) -> list[int]:

@@ -26,8 +26,9 @@ from selfright.errors import InputError, check_finite, check_range
 from selfright.geometry import orientation
 from selfright.trials import righting_path
 
-OUTCOMES = ("success", "over_righting", "under_righting", "failure", "error")
-"""Every value :attr:`TrialMetrics.outcome` can take (docs/trials.md)."""
+OUTCOMES = ("success", "over_righting", "under_righting", "failure", "error", "slid")
+"""Every value :attr:`TrialMetrics.outcome` can take (docs/trials.md); ``slid`` only on a
+slope (docs/terrain.md)."""
 
 END_STATES = ("upright", "tilted_on_wings", "on_side", "not_righted")
 """Every value :attr:`TrialMetrics.end_state` can take besides None (docs/trials.md): the
@@ -39,7 +40,13 @@ THETA_FALL_DEFAULT = math.radians(85.0)
 UPRIGHT_CONE_DEFAULT = math.radians(30.0)
 """Success cone of the dorsal axis about +Z (rad), the study's 30 deg (:attr:`Thresholds.upright`)."""
 
-P_RIGHT = {"success": 1.0, "over_righting": 0.5, "under_righting": 0.5, "failure": 0.0}
+P_RIGHT = {
+    "success": 1.0,
+    "over_righting": 0.5,
+    "under_righting": 0.5,
+    "failure": 0.0,
+    "slid": 0.0,
+}
 """Righting score of each outcome, the study's scoring (docs/trials.md). An error trial has none."""
 
 JSON_KEYS = (
@@ -565,6 +572,7 @@ def analyse(
     omega_window: float = 0.0,
     body_points: object = None,
     body_contact: object = None,
+    downhill: tuple[float, float] | None = None,
 ) -> TrialMetrics:
     """Outcome and metrics of one trial (docs/trials.md).
 
@@ -595,6 +603,10 @@ def analyse(
         without it the first contact is None.
     body_contact : array_like of bool, shape (n,), optional
         The base body's ground contact per sample, if recorded; else read from the pose.
+    downhill : (float, float), optional
+        The downhill unit vector (W's x, y) of a sloped ground, W's Z being its normal; a
+        ``failure`` whose CoM moved downhill by more than a body length is ``slid``
+        (:func:`slid`, docs/terrain.md). None: level ground.
 
     Returns
     -------
@@ -609,6 +621,8 @@ def analyse(
     rot = series.rotation
     theta = _elevation(rot, 2)
     outcome = classify_outcome(series.quat, thresholds)
+    if outcome == "failure" and downhill is not None and slid(series, downhill, body_points):
+        outcome = "slid"
     t_vert = _first_rise(t, theta, thresholds.theta_rise, series.t_open_start)
     t_rise, t_fall, t_right = _righting_times(
         t, theta, series.t_open_start, t_vert, thresholds, outcome
@@ -641,6 +655,33 @@ def analyse(
         t_peak_com=t_peak,
         **dataclasses.asdict(path),
     )
+
+
+def slid(series: PoseSeries, downhill: tuple[float, float], body_points: object) -> bool:
+    """Whether a trial's CoM moved downhill by more than a body length (docs/terrain.md).
+
+    .. math:: (c(t_{end}) - c(t_0)) \\cdot d > L
+
+    with the CoM c (the pose's position where the series has no CoM), the downhill unit
+    vector d in the ground's plane and L the largest extent of the base body's collision
+    shape (its length; 0.1 m without it).
+
+    Parameters
+    ----------
+    series : PoseSeries
+    downhill : (float, float)
+        d (W's x, y), a unit vector.
+    body_points : array_like, shape (k, 3) or None
+        The base body's collision shape in B (m).
+    """
+    c = series.com if series.com is not None else series.position
+    travel = float((c[-1, 0] - c[0, 0]) * downhill[0] + (c[-1, 1] - c[0, 1]) * downhill[1])
+    if body_points is None:
+        length = 0.1
+    else:
+        pts = np.asarray(body_points, dtype=float)
+        length = float(np.max(pts.max(axis=0) - pts.min(axis=0)))
+    return travel > length
 
 
 def _peak_com(series: PoseSeries, t_start: float) -> tuple[float | None, float | None]:
