@@ -11,6 +11,9 @@ import typer
 
 from selfright.cli.options import (
     DaskLocalOpt,
+    GroundFileOpt,
+    GroundFrictionOpt,
+    GroundStiffnessOpt,
     JsonFlag,
     MorphologyOpt,
     NoVariationOpt,
@@ -18,8 +21,11 @@ from selfright.cli.options import (
     RobotAssemblyOpt,
     ScheduleOpt,
     SchedulerOpt,
+    SlopeDegOpt,
+    SlopeDirDegOpt,
     VariationOpt,
     WorkersOpt,
+    chosen_ground,
     chosen_variation,
     input_file,
     load_preset,
@@ -34,6 +40,7 @@ from selfright.errors import InputError, check_positive_int, check_range
 if TYPE_CHECKING:
     from selfright.experiments.assembly_design import AssemblyDesignConfig
     from selfright.experiments.design import DesignConfig, DesignResult
+    from selfright.geometry.ground import Ground
     from selfright.presets import Preset
     from selfright.trials.spec import Variation
     from selfright.vary import VaryAxis
@@ -118,8 +125,18 @@ def design(
     json_out: JsonFlag = False,
     assembly: RobotAssemblyOpt = None,
     schedule: ScheduleOpt = None,
+    ground: GroundFileOpt = None,
+    slope_deg: SlopeDegOpt = None,
+    slope_dir_deg: SlopeDirDegOpt = None,
+    ground_stiffness_n_per_m: GroundStiffnessOpt = None,
+    ground_friction: GroundFrictionOpt = None,
 ) -> None:
-    """Map theta_req, dz_min, the landscape barrier or P_right over one or two design fields."""
+    """Map theta_req, dz_min, the landscape barrier or P_right over one or two design fields.
+
+    With `--measure p_right`, `--ground` and the ground flags set the base ground, and
+    `--vary` also takes slope_deg, slope_dir_deg, ground_friction and
+    ground_stiffness_n_per_m (docs/terrain.md).
+    """
     from selfright.experiments import design as designs
 
     output_folder("--out", out)
@@ -128,15 +145,23 @@ def design(
         for flag, value in (("--preset", preset), ("--morphology", morphology)):
             if value is not None:
                 raise InputError(f"--assembly does not go with {flag}")
+        if any(g is not None for g in (ground, slope_deg, slope_dir_deg, ground_friction)):
+            raise InputError("--assembly design maps take no ground flags")
+        if ground_stiffness_n_per_m is not None:
+            raise InputError("--assembly design maps take no ground flags")
         run = (theta_deg, omega_wing_deg_s, trials, seed, hold_s)
         config = _assembly_config(assembly, schedule, vary, measure, run, no_variation, variation)
     else:
         if schedule is not None:
             raise InputError("--schedule goes with --assembly in a design map")
         chosen = load_preset(preset, morphology, default="study-planar-robot")
+        terrain = chosen_ground(
+            ground, slope_deg, slope_dir_deg, ground_stiffness_n_per_m, ground_friction
+        )
         config = _config(
             chosen, vary, measure, theta_deg, omega_wing_deg_s, trials, seed, hold_s,
             chosen_variation(chosen, no_variation, variation), dz_limit_deg, resolution_deg,
+            terrain,
         )  # fmt: skip
     runner = runner_from_flags(scheduler, dask_local, workers)
     if measure == "p_right" and assembly is None:
@@ -168,6 +193,7 @@ def _config(
     variation: Variation,
     dz_limit_deg: float | None,
     resolution_deg: float,
+    ground: Ground,
 ) -> DesignConfig:
     """The design map of the flags, checked (every design point too) before any work."""
     from selfright.experiments import design as designs
@@ -190,6 +216,7 @@ def _config(
         root_seed=seed,
         variation=variation,
         hold=hold_s,
+        ground=ground,
     )
     config.points()  # every design validated now, before the folder is touched
     return config

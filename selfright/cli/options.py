@@ -15,7 +15,7 @@ import tempfile
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
@@ -29,7 +29,6 @@ from selfright.trials.spec import VARIATION_TOML_KEYS, Variation, variation_from
 
 if TYPE_CHECKING:
     from selfright.experiments.runners import Runner
-    from selfright.sim.model import SimOptions
     from selfright.sim.schedule import Schedule
 
 
@@ -596,7 +595,7 @@ def chosen_ground(
     from selfright.geometry.ground import LEVEL_GROUND, load_ground
 
     ground = LEVEL_GROUND if path is None else load_ground(input_file("--ground", path) or path)
-    changes: dict[str, float] = {}
+    changes: dict[str, Any] = {}
     if slope_deg is not None:
         changes["slope"] = math.radians(slope_deg)
     if slope_dir_deg is not None:
@@ -606,15 +605,3 @@ def chosen_ground(
     if friction is not None:
         changes["friction"] = friction
     return dataclasses.replace(ground, **changes) if changes else ground
-
-
-def sim_options_of(ground: Ground) -> SimOptions:
-    """The simulation options of a trial on ``ground`` (the defaults on the level ground).
-
-    Parameters
-    ----------
-    ground : Ground
-    """
-    from selfright.sim.model import DEFAULT_OPTIONS, SimOptions
-
-    return DEFAULT_OPTIONS if ground == Ground() else SimOptions(ground=ground)

@@ -28,7 +28,6 @@ from selfright.cli.options import (
     load_schedule,
     output_file,
     require_extra,
-    sim_options_of,
     warn_mujoco_release,
     writing_outputs,
 )
@@ -131,7 +130,9 @@ def simulate(
     flags = (theta_wing_deg, omega_wing_deg_s, theta_left_deg, theta_right_deg)
     if schedule is not None and any(f is not None for f in flags):
         raise InputError("--schedule goes without the opening flags (--theta-*, --omega-*)")
-    options = sim_options_of(
+    from selfright.sim.model import options_on
+
+    options = options_on(
         chosen_ground(ground, slope_deg, slope_dir_deg, ground_stiffness_n_per_m, ground_friction)
     )
     if assembly is not None:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -12,6 +13,9 @@ import typer
 
 from selfright.cli.options import (
     DaskLocalOpt,
+    GroundFileOpt,
+    GroundFrictionOpt,
+    GroundStiffnessOpt,
     JsonFlag,
     MorphologyOpt,
     NoVariationOpt,
@@ -19,8 +23,11 @@ from selfright.cli.options import (
     RobotAssemblyOpt,
     ScheduleOpt,
     SchedulerOpt,
+    SlopeDegOpt,
+    SlopeDirDegOpt,
     VariationOpt,
     WorkersOpt,
+    chosen_ground,
     chosen_variation,
     input_file,
     load_preset,
@@ -107,8 +114,18 @@ def sweep(
     no_variation: NoVariationOpt = False,
     variation: VariationOpt = None,
     json_out: JsonFlag = False,
+    ground: GroundFileOpt = None,
+    slope_deg: SlopeDegOpt = None,
+    slope_dir_deg: SlopeDirDegOpt = None,
+    ground_stiffness_n_per_m: GroundStiffnessOpt = None,
+    ground_friction: GroundFrictionOpt = None,
 ) -> None:
-    """Run or resume an experiment sweep into a results folder."""
+    """Run or resume an experiment sweep into a results folder.
+
+    `--ground` and the slope, stiffness and friction flags set the ground of every trial
+    (docs/terrain.md); the folder's configuration records it, so a sweep resumes only on
+    the same ground.
+    """
     from selfright.experiments import protocols as experiments
     from selfright.experiments import runners
 
@@ -126,6 +143,11 @@ def sweep(
         options = _protocol_options(experiment, robot, trials, seed, hold_s, theta_deg, omega_deg_s)
         options["variation"] = var
         config = experiments.get(experiment, robot, **options)
+    terrain = chosen_ground(
+        ground, slope_deg, slope_dir_deg, ground_stiffness_n_per_m, ground_friction
+    )
+    if terrain != config.ground:
+        config = dataclasses.replace(config, ground=terrain)  # type: ignore[type-var]
     runner = runner_from_flags(scheduler, dask_local, workers)
     if chosen is not None:
         warn_mujoco_release(chosen)

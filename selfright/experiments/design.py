@@ -25,6 +25,7 @@ configuration is refused.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import time
@@ -58,6 +59,7 @@ from selfright.experiments.store import (
 )
 from selfright.experiments.summary import summarise
 from selfright.file_safety import folder_lock, publish_text
+from selfright.geometry.ground import LEVEL_GROUND, Ground, ground_document
 from selfright.geometry.morphology import Morphology, to_toml_dict
 from selfright.geometry.shape import N_ARC
 from selfright.trials.spec import Variation
@@ -117,6 +119,16 @@ def design_keys(m: Morphology) -> dict[str, tuple[str, float]]:
     return out
 
 
+GROUND_KEYS = {
+    "slope_deg": ("slope", DEG),
+    "slope_dir_deg": ("slope_dir", DEG),
+    "ground_friction": ("friction", 1.0),
+    "ground_stiffness_n_per_m": ("stiffness", 1.0),
+}
+"""The ground's keys a ``p_right`` design map may vary: key -> (:class:`Ground` field, factor
+to SI) (docs/terrain.md)."""
+
+
 DesignAxis = VaryAxis
 """One varied field of a design map: its morphology-file key and its grid, in the unit of the
 key's name (degrees for ``_deg`` keys)."""
@@ -151,11 +163,14 @@ class DesignPoint:
         The varied fields' values, in the units of their keys, in the order of the axes.
     morphology : Morphology
         The base design with those values.
+    ground : Ground
+        The base ground with those values (docs/terrain.md).
     """
 
     index: int
     values: tuple[float, ...]
     morphology: Morphology
+    ground: Ground = LEVEL_GROUND
 
 
 @dataclass(frozen=True)
@@ -189,6 +204,9 @@ class DesignConfig:
         Trial-to-trial variation of ``p_right``; None: the base design's preset's own.
     hold : float
         Simulated time after the opening, at most (s).
+    ground : Ground
+        The base ground of ``p_right``'s trials (docs/terrain.md); its slope, direction,
+        friction and stiffness may be varied (:data:`GROUND_KEYS`).
     """
 
     morphology: Morphology
@@ -203,13 +221,22 @@ class DesignConfig:
     root_seed: int = 0  # -
     variation: Variation | None = None  # None: the preset's own
     hold: float = protocols.HOLD  # s
+    ground: Ground = LEVEL_GROUND
 
     def __post_init__(self) -> None:
         check_choice("--measure", self.measure, MEASURES)
         if not 1 <= len(self.axes) <= 2:
             raise InputError(f"--vary must be given once or twice, got {len(self.axes)}")
         keys = design_keys(self.morphology)
+        if self.ground != LEVEL_GROUND and self.measure != "p_right":
+            raise InputError("--ground and the ground flags go with --measure p_right only")
         for axis in self.axes:
+            if axis.key in GROUND_KEYS:
+                if self.measure != "p_right":
+                    raise InputError(
+                        f"--vary {axis.key}: the ground varies with --measure p_right only"
+                    )
+                continue
             if axis.key not in keys:
                 raise InputError(
                     f"--vary: unknown field {axis.key!r}; valid fields (morphology-file "
@@ -242,17 +269,23 @@ class DesignConfig:
         )
         out = []
         for i, combo in enumerate(combos):
-            changes = {}
+            changes: dict[str, float] = {}
+            ground_changes: dict[str, Any] = {}
             for axis, v in zip(self.axes, combo, strict=True):
+                if axis.key in GROUND_KEYS:
+                    name, factor = GROUND_KEYS[axis.key]
+                    ground_changes[name] = v * factor
+                    continue
                 name, factor = keys[axis.key]
                 changes[name] = v * factor
             try:
-                m = self.morphology.replace(**changes)
+                m = self.morphology.replace(**changes) if changes else self.morphology
+                ground = dataclasses.replace(self.ground, **ground_changes)
             except InputError as exc:
                 where = ", ".join(f"{a.key}={v:g}" for a, v in zip(self.axes, combo, strict=True))
                 raise InputError(f"--vary {where}: {exc}") from None
             self._check_opening(m, combo)
-            out.append(DesignPoint(i, tuple(combo), m))
+            out.append(DesignPoint(i, tuple(combo), m, ground))
         return tuple(out)
 
     def _check_opening(self, m: Morphology, combo: Sequence[float]) -> None:
@@ -270,6 +303,10 @@ class DesignConfig:
         """The base design's values of the varied fields, in their keys' units (NaN for an
         optional field it leaves unset)."""
         doc = to_toml_dict(self.morphology)
+        for key, (name, factor) in GROUND_KEYS.items():
+            value = getattr(self.ground, name)
+            if value is not None:
+                doc[key] = value / factor
         return tuple(float(doc[a.key]) if a.key in doc else math.nan for a in self.axes)  # type: ignore[arg-type]
 
 
@@ -319,6 +356,8 @@ def design_document(config: AnyDesign) -> dict[str, object]:
         }
         doc["simulation"]["omega_wing_deg_s"] = config.omega_wing / DEG  # type: ignore[index]
         doc["simulation"]["code_digest"] = protocols.CODE_DIGEST  # type: ignore[index]
+        if config.ground != LEVEL_GROUND:
+            doc["ground"] = ground_document(config.ground)
     return doc
 
 
@@ -342,6 +381,7 @@ def protocols_config(config: DesignConfig, point: DesignPoint) -> protocols.Symm
         omega_wing=(config.omega_wing,),
         variation=config.variation,
         hold=config.hold,
+        ground=point.ground,
     )
 
 
@@ -380,7 +420,8 @@ def measure_point(config: AnyDesign, point: Any, n_threads: int = 1) -> float | 
         shape = landscape.robot_shape(m, theta, theta)
         return float(landscape.energy_landscape(shape, resolution=config.resolution).barrier)
     sweep = protocols_config(config, point)
-    rows = run_batch(m, sweep.experiment, sweep.trials(), n_threads=n_threads)
+    robot = protocols.batch_robot(sweep)
+    rows = run_batch(robot, sweep.experiment, sweep.trials(), n_threads=n_threads)
     return summarise(rows_to_table(rows), sweep).cells[0].p_right
 
 

@@ -50,9 +50,10 @@ from selfright.errors import (
     check_positive_int,
     check_trial_count,
 )
+from selfright.geometry.ground import LEVEL_GROUND, Ground, ground_document
 from selfright.geometry.morphology import Morphology, to_toml_dict
 from selfright.models.opening import actuation_time, asymmetric_speeds
-from selfright.sim.model import model_hash
+from selfright.sim.model import model_hash, options_on
 from selfright.sim.robot import Robot
 from selfright.sim.trial import TrialSpec
 from selfright.trials.spec import Variation
@@ -281,6 +282,7 @@ class ExperimentConfig:
     root_seed: int
     variation: Variation
     hold: float
+    ground: Ground
 
     def cells(self) -> tuple[Cell, ...]:
         """The grid's cells in their canonical order."""
@@ -365,6 +367,8 @@ class ExperimentConfig:
         check_positive_int("root_seed", self.root_seed, lo=0)
         if not isinstance(self.variation, Variation):
             raise InputError("variation must be a selfright.trials.spec.Variation")
+        if not isinstance(self.ground, Ground):
+            raise InputError("ground must be a selfright.geometry.ground.Ground")
         if (
             isinstance(self.hold, bool)
             or not isinstance(self.hold, numbers.Real)
@@ -418,6 +422,7 @@ class SymmetricConfig(ExperimentConfig):
     root_seed: int = 0  # -
     variation: Variation = None  # type: ignore[assignment]  # None: the preset's own
     hold: float = HOLD  # s, simulated time after the opening ends, at most
+    ground: Ground = LEVEL_GROUND  # the ground of every trial (docs/terrain.md)
 
     def __post_init__(self) -> None:
         self._check_common()
@@ -485,6 +490,7 @@ class AsymmetricConfig(ExperimentConfig):
     root_seed: int = 0  # -
     variation: Variation = None  # type: ignore[assignment]  # None: the preset's own
     hold: float = HOLD  # s, simulated time after the opening ends, at most
+    ground: Ground = LEVEL_GROUND  # the ground of every trial (docs/terrain.md)
 
     def __post_init__(self) -> None:
         self._check_common()
@@ -654,7 +660,7 @@ def config_document(config: ExperimentConfig) -> dict[str, object]:
     config : ExperimentConfig
         A :class:`SymmetricConfig`, :class:`AsymmetricConfig` or a schedule sweep.
     """
-    return {
+    doc: dict[str, object] = {
         "experiment": config.experiment,
         "preset": config.preset,
         **robot_document(config.morphology),
@@ -664,10 +670,45 @@ def config_document(config: ExperimentConfig) -> dict[str, object]:
         "variation": _plain(dataclasses.asdict(config.variation)),
         "hold_s": float(config.hold),
         "mujoco_version": mujoco.__version__,
-        "model_hash": model_hash(config.robot),
+        "model_hash": model_hash(config.robot, options_on(config.ground)),
         "selfright_version": _release(),
         "code_digest": CODE_DIGEST,
     }
+    if config.ground != LEVEL_GROUND:
+        # Only off the level ground, so that a level sweep's document is unchanged.
+        doc["ground"] = ground_document(config.ground)
+    return doc
+
+
+@dataclass(frozen=True)
+class GroundedRobot:
+    """A sweep's robot on its ground, as a batch of trials carries it (docs/terrain.md).
+
+    Attributes
+    ----------
+    robot : Morphology, AssemblyRobot or Robot
+    ground : Ground
+    """
+
+    robot: SweepRobot | Robot
+    ground: Ground
+
+    @property
+    def name(self) -> str:
+        """The robot's name (the rows' ``preset``)."""
+        return self.robot.name
+
+
+def batch_robot(config: ExperimentConfig) -> SweepRobot | GroundedRobot:
+    """What a batch of ``config``'s trials carries: the robot, on its ground if not level.
+
+    Parameters
+    ----------
+    config : ExperimentConfig
+    """
+    if config.ground == LEVEL_GROUND:
+        return config.morphology
+    return GroundedRobot(config.morphology, config.ground)
 
 
 def robot_document(robot: SweepRobot) -> dict[str, object]:
@@ -723,6 +764,7 @@ def symmetric(
     omega_wing: Sequence[float] | None = None,
     variation: Variation | None = None,
     hold: float = HOLD,
+    ground: Ground = LEVEL_GROUND,
 ) -> SymmetricConfig:
     """The symmetric protocol for ``morphology`` (docs/protocols.md).
 
@@ -742,6 +784,8 @@ def symmetric(
         (:func:`selfright.presets.default_variation`).
     hold : float
         Simulated time after the opening ends, at most (s), in (0, 60].
+    ground : Ground
+        The ground of every trial (docs/terrain.md).
     """
     trials = (
         SYMMETRIC_TRIALS.get(morphology.name, 3) if trials_per_cell is None else trials_per_cell
@@ -754,6 +798,7 @@ def symmetric(
         root_seed=root_seed,
         variation=_default_variation(morphology) if variation is None else variation,
         hold=hold,
+        ground=ground,
     )
 
 
@@ -766,6 +811,7 @@ def asymmetric(
     theta_right: Sequence[float] | None = None,
     variation: Variation | None = None,
     hold: float = HOLD,
+    ground: Ground = LEVEL_GROUND,
 ) -> AsymmetricConfig:
     """The asymmetric protocol for ``morphology`` (docs/protocols.md); the study used ``robot-100g``.
 
@@ -783,6 +829,8 @@ def asymmetric(
         (:func:`selfright.presets.default_variation`).
     hold : float
         Simulated time after the opening ends, at most (s), in (0, 60].
+    ground : Ground
+        The ground of every trial (docs/terrain.md).
     """
     return AsymmetricConfig(
         morphology=morphology,
@@ -792,6 +840,7 @@ def asymmetric(
         root_seed=root_seed,
         variation=_default_variation(morphology) if variation is None else variation,
         hold=hold,
+        ground=ground,
     )
 
 

@@ -40,12 +40,15 @@ from selfright.errors import InputError, check_positive_int, check_range
 from selfright.experiments.protocols import (
     CODE_DIGEST,
     ExperimentConfig,
+    GroundedRobot,
     PlannedTrial,
     SweepRobot,
+    batch_robot,
     sim_robot,
 )
 from selfright.experiments.store import ResultsStore, trial_row
 from selfright.experiments.summary import SweepSummary, summarise
+from selfright.sim.model import DEFAULT_OPTIONS, options_on
 from selfright.sim.robot import Robot
 from selfright.sim.rollout import run_trials
 from selfright.sim.trial import TrialResult
@@ -62,7 +65,7 @@ Dask task can carry it (:func:`run_batch` for a sweep)."""
 
 
 def run_batch(
-    morphology: SweepRobot | Robot,
+    morphology: SweepRobot | Robot | GroundedRobot,
     experiment: str,
     trials: Sequence[PlannedTrial],
     n_threads: int = 1,
@@ -73,8 +76,9 @@ def run_batch(
 
     Parameters
     ----------
-    morphology : Morphology, AssemblyRobot or Robot
-        The robot the trials simulate; its ``name`` is the rows' ``preset``.
+    morphology : Morphology, AssemblyRobot, Robot or GroundedRobot
+        The robot the trials simulate, on its ground if a :class:`GroundedRobot`
+        (docs/terrain.md); its ``name`` is the rows' ``preset``.
     experiment : str
         The experiment's name, as the rows record it.
     trials : sequence of PlannedTrial
@@ -82,7 +86,13 @@ def run_batch(
     n_threads : int
         Threads of the batched rollout, >= 1.
     """
-    results = run_trials(sim_robot(morphology), [t.spec for t in trials], n_threads=n_threads)
+    options = DEFAULT_OPTIONS
+    if isinstance(morphology, GroundedRobot):
+        options = options_on(morphology.ground)
+        morphology = morphology.robot
+    results = run_trials(
+        sim_robot(morphology), [t.spec for t in trials], n_threads=n_threads, options=options
+    )
     return result_rows(morphology, experiment, trials, results)
 
 
@@ -139,7 +149,7 @@ class Runner(Protocol):
 
     def run(
         self,
-        morphology: SweepRobot,
+        morphology: SweepRobot | GroundedRobot,
         experiment: str,
         batches: Sequence[Sequence[PlannedTrial]],
         batch_function: BatchFunction = ...,
@@ -243,7 +253,7 @@ class LocalRunner:
 
     def run(
         self,
-        morphology: SweepRobot,
+        morphology: SweepRobot | GroundedRobot,
         experiment: str,
         batches: Sequence[Sequence[PlannedTrial]],
         batch_function: BatchFunction = run_batch,
@@ -284,10 +294,14 @@ def _compile_and_settle(m: object) -> None:
     from selfright.sim.model import model_hash
     from selfright.sim.rollout import settle
 
+    options = DEFAULT_OPTIONS
+    if isinstance(m, GroundedRobot):
+        options = options_on(m.ground)
+        m = m.robot
     robot = sim_robot(m) if isinstance(m, SweepRobot) else m
     if isinstance(robot, Morphology | Robot):
-        settle(robot)
-        model_hash(robot)
+        settle(robot, options)
+        model_hash(robot, options)
 
 
 _ADDRESS = re.compile(r"^tcp://(?P<host>\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9_.-]+):(?P<port>\d{1,5})$")
@@ -511,7 +525,7 @@ class DaskRunner:
 
     def run(
         self,
-        morphology: SweepRobot,
+        morphology: SweepRobot | GroundedRobot,
         experiment: str,
         batches: Sequence[Sequence[PlannedTrial]],
         batch_function: BatchFunction = run_batch,
@@ -760,7 +774,7 @@ def _compute(
     """Run ``pending`` in batches and store each batch as it finishes; the trials computed."""
     size = runner.batch_size(len(pending))
     batches = [pending[i : i + size] for i in range(0, len(pending), size)]
-    rows_iter = runner.run(config.morphology, config.experiment, batches)
+    rows_iter = runner.run(batch_robot(config), config.experiment, batches)
     desc = f"sweep {config.experiment} {config.preset}"
     n_done = 0
     for rows in progress_bars.track(

@@ -34,6 +34,7 @@ from selfright.experiments.protocols import (
     grid_value,
     sim_robot,
 )
+from selfright.geometry.ground import LEVEL_GROUND, Ground
 from selfright.geometry.morphology import Morphology
 from selfright.sim.robot import Robot
 from selfright.sim.schedule import (
@@ -212,6 +213,8 @@ class ScheduleConfig(ExperimentConfig):
     schedule_source : str
         The schedule as its file reads (recorded in the configuration document, so that a
         changed schedule is another configuration); empty: :func:`schedule_text` of it.
+    ground : Ground
+        The ground of every trial (docs/terrain.md).
     """
 
     experiment: ClassVar[str] = "schedule"
@@ -225,6 +228,7 @@ class ScheduleConfig(ExperimentConfig):
     variation: Variation = None  # type: ignore[assignment]  # None: the robot's own
     hold: float = HOLD  # s, simulated time after the schedule ends, at most
     schedule_source: str = ""
+    ground: Ground = LEVEL_GROUND  # the ground of every trial (docs/terrain.md)
     _schedules: tuple[Schedule, ...] = field(default=(), init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:

@@ -153,7 +153,9 @@ def generated_height_field(
     return HeightField(h, spacing)
 
 
-def height_field_from_file(path: str | Path, *, spacing: float, rms: float | None = None) -> HeightField:
+def height_field_from_file(
+    path: str | Path, *, spacing: float, rms: float | None = None
+) -> HeightField:
     """A height field read from a ``.npy`` or ``.csv`` file (heights in m) or an image.
 
     An image (``.png``, ``.jpg``, ...) gives grey levels, not heights: they are shifted to zero
@@ -327,7 +329,9 @@ def _roughness_from_toml(table: Any, folder: Path) -> HeightField:
         raise InputError(f"{where} must be a table")
     unknown = sorted(set(table) - set(ROUGHNESS_TOML_KEYS))
     if unknown:
-        raise InputError(f"{where}: unknown key {unknown[0]!r}; valid: {', '.join(ROUGHNESS_TOML_KEYS)}")
+        raise InputError(
+            f"{where}: unknown key {unknown[0]!r}; valid: {', '.join(ROUGHNESS_TOML_KEYS)}"
+        )
     rms = _number(table, "rms_m", where)
     spacing = _number(table, "spacing_m", where)
     if "file" in table:
@@ -369,7 +373,9 @@ def ground_from_toml_dict(table: Any, folder: str | Path = ".") -> Ground:
         raise InputError("ground must be a table")
     unknown = sorted(set(table) - set(GROUND_TOML_KEYS))
     if unknown:
-        raise InputError(f"ground: unknown key {unknown[0]!r}; valid: {', '.join(GROUND_TOML_KEYS)}")
+        raise InputError(
+            f"ground: unknown key {unknown[0]!r}; valid: {', '.join(GROUND_TOML_KEYS)}"
+        )
     slope = _number(table, "slope_deg", "ground")
     slope_dir = _number(table, "slope_dir_deg", "ground")
     roughness = table.get("roughness")
@@ -407,3 +413,37 @@ def load_ground(path: str | Path) -> Ground:
     if "ground" not in doc:
         raise InputError(f"--ground {path.name}: no [ground] table")
     return ground_from_toml_dict(doc["ground"], path.parent)
+
+
+def ground_document(ground: Ground) -> dict[str, object]:
+    """The ground as a JSON-ready dict, units in the key names (docs/terrain.md).
+
+    A height field appears as its shape, spacing, RMS height and the SHA-256 of its heights
+    (float64, row-major), so that two documents are equal exactly when the grounds are.
+
+    Parameters
+    ----------
+    ground : Ground
+    """
+    doc: dict[str, object] = {
+        "slope_deg": math.degrees(ground.slope),
+        "slope_dir_deg": math.degrees(ground.slope_dir),
+        "friction": ground.friction,
+        "torsional_friction": ground.torsional_friction,
+        "rolling_friction": ground.rolling_friction,
+        "stiffness_n_per_m": ground.stiffness,
+        "damping_ratio": ground.damping_ratio,
+        "roughness": None,
+    }
+    field = ground.roughness
+    if field is not None:
+        import hashlib
+
+        heights = np.ascontiguousarray(field.heights, dtype=np.float64)
+        doc["roughness"] = {
+            "shape": list(heights.shape),
+            "spacing_m": field.spacing,
+            "rms_m": field.rms,
+            "sha256": hashlib.sha256(heights.tobytes()).hexdigest(),
+        }
+    return doc

@@ -50,6 +50,7 @@ from __future__ import annotations
 
 import copy
 import ctypes
+import dataclasses
 import hashlib
 import warnings
 from collections.abc import Iterator
@@ -141,6 +142,19 @@ class SimOptions:
 
 
 DEFAULT_OPTIONS = SimOptions()
+
+
+def options_on(ground: Ground, options: SimOptions = DEFAULT_OPTIONS) -> SimOptions:
+    """``options`` with ``ground`` (docs/terrain.md): ``options`` itself on the level ground.
+
+    Parameters
+    ----------
+    ground : Ground
+    options : SimOptions
+    """
+    if ground == options.ground:
+        return options
+    return dataclasses.replace(options, ground=ground)
 
 
 def wing_hull_points(m: Morphology, side: str, options: SimOptions = DEFAULT_OPTIONS) -> np.ndarray:

@@ -188,7 +188,9 @@ def _settle_cached(m: RobotLike, options: SimOptions) -> Settled:
         return settled
     # Too steep to hold upside down: the trial starts from the rest on the level ground
     # and slides from t = 0 (docs/terrain.md).
-    return _settle_on(m, dataclasses.replace(options, ground=dataclasses.replace(ground, slope=0.0)))
+    return _settle_on(
+        m, dataclasses.replace(options, ground=dataclasses.replace(ground, slope=0.0))
+    )
 
 
 _NOT_AT_REST = "the robot did not come to rest upside down"
