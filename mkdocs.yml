@@ -62,6 +62,7 @@ nav:
       - Robots from CAD: assembly.md
       - Wing joint and roll: roll.md
       - Simulation: simulation.md
+      - Terrain: terrain.md
       - Your robot in the simulator: robots.md
       - Motion schedules: schedules.md
       - Attempts until righted: attempts.md

@@ -243,3 +243,52 @@ def test_overturned_robot_on_a_slippery_slope_slid():
     result = run_trials(m, [spec], options=SimOptions(ground=ground))[0]
     assert result.metrics.outcome == "slid"
     assert result.metrics.p_right == 0.0
+
+
+# ---------------------------------------------------------------------------------------------
+# Sweeps and design maps on terrain
+
+
+def test_sweep_records_its_ground_and_resumes_only_on_it(tmp_path):
+    from selfright.experiments import protocols
+    from selfright.experiments.runners import LocalRunner, run_sweep
+
+    m = presets.get("robot-83g")
+    level = protocols.symmetric(m, trials_per_cell=1, theta_wing=[1.0], omega_wing=[2.0])
+    assert "ground" not in protocols.config_document(level)
+    assert protocols.batch_robot(level) is m
+    ground = Ground(slope=math.radians(10.0))
+    sloped = protocols.symmetric(
+        m, trials_per_cell=1, theta_wing=[1.0], omega_wing=[2.0], ground=ground
+    )
+    doc = protocols.config_document(sloped)
+    assert doc["ground"]["slope_deg"] == pytest.approx(10.0)  # type: ignore[index]
+    assert doc["model_hash"] != protocols.config_document(level)["model_hash"]
+    run_sweep(sloped, tmp_path / "s", LocalRunner(workers=1), progress=False)
+    with pytest.raises(InputError):
+        run_sweep(level, tmp_path / "s", LocalRunner(workers=1), progress=False)
+
+
+def test_design_varies_slope_and_direction(tmp_path):
+    from selfright.experiments import design
+    from selfright.experiments.design import DesignConfig, parse_axis
+
+    config = DesignConfig(
+        morphology=presets.get("robot-83g"),
+        axes=(parse_axis("slope_deg=0,20"), parse_axis("slope_dir_deg=0,180")),
+        measure="p_right",
+        theta_wing=math.radians(60.0),
+        trials_per_cell=1,
+    )
+    points = config.points()
+    assert [p.ground.slope for p in points] == pytest.approx(
+        [0.0, 0.0, math.radians(20.0), math.radians(20.0)]
+    )
+    assert points[0].ground == Ground()
+    assert design.protocols_config(config, points[3]).ground == points[3].ground
+    with pytest.raises(InputError, match="p_right"):
+        DesignConfig(
+            morphology=presets.get("robot-83g"),
+            axes=(parse_axis("slope_deg=0,20"),),
+            measure="theta_req",
+        )

@@ -114,9 +114,7 @@ def simulate(
 ) -> None:
     """Simulate one self-righting trial in MuJoCo; print its metrics.
 
-    `--ground` and the slope, stiffness and friction flags set the ground (docs/terrain.md);
-    a robot that slides downhill still overturned has the outcome `slid`. Renderings show
-    the trial in the ground's frame, on a level plane.
+    `--ground` and its flags set the ground (docs/terrain.md); renderings show it level.
 
     With `--video` or `--png` the output gains `gl_backend`, the OpenGL backend used (null
     if none works). Where none works, the metrics and `--markers-csv` are still written,
@@ -125,16 +123,14 @@ def simulate(
     once, before the trial runs.
     """
     _check_render_extra(video, png)
+    from selfright.sim.model import options_on
     from selfright.sim.rollout import run_trials
 
     flags = (theta_wing_deg, omega_wing_deg_s, theta_left_deg, theta_right_deg)
     if schedule is not None and any(f is not None for f in flags):
         raise InputError("--schedule goes without the opening flags (--theta-*, --omega-*)")
-    from selfright.sim.model import options_on
-
-    options = options_on(
-        chosen_ground(ground, slope_deg, slope_dir_deg, ground_stiffness_n_per_m, ground_friction)
-    )
+    terrain = (ground, slope_deg, slope_dir_deg, ground_stiffness_n_per_m, ground_friction)
+    options = options_on(chosen_ground(*terrain))
     if assembly is not None:
         others = (preset, morphology, video, png, markers_csv)
         trial = (seed, no_variation, variation, duration_s, json_out)
@@ -159,9 +155,26 @@ def simulate(
     result = run_trials(m, [spec], options=options)[0]
     for key, value in result.metrics.to_json().items():
         check_finite_result(key, value)
+    _write_outputs(
+        m, result, markers=(markers_csv, noise, seed), renders=(video, png), json_out=json_out
+    )
 
-    # The markers are written first and the rendering last, so that a machine without a
-    # working OpenGL backend still gets the metrics and the markers (then exit code 2).
+
+def _write_outputs(
+    m: Morphology,
+    result: TrialResult,
+    *,
+    markers: tuple[Path | None, float, int],
+    renders: tuple[Path | None, Path | None],
+    json_out: bool,
+) -> None:
+    """The trial's markers (CSV, noise in m, seed), renderings (video, PNG) and metrics.
+
+    The markers are written first and the rendering last, so that a machine without a
+    working OpenGL backend still gets the metrics and the markers (then exit code 2).
+    """
+    markers_csv, noise, seed = markers
+    video, png = renders
     vt = None
     if markers_csv is not None:
         from selfright.sim.markers import virtual_tracking

@@ -410,6 +410,8 @@ class SymmetricConfig(ExperimentConfig):
         (:func:`selfright.presets.default_variation`).
     hold : float
         Simulated time after the opening ends, at most (s), in (0, 60].
+    ground : Ground
+        The ground of every trial (docs/terrain.md); level by default.
     """
 
     experiment: ClassVar[str] = "symmetric"
@@ -478,6 +480,8 @@ class AsymmetricConfig(ExperimentConfig):
         (:func:`selfright.presets.default_variation`).
     hold : float
         Simulated time after the opening ends, at most (s), in (0, 60].
+    ground : Ground
+        The ground of every trial (docs/terrain.md); level by default.
     """
 
     experiment: ClassVar[str] = "asymmetric"

@@ -293,6 +293,13 @@ def _mean(x: np.ndarray) -> float | None:
     return float(np.mean(x)) if x.size else None
 
 
+def _outcome_counts(outcome: np.ndarray) -> dict[str, int]:
+    """Each outcome's count; a slope-only outcome only where it occurs
+    (:data:`SLOPE_ONLY_OUTCOMES`)."""
+    counts = {k: int(np.sum(outcome == k)) for k in OUTCOME_KEYS}
+    return {k: n for k, n in counts.items() if n or k not in SLOPE_ONLY_OUTCOMES}
+
+
 def summarise(table: pa.Table, config: ExperimentConfig) -> SweepSummary:
     """Aggregate a results table cell by cell (definitions in :class:`CellSummary`).
 
@@ -332,7 +339,7 @@ def summarise(table: pa.Table, config: ExperimentConfig) -> SweepSummary:
                 t_rise_mean=_mean(t_rise[ok]),
                 t_fall_mean=_mean(t_fall[ok]),
                 beta_mean=_mean(beta[ok]),
-                outcomes={k: int(np.sum(outcome[rows] == k)) for k in OUTCOME_KEYS},
+                outcomes=_outcome_counts(outcome[rows]),
             )
         )
     return SweepSummary(

@@ -565,6 +565,7 @@ def _wrap_abs(angle: float) -> float:
     return abs(math.atan2(math.sin(angle), math.cos(angle)))
 
 
+# long: one keyword per metric in the result, and every parameter documented
 def analyse(
     series: PoseSeries,
     thresholds: Thresholds = Thresholds(),
@@ -604,9 +605,7 @@ def analyse(
     body_contact : array_like of bool, shape (n,), optional
         The base body's ground contact per sample, if recorded; else read from the pose.
     downhill : (float, float), optional
-        The downhill unit vector (W's x, y) of a sloped ground, W's Z being its normal; a
-        ``failure`` whose CoM moved downhill by more than a body length is ``slid``
-        (:func:`slid`, docs/terrain.md). None: level ground.
+        Downhill unit vector (W's x, y) on a slope: a ``failure`` that :func:`slid` is ``slid``.
 
     Returns
     -------
@@ -620,9 +619,7 @@ def analyse(
     check_range("t_open_start", series.t_open_start, float(t[0]), float(t[-1]), unit="s")
     rot = series.rotation
     theta = _elevation(rot, 2)
-    outcome = classify_outcome(series.quat, thresholds)
-    if outcome == "failure" and downhill is not None and slid(series, downhill, body_points):
-        outcome = "slid"
+    outcome = _outcome(series, thresholds, downhill, body_points)
     t_vert = _first_rise(t, theta, thresholds.theta_rise, series.t_open_start)
     t_rise, t_fall, t_right = _righting_times(
         t, theta, series.t_open_start, t_vert, thresholds, outcome
@@ -655,6 +652,19 @@ def analyse(
         t_peak_com=t_peak,
         **dataclasses.asdict(path),
     )
+
+
+def _outcome(
+    series: PoseSeries,
+    thresholds: Thresholds,
+    downhill: tuple[float, float] | None,
+    body_points: object,
+) -> str:
+    """:func:`classify_outcome`, and ``slid`` for a failure that :func:`slid` downhill."""
+    outcome = classify_outcome(series.quat, thresholds)
+    if outcome == "failure" and downhill is not None and slid(series, downhill, body_points):
+        return "slid"
+    return outcome
 
 
 def slid(series: PoseSeries, downhill: tuple[float, float], body_points: object) -> bool:
