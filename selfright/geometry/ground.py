@@ -264,6 +264,8 @@ class Ground:
                 raise InputError(
                     f"ground.stiffness_n_per_m must be > 0 N/m, got {stiffness:.6g} N/m"
                 )
+        if self.roughness is not None and not isinstance(self.roughness, HeightField):
+            raise InputError("ground.roughness must be a HeightField")
         if self.damping_ratio is not None:
             if self.stiffness is None:
                 raise InputError("ground.damping_ratio needs ground.stiffness_n_per_m")

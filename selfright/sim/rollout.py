@@ -184,7 +184,11 @@ def settle(m: RobotLike, options: SimOptions = DEFAULT_OPTIONS) -> Settled:
 def _settle_cached(m: RobotLike, options: SimOptions) -> Settled:
     settled = _settle_on(m, options)
     ground = options.ground
-    if settled.error is None or ground.is_level or not settled.error.endswith(_NOT_AT_REST):
+    if settled.error is not None and ground.stiffness is not None:
+        # The shell rocks without end on a soft contact at low damping (docs/terrain.md).
+        hint = "; a compliant ground may need a larger damping_ratio (docs/terrain.md)"
+        settled = dataclasses.replace(settled, error=settled.error + hint)
+    if settled.error is None or ground.is_level or _NOT_AT_REST not in settled.error:
         return settled
     # Too steep to hold upside down: the trial starts from the rest on the level ground
     # and slides from t = 0 (docs/terrain.md).
