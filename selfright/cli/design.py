@@ -156,7 +156,11 @@ def design(
             raise InputError("--schedule goes with --assembly in a design map")
         chosen = load_preset(preset, morphology, default="study-planar-robot")
         terrain = chosen_ground(
-            ground, slope_deg, slope_dir_deg, ground_stiffness_n_per_m, ground_friction
+            ground,
+            slope_deg=slope_deg,
+            slope_dir_deg=slope_dir_deg,
+            stiffness_n_per_m=ground_stiffness_n_per_m,
+            friction=ground_friction,
         )
         config = _config(
             chosen, vary, measure, theta_deg, omega_wing_deg_s, trials, seed, hold_s,

@@ -566,6 +566,7 @@ GroundFrictionOpt = Annotated[
 
 def chosen_ground(
     path: Path | None,
+    *,
     slope_deg: float | None = None,
     slope_dir_deg: float | None = None,
     stiffness_n_per_m: float | None = None,

@@ -129,8 +129,9 @@ def simulate(
     flags = (theta_wing_deg, omega_wing_deg_s, theta_left_deg, theta_right_deg)
     if schedule is not None and any(f is not None for f in flags):
         raise InputError("--schedule goes without the opening flags (--theta-*, --omega-*)")
-    terrain = (ground, slope_deg, slope_dir_deg, ground_stiffness_n_per_m, ground_friction)
-    options = options_on(chosen_ground(*terrain))
+    terrain = {"slope_deg": slope_deg, "slope_dir_deg": slope_dir_deg}
+    terrain |= {"stiffness_n_per_m": ground_stiffness_n_per_m, "friction": ground_friction}
+    options = options_on(chosen_ground(ground, **terrain))
     if assembly is not None:
         others = (preset, morphology, video, png, markers_csv)
         trial = (seed, no_variation, variation, duration_s, json_out)

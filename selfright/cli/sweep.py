@@ -144,7 +144,11 @@ def sweep(
         options["variation"] = var
         config = experiments.get(experiment, robot, **options)
     terrain = chosen_ground(
-        ground, slope_deg, slope_dir_deg, ground_stiffness_n_per_m, ground_friction
+        ground,
+        slope_deg=slope_deg,
+        slope_dir_deg=slope_dir_deg,
+        stiffness_n_per_m=ground_stiffness_n_per_m,
+        friction=ground_friction,
     )
     if terrain != config.ground:
         config = dataclasses.replace(config, ground=terrain)  # type: ignore[type-var]

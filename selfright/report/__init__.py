@@ -5,7 +5,8 @@
 :mod:`selfright.report.design_figure` (design maps), :mod:`selfright.report.landscape_scan_figure`
 (barriers over joint angles), :mod:`selfright.report.leg_robot_figures` (the leg-assisted
 robot, docs/leg-robot.md), :mod:`selfright.report.search_figure` (the convergence of a
-calibration's search) and :mod:`selfright.report.diagrams` (the documentation's drawings).
+calibration's search), :mod:`selfright.report.terrain_figure` (P_right on a slope,
+docs/terrain.md) and :mod:`selfright.report.diagrams` (the documentation's drawings).
 :mod:`selfright.report.document` is the report itself (sections, the headline table, Markdown
 and HTML, the staged report folder). One module per section formats the results of its
 models without computing anything: :mod:`selfright.report.planar_section`,
