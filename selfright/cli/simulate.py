@@ -9,13 +9,19 @@ from typing import TYPE_CHECKING, Annotated, Any
 import typer
 
 from selfright.cli.options import (
+    GroundFileOpt,
+    GroundFrictionOpt,
+    GroundStiffnessOpt,
     JsonFlag,
     MorphologyOpt,
     NoVariationOpt,
     PresetOpt,
     RobotAssemblyOpt,
     ScheduleOpt,
+    SlopeDegOpt,
+    SlopeDirDegOpt,
     VariationOpt,
+    chosen_ground,
     chosen_variation,
     load_morphology,
     load_preset,
@@ -31,6 +37,7 @@ from selfright.geometry.morphology import Morphology
 
 if TYPE_CHECKING:
     from selfright.sim.markers import VirtualTracking
+    from selfright.sim.model import SimOptions
     from selfright.sim.robot import Robot
     from selfright.sim.trial import TrialResult, TrialSpec
     from selfright.trials.spec import Variation
@@ -99,8 +106,15 @@ def simulate(
     json_out: JsonFlag = False,
     assembly: RobotAssemblyOpt = None,
     schedule: ScheduleOpt = None,
+    ground: GroundFileOpt = None,
+    slope_deg: SlopeDegOpt = None,
+    slope_dir_deg: SlopeDirDegOpt = None,
+    ground_stiffness_n_per_m: GroundStiffnessOpt = None,
+    ground_friction: GroundFrictionOpt = None,
 ) -> None:
     """Simulate one self-righting trial in MuJoCo; print its metrics.
+
+    `--ground` and its flags set the ground (docs/terrain.md); renderings show it level.
 
     With `--video` or `--png` the output gains `gl_backend`, the OpenGL backend used (null
     if none works). Where none works, the metrics and `--markers-csv` are still written,
@@ -109,15 +123,21 @@ def simulate(
     once, before the trial runs.
     """
     _check_render_extra(video, png)
+    from selfright.sim.model import options_on
     from selfright.sim.rollout import run_trials
 
     flags = (theta_wing_deg, omega_wing_deg_s, theta_left_deg, theta_right_deg)
     if schedule is not None and any(f is not None for f in flags):
         raise InputError("--schedule goes without the opening flags (--theta-*, --omega-*)")
+    terrain = {"slope_deg": slope_deg, "slope_dir_deg": slope_dir_deg}
+    terrain |= {"stiffness_n_per_m": ground_stiffness_n_per_m, "friction": ground_friction}
+    options = options_on(chosen_ground(ground, **terrain))
     if assembly is not None:
         others = (preset, morphology, markers_csv)
         trial = (seed, no_variation, variation, duration_s, json_out)
-        return _simulate_assembly(assembly, others, flags, trial, schedule, (video, png))
+        return _simulate_assembly(
+            assembly, others, flags, trial, schedule, options, renders=(video, png)
+        )
     chosen = load_preset(preset, morphology)
     m = chosen.morphology
     if schedule is None:
@@ -135,12 +155,29 @@ def simulate(
     opening = None if schedule is not None else (*thetas, *omegas)
     spec = _trial_spec(opening, schedule, seed, var, duration_s)
     warn_mujoco_release(chosen)
-    result = run_trials(m, [spec])[0]
+    result = run_trials(m, [spec], options=options)[0]
     for key, value in result.metrics.to_json().items():
         check_finite_result(key, value)
+    _write_outputs(
+        m, result, markers=(markers_csv, noise, seed), renders=(video, png), json_out=json_out
+    )
 
-    # The markers are written first and the rendering last, so that a machine without a
-    # working OpenGL backend still gets the metrics and the markers (then exit code 2).
+
+def _write_outputs(
+    m: Morphology,
+    result: TrialResult,
+    *,
+    markers: tuple[Path | None, float, int],
+    renders: tuple[Path | None, Path | None],
+    json_out: bool,
+) -> None:
+    """The trial's markers (CSV, noise in m, seed), renderings (video, PNG) and metrics.
+
+    The markers are written first and the rendering last, so that a machine without a
+    working OpenGL backend still gets the metrics and the markers (then exit code 2).
+    """
+    markers_csv, noise, seed = markers
+    video, png = renders
     vt = None
     if markers_csv is not None:
         from selfright.sim.markers import virtual_tracking
@@ -197,13 +234,16 @@ def _simulate_assembly(
     opening_flags: tuple[float | None, ...],
     trial: tuple[int, bool, list[str] | None, float, bool],
     schedule: Path | None,
+    options: SimOptions,
+    *,
     renders: tuple[Path | None, Path | None] = (None, None),
 ) -> None:
     """``simulate --assembly``: one trial of an assembly's robot (docs/robots.md).
 
     ``others`` are the flags that do not go with it; ``trial`` is (seed, no_variation,
-    variation, duration_s, json_out); ``schedule`` replaces the opening flags; ``renders``
-    are ``--video`` and ``--png``, rendered by :mod:`selfright.sim.render_robot`.
+    variation, duration_s, json_out); ``schedule`` replaces the opening flags; ``options``
+    carry the ground; ``renders`` are ``--video`` and ``--png``, rendered by
+    :mod:`selfright.sim.render_robot`.
     """
     from selfright.cli.options import input_file
     from selfright.presets import ASSUMED_VARIATION
@@ -225,7 +265,7 @@ def _simulate_assembly(
     var = chosen_variation(own, no_variation, variation)
     opening = None if schedule is not None else _assembly_opening(robot, opening_flags)
     spec = _trial_spec(opening, schedule, seed, var, duration_s)
-    result = run_trials(robot, [spec])[0]
+    result = run_trials(robot, [spec], options=options)[0]
     for key, value in result.metrics.to_json().items():
         check_finite_result(key, value)
     doc = result.metrics.to_json()

@@ -23,11 +23,15 @@ from selfright.units import DEG
 if TYPE_CHECKING:
     import pyarrow as pa
 
-OUTCOMES = ("success", "over_righting", "under_righting", "failure")
-"""The outcomes of a trial that did not fail to simulate (docs/protocols.md)."""
+OUTCOMES = ("success", "over_righting", "under_righting", "failure", "slid")
+"""The outcomes of a trial that did not fail to simulate (docs/protocols.md); ``slid``, a
+robot that slid downhill still overturned, only on a slope (docs/terrain.md)."""
 OUTCOME_KEYS = (*OUTCOMES, "error")
-"""Every outcome a row may carry: the four scored ones and ``error``, a trial whose simulation
+"""Every outcome a row may carry: the scored ones and ``error``, a trial whose simulation
 failed its health checks (docs/protocols.md, docs/simulation.md)."""
+SLOPE_ONLY_OUTCOMES = ("slid",)
+"""Outcomes that a ``summary.json`` cell lists only where they occur, so that a level
+ground's summary is that of the toolkit before slopes (docs/terrain.md)."""
 
 
 _UNIT_SUFFIX = {"theta": "_deg", "omega": "_deg_s"}
@@ -227,7 +231,11 @@ class SweepSummary:
                     "t_rise_mean_s": c.t_rise_mean,
                     "t_fall_mean_s": c.t_fall_mean,
                     "beta_mean_deg": None if c.beta_mean is None else c.beta_mean / DEG,
-                    "outcomes": {k: int(c.outcomes.get(k, 0)) for k in OUTCOME_KEYS},
+                    "outcomes": {
+                        k: int(c.outcomes.get(k, 0))
+                        for k in OUTCOME_KEYS
+                        if k not in SLOPE_ONLY_OUTCOMES or c.outcomes.get(k, 0)
+                    },
                 }
             )
             cells.append(d)
@@ -285,6 +293,13 @@ def _mean(x: np.ndarray) -> float | None:
     return float(np.mean(x)) if x.size else None
 
 
+def _outcome_counts(outcome: np.ndarray) -> dict[str, int]:
+    """Each outcome's count; a slope-only outcome only where it occurs
+    (:data:`SLOPE_ONLY_OUTCOMES`)."""
+    counts = {k: int(np.sum(outcome == k)) for k in OUTCOME_KEYS}
+    return {k: n for k, n in counts.items() if n or k not in SLOPE_ONLY_OUTCOMES}
+
+
 def summarise(table: pa.Table, config: ExperimentConfig) -> SweepSummary:
     """Aggregate a results table cell by cell (definitions in :class:`CellSummary`).
 
@@ -324,7 +339,7 @@ def summarise(table: pa.Table, config: ExperimentConfig) -> SweepSummary:
                 t_rise_mean=_mean(t_rise[ok]),
                 t_fall_mean=_mean(t_fall[ok]),
                 beta_mean=_mean(beta[ok]),
-                outcomes={k: int(np.sum(outcome[rows] == k)) for k in OUTCOME_KEYS},
+                outcomes=_outcome_counts(outcome[rows]),
             )
         )
     return SweepSummary(
