@@ -6,8 +6,9 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
+from scipy.spatial import ConvexHull
 
 from selfright.errors import InputError
 from selfright.geometry.orientation import rot_x
@@ -121,12 +122,16 @@ def test_sampled_polyhedron_rests_on_its_facet_below_the_tipping_angle(
     facet = np.column_stack([rad * np.cos(ang), rad * np.sin(ang)])
     top = np.column_stack([rng.uniform(-0.04, 0.04, (30, 2)), rng.uniform(0.01, 0.06, 30)])
     pts = np.vstack([np.column_stack([facet, np.zeros(7)]), top])
-    com = np.array([*(facet.mean(axis=0) * fraction), float(rng.uniform(0.005, 0.02))])
-    shape = ls_model.point_shape(pts, com)
-    poly = shape.points[np.abs(shape.points[:, 2]) < 1e-12, :2]
-    order = np.argsort(np.arctan2(*(poly - poly.mean(axis=0)).T[::-1]))
+    # The CoM above the facet's convex hull: between its vertices' mean and a vertex.
+    hull = facet[ConvexHull(facet).vertices]
+    middle = hull.mean(axis=0)
+    com = np.array([*(middle + fraction * (hull[0] - middle)), float(rng.uniform(0.002, 0.008))])
+    try:
+        shape = ls_model.point_shape(pts, com)
+    except InputError:  # the CoM above the facet but outside the body's hull: not a body
+        assume(False)
     d = np.array([math.cos(direction), math.sin(direction)])
-    tip = math.atan(_ray_exit(poly[order], com[:2], d) / com[2])
+    tip = math.atan(_ray_exit(hull, com[:2], d) / com[2])
     if tip >= math.radians(59.0) or tip < 1e-3:
         return
     assert facet_rests(shape, np.eye(3), slope=0.99 * tip, slope_dir=direction)
