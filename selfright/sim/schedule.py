@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import math
 import tomllib
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -294,6 +294,16 @@ def _command(m: Motion, t: np.ndarray, piece: _Piece, angle: float, timing: Timi
     return np.full_like(t, piece.angle_end)
 
 
+def _pieces(motions: Sequence[Motion], timing: Timing) -> Iterator[tuple[Motion, _Piece, float]]:
+    """Each motion of a sequence placed in time, one after another from 0 rad at
+    ``timing.delay``, with the angle it starts from."""
+    start, angle = timing.delay, 0.0
+    for m in motions:
+        piece = _place(m, start, angle, timing)
+        yield m, piece, angle
+        start, angle = piece.end, piece.angle_end
+
+
 def sequence_window(
     motions: Sequence[Motion], timing: Timing = Timing()
 ) -> tuple[float | None, float | None]:
@@ -310,14 +320,11 @@ def sequence_window(
         Start of the first and end of the last motion that moves the command; None when none
         does.
     """
-    start, angle = timing.delay, 0.0
     first = last = None
-    for m in motions:
-        piece = _place(m, start, angle, timing)
+    for _, piece, _ in _pieces(motions, timing):
         if piece.moves:
             first = piece.start if first is None else first
             last = piece.end
-        start, angle = piece.end, piece.angle_end
     return first, last
 
 
@@ -329,11 +336,10 @@ def sequence_end(motions: Sequence[Motion], timing: Timing = Timing()) -> float:
     motions : sequence of Motion
     timing : Timing
     """
-    start, angle = timing.delay, 0.0
-    for m in motions:
-        piece = _place(m, start, angle, timing)
-        start, angle = piece.end, piece.angle_end
-    return start
+    end = timing.delay
+    for _, piece, _ in _pieces(motions, timing):
+        end = piece.end
+    return end
 
 
 def schedule_span(schedule: Schedule) -> float:
@@ -361,11 +367,8 @@ def sequence_commands(
     """
     t = np.asarray(t, dtype=float)
     out = np.zeros_like(t)
-    start, angle = timing.delay, 0.0
-    for m in motions:
-        piece = _place(m, start, angle, timing)
+    for m, piece, angle in _pieces(motions, timing):
         out = np.where(t >= piece.start, _command(m, t, piece, angle, timing), out)
-        start, angle = piece.end, piece.angle_end
     return out
 
 
