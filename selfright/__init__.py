@@ -12,12 +12,42 @@ sit the infrastructure modules:
 * :mod:`selfright.progress`: progress bars, quiet in ``--json`` mode and in CI;
 * :mod:`selfright.units`: the degree, the one angle-unit constant;
 * :mod:`selfright.vary`: the one ``--vary`` grammar of the command line.
+
+The names below are imported when first used, so that ``import selfright`` (and the command
+line's start, docs/cli.md) does not load numpy.
 """
 
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING
+
 from selfright.errors import InputError
-from selfright.geometry.morphology import Morphology
-from selfright.presets import PRESETS
-from selfright.presets import get as preset
+
+if TYPE_CHECKING:
+    from selfright.geometry.morphology import Morphology
+    from selfright.presets import PRESETS
+    from selfright.presets import get as preset
 
 __all__ = ["InputError", "Morphology", "PRESETS", "preset"]
 __version__ = "0.1.0"  # the one version source: pyproject.toml reads it from here
+
+_LAZY = {
+    "Morphology": ("selfright.geometry.morphology", "Morphology"),
+    "PRESETS": ("selfright.presets", "PRESETS"),
+    "preset": ("selfright.presets", "get"),
+}
+"""The package's names that load numpy: each one's module and name there."""
+
+
+def __getattr__(name: str) -> object:
+    if name not in _LAZY:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    module, attr = _LAZY[name]
+    value = getattr(importlib.import_module(module), attr)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *_LAZY})

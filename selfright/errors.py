@@ -20,9 +20,10 @@ import json
 import math
 import re
 from collections.abc import Iterable
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import numpy as np
+if TYPE_CHECKING:
+    import numpy as np
 
 MEMORY_BUDGET = 4 * 2**30
 """The most memory (bytes) that one computation may plan to allocate: 4 GiB (docs/inputs.md).
@@ -84,6 +85,8 @@ def check_finite(name: str, value: object, unit: str = "") -> float:
     unit : str
         The value's unit, for the message.
     """
+    import numpy as np  # on first use: the command line starts without numpy (docs/cli.md)
+
     suffix = f" {unit}" if unit else ""
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise InputError(f"{name} must be a finite number{suffix}, got {_describe(value)}")
@@ -157,6 +160,8 @@ def check_positive_int(name: str, value: object, lo: int = 1, hi: int | None = N
     lo, hi : int
         The smallest and (None: no bound) the largest valid value.
     """
+    import numpy as np
+
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
         raise InputError(f"{name} must be an integer >= {lo}, got {_describe(value)}")
     n = int(value)
@@ -196,6 +201,8 @@ def check_finite_array(name: str, value: object, unit: str = "") -> np.ndarray:
     unit : str
         The values' unit, for the message.
     """
+    import numpy as np
+
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
@@ -279,6 +286,8 @@ def check_finite_result(name: str, value: object) -> object:
     value : object
         The result; None, a bool and a str pass unchecked.
     """
+    import numpy as np
+
     if value is None or isinstance(value, (bool, str)):
         return value
     if isinstance(value, (int, float, np.integer, np.floating)) and math.isfinite(float(value)):
@@ -302,6 +311,8 @@ def check_data_bound(name: str, values: object) -> np.ndarray:
     values : array_like
         Numbers of a data file, in the file's unit; any shape.
     """
+    import numpy as np
+
     arr = np.asarray(values, dtype=float)
     outside = np.abs(arr) > DATA_MAX
     if np.any(outside):
@@ -330,6 +341,8 @@ def json_depth(text: str) -> int:
     brackets = _JSON_NOT_BRACKET.sub("", _JSON_STRING.sub("", text))
     if not brackets:
         return 0
+    import numpy as np
+
     code = np.frombuffer(brackets.encode("ascii"), dtype=np.uint8)
     step = np.where((code == ord("[")) | (code == ord("{")), 1, -1)
     return int(np.cumsum(step).max(initial=0))

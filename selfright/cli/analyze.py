@@ -6,7 +6,6 @@ import math
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
-import numpy as np
 import typer
 
 from selfright.cli.options import JsonFlag, input_file, require_extra
@@ -14,6 +13,8 @@ from selfright.cli.output import echo_rows, emit_json
 from selfright.errors import InputError, check_finite_result, check_range
 
 if TYPE_CHECKING:
+    import numpy as np
+
     from selfright.trials.analysis import PoseSeries, Thresholds, TrialMetrics
     from selfright.trials.tracking import TrackedTrial
 
@@ -263,6 +264,8 @@ def _orientation_json(series: PoseSeries) -> dict[str, object]:
 
 def _tracked_json(tracked: TrackedTrial) -> dict[str, object]:
     """The keys of the plain output's rows on the rigid fit: frames fitted and RMS residual (m)."""
+    import numpy as np
+
     rigid = tracked.body_frame == "rigid"
     rms = tracked.fit.rms_residual[tracked.fit.fitted]
     return {
@@ -285,6 +288,8 @@ def _text(value: object) -> str:
 
 def _rows(tracked: TrackedTrial, metrics: TrialMetrics) -> list[tuple[str, str]]:
     """The metrics, then how many frames the rigid fit used and its residuals."""
+    import numpy as np
+
     unfitted = tracked.unfitted_frames
     rms = tracked.fit.rms_residual[tracked.fit.fitted]
     rows = [(key, _text(value)) for key, value in metrics.to_json().items()]

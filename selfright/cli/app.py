@@ -12,6 +12,7 @@ dask, trimesh, h5py): each command imports what it uses when it runs (docs/cli.m
 from __future__ import annotations
 
 import functools
+import importlib
 import inspect
 import os
 import sys
@@ -19,7 +20,7 @@ from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Annotated, Any, NoReturn
 
 import typer
-from typer.core import TyperGroup
+from typer.core import TyperCommand, TyperGroup
 
 from selfright.cli import (
     analyze,
@@ -50,6 +51,68 @@ else:
     _ClickException = typer.BadParameter.__mro__[2]
 
 
+class _Deferred(type):
+    """The type of a stand-in class that imports its real class when first called or asked for
+    an attribute (:func:`_import_help_renderer`)."""
+
+    _where: tuple[str, str]
+
+    def _real(cls) -> Any:
+        module, name = cls._where
+        return getattr(importlib.import_module(module), name)
+
+    def __call__(cls, *args: Any, **kwargs: Any) -> Any:
+        return cls._real()(*args, **kwargs)
+
+    def __getattr__(cls, attr: str) -> Any:
+        if attr.startswith("__"):
+            raise AttributeError(attr)
+        return getattr(cls._real(), attr)
+
+
+_UNUSED_BY_HELP = {"rich.markdown": "Markdown", "rich.traceback": "Traceback"}
+"""The modules that typer's help renderer imports but whose class ``--help`` in rich markup
+mode never uses: Markdown (markdown mode only) and Traceback (pretty exceptions, turned off)."""
+
+
+def _import_help_renderer() -> None:
+    """Import typer's help renderer (``typer.rich_utils``) without rich's Markdown and traceback
+    modules, which with markdown-it and pygments are about a third of ``--help``'s start.
+
+    While it is imported, each of :data:`_UNUSED_BY_HELP` not yet loaded is a stand-in module
+    whose class imports the real one when first used; the stand-ins leave ``sys.modules`` at
+    once, so any later import gets the real modules. The help text is the same (docs/cli.md).
+    A typer release that needs more of these modules imports them whole.
+    """
+    if "typer.rich_utils" in sys.modules:
+        return
+    import types
+
+    stand_ins = {}
+    for module, name in _UNUSED_BY_HELP.items():
+        if module not in sys.modules:
+            stand_in = types.ModuleType(module)
+            setattr(stand_in, name, _Deferred(name, (), {"_where": (module, name)}))
+            stand_ins[module] = stand_in
+    sys.modules.update(stand_ins)
+    try:
+        importlib.import_module("typer.rich_utils")
+    except ImportError:
+        pass  # typer's own import in format_help then loads the real modules
+    finally:
+        for module, stand_in in stand_ins.items():
+            if sys.modules.get(module) is stand_in:
+                del sys.modules[module]
+
+
+class _Command(TyperCommand):
+    """A command whose ``--help`` imports the help renderer lightly (:func:`_import_help_renderer`)."""
+
+    def format_help(self, ctx: Any, formatter: Any) -> None:
+        _import_help_renderer()
+        super().format_help(ctx, formatter)
+
+
 class _Group(TyperGroup):
     """Turns bad input into a one-line message and exit code 2.
 
@@ -57,8 +120,13 @@ class _Group(TyperGroup):
     flag, an option given too few values, a missing option, an unknown command or flag) and
     an OS error (a file that cannot be read or written, which would otherwise be a traceback)
     are each reported as ``error: <message>``, without click's boxed, multi-line usage text.
-    A closed stdout (``selfright --help | head -1``) ends the command quietly.
+    A closed stdout (``selfright --help | head -1``) ends the command quietly. Its ``--help``
+    imports the help renderer lightly (:func:`_import_help_renderer`).
     """
+
+    def format_help(self, ctx: Any, formatter: Any) -> None:
+        _import_help_renderer()
+        super().format_help(ctx, formatter)
 
     def invoke(self, ctx: Any) -> Any:
         try:
@@ -192,7 +260,7 @@ def _help_text(command: Callable[..., None]) -> str:
 
 def _command(command: Callable[..., None], name: str | None = None, hidden: bool = False) -> None:
     """Register ``command`` (under ``name``; None: the function's name) with its help text."""
-    app.command(name, help=_help_text(command), hidden=hidden)(command)
+    app.command(name, cls=_Command, help=_help_text(command), hidden=hidden)(command)
 
 
 _command(presets.presets)

@@ -11,12 +11,12 @@ from typing import TYPE_CHECKING, Annotated, Any, NamedTuple
 import typer
 
 if TYPE_CHECKING:
+    from selfright import presets as preset_registry
     from selfright.calibration.cmaes_search import CmaesSearch
     from selfright.calibration.observation_file import ObservationSet
     from selfright.calibration.pipeline import CalibrationResult
     from selfright.experiments.runners import Runner
 
-from selfright import presets as preset_registry
 from selfright.cli.options import (
     MAX_WORKERS,
     DaskLocalOpt,
@@ -218,6 +218,7 @@ def _calibrate_symmetric(
 ) -> None:
     """``calibrate``: the symmetric protocol of ``base``, then calibration.json and the preset."""
     from selfright import calibration
+    from selfright import presets as preset_registry
 
     settings: dict[str, Any] = (
         dict(calibration.QUICK)
@@ -435,6 +436,7 @@ def _calibrate_joint(
 ) -> None:
     """``calibrate --joint``: fit, then write calibration.json and both fitted presets."""
     from selfright import calibration
+    from selfright import presets as preset_registry
     from selfright.calibration import joint as joint_fit
 
     _check_asymmetric(obs)

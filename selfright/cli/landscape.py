@@ -6,7 +6,6 @@ import math
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
 
-import numpy as np
 import typer
 
 from selfright.cli.options import (
@@ -23,9 +22,9 @@ from selfright.cli.options import (
 )
 from selfright.cli.output import echo_rows, emit_json
 from selfright.errors import InputError, check_finite_result, check_range
-from selfright.geometry.morphology import G, Morphology
 
 if TYPE_CHECKING:
+    from selfright.geometry.morphology import Morphology
     from selfright.models.landscape import Landscape, Shape
 
 _BetaOpt = Annotated[
@@ -156,6 +155,8 @@ def heading(
     json_out: JsonFlag = False,
 ) -> None:
     """Barrier dz(beta) of the ellipsoid heading model (docs/heading.md, Fig. 11b)."""
+    import numpy as np
+
     from selfright.models import landscape as ls_model
 
     a, b, c = (
@@ -265,6 +266,7 @@ def _slope_flags(
 
 def _slope_doc(shape: Shape, ls: Landscape, slope: tuple[float, float]) -> dict[str, Any]:
     """The route barriers on a slope (docs/landscape.md, "On a slope") as JSON keys."""
+    from selfright.geometry.morphology import G
     from selfright.models.landscape_slope import slope_routes
 
     sl = slope_routes(shape, ls, slope=slope[0], slope_dir=slope[1])
@@ -301,6 +303,7 @@ def _extras(
     shape: Shape, ls: Landscape, refine_deg: float | None, lab_rays_mm: float | None, depth: float
 ) -> dict[str, Any]:
     """The keys of ``--refine-deg`` and ``--lab-rays-mm`` (none when not asked for)."""
+    from selfright.geometry.morphology import G
     from selfright.models.landscape_refine import RESOLUTION_MIN, refined_barrier
     from selfright.models.ray_barrier import lab_ray_barrier
 
@@ -370,6 +373,7 @@ def write_grid_table(ls: Landscape, path: Path) -> None:
     path : Path
         The file to write (its folder exists).
     """
+    import numpy as np
     import pyarrow as pa
     import pyarrow.parquet as pq
 

@@ -7,16 +7,16 @@ import math
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
 
-import numpy as np
 import typer
 
-from selfright import vary
 from selfright.cli.landscape import AssemblyOpt, check_resolution_flag
 from selfright.cli.options import JsonFlag, file_in, input_file, output_folder, writing_outputs
 from selfright.cli.output import emit_json, json_text
 from selfright.errors import InputError, check_range
 
 if TYPE_CHECKING:
+    import numpy as np
+
     from selfright.models.landscape_scan import LandscapeScan
 
 _VaryOpt = Annotated[
@@ -58,6 +58,10 @@ def parse_vary(item: str) -> tuple[str, np.ndarray]:
     item : str
         One ``--vary`` value, ``NAME=START:STOP:STEP`` (STOP included) or ``NAME=V1,V2,...``.
     """
+    import numpy as np
+
+    from selfright import vary
+
     axis = vary.parse_vary(item, values_max=STEPS_MAX, example="wing=0:90:1")
     return axis.key, np.radians(np.array(axis.values))
 
@@ -95,6 +99,7 @@ def landscape_scan(
     json_out: JsonFlag = False,
 ) -> None:
     """Landscape barriers of an assembly over one or two joint variables (docs/assembly.md)."""
+    from selfright import vary
     from selfright.geometry.assembly import joint_values, load_assembly
     from selfright.models import landscape_scan as scan_model
     from selfright.report import figures

@@ -19,17 +19,22 @@ from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
-from selfright import presets as preset_registry
 from selfright.atomic import staged_files, written_folders
 from selfright.errors import InputError, check_positive_int
 from selfright.file_safety import STAGING_ROOM, staged_target
-from selfright.geometry.ground import Ground
-from selfright.geometry.morphology import Morphology
-from selfright.trials.spec import VARIATION_TOML_KEYS, Variation, variation_from_toml_dict
 
 if TYPE_CHECKING:
+    from selfright import presets as preset_registry
     from selfright.experiments.runners import Runner
+    from selfright.geometry.ground import Ground
+    from selfright.geometry.morphology import Morphology
     from selfright.sim.schedule import Schedule
+    from selfright.trials.spec import Variation
+
+PRESET_NAMES = ("robot-83g", "robot-100g", "study-planar-robot", "cockroach")
+"""The presets that ``--help`` lists, :data:`selfright.presets.NAMES` in its order, written out
+so that the help does not import the registry, which loads numpy (docs/cli.md); a test checks
+that the two agree."""
 
 
 def _hide_flag_types() -> None:
@@ -55,7 +60,7 @@ _hide_flag_types()
 JsonFlag = Annotated[bool, typer.Option("--json", help="Print one JSON document on stdout.")]
 PresetOpt = Annotated[
     str | None,
-    typer.Option("--preset", help=f"Preset name: {', '.join(preset_registry.PRESETS)}."),
+    typer.Option("--preset", help=f"Preset name: {', '.join(PRESET_NAMES)}."),
 ]
 MorphologyOpt = Annotated[
     Path | None,
@@ -117,6 +122,8 @@ def chosen_variation(
     settings : list of str or None
         The values of ``--variation``.
     """
+    from selfright.trials.spec import VARIATION_TOML_KEYS, Variation, variation_from_toml_dict
+
     own = chosen if isinstance(chosen, Variation) else chosen.variation
     base = Variation.none() if no_variation else own
     table: dict[str, object] = {}
@@ -169,6 +176,8 @@ def load_preset(
     default : str, optional
         The preset used when neither option is given; None: one of them is required.
     """
+    from selfright import presets as preset_registry
+
     if preset is not None and morphology is not None:
         raise InputError("give either --preset or --morphology, not both")
     if morphology is not None:
@@ -203,6 +212,8 @@ def warn_mujoco_release(p: preset_registry.Preset) -> None:
     p : Preset
         Its recorded MuJoCo release is compared with the installed one.
     """
+    from selfright import presets as preset_registry
+
     message = preset_registry.mujoco_mismatch(p)
     if message is not None:
         typer.echo(f"warning: {message}", err=True)

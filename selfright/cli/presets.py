@@ -8,7 +8,6 @@ from typing import Annotated
 
 import typer
 
-from selfright import presets as preset_registry
 from selfright.cli.options import (
     JsonFlag,
     MorphologyOpt,
@@ -51,6 +50,8 @@ def presets(
     morphology: MorphologyOpt = None,
 ) -> None:
     """List the presets with all their parameters and their provenance."""
+    from selfright import presets as preset_registry
+
     if export_assembly is not None:
         _export_assembly(*export_assembly, morphology)
         return
@@ -74,6 +75,7 @@ def presets(
 
 def _export_assembly(name: str, folder: Path, morphology: Path | None) -> None:
     """Write a preset or a morphology file as an assembly (``--export-assembly``)."""
+    from selfright import presets as preset_registry
     from selfright.sim.model import robot_of
     from selfright.sim.robot_assembly import assembly_files
     from selfright.trials.spec import variation_to_toml_dict

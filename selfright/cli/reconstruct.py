@@ -5,7 +5,6 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Annotated
 
-import numpy as np
 import typer
 
 from selfright.cli.options import JsonFlag, input_file, output_file, writing_outputs
@@ -111,6 +110,8 @@ def _text(value: object) -> str:
 
 def _summary(result: object, names: tuple[str, ...]) -> dict[str, object]:
     """The JSON of ``reconstruct``: frames, points, complete frames and the residuals (px)."""
+    import numpy as np
+
     from selfright.trials.dlt import Reconstruction
 
     assert isinstance(result, Reconstruction)

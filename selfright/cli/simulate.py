@@ -33,9 +33,9 @@ from selfright.cli.options import (
 )
 from selfright.cli.output import echo_rows, emit_json
 from selfright.errors import InputError, check_finite_result, check_positive_int, check_range
-from selfright.geometry.morphology import Morphology
 
 if TYPE_CHECKING:
+    from selfright.geometry.morphology import Morphology
     from selfright.sim.markers import VirtualTracking
     from selfright.sim.model import SimOptions
     from selfright.sim.robot import Robot
@@ -394,6 +394,7 @@ def _write_renders(
         The OpenGL backend used (``gl_backend`` in the JSON) and None; or None and the
         one-line reason why nothing could be rendered (the backends tried, the packages).
     """
+    from selfright.geometry.morphology import Morphology
     from selfright.sim import render
 
     outputs = [(flag, p) for flag, p in (("--video", video), ("--png", png)) if p is not None]

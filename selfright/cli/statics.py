@@ -7,10 +7,8 @@ import math
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
 
-import numpy as np
 import typer
 
-from selfright import presets as preset_registry
 from selfright.cli.options import (
     JsonFlag,
     MorphologyOpt,
@@ -23,11 +21,16 @@ from selfright.cli.options import (
 )
 from selfright.cli.output import emit_json
 from selfright.errors import InputError, check_finite_result, check_positive_int, check_range
-from selfright.geometry.morphology import Morphology
-from selfright.geometry.shape import N_ARC
 
 if TYPE_CHECKING:
+    import numpy as np
+
+    from selfright.geometry.morphology import Morphology
     from selfright.models.planar import PlanarResult
+
+N_ARC = 160
+"""The default of ``--n-arc``: :data:`selfright.geometry.shape.N_ARC`, written out so that
+``--help`` does not load numpy (docs/cli.md); a test checks that the two agree."""
 
 _NArcOpt = Annotated[
     int, typer.Option("--n-arc", help="Samples of the wing's elliptical arc, >= 3.")
@@ -184,6 +187,7 @@ def statics_map(
 
     Varies eps and mu of study-planar-robot (or of --preset/--morphology), m_total fixed.
     """
+    from selfright import presets as preset_registry
     from selfright.models import planar
     from selfright.report import figures
 
@@ -320,6 +324,8 @@ def _grid_flags(n_arc: int, step_deg: float, dz_limit_deg: float) -> tuple[int, 
 
 def _mu_list(text: str) -> np.ndarray:
     """``--mu`` of ``statics-map``, checked: the wing mass ratios, shape (n_mu,)."""
+    import numpy as np
+
     try:
         values = [float(v) for v in text.split(",")]
     except ValueError:
@@ -336,6 +342,8 @@ def _theta_req_deg(theta_req: float | None) -> float | None:
 
 def _statics_plots(m: Morphology, res: PlanarResult, n_arc: int, plot_dir: Path) -> None:
     """The side views, the stable-state map (Fig. 8f) and the CoM-height curves (Fig. 8g)."""
+    import numpy as np
+
     from selfright.models import planar
     from selfright.report import figures
 
