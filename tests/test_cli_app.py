@@ -1,7 +1,8 @@
 """The application itself (docs/cli.md): start-up without heavy modules, and ``--version``.
 
-Each check runs in a fresh interpreter, since this test session has long imported scipy and
-MuJoCo.
+Each check of what the start loads runs in a fresh interpreter, since this test session has long
+imported scipy and MuJoCo. ``selfright --help`` and ``--version`` load no numpy either, nor does
+any command's ``--help``; the benchmark of the start is ``benchmarks/bench_start.py``.
 """
 
 from __future__ import annotations
@@ -17,6 +18,8 @@ import pytest
 import selfright
 
 HEAVY = ("scipy", "mujoco", "matplotlib", "pyarrow", "dask", "trimesh", "h5py", "pandas")
+START_FREE = ("numpy", *HEAVY)
+"""What the start (``import selfright``, the application, ``--help``, ``--version``) never loads."""
 
 
 def _fresh(script: str, *args: str) -> subprocess.CompletedProcess[str]:
@@ -49,6 +52,94 @@ def test_the_command_line_starts_without_its_heavy_modules():
     assert report == {"import": [], "code": 0, "run": []}, res.stderr
     assert "Usage: selfright [OPTIONS] COMMAND [ARGS]..." in res.stdout
     assert "--version" in res.stdout and "statics-map" in res.stdout
+
+
+_START = f"""
+import contextlib, io, json, sys
+loaded = {{}}
+
+def note(step):
+    loaded[step] = [m for m in {START_FREE!r} if m in sys.modules]
+
+import selfright
+note("import selfright")
+from selfright.cli.app import app
+note("import selfright.cli.app")
+for args in [["--help"], ["--version"], *[[name, "--help"] for name in sys.argv[1:]]]:
+    with contextlib.redirect_stdout(io.StringIO()):
+        try:
+            app(args, prog_name="selfright")
+        except SystemExit as exc:
+            assert exc.code == 0, (args, exc.code)
+    note("selfright " + " ".join(args))
+outside = sorted({{m.split(".")[0] for m in sys.modules}} - set(sys.stdlib_module_names))
+print(json.dumps({{"loaded": loaded, "modules": outside,
+                  "selfright": sorted(m for m in sys.modules if m.startswith("selfright"))}}))
+"""
+
+
+def test_the_start_and_every_help_load_no_numpy():
+    import typer.main
+
+    from selfright.cli.app import app
+
+    names = sorted(typer.main.get_command(app).commands)  # type: ignore[attr-defined]
+    res = _fresh(_START, *names)
+    assert res.returncode == 0, res.stderr
+    report = json.loads(res.stdout)
+    steps = ["import selfright", "import selfright.cli.app", "selfright --help"]
+    steps += ["selfright --version", *[f"selfright {name} --help" for name in names]]
+    assert list(report["loaded"]) == steps
+    loading = {step: found for step, found in report["loaded"].items() if found}
+    assert not loading, (
+        f"the start loaded {loading}; the packages it loaded: {report['modules']}; the "
+        f"toolkit's modules: {report['selfright']}"
+    )
+
+
+def test_help_uses_typer_renderer_without_rich_markdown_and_the_real_modules_stay_importable():
+    res = _fresh(
+        "import contextlib, io, sys\n"
+        "from selfright.cli.app import app\n"
+        "with contextlib.redirect_stdout(io.StringIO()) as out:\n"
+        "    try:\n"
+        "        app(['--help'], prog_name='selfright')\n"
+        "    except SystemExit:\n"
+        "        pass\n"
+        "assert 'typer.rich_utils' in sys.modules and 'Commands' in out.getvalue()\n"
+        "print(sorted(m for m in ('rich.markdown', 'rich.traceback') if m in sys.modules))\n"
+        "from rich.markdown import Markdown\n"
+        "from rich.traceback import Traceback\n"
+        "print(Markdown.__module__, Traceback.__module__)\n"
+    )
+    assert res.returncode == 0, res.stderr
+    assert res.stdout.splitlines() == ["[]", "rich.markdown rich.traceback"]
+
+
+def test_the_values_written_out_for_help_agree_with_the_library():
+    from selfright import presets
+    from selfright.cli import options, statics
+    from selfright.geometry import shape
+
+    assert options.PRESET_NAMES == presets.NAMES == tuple(presets.PRESETS)
+    assert statics.N_ARC == shape.N_ARC
+
+
+def test_the_package_names_load_on_first_use():
+    res = _fresh(
+        "import sys, selfright\n"
+        "assert 'numpy' not in sys.modules\n"
+        "from selfright import PRESETS, InputError, Morphology, preset\n"
+        "assert preset('robot-83g') == PRESETS['robot-83g']()\n"
+        "assert isinstance(preset('robot-83g'), Morphology) and issubclass(InputError, ValueError)\n"
+        "assert {'Morphology', 'PRESETS', 'preset', 'InputError'} <= set(dir(selfright))\n"
+        "try:\n"
+        "    selfright.no_such_name\n"
+        "except AttributeError as exc:\n"
+        "    print(exc)\n"
+    )
+    assert res.returncode == 0, res.stderr
+    assert res.stdout == "module 'selfright' has no attribute 'no_such_name'\n"
 
 
 def test_version_gives_the_toolkit_and_the_mujoco_release_without_importing_mujoco():

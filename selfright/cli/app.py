@@ -5,8 +5,8 @@ stdout. Bad input prints ``error: <one line>`` on stderr and exits with code 2. 
 group lives in its own module; this one holds the application, its error handling and the
 order in which ``selfright --help`` lists the commands.
 
-The command line starts without its heavy dependencies (scipy, MuJoCo, matplotlib, pyarrow,
-dask, trimesh, h5py): each command imports what it uses when it runs (docs/cli.md).
+The command line starts without numpy and its heavy dependencies (scipy, MuJoCo, matplotlib,
+pyarrow, dask, trimesh, h5py): each command imports what it uses when it runs (docs/cli.md).
 """
 
 from __future__ import annotations

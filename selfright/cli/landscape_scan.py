@@ -99,7 +99,6 @@ def landscape_scan(
     json_out: JsonFlag = False,
 ) -> None:
     """Landscape barriers of an assembly over one or two joint variables (docs/assembly.md)."""
-    from selfright import vary
     from selfright.geometry.assembly import joint_values, load_assembly
     from selfright.models import landscape_scan as scan_model
     from selfright.report import figures
