@@ -5,8 +5,10 @@
 * The landscape of robot-83g at 1 deg (docs/landscape.md, "On a slope"): the level landscape
   against the level landscape plus its routes on a 15 deg slope.
 
-:func:`step_cost_ratio` times two callables the same way; the simulation on a height field
-against the plane (per step) is to be measured with it once the simulator takes a ground.
+* The simulation of one trial of robot-83g (70 deg at 125 deg/s, no variation) on a
+  generated height field (RMS 2 mm, correlation length 2 cm, seed 1; docs/terrain.md) against
+  the same trial on the plane: the same number of steps of MuJoCo's rollout from each
+  ground's settled start, timed per step (:func:`step_cost_ratio`), and their ratio.
 
 Usage: ``python benchmarks/bench_terrain.py [--quick]`` (quick: fewer repeats).
 """
@@ -20,12 +22,21 @@ import sys
 import time
 from collections.abc import Callable
 
+import mujoco
+import numpy as np
+from mujoco import rollout
+
 from selfright import presets
+from selfright.geometry.ground import LEVEL_GROUND, Ground, generated_height_field
 from selfright.models import planar
 from selfright.models.landscape import energy_landscape, robot_shape
 from selfright.models.landscape_slope import slope_landscape
 
 SLOPE = math.radians(15.0)
+ROUGH = Ground(roughness=generated_height_field(0.002, 0.02, seed=1))
+"""The height field of the per-step comparison: RMS 2 mm, correlation length 2 cm, seed 1."""
+STEPS = 2000
+"""Simulation steps of each timed run (2 s at the default 1 ms step)."""
 
 
 def _best(fn: Callable[[], object], repeats: int) -> float:
@@ -62,6 +73,50 @@ def step_cost_ratio(
     return {"reference_s_per_step": t_ref, "candidate_s_per_step": t_new, "ratio": t_new / t_ref}
 
 
+def trial_steps(ground: Ground, steps: int = STEPS) -> Callable[[], object]:
+    """A call that simulates ``steps`` steps of one trial of robot-83g on ``ground``: 70 deg
+    at 125 deg/s without variation, from the ground's settled start, in one rollout.
+
+    Parameters
+    ----------
+    ground : Ground
+    steps : int
+        Steps of the rollout, > 0.
+    """
+    from selfright.sim.model import SimOptions
+    from selfright.sim.rollout import plan_trial
+    from selfright.sim.trial import TrialSpec
+    from selfright.trials.spec import Variation
+
+    opening, speed = math.radians(70.0), math.radians(125.0)
+    spec = TrialSpec(opening, opening, speed, speed, 0, Variation.none(), 2.0)
+    plan = plan_trial(presets.get("robot-83g"), spec, SimOptions(ground=ground))
+    t = np.arange(steps) * plan.model.opt.timestep
+    control = plan.controls(t)[None]
+    data = mujoco.MjData(plan.model)
+    state0 = plan.state0[None]
+    return lambda: rollout.rollout(plan.model, data, state0, control)
+
+
+def height_field_step_cost(
+    steps: int = STEPS, repeats: int = 3, rough: Ground = ROUGH
+) -> dict[str, float]:
+    """:func:`step_cost_ratio` of a trial on a height field against the plane.
+
+    Parameters
+    ----------
+    rough : Ground
+        The ground with the height field (default :data:`ROUGH`).
+    steps : int
+        Steps per run, > 0.
+    repeats : int
+        Runs of each, > 0 (the fastest counts).
+    """
+    return step_cost_ratio(
+        trial_steps(LEVEL_GROUND, steps), trial_steps(rough, steps), steps=steps, repeats=repeats
+    )
+
+
 def main(quick: bool = False) -> dict[str, object]:
     m = presets.get("robot-83g")
     repeats = 2 if quick else 5
@@ -70,6 +125,8 @@ def main(quick: bool = False) -> dict[str, object]:
     shape = robot_shape(m, 0.0, 0.0)
     t_land = _best(lambda: energy_landscape(shape), repeats)
     t_land_slope = _best(lambda: slope_landscape(shape, slope=SLOPE), repeats)
+    steps = STEPS // 4 if quick else STEPS
+    sim = height_field_step_cost(steps, repeats)
     return {
         "benchmark": "terrain",
         "python": platform.python_version(),
@@ -81,6 +138,10 @@ def main(quick: bool = False) -> dict[str, object]:
         "landscape_level_s": t_land,
         "landscape_slope_s": t_land_slope,
         "landscape_slope_over_level": t_land_slope / t_land,
+        "sim_steps": steps,
+        "sim_plane_s_per_step": sim["reference_s_per_step"],
+        "sim_height_field_s_per_step": sim["candidate_s_per_step"],
+        "sim_height_field_over_plane": sim["ratio"],
     }
 
 

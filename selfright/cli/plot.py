@@ -15,7 +15,8 @@ if TYPE_CHECKING:
     from selfright.report.folder_summary import FolderPlots
 
 _DirArg = Annotated[
-    Path, typer.Argument(help="A finished sweep folder (selfright sweep) or design folder.")
+    Path,
+    typer.Argument(help="A finished sweep folder (selfright sweep, terrain too) or design folder."),
 ]
 _PlotOutOpt = Annotated[
     Path | None,
@@ -46,6 +47,10 @@ def _folder_plots(folder: Path) -> FolderPlots:
     """The :class:`~selfright.report.folder_summary.FolderPlots` of a finished folder."""
     from selfright.report import folder_summary
 
+    if (folder / "terrain.json").exists():
+        from selfright.experiments.terrain_sweep import read_terrain_sweep
+
+        return folder_summary.terrain_plots(read_terrain_sweep(folder))
     if (folder / "design.json").exists():
         from selfright.experiments.design import read_design
 
@@ -66,5 +71,6 @@ def _folder_plots(folder: Path) -> FolderPlots:
             raise InputError(f"{folder} holds an unreadable sweep ({exc})") from None
         return folder_summary.sweep_plots(summary, document)
     raise InputError(
-        f"{folder} is neither a sweep folder (config.json) nor a design folder (design.json)"
+        f"{folder} is neither a sweep folder (config.json or terrain.json) nor a design "
+        "folder (design.json)"
     )

@@ -47,8 +47,9 @@ if TYPE_CHECKING:
 _ExperimentArg = Annotated[
     str,
     typer.Argument(
-        help="Experiment: symmetric or asymmetric (the study's protocols), or schedule "
-        "(a grid over one or two parameters of --schedule)."
+        help="Experiment: symmetric or asymmetric (the study's protocols), schedule "
+        "(a grid over one or two parameters of --schedule), or terrain (the symmetric "
+        "protocol on every ground of --slopes-deg x --slope-dirs-deg)."
     ),
 ]
 _OutOpt = Annotated[
@@ -93,6 +94,24 @@ _VaryOpt = Annotated[
     ),
 ]
 
+_SlopesDegOpt = Annotated[
+    str | None,
+    typer.Option(
+        "--slopes-deg",
+        help="sweep terrain: slopes (deg, in [0, 60)), START:STOP:STEP or V1,V2,... "
+        "(default 0:30:5).",
+    ),
+]
+_SlopeDirsDegOpt = Annotated[
+    str | None,
+    typer.Option(
+        "--slope-dirs-deg",
+        help="sweep terrain: downhill directions (deg, in [0, 360); 0 facing downhill, "
+        "90 across, 180 uphill), START:STOP:STEP or V1,V2,... (default 0,90,180).",
+    ),
+]
+_TERRAIN_FLAGS = ("--slopes-deg", "--slope-dirs-deg")
+
 
 def sweep(
     experiment: _ExperimentArg,
@@ -119,18 +138,30 @@ def sweep(
     slope_dir_deg: SlopeDirDegOpt = None,
     ground_stiffness_n_per_m: GroundStiffnessOpt = None,
     ground_friction: GroundFrictionOpt = None,
+    slopes_deg: _SlopesDegOpt = None,
+    slope_dirs_deg: _SlopeDirsDegOpt = None,
 ) -> None:
     """Run or resume an experiment sweep into a results folder.
 
     `--ground` and the slope, stiffness and friction flags set the ground of every trial
     (docs/terrain.md); the folder's configuration records it, so a sweep resumes only on
-    the same ground.
+    the same ground. `sweep terrain` runs the symmetric protocol on every slope and downhill
+    direction of `--slopes-deg` x `--slope-dirs-deg`, one sweep folder per ground.
     """
     from selfright.experiments import protocols as experiments
     from selfright.experiments import runners
 
-    check_choice("experiment", experiment, (*experiments.EXPERIMENTS, "schedule"))
+    check_choice("experiment", experiment, (*experiments.EXPERIMENTS, "schedule", "terrain"))
+    _check_terrain_flags(experiment, slopes_deg, slope_dirs_deg, slope_deg, slope_dir_deg)
     output_folder("--out", out)
+    if experiment == "terrain":
+        experiment = "symmetric"
+        terrain_grid: tuple[str, str] | None = (
+            slopes_deg or "0:30:5",
+            slope_dirs_deg or "0,90,180",
+        )
+    else:
+        terrain_grid = None
     robot, own, chosen = _robot(experiment, preset, morphology, assembly)
     var = chosen_variation(own, no_variation, variation)
     if experiment == "schedule":
@@ -152,17 +183,62 @@ def sweep(
     )
     if terrain != config.ground:
         config = dataclasses.replace(config, ground=terrain)  # type: ignore[type-var]
+    terrain_sweep = None if terrain_grid is None else _terrain_sweep(config, *terrain_grid)
     runner = runner_from_flags(scheduler, dask_local, workers)
     if chosen is not None:
         warn_mujoco_release(chosen)
-    _run(runners, config, out, runner, json_out)
+    if terrain_sweep is not None:
+        from selfright.experiments.terrain_sweep import run_terrain_sweep
+
+        run = _run(run_terrain_sweep, terrain_sweep, out, runner, json_out)
+        _print_terrain(run, out, json_out)
+    else:
+        _print_result(_run(runners.run_sweep, config, out, runner, json_out), out, json_out)
 
 
-def _run(runners: Any, config: ExperimentConfig, out: Path, runner: Any, json_out: bool) -> None:
+def _check_terrain_flags(
+    experiment: str,
+    slopes_deg: str | None,
+    slope_dirs_deg: str | None,
+    slope_deg: float | None,
+    slope_dir_deg: float | None,
+) -> None:
+    """``--slopes-deg`` and ``--slope-dirs-deg`` go with ``sweep terrain`` only, which sets
+    the slope itself."""
+    if experiment != "terrain":
+        for flag, value in zip(_TERRAIN_FLAGS, (slopes_deg, slope_dirs_deg), strict=True):
+            if value is not None:
+                raise InputError(f"{flag} goes with sweep terrain only")
+        return
+    for flag, given in (("--slope-deg", slope_deg), ("--slope-dir-deg", slope_dir_deg)):
+        if given is not None:
+            raise InputError(
+                f"sweep terrain sets the slope: give --slopes-deg and --slope-dirs-deg, not {flag}"
+            )
+
+
+def _terrain_sweep(config: ExperimentConfig, slopes: str, dirs: str) -> Any:
+    """The terrain sweep of the symmetric ``config`` over the flags' grids (deg), checked."""
+    from selfright.experiments.terrain_sweep import TerrainSweep
+    from selfright.units import DEG
+    from selfright.vary import parse_vary
+
+    axes = []
+    for flag, text in zip(_TERRAIN_FLAGS, (slopes, dirs), strict=True):
+        axis = parse_vary(f"{flag[2:]}={text}", flag, values_max=360, example="0:30:5")
+        axes.append(tuple(v * DEG for v in axis.values))
+    if not config.ground.is_level:
+        raise InputError("sweep terrain sets the slope: --ground must be level (no slope_deg)")
+    return TerrainSweep(config, slopes=axes[0], slope_dirs=axes[1])  # type: ignore[arg-type]
+
+
+def _run(run: Any, config: Any, out: Path, runner: Any, json_out: bool) -> Any:
     """Run the sweep; an interrupt or a lost worker leaves the folder to resume."""
+    from selfright.experiments import runners
+
     with _repairs_as_warning_lines():
         try:
-            result = runners.run_sweep(config, out, runner=runner, progress=not json_out)
+            return run(config, out, runner=runner, progress=not json_out)
         except KeyboardInterrupt:
             typer.echo(
                 f"interrupted; finished trials are kept in {out}: "
@@ -173,7 +249,6 @@ def _run(runners: Any, config: ExperimentConfig, out: Path, runner: Any, json_ou
         except runners.WorkerLostError as exc:
             typer.echo(f"error: {exc} in {out}; run the same command again to resume", err=True)
             raise typer.Exit(1) from None
-    _print_result(result, out, json_out)
 
 
 def _robot(
@@ -334,3 +409,54 @@ def _print_result(result: SweepResult, out: Path, json_out: bool) -> None:
             f"({result.n_computed} trials run, {result.n_reused} reused, "
             f"{result.wall_time:.1f} s)"
         )
+
+
+def _print_terrain(run: Any, out: Path, json_out: bool) -> None:
+    """The terrain sweep's table (one row per ground) or its JSON document."""
+    from selfright.experiments.summary import OUTCOME_KEYS
+
+    result = run.result
+    p = result.p_right_by_opening()
+    fractions = result.outcome_fractions(OUTCOME_KEYS)
+    rows = []
+    for i, s in enumerate(result.slopes):
+        for j, d in enumerate(result.slope_dirs):
+            n = result.summaries[i][j]
+            row: dict[str, Any] = {
+                "slope_deg": round(math.degrees(s), 9),
+                "slope_dir_deg": round(math.degrees(d), 9),
+                "n_trials": sum(c.n_trials for c in n.cells),
+                "p_right": float(fractions[i, j, 0]),
+                "p_right_by_theta": [float(x) for x in p[i, j]],
+            }
+            row.update({k: float(fractions[i, j, m]) for m, k in enumerate(OUTCOME_KEYS)})
+            rows.append(row)
+    if json_out:
+        emit_json(
+            {
+                "experiment": "terrain",
+                "preset": result.preset,
+                "theta_wing_deg": [round(math.degrees(t), 9) for t in result.theta_wing],
+                "grounds": rows,
+                "run": {
+                    "out": str(run.directory),
+                    "n_computed": run.n_computed,
+                    "n_reused": run.n_reused,
+                    "wall_time_s": run.wall_time,
+                },
+            }
+        )
+        return
+    from selfright.report.folder_summary import text_table
+
+    header = ["slope_deg", "slope_dir_deg", "n_trials", "p_right", "slid_frac", "error_frac"]
+    table = [
+        [f"{r['slope_deg']:g}", f"{r['slope_dir_deg']:g}", str(r["n_trials"])]
+        + [f"{r[k]:.2f}" for k in ("p_right", "slid", "error")]
+        for r in rows
+    ]
+    typer.echo(text_table(header, table))
+    typer.echo(f"see every figure of the terrain sweep: selfright plot {out}")
+    typer.echo(
+        f"wrote {out} ({run.n_computed} trials run, {run.n_reused} reused, {run.wall_time:.1f} s)"
+    )

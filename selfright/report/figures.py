@@ -339,7 +339,27 @@ _SWEEP_AXIS_LABELS = {
     "theta_left": r"$\theta_L$ (deg)",
     "theta_right": r"$\theta_R$ (deg)",
 }
-SWEEP_OUTCOMES = ("success", "over_righting", "under_righting", "failure", "error")
+SWEEP_OUTCOMES = ("success", "over_righting", "under_righting", "failure", "slid", "error")
+"""The outcomes the sweep figures draw, in their order; ``slid`` (docs/terrain.md) only where
+some trial slid (:func:`drawn_outcomes`)."""
+
+
+def drawn_outcomes(summary: SweepSummary) -> tuple[str, ...]:
+    """:data:`SWEEP_OUTCOMES` that a sweep's figures draw: ``slid``, an outcome on a slope
+    only (:data:`selfright.experiments.summary.SLOPE_ONLY_OUTCOMES`), only where a trial of
+    the sweep slid, so that a level sweep's figures are unchanged.
+
+    Parameters
+    ----------
+    summary : selfright.experiments.summary.SweepSummary
+    """
+    from selfright.experiments.summary import SLOPE_ONLY_OUTCOMES
+
+    return tuple(
+        k
+        for k in SWEEP_OUTCOMES
+        if k not in SLOPE_ONLY_OUTCOMES or np.nansum(summary.values(f"outcome:{k}")) > 0
+    )
 
 
 def _sweep_axis(summary: SweepSummary, key: str) -> np.ndarray:
@@ -551,10 +571,11 @@ def sweep_outcome_counts(summary: SweepSummary) -> Figure:
     summary : selfright.experiments.summary.SweepSummary
         A sweep's per-cell aggregates; its ``outcome:NAME`` counts are drawn.
     """
+    outcomes = drawn_outcomes(summary)
     fig, axes = plt.subplots(
-        1, len(SWEEP_OUTCOMES), figsize=(4.0 * len(SWEEP_OUTCOMES), 3.6), constrained_layout=True
+        1, len(outcomes), figsize=(4.0 * len(outcomes), 3.6), constrained_layout=True
     )
-    for ax, outcome in zip(axes, SWEEP_OUTCOMES, strict=True):
+    for ax, outcome in zip(axes, outcomes, strict=True):
         _, _, z = summary.grid(f"outcome:{outcome}")
         n = float(summary.trials_per_cell)
         _sweep_map(ax, summary, z, "trials", "Blues", ".0f", 0.0, n, missing="no trials")
@@ -568,9 +589,11 @@ OUTCOME_COLOURS = {
     "over_righting": "tab:orange",
     "under_righting": "tab:purple",
     "failure": "tab:red",
+    "slid": "tab:brown",
     "error": "0.4",
 }
-"""The colour of each outcome in the line figure (:func:`sweep_p_right_line`)."""
+"""The colour of each outcome in the line figure (:func:`sweep_p_right_line`), the outcome
+map's ``slid`` marks and the terrain figures (docs/terrain.md)."""
 
 
 def sweep_p_right_line(summary: SweepSummary) -> Figure:
@@ -597,7 +620,7 @@ def sweep_p_right_line(summary: SweepSummary) -> Figure:
     ax_p.grid(alpha=0.3)
     width = 0.8 * float(np.min(np.diff(x))) if len(x) > 1 else 1.0
     bottom = np.zeros(len(x))
-    for outcome in SWEEP_OUTCOMES:
+    for outcome in drawn_outcomes(summary):
         _, n = summary.line(f"outcome:{outcome}")
         n = np.nan_to_num(n)
         bars = ax_n.bar(
@@ -677,6 +700,7 @@ def _outcome_glyphs(ax: Axes, summary: SweepSummary) -> None:
     ye, xe = _cell_edges(y), _cell_edges(x)
     _, _, n = summary.grid("n_trials")
     _, _, errors = summary.grid("outcome:error")
+    _, _, slid = summary.grid("outcome:slid")
     counts = {name: summary.grid(f"outcome:{name}")[2] for name, _, _ in OUTCOME_GLYPH}
     size = float(np.clip(72.0 / max(n.shape), 5.0, 9.0))  # labels fit the quadrants
     halo = [patheffects.withStroke(linewidth=2, foreground="white")]
@@ -695,6 +719,10 @@ def _outcome_glyphs(ax: Axes, summary: SweepSummary) -> None:
         if errors[i, j] > 0:
             (mark,) = ax.plot(x[j], y[i], "kx", ms=size * 0.8, mew=1.0)
             mark.set_gid(f"error {i} {j}")
+        if slid[i, j] > 0:  # in the failure quadrant: a robot that slid is still overturned
+            x0, y0 = xe[j] + 1.5 * w, ye[i] + 0.5 * h
+            (mark,) = ax.plot(x0, y0 - 0.25 * h, "v", color=OUTCOME_COLOURS["slid"], ms=size * 0.7)
+            mark.set_gid(f"slid {i} {j}")
     mid_x, mid_y = (xe[:-1] + xe[1:]) / 2.0, (ye[:-1] + ye[1:]) / 2.0
     ax.vlines(mid_x, ye[0], ye[-1], colors="0.8", lw=0.5)  # the quadrants of each glyph
     ax.hlines(mid_y, xe[0], xe[-1], colors="0.8", lw=0.5)
@@ -711,6 +739,10 @@ def _outcome_glyphs(ax: Axes, summary: SweepSummary) -> None:
     ]
     if np.nansum(errors) > 0:
         handles += ax.plot([], [], "kx", label="error trials in the cell")
+    if np.nansum(slid) > 0:
+        handles += ax.plot(
+            [], [], "v", color=OUTCOME_COLOURS["slid"], label="slid trials in the cell"
+        )
     ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7)
 
 

@@ -16,7 +16,9 @@ Figures by kind of folder:
   outcome counts; over two: the P_right map and the outcome counts (an asymmetric or symmetric
   sweep of an assembly: as above, without the ellipsoid heading model, which needs a
   morphology's L, W and eps);
-* a design map: the map with the base design marked.
+* a design map: the map with the base design marked;
+* a terrain sweep (docs/terrain.md): P_right against slope, the boundary opening against
+  slope, every ground's P_right map and the outcomes (:func:`terrain_plots`).
 """
 
 from __future__ import annotations
@@ -37,6 +39,7 @@ from selfright.units import DEG
 if TYPE_CHECKING:
     from selfright.experiments.design import DesignMap
     from selfright.experiments.summary import SweepSummary
+    from selfright.experiments.terrain_sweep import TerrainSweepResult
 
 SUMMARY_MD = "summary.md"
 SUMMARY_HTML = "summary.html"
@@ -246,6 +249,53 @@ def design_plots(dm: DesignMap) -> FolderPlots:
         "design_map.png", f"{dm.column} over {fields}", partial(design_map_figure, dm)
     )
     return FolderPlots(f"Design map: {dm.name}", text, (fig,))
+
+
+def terrain_plots(result: TerrainSweepResult) -> FolderPlots:
+    """The figures and summary of a finished terrain sweep folder (docs/terrain.md).
+
+    Parameters
+    ----------
+    result : TerrainSweepResult
+        The folder's result (:func:`selfright.experiments.terrain_sweep.read_terrain_sweep`).
+    """
+    from selfright.report import terrain_figure as tf
+
+    p = result.p_right_by_opening()
+    boundary = result.boundary_opening()
+    header = ["slope_deg", "slope_dir_deg"]
+    header += [f"p_right {math.degrees(t):g} deg" for t in result.theta_wing]
+    header += [f"boundary_deg {math.degrees(w):g} deg/s" for w in result.omega_wing]
+    rows = []
+    for i, j in np.ndindex(p.shape[:2]):
+        row = [f"{math.degrees(result.slopes[i]):g}", f"{math.degrees(result.slope_dirs[j]):g}"]
+        row += [_fmt(float(x), ".2f") for x in p[i, j]]
+        row += [_fmt(math.degrees(float(x)), ".0f") for x in boundary[i, j]]
+        rows.append(row)
+    n = result.trials_per_cell * len(result.theta_wing) * len(result.omega_wing)
+    text = "\n".join(
+        [
+            f"The terrain sweep of {result.preset}: the symmetric protocol on "
+            f"{len(result.slopes)} slopes x {len(result.slope_dirs)} downhill directions, "
+            f"{n} trials per ground (docs/terrain.md). P_right of each opening over every "
+            "speed; the boundary is the smallest opening with P_right >= 0.5 at that speed "
+            "(- : none of the grid).",
+            "",
+            *_markdown_table(header, rows),
+        ]
+    )
+    stem = f"terrain_{_stem(result.preset)}"
+    plots = (
+        (tf.terrain_p_right_figure, "p_right_slope", "P_right against slope"),
+        (tf.terrain_boundary_figure, "boundary", "the boundary opening against slope"),
+        (tf.terrain_p_right_maps, "p_right_maps", "P_right maps by slope and direction"),
+        (tf.terrain_outcomes_figure, "outcomes", "outcomes on a slope"),
+    )
+    figs = tuple(
+        ReportFigure(f"{stem}_{tag}.png", caption, partial(draw, result))
+        for draw, tag, caption in plots
+    )
+    return FolderPlots(f"Terrain sweep: {result.preset}", text, figs)
 
 
 def write_plots(plots: FolderPlots, out: Path) -> list[Path]:

@@ -379,6 +379,53 @@ def _leg_robot_step(folder: Path, quick: bool) -> Section:
     return leg_robot_section(LegRobotFindings(barriers, leg_robot.p_right_table(grid), n, errors))
 
 
+def _terrain_step(folder: Path, quick: bool) -> Section:
+    """A small terrain sweep, level compliant and rough ground, and the landscape's barriers
+    on the slope (docs/terrain.md); the full sweep is the page's."""
+    from selfright.experiments.terrain_sweep import TerrainSweep, run_grounds, run_terrain_sweep
+    from selfright.geometry.ground import Ground, generated_height_field
+    from selfright.models.landscape_slope import slope_routes
+    from selfright.report.terrain_section import TerrainFindings, terrain_section
+
+    m = presets.get(ROBOT)
+    openings = (40.0, 70.0) if quick else (40.0, 55.0, 70.0)
+    base = protocols.SymmetricConfig(
+        m,
+        theta_wing=tuple(t * DEG for t in openings),
+        omega_wing=(125.0 * DEG,),
+        trials_per_cell=1,
+    )
+    directions = (0.0, 180.0) if quick else (0.0, 90.0, 180.0)
+    sweep = TerrainSweep(
+        base, slopes=(0.0, 15.0 * DEG), slope_dirs=tuple(d * DEG for d in directions)
+    )
+    runner = runners.LocalRunner(workers=2)
+    result = run_terrain_sweep(sweep, folder / "terrain", runner=runner).result
+    rough = generated_height_field(0.002, 0.02, seed=1, size=0.3, spacing=0.02)
+    grounds = run_grounds(
+        base,
+        {
+            "compliant, k = 3e4 N/m, zeta = 4": Ground(stiffness=3e4, damping_ratio=4.0),
+            "rough, RMS 2 mm, l = 2 cm, 2 cm grid": Ground(roughness=rough),
+        },
+        folder / "terrain-grounds",
+        runner=runner,
+    )
+    shape = landscape.robot_shape(m, 0.0, 0.0)
+    level = landscape.energy_landscape(shape, resolution=(3.0 if quick else 2.0) * DEG)
+    routes = {
+        d: slope_routes(shape, level, slope=sweep.slopes[-1], slope_dir=d) for d in sweep.slope_dirs
+    }
+    findings = TerrainFindings(
+        sweep=result,
+        grounds={"rigid (the study's)": result.summaries[0][0], **grounds},
+        barriers={d: r.barrier for d, r in routes.items()},
+        barrier_routes={d: r.best_route for d, r in routes.items()},
+        barrier_level=level.barrier,
+    )
+    return terrain_section(findings)
+
+
 STEPS: tuple[tuple[str, Step], ...] = (
     ("planar", _planar_step),
     ("falling", _falling_step),
@@ -388,6 +435,7 @@ STEPS: tuple[tuple[str, Step], ...] = (
     ("experiments", _sweep_step),
     ("asymmetric path", _asymmetric_path_step),
     ("leg robot", _leg_robot_step),
+    ("terrain", _terrain_step),
 )
 """The report's steps, in the order of its sections."""
 
