@@ -8,6 +8,8 @@
   fields (docs/design.md);
 * :mod:`selfright.experiments.schedule_sweep`: sweeps over one or two parameters of a motion
   schedule, of any robot (docs/experiments.md);
+* :mod:`selfright.experiments.terrain_sweep`: the symmetric protocol on every slope x
+  downhill direction, one resumable sweep per ground (docs/terrain.md);
 * :mod:`selfright.experiments.assembly_design`: design maps of an assembly's P_right over its
   friction and schedule parameters (docs/design.md);
 * :mod:`selfright.experiments.attempt_table`: attempt trials as one row per attempt;

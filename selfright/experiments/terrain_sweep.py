@@ -147,7 +147,13 @@ class TerrainSweep:
         return tuple(out)
 
     def part(self, slope: float, slope_dir: float) -> TerrainPart:
-        """The part of ``(slope, slope_dir)``, both of the grid (rad)."""
+        """The part of ``(slope, slope_dir)``.
+
+        Parameters
+        ----------
+        slope, slope_dir : float
+            Slope and downhill direction of the grid (rad).
+        """
         d = slope_dir if slope > 0.0 else 0.0
         for p in self.parts():
             if p.slope == slope and p.slope_dir == d:
@@ -197,9 +203,15 @@ class TerrainSweepResult:
     summaries: tuple[tuple[SweepSummary, ...], ...]
 
     def grid(self, quantity: str) -> np.ndarray:
-        """``quantity`` (as :meth:`SweepSummary.values` takes it: ``p_right``,
-        ``t_right_mean``, ``outcome:slid``, ...) of every cell, shape
-        (n_slopes, n_directions, n_theta, n_omega), NaN where undefined."""
+        """``quantity`` of every cell, shape (n_slopes, n_directions, n_theta, n_omega), NaN
+        where undefined.
+
+        Parameters
+        ----------
+        quantity : str
+            As :meth:`SweepSummary.values` takes it: ``p_right``, ``t_right_mean``,
+            ``outcome:slid``, ...
+        """
         return np.array([[s.grid(quantity)[2] for s in row] for row in self.summaries], dtype=float)
 
     def p_right_by_opening(self) -> np.ndarray:
@@ -222,7 +234,13 @@ class TerrainSweepResult:
 
     def outcome_fractions(self, outcomes: tuple[str, ...]) -> np.ndarray:
         """The fraction of all trials of each ground with each outcome, shape
-        (n_slopes, n_directions, len(outcomes))."""
+        (n_slopes, n_directions, len(outcomes)).
+
+        Parameters
+        ----------
+        outcomes : tuple of str
+            Outcome names (:data:`selfright.experiments.summary.OUTCOME_KEYS`).
+        """
         n = np.nansum(self.grid("n_trials"), axis=(2, 3))
         counts = [np.nansum(self.grid(f"outcome:{k}"), axis=(2, 3)) for k in outcomes]
         return np.stack(counts, axis=-1) / n[..., None]

@@ -13,8 +13,8 @@ models without computing anything: :mod:`selfright.report.planar_section`,
 :mod:`selfright.report.falling_section`, :mod:`selfright.report.landscape_section`,
 :mod:`selfright.report.simulation_section`, :mod:`selfright.report.sweep_section` (the
 sweeps and the calibration check), :mod:`selfright.report.asymmetric_path_section` (the path
-of small asymmetric trials) and :mod:`selfright.report.leg_robot_section` (the leg-assisted
-robot). :mod:`selfright.report.reproduce` runs the steps: it
+of small asymmetric trials), :mod:`selfright.report.leg_robot_section` (the leg-assisted
+robot) and :mod:`selfright.report.terrain_section` (slopes, compliant and rough ground). :mod:`selfright.report.reproduce` runs the steps: it
 computes each section's results through the library and hands them to its builder.
 :mod:`selfright.report.folder_summary` writes the summary of a sweep or design folder
 (``selfright plot``), and :mod:`selfright.report.explorer` the offline landscape explorer.
