@@ -298,3 +298,34 @@ def test_report_without_a_backend_gets_the_reason_instead_of_the_strip(tmp_path)
     assert isinstance(reason, str) and "\n" not in reason
     assert reason.startswith("no OpenGL backend") and all(p in reason for p in PACKAGES)
     assert list(tmp_path.iterdir()) == []
+
+
+def test_ground_tilt_turns_the_slope_gravity_straight_down():
+    from selfright.geometry.ground import Ground
+
+    assert np.array_equal(render.ground_tilt(Ground()), np.eye(3))
+    for slope_deg, dir_deg in ((20.0, 0.0), (20.0, 90.0), (35.0, 180.0), (10.0, 247.0)):
+        ground = Ground(slope=math.radians(slope_deg), slope_dir=math.radians(dir_deg))
+        r = render.ground_tilt(ground)
+        assert np.allclose(r @ r.T, np.eye(3)) and np.isclose(np.linalg.det(r), 1.0)
+        assert np.allclose(r @ np.asarray(ground.gravity(1.0)), (0.0, 0.0, -1.0))
+        downhill = np.array([*ground.downhill, 0.0])
+        assert np.isclose((r @ downhill)[2], -math.sin(ground.slope))  # downhill points down
+        assert np.isclose((r @ (0.0, 0.0, 1.0))[2], math.cos(ground.slope))
+
+
+def test_a_slope_renders_its_ground_tilted(gl_backend):
+    from selfright.geometry.ground import Ground
+    from selfright.sim.model import SimOptions
+
+    m = presets.get("robot-83g")
+    spec = TrialSpec(1.0, 1.0, 2.0, 2.0, 0, Variation.none(), 0.3)
+    frames = {}
+    for name, ground in (("level", Ground()), ("slope", Ground(slope=math.radians(25.0)))):
+        options = SimOptions(ground=ground)
+        result = R.run_trials(m, [spec], options=options)[0]
+        frames[name] = render.render_frames(
+            m, result, times=[0.0], width=64, height=48, options=options
+        )[0]
+    assert frames["level"].shape == frames["slope"].shape
+    assert not np.array_equal(frames["level"], frames["slope"])

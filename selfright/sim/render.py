@@ -30,6 +30,7 @@ The camera follows the robot's CoM from the front-left, looking slightly down.
 from __future__ import annotations
 
 import importlib
+import math
 import os
 import subprocess
 import sys
@@ -45,6 +46,7 @@ import numpy as np
 
 from selfright.atomic import staged
 from selfright.errors import InputError, check_positive_int, check_range
+from selfright.geometry.ground import Ground
 from selfright.geometry.morphology import Morphology
 from selfright.sim.model import DEFAULT_OPTIONS, ModelIndex, SimOptions, build_model
 from selfright.sim.trial import TrialResult
@@ -317,6 +319,34 @@ def _camera(model: mujoco.MjModel, lookat: np.ndarray, distance: float) -> mujoc
     return cam
 
 
+def ground_tilt(ground: Ground) -> np.ndarray:
+    """The rotation (3, 3) that takes the ground's frame to the true world frame: it turns
+    the slope's gravity :meth:`~selfright.geometry.ground.Ground.gravity` to straight down,
+    so that a rendering shows the ground tilted by its slope (docs/terrain.md). The identity
+    on level ground.
+
+    Parameters
+    ----------
+    ground : Ground
+    """
+    if ground.is_level:
+        return np.eye(3)
+    up = -np.asarray(ground.gravity(1.0))  # true vertical in the ground's frame, unit
+    axis = np.cross(up, (0.0, 0.0, 1.0))
+    axis /= np.linalg.norm(axis)
+    k = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
+    a = ground.slope
+    return np.eye(3) + math.sin(a) * k + (1.0 - math.cos(a)) * (k @ k)
+
+
+def _tilt_scene(scene: mujoco.MjvScene, tilt: np.ndarray, centre: np.ndarray) -> None:
+    """Turn every geom of ``scene`` by ``tilt`` about ``centre`` (m), in place."""
+    for i in range(scene.ngeom):
+        g = scene.geoms[i]
+        g.pos[:] = centre + tilt @ (np.asarray(g.pos) - centre)
+        g.mat[:] = tilt @ np.asarray(g.mat).reshape(3, 3)
+
+
 def render_frames(
     m: Morphology,
     result: TrialResult,
@@ -373,13 +403,17 @@ def render_frames(
         renderer.enable_segmentation_rendering()
     frames = []
     distance = 2.2 * max(m.L, m.W)
+    tilt = ground_tilt(options.ground)
     try:
         for k in idx_frames:
             data.qpos[:] = result.qpos[k]
             mujoco.mj_kinematics(model, data)
             mujoco.mj_comPos(model, data)
-            cam = _camera(model, np.array([*data.subtree_com[body][:2], 0.03]), distance)
+            lookat = np.array([*data.subtree_com[body][:2], 0.03])
+            cam = _camera(model, lookat, distance)
             renderer.update_scene(data, camera=cam)
+            if not options.ground.is_level:  # the trial runs in the ground's frame
+                _tilt_scene(renderer.scene, tilt, lookat)
             frames.append(renderer.render().copy())
     finally:
         renderer.close()

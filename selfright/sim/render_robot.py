@@ -15,7 +15,7 @@ import numpy as np
 
 from selfright.errors import check_positive_int
 from selfright.sim.model import DEFAULT_OPTIONS, SimOptions, build_model
-from selfright.sim.render import _camera, _renderer
+from selfright.sim.render import _camera, _renderer, _tilt_scene, ground_tilt
 from selfright.sim.robot import Robot
 from selfright.sim.trial import TrialResult
 
@@ -61,6 +61,7 @@ def render_robot_frames(
     points = robot.closed_points()
     distance = 2.5 * float(np.ptp(points[:, :2], axis=0).max())
     renderer = _renderer(model, height, width)
+    tilt = ground_tilt(options.ground)
     frames = []
     try:
         for k in idx:
@@ -69,6 +70,8 @@ def render_robot_frames(
             mujoco.mj_comPos(model, data)
             lookat = np.array([*data.subtree_com[base][:2], 0.03])
             renderer.update_scene(data, camera=_camera(model, lookat, distance))
+            if not options.ground.is_level:  # drawn tilted, as render_frames draws it
+                _tilt_scene(renderer.scene, tilt, lookat)
             frames.append(renderer.render().copy())
     finally:
         renderer.close()
