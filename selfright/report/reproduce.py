@@ -382,6 +382,8 @@ def _leg_robot_step(folder: Path, quick: bool) -> Section:
 def _terrain_step(folder: Path, quick: bool) -> Section:
     """A small terrain sweep, level compliant and rough ground, and the landscape's barriers
     on the slope (docs/terrain.md); the full sweep is the page's."""
+    import dataclasses
+
     from selfright.experiments.terrain_sweep import TerrainSweep, run_grounds, run_terrain_sweep
     from selfright.geometry.ground import Ground, generated_height_field
     from selfright.models.landscape_slope import slope_routes
@@ -401,27 +403,24 @@ def _terrain_step(folder: Path, quick: bool) -> Section:
     )
     runner = runners.LocalRunner(workers=2)
     result = run_terrain_sweep(sweep, folder / "terrain", runner=runner).result
-    rough = generated_height_field(0.002, 0.02, seed=1, size=0.3, spacing=0.02)
-    grounds = run_grounds(
-        base,
-        {
-            "compliant, k = 3e4 N/m, zeta = 4": Ground(stiffness=3e4, damping_ratio=4.0),
-            "rough, RMS 2 mm, l = 2 cm, 2 cm grid": Ground(roughness=rough),
-        },
-        folder / "terrain-grounds",
-        runner=runner,
-    )
+    rough = generated_height_field(0.002, 0.02, seed=1, size=0.4, spacing=0.01)
+    ground_base = dataclasses.replace(base, theta_wing=(70.0 * DEG,)) if quick else base
+    level = {"rigid (the study's)": Ground()}
+    if not quick:  # compliance changes little (docs/terrain.md); the quick report skips it
+        level["compliant, k = 3e4 N/m, zeta = 4"] = Ground(stiffness=3e4, damping_ratio=4.0)
+    level["rough, RMS 2 mm, l = 2 cm, 1 cm grid"] = Ground(roughness=rough)
+    grounds = run_grounds(ground_base, level, folder / "terrain-grounds", runner=runner)
     shape = landscape.robot_shape(m, 0.0, 0.0)
-    level = landscape.energy_landscape(shape, resolution=(3.0 if quick else 2.0) * DEG)
+    flat = landscape.energy_landscape(shape, resolution=(3.0 if quick else 2.0) * DEG)
     routes = {
-        d: slope_routes(shape, level, slope=sweep.slopes[-1], slope_dir=d) for d in sweep.slope_dirs
+        d: slope_routes(shape, flat, slope=sweep.slopes[-1], slope_dir=d) for d in sweep.slope_dirs
     }
     findings = TerrainFindings(
         sweep=result,
-        grounds={"rigid (the study's)": result.summaries[0][0], **grounds},
+        grounds=grounds,
         barriers={d: r.barrier for d, r in routes.items()},
         barrier_routes={d: r.best_route for d, r in routes.items()},
-        barrier_level=level.barrier,
+        barrier_level=flat.barrier,
     )
     return terrain_section(findings)
 

@@ -35,8 +35,8 @@ class TerrainFindings:
     sweep : TerrainSweepResult
         The report's small terrain sweep.
     grounds : Mapping[str, SweepSummary]
-        The symmetric protocol on level grounds, by label (``"rigid"`` first): the same cells
-        as :attr:`sweep`.
+        The symmetric protocol on level grounds, by label (the rigid plane first), each over
+        the same openings at one speed.
     barriers : Mapping[float, float]
         The landscape's barrier (m) on the sweep's steepest slope, by downhill direction
         (rad): the smallest barrier of its routes (an upper bound of the minimax barrier).
@@ -103,7 +103,7 @@ def _agreement(rows: list[tuple[float, float, float, float]]) -> str:
 
 
 def _ground_lines(f: TerrainFindings) -> list[str]:
-    theta = f.sweep.theta_wing
+    theta = next(iter(f.grounds.values())).axis("theta_wing")
     head = " | ".join(f"P_right {math.degrees(t):g} deg" for t in theta)
     heads = " | ".join(f"t_right {math.degrees(t):g} deg (s)" for t in theta)
     lines = [f"| ground | {head} | {heads} |", "|---|" + "---|" * (2 * len(theta))]
@@ -130,8 +130,9 @@ def _terrain_text(f: TerrainFindings, lines: list[str], agreement: str) -> str:
     )
     return "\n".join(
         [
-            f"{s.preset} opening both wings at {omega:g} deg/s, {s.trials_per_cell} trials per "
-            "cell with its own variation, on slopes of "
+            f"{s.preset} opening both wings at {omega:g} deg/s, {s.trials_per_cell} "
+            f"trial{'s' if s.trials_per_cell > 1 else ''} per cell with its own variation, "
+            "on slopes of "
             + ", ".join(f"{math.degrees(a):g}" for a in s.slopes)
             + " deg (a small grid; the full sweep, its findings and figures are in "
             f"docs/terrain.md: `{FULL_COMMAND}`). The boundary opening (the smallest opening "
