@@ -53,7 +53,8 @@ def test_section_says_why_it_is_missing() -> None:
 def test_quick_step_simulates_a_two_by_two_grid(tmp_path) -> None:
     from selfright.report.reproduce import STEPS, _leg_robot_step
 
-    assert [name for name, _ in STEPS][-2:] == ["asymmetric path", "leg robot"]
+    names = [name for name, _ in STEPS]
+    assert names.index("leg robot") == names.index("asymmetric path") + 1
     s = _leg_robot_step(tmp_path, True)
     assert "| wings \\ leg | 0 deg | 45 deg |" in s.text and "| 72 deg |" in s.text
     assert "health error" in s.text and len(s.figures) == 2

@@ -71,3 +71,9 @@ def test_a_missing_t_right_is_a_dash(result):
     f = dataclasses.replace(_findings(result, (0.01, 0.02)), grounds={"rigid": empty})
     row = next(line for line in terrain_section(f).text.splitlines() if line.startswith("| rigid"))
     assert row.endswith("| - | - |")
+
+
+def test_the_report_builds_the_terrain_section_last():
+    from selfright.report.reproduce import STEPS, _terrain_step
+
+    assert STEPS[-1] == ("terrain", _terrain_step)
