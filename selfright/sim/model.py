@@ -754,18 +754,70 @@ def kinetic_energy(model: mujoco.MjModel, sensordata: np.ndarray) -> np.ndarray:
     sensordata : ndarray, shape (n, nsensordata)
         The model's sensor values at n states.
     """
-    layout = SensorLayout.of(model)
-    names = [name[2:] for name in layout.columns if name.startswith("v_")]
-    parts = np.stack([layout.read(sensordata, f"v_{b}", f"w_{b}", f"q_{b}") for b in names], 1)
-    bodies = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, b) for b in names]
-    v, w, q = parts[..., 0:3], parts[..., 3:6], parts[..., 6:10]
-    # Angular velocity in the principal frame: rotate by the conjugate quaternion.
-    qw, qv = q[..., :1], q[..., 1:]
-    t = 2.0 * np.cross(-qv, w)
-    w_local = w + qw * t + np.cross(-qv, t)
-    lin = 0.5 * (model.body_mass[bodies] * (v**2).sum(-1)).sum(-1)
-    rot = 0.5 * (model.body_inertia[bodies] * w_local**2).sum(-1).sum(-1)
-    return lin + rot
+    return PartInertia.of(model).kinetic_energy(sensordata)
+
+
+@dataclass(frozen=True, eq=False)  # holds arrays
+class PartInertia:
+    """What :func:`kinetic_energy` reads of a model, looked up once for many series.
+
+    Attributes
+    ----------
+    columns : ndarray of int, shape (n_parts, 10)
+        Each part's sensordata columns: ``v_<part>`` (m/s), ``w_<part>`` (rad/s) and
+        ``q_<part>`` (its principal axes, a quaternion).
+    mass : ndarray, shape (n_parts,)
+        The parts' masses (kg).
+    inertia : ndarray, shape (n_parts, 3)
+        Their principal moments of inertia (kg m^2).
+    """
+
+    columns: np.ndarray
+    mass: np.ndarray
+    inertia: np.ndarray
+
+    @classmethod
+    def of(cls, model: mujoco.MjModel) -> PartInertia:
+        """The parts of ``model`` (a model of :func:`build_model`): every link with a
+        ``v_<link>`` sensor.
+
+        Parameters
+        ----------
+        model : mujoco.MjModel
+        """
+        layout = SensorLayout.of(model)
+        names = [name[2:] for name in layout.columns if name.startswith("v_")]
+        columns = [
+            np.r_[tuple(layout.columns[f"{kind}_{b}"] for kind in ("v", "w", "q"))] for b in names
+        ]
+        bodies = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, b) for b in names]
+        return cls(np.array(columns), model.body_mass[bodies], model.body_inertia[bodies])
+
+    def kinetic_energy(self, sensordata: np.ndarray) -> np.ndarray:
+        """:func:`kinetic_energy` (J), shape (n,), of the model's ``sensordata``
+        (n, nsensordata).
+
+        Parameters
+        ----------
+        sensordata : ndarray, shape (n, nsensordata)
+        """
+        parts = np.asarray(sensordata)[:, self.columns]
+        v, w, q = parts[..., 0:3], parts[..., 3:6], parts[..., 6:10]
+        # Angular velocity in the principal frame: rotate by the conjugate quaternion.
+        qw, qv = q[..., :1], q[..., 1:]
+        t = 2.0 * _cross(-qv, w)
+        w_local = w + qw * t + _cross(-qv, t)
+        lin = 0.5 * (self.mass * (v**2).sum(-1)).sum(-1)
+        rot = 0.5 * (self.inertia * w_local**2).sum(-1).sum(-1)
+        return lin + rot
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The cross products of 3-vectors (..., 3), as ``numpy.cross`` forms them (each
+    component a difference of two products), without its set-up for general axes."""
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
 
 
 @dataclass(frozen=True)

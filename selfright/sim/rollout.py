@@ -40,6 +40,7 @@ from __future__ import annotations
 import copy
 import dataclasses
 import math
+import threading
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -53,10 +54,10 @@ from selfright.geometry import orientation
 from selfright.geometry.morphology import Morphology
 from selfright.sim.model import (
     DEFAULT_OPTIONS,
+    PartInertia,
     SensorLayout,
     SimOptions,
     build_model,
-    kinetic_energy,
     robot_of,
 )
 from selfright.sim.robot import Robot
@@ -379,21 +380,39 @@ class TrialPlan:
 
 
 def _scale_part_friction(
-    model: mujoco.MjModel, factors: tuple[float, float, float], parts: tuple[str, str, str]
+    model: mujoco.MjModel,
+    friction: np.ndarray,
+    factors: tuple[float, float, float],
+    parts: tuple[str, str, str],
 ) -> None:
     """Scale each part's sliding friction by its factor, in place (docs/simulation.md).
 
     MuJoCo gives a contact the larger friction of its two geoms, so the ground's is set to the
-    smallest part's: every ground contact then has exactly its part's friction. ``parts`` are
-    the robot's :attr:`~selfright.sim.robot.Robot.friction_parts` (body, left, right).
+    smallest part's: every ground contact then has exactly its part's friction. ``friction``
+    (ngeom, 3): the geoms' friction of ``model``; ``parts`` are the robot's
+    :attr:`~selfright.sim.robot.Robot.friction_parts` (body, left, right).
     """
     if factors == (1.0, 1.0, 1.0):
         return
     ids = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, name) for name in parts]
     for i, f in zip(ids, factors, strict=True):
-        model.geom_friction[i, 0] *= f
+        friction[i, 0] *= f
     ground = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "ground")
-    model.geom_friction[ground, 0] = min(model.geom_friction[i, 0] for i in ids)
+    friction[ground, 0] = min(friction[i, 0] for i in ids)
+
+
+def _trial_friction(
+    model: mujoco.MjModel, sample: VariationSample, parts: tuple[str, str, str]
+) -> np.ndarray | None:
+    """The geoms' friction (ngeom, 3) of a trial on ``model``: scaled by ``sample``
+    (docs/simulation.md); None where the sample leaves it as it is."""
+    if sample.friction_scale == 1.0 and sample.friction_part_scale == (1.0, 1.0, 1.0):
+        return None
+    friction = model.geom_friction.copy()
+    friction[:, 0] *= sample.friction_scale
+    _scale_part_friction(model, friction, sample.friction_part_scale, parts)
+    friction.flags.writeable = False
+    return friction
 
 
 def plan_trial(
@@ -416,15 +435,24 @@ def plan_trial(
         it again; it is copied, never modified, when the friction is scaled.
     """
     check_openings(m, spec, options)
-    robot = _robot(m, options)
     base = build_model(m, options) if base is None else base
+    plan, friction = _plan_on(m, spec, options, base)
+    if friction is None:
+        return plan
+    model = copy.copy(base)
+    model.geom_friction[:] = friction
+    return dataclasses.replace(plan, model=model)
+
+
+def _plan_on(
+    m: RobotLike, spec: TrialSpec, options: SimOptions, base: mujoco.MjModel
+) -> tuple[TrialPlan, np.ndarray | None]:
+    """:func:`plan_trial` of a checked ``spec`` with ``base`` as its model, unscaled, and the
+    trial's friction (:func:`_trial_friction`) beside it: a batch writes the friction into
+    models that it reuses (:func:`_models_of`) instead of copying the model for each trial."""
+    robot = _robot(m, options)
     sample = spec.variation.draw(spec.seed)
-    if sample.friction_scale != 1.0 or sample.friction_part_scale != (1.0, 1.0, 1.0):
-        model = copy.copy(base)
-        model.geom_friction[:, 0] *= sample.friction_scale
-        _scale_part_friction(model, sample.friction_part_scale, robot.friction_parts)
-    else:
-        model = base
+    friction = _trial_friction(base, sample, robot.friction_parts)
     schedule, timings = _schedule_of(robot, spec, sample)
     windows = [sequence_window(seq, timings[v]) for v, seq in schedule.motions]
     moving = [w for w in windows if w[0] is not None]
@@ -433,10 +461,10 @@ def plan_trial(
         t_open_end = max(float(w[1]) for w in moving)  # type: ignore[arg-type]
     else:
         t_open_start = t_open_end = min(timings[v].delay for v in schedule.variables)
-    return TrialPlan(
+    plan = TrialPlan(
         spec,
         sample,
-        model,
+        base,
         initial_state(m, sample, options),
         schedule,
         timings,
@@ -446,6 +474,7 @@ def plan_trial(
         t_open_start + spec.duration,
         _opening_actuators(base, robot),
     )
+    return plan, friction
 
 
 def _schedule_of(
@@ -651,16 +680,43 @@ def run_trials(
         segment=int(round(SEGMENT_DURATION / dt)),
         window=int(round(REST_WINDOW / dt)),
     )
-    runs = [_RunningTrial.start(plan_trial(m, s, options, base), steps) for s in specs]
+    runs = [_RunningTrial.start(*_plan_on(m, s, options, base), steps) for s in specs]
     settled_error = settle(m, options).error
     corners = _penetration_corners(m, options)
+    models = _models_of(m, options, base, len(runs))
     if settled_error is not None:
         for run in runs:
             run.error = settled_error
     else:
-        _run_batched(base, runs, steps, corners, n_threads)
+        _run_batched(base, models, runs, steps, corners, n_threads)
     layout, data = _Layout.of(base, runs[0].plan.actuators), mujoco.MjData(base)
-    return [run.result(mhash, corners, layout, data) for run in runs]
+    return [run.result(mhash, corners, layout, data, models[0]) for run in runs]
+
+
+MODEL_POOL = 64
+"""The most models of one robot that a thread keeps for its batches (:func:`_models_of`)."""
+
+
+def _models_of(
+    m: RobotLike, options: SimOptions, base: mujoco.MjModel, n: int
+) -> list[mujoco.MjModel]:
+    """``n`` models of ``m`` equal to ``base`` but for their friction, which each trial writes
+    into the one it runs on (:meth:`_RunningTrial.model_on`).
+
+    The first :data:`MODEL_POOL` are this thread's, kept from batch to batch, so that a sweep
+    copies the model a few times per thread rather than once per trial; a thread's batches
+    run one after another, so no two use a model at once.
+    """
+    pool = _thread_models(m, options, threading.get_ident())
+    while len(pool) < min(n, MODEL_POOL):
+        pool.append(copy.copy(base))
+    return pool[:n] + [copy.copy(base) for _ in range(n - len(pool))]
+
+
+@lru_cache(maxsize=8)
+def _thread_models(m: RobotLike, options: SimOptions, thread: int) -> list[mujoco.MjModel]:
+    """The models that thread ``thread`` reuses for ``m`` and ``options`` (:func:`_models_of`)."""
+    return []
 
 
 @dataclass(frozen=True)
@@ -682,6 +738,7 @@ class _RunningTrial:
     cmd_end: int  # steps to the end of the commands
     controls: np.ndarray  # (n_segments * segment, 2) rad, the commands of every step
     current: np.ndarray  # (nstate,) the state at the end of the last segment
+    friction: np.ndarray | None  # (ngeom, 3) the trial's geom friction; None: the model's
     # Sensors of a frame come from the step that starts at it, so they lag the states by one
     # frame: sensordata row i of a segment belongs to the state at step k0 + i.
     frames: list[np.ndarray] = field(default_factory=list)  # (n_i, nstate) each
@@ -690,8 +747,9 @@ class _RunningTrial:
     at_rest: bool = False
 
     @staticmethod
-    def start(plan: TrialPlan, steps: _Steps) -> _RunningTrial:
-        """The trial of ``plan`` before its first segment."""
+    def start(plan: TrialPlan, friction: np.ndarray | None, steps: _Steps) -> _RunningTrial:
+        """The trial of ``plan`` before its first segment; ``friction`` (ngeom, 3): its geoms'
+        friction where it differs from ``plan.model``'s."""
         limit = int(math.ceil(plan.t_limit / steps.dt - 1e-9))
         seg = steps.segment
         return _RunningTrial(
@@ -701,10 +759,18 @@ class _RunningTrial:
             # Commands of every step, precomputed (padded to whole segments).
             controls=plan.controls(np.arange(seg * math.ceil(limit / seg)) * steps.dt),
             current=plan.state0.copy(),
+            friction=friction,
         )
+
+    def model_on(self, model: mujoco.MjModel) -> mujoco.MjModel:
+        """``model``, a copy of the plan's model, with the trial's friction written into it."""
+        friction = self.plan.model.geom_friction if self.friction is None else self.friction
+        model.geom_friction[:] = friction
+        return model
 
     def record_segment(
         self,
+        model: mujoco.MjModel,
         out: np.ndarray,
         sens: np.ndarray,
         healthy: bool,
@@ -716,9 +782,9 @@ class _RunningTrial:
     ) -> bool:
         """Keep the frames of a segment from step ``k0``: states ``out`` (segment, nstate),
         sensors ``sens`` (segment, nsensordata), started from ``state0`` under ``control``
-        (segment, 2). Returns whether the trial goes on (healthy, not at rest, time left)."""
+        (segment, 2), on ``model`` (:meth:`model_on`). Returns whether the trial goes on
+        (healthy, not at rest, time left)."""
         dt, every, window = steps.dt, steps.every, steps.window
-        model = self.plan.model
         take = min(steps.segment, self.limit - k0)
         states = out[:take]
         err = None if healthy else _health(model, corners, states, k0 * dt, dt)
@@ -740,17 +806,25 @@ class _RunningTrial:
         return not stop
 
     def result(
-        self, mhash: str, corners: np.ndarray, layout: _Layout, data: mujoco.MjData
+        self,
+        mhash: str,
+        corners: np.ndarray,
+        layout: _Layout,
+        data: mujoco.MjData,
+        model: mujoco.MjModel,
     ) -> TrialResult:
         """The trial's recordings (:func:`_record`); ``corners`` (k, 3) are the base geom's
-        points in B (m), ``data`` is scratch space for the last frame's sensors."""
+        points in B (m), ``data`` and ``model`` (a copy of the plan's) are scratch space for
+        the last frame's sensors."""
         states = np.vstack([self.plan.state0[None]] + self.frames)
-        sensors = np.vstack(self.sensors + [_sensors(self.plan, states[-1], data)])
+        last = _sensors(self.model_on(model), self.plan, states[-1], data)
+        sensors = np.vstack(self.sensors + [last])
         return _record(self.plan, states, sensors, self.error, self.at_rest, mhash, corners, layout)
 
 
 def _run_batched(
     base: mujoco.MjModel,
+    models: list[mujoco.MjModel],
     runs: list[_RunningTrial],
     steps: _Steps,
     corners: np.ndarray,
@@ -759,7 +833,8 @@ def _run_batched(
     """Run every trial of ``runs`` to its end, segment after segment, all at once per segment.
 
     Segments start from the recorded state with zero solver warm start, so that a trial's
-    trajectory does not depend on the batch.
+    trajectory does not depend on the batch. ``models``: as many copies of ``base`` as
+    ``runs`` (:func:`_models_of`), into which each segment writes its trials' friction.
     """
     seg, dt = steps.segment, steps.dt
     datas = [mujoco.MjData(base) for _ in range(n_threads)]
@@ -769,24 +844,27 @@ def _run_batched(
         while active:
             control = np.stack([r.controls[k0 : k0 + seg] for r in active])
             state0 = np.stack([r.current for r in active])
-            out, sens = pool.rollout([r.plan.model for r in active], datas, state0, control)
+            on = [r.model_on(mdl) for r, mdl in zip(active, models, strict=False)]
+            out, sens = pool.rollout(on, datas, state0, control)
             healthy = _healthy(base, corners, out, k0 * dt, dt)
             still = []
             for j, run in enumerate(active):
-                args = (out[j], sens[j], bool(healthy[j]), state0[j], control[j], k0)
+                args = (on[j], out[j], sens[j], bool(healthy[j]), state0[j], control[j], k0)
                 if run.record_segment(*args, steps, corners):
                     still.append(run)
             active = still
             k0 += seg
 
 
-def _sensors(plan: TrialPlan, state: np.ndarray, data: mujoco.MjData) -> np.ndarray:
-    """The model's sensors (1, nsensordata) at one state, as the rollout computes them.
+def _sensors(
+    model: mujoco.MjModel, plan: TrialPlan, state: np.ndarray, data: mujoco.MjData
+) -> np.ndarray:
+    """The sensors (1, nsensordata) of ``model`` (the trial's) at one state, as the rollout
+    computes them.
 
     ``data`` is any ``MjData`` of the model's structure; its solver warm start is cleared, so
     that the values are those of a fresh ``MjData``.
     """
-    model = plan.model
     data.qacc_warmstart[:] = 0.0
     mujoco.mj_setState(model, data, state, FULLPHYSICS)
     data.ctrl[:] = plan.controls(np.array([state[0]]))[0]
@@ -806,6 +884,7 @@ class _Layout:
     qposadr: np.ndarray  # (2,) their qpos addresses
     dofadr: np.ndarray  # (2,) their dof addresses
     roll_qposadr: tuple[int | None, int | None]  # qpos address of each one's coupled roll
+    parts: PartInertia  # what the kinetic energy reads
 
     @staticmethod
     def of(model: mujoco.MjModel, actuators: tuple[int, int]) -> _Layout:
@@ -820,6 +899,7 @@ class _Layout:
             qposadr=model.jnt_qposadr[joints],
             dofadr=model.jnt_dofadr[joints],
             roll_qposadr=_roll_qposadr(model, joints),
+            parts=PartInertia.of(model),
         )
 
 
@@ -846,7 +926,7 @@ def _record(
     nq = model.nq
     com = layout.sensors.read(sensors, "com")
     potential = layout.sensors.read(sensors, "potential")[:, 0]
-    kinetic = kinetic_energy(model, sensors)
+    kinetic = layout.parts.kinetic_energy(sensors)
     torque = layout.sensors.read(sensors, *layout.torque)
     contact = layout.sensors.read(sensors, *layout.touch) > 0
     qpos = frames[:, 1 : 1 + nq]

@@ -452,8 +452,11 @@ def classify_outcome(quat: object, thresholds: Thresholds = Thresholds()) -> str
     str
         One of ``success``, ``over_righting``, ``under_righting``, ``failure``.
     """
-    rot = _rotation(quat)
-    m = rot.as_matrix().reshape(-1, 3, 3)
+    return _classify(_rotation(quat).as_matrix().reshape(-1, 3, 3), thresholds)
+
+
+def _classify(m: np.ndarray, thresholds: Thresholds) -> str:
+    """:func:`classify_outcome` of the rotation matrices ``m`` (n, 3, 3), B to W."""
     dorsal_up = m[:, 2, 2]
     if dorsal_up[-1] >= math.cos(thresholds.upright):
         return "success"
@@ -486,9 +489,15 @@ def classify_end_state(quat: object, thresholds: Thresholds = Thresholds()) -> s
     str
         One of :data:`END_STATES`.
     """
-    outcome = classify_outcome(quat, thresholds)
+    m = _rotation(quat).as_matrix().reshape(-1, 3, 3)
+    return _end_state(m, _classify(m, thresholds), thresholds)
+
+
+def _end_state(m: np.ndarray, outcome: str, thresholds: Thresholds) -> str:
+    """:func:`classify_end_state` of the rotation matrices ``m`` (n, 3, 3), whose
+    :func:`classify_outcome` is ``outcome``."""
     if outcome == "success":
-        final = float(_elevation(_rotation(quat)[-1:], 2)[0])
+        final = float(orientation.axis_elevation(m[-1:], 2)[0])
         return "upright" if final >= thresholds.theta_fall else "tilted_on_wings"
     return "on_side" if outcome in ("over_righting", "under_righting") else "not_righted"
 
@@ -532,20 +541,19 @@ def _rotation_at(t: np.ndarray, rot: Rotation, times: object) -> Rotation:
 
 
 def _parallel_instant(
-    t: np.ndarray, rot: Rotation, t_from: float, tol: float, fore: np.ndarray | None = None
+    t: np.ndarray, fore: np.ndarray, t_from: float, start: np.ndarray, tol: float
 ) -> float | None:
     """First time >= t_from when |fore-aft elevation| <= tol, or None.
 
     The elevation is interpolated linearly between samples, so a sign change between two
     samples that both lie outside the band still counts: the axis crossed horizontal.
-    ``fore``: the fore-aft elevation of every sample (rad), if already known.
+    ``fore``: the fore-aft elevation of every sample (rad), shape (n,); ``start``: that of
+    the slerped pose at ``t_from``, shape (1,).
     """
     if t_from > t[-1]:
         return None
     keep = t > t_from
     ts = np.concatenate([[t_from], t[keep]])
-    start = _elevation(_rotation_at(t, rot, t_from), 0)
-    fore = _elevation(rot, 0) if fore is None else fore
     e = np.concatenate([start, fore[keep]])
     if abs(e[0]) <= tol:
         return float(ts[0])
@@ -617,25 +625,26 @@ def analyse(
     # An opening outside the record would be clipped into it silently (docs/trials.md).
     check_range("t_open_start", series.t_open_start, float(t[0]), float(t[-1]), unit="s")
     rot = series.rotation
-    theta = _elevation(rot, 2)
-    outcome = _outcome(series, thresholds, downhill, body_points)
+    # The matrices once for every measure that reads them (docs/trials.md).
+    matrix = rot.as_matrix().reshape(-1, 3, 3)
+    theta = orientation.axis_elevation(matrix, 2)
+    classified = _classify(matrix, thresholds)
+    outcome = _outcome(series, classified, downhill, body_points)
     t_vert = _first_rise(t, theta, thresholds.theta_rise, series.t_open_start)
     t_rise, t_fall, t_right = _righting_times(
         t, theta, series.t_open_start, t_vert, thresholds, outcome
     )
     t_start = min(max(series.t_open_start, float(t[0])), float(t[-1]))
     peak, t_peak = _peak_com(series, t_start)
-    t_par = _beta_instant(t, rot, t_vert, thresholds.parallel)
-    path = _path_metrics(
-        series, rot, (t_start, t_vert, t_par), thresholds, outcome, body_points, body_contact
-    )
+    t_par, at = _instants(t, rot, matrix, (t_start, t_vert), thresholds.parallel)
+    path = _path_metrics(series, matrix, (t_vert, at), outcome, body_points, body_contact)
     return TrialMetrics(
         outcome=outcome,
         p_right=P_RIGHT[outcome],
         t_rise=t_rise,
         t_fall=t_fall,
         t_right=t_right,
-        beta=_heading_change(t, rot, t_start, t_vert, thresholds.parallel, t_par),
+        beta=_heading_change(at, t_par),
         omega_body_vertical=_omega_vertical(t, theta, t_vert, omega_window),
         mean_power=_mean_power(series, t_start),
         theta_body_final=float(theta[-1]),
@@ -644,31 +653,50 @@ def analyse(
         kinetic_injected=_kinetic_injected(series, t_start, t_vert),
         theta_body_start=float(np.interp(t_start, t, theta)),
         t_vertical=t_vert,
-        roll_body_final=float(orientation.roll_body(rot[-1].as_matrix())),
-        end_state=classify_end_state(series.quat, thresholds),
+        roll_body_final=float(orientation.roll_body(matrix[-1])),
+        end_state=_end_state(matrix, classified, thresholds),
         t_peak_com=t_peak,
-        **dataclasses.asdict(path),
+        **{f.name: getattr(path, f.name) for f in dataclasses.fields(path)},
     )
 
 
-def _beta_instant(
-    t: np.ndarray, rot: Rotation, t_vert: float | None, parallel: float
-) -> float | None:
-    """Beta's instant: the first time at or after ``t_vert`` at which the fore-aft axis lies
-    within ``parallel`` (rad) of horizontal (:func:`_parallel_instant`), or None."""
+def _instants(
+    t: np.ndarray,
+    rot: Rotation,
+    matrix: np.ndarray,
+    times: tuple[float, float | None],
+    parallel: float,
+) -> tuple[float | None, np.ndarray | None]:
+    """Beta's instant and the poses that the path and beta read (docs/trials.md).
+
+    With ``times = (t_start, t_vert)``: beta's instant t_par is the first time at or after
+    ``t_vert`` at which the fore-aft axis lies within ``parallel`` (rad) of horizontal
+    (:func:`_parallel_instant`); the poses are the rotation matrices (3, 3, 3), slerped
+    (:func:`_rotation_at`), at ``t_start``, ``t_vert`` and t_par (the last sample where there
+    is no t_par). ``matrix`` (n, 3, 3): the series' rotation matrices. (None, None) without
+    ``t_vert``.
+    """
+    t_start, t_vert = times
     if t_vert is None:
-        return None
-    return _parallel_instant(t, rot, t_vert, parallel, _elevation(rot, 0))
+        return None, None
+    # One slerp for all three instants (each pose is slerped on its own, the same numbers).
+    at = _rotation_at(t, rot, [t_start, t_vert, float(t[-1])]).as_matrix()
+    fore = orientation.axis_elevation(matrix, 0)
+    t_par = _parallel_instant(t, fore, t_vert, orientation.axis_elevation(at[1:2], 0), parallel)
+    if t_par is not None:
+        at[2] = _rotation_at(t, rot, [t_par]).as_matrix()[0]
+    return t_par, at
 
 
 def _outcome(
     series: PoseSeries,
-    thresholds: Thresholds,
+    classified: str,
     downhill: tuple[float, float] | None,
     body_points: object,
 ) -> str:
-    """:func:`classify_outcome`, and ``slid`` for a failure that :func:`slid` downhill."""
-    outcome = classify_outcome(series.quat, thresholds)
+    """The outcome :func:`classify_outcome` gave (``classified``), and ``slid`` for a
+    failure that :func:`slid` downhill."""
+    outcome = classified
     if outcome == "failure" and downhill is not None and slid(series, downhill, body_points):
         return "slid"
     return outcome
@@ -724,16 +752,17 @@ class _Path:
 
 def _path_metrics(
     series: PoseSeries,
-    rot: Rotation,
-    times: tuple[float, float | None, float | None],
-    thresholds: Thresholds,
+    matrix: np.ndarray,
+    at: tuple[float | None, np.ndarray | None],
     outcome: str,
     body_points: object,
     contact: object,
 ) -> _Path:
     """The rotation axes, righting mode and first contact of a trial (docs/trials.md).
 
-    With ``times = (t_start, t_vert, t_par)`` (t_par: beta's instant, :func:`_parallel_instant`): ``rise_axis_angle`` is
+    ``matrix`` (n, 3, 3): the series' rotation matrices; ``at``: ``t_vert`` and the poses
+    (3, 3, 3) at ``t_start``, ``t_vert`` and beta's instant or the last sample
+    (:func:`_instants`), None without ``t_vert``. ``rise_axis_angle`` is
     :func:`selfright.trials.righting_path.rotation_axis_angle` from ``t_start`` to ``t_vert``;
     ``turn_axis_angle`` from ``t_start`` to beta's instant (the first time at or after
     ``t_vert`` at which the fore-aft axis lies within ``thresholds.parallel`` of horizontal),
@@ -742,14 +771,11 @@ def _path_metrics(
     the first contact :func:`selfright.trials.righting_path.first_contact` from ``t_vert`` on,
     with ``body_points``. Each is None without ``t_vert``.
     """
-    t_start, t_vert, t_par = times
-    if t_vert is None:
+    t_vert, poses = at
+    if t_vert is None or poses is None:
         return _Path()
     t = series.t
-    t_end = float(t[-1]) if t_par is None else t_par
-    m = _rotation_at(t, rot, [t_start, t_vert, t_end]).as_matrix()
-    rise = righting_path.rotation_axis_angle(m[0], m[1])
-    turn = righting_path.rotation_axis_angle(m[0], m[2])
+    rise, turn = righting_path.rotation_axis_angles(poses[0], poses[1:])
     mode = righting_path.righting_mode(turn) if outcome == "success" and turn is not None else None
     if body_points is None:
         return _Path(rise, turn, mode)
@@ -761,7 +787,7 @@ def _path_metrics(
     t_hit, region = righting_path.first_contact(
         t,
         series.position,
-        rot.as_matrix().reshape(-1, 3, 3),
+        matrix,
         t_from=t_vert,
         body_points=body_points,
         contact=flags,
@@ -815,29 +841,18 @@ def _omega_vertical(
     return float(np.interp(t_vert, t, dtheta))
 
 
-def _heading_change(
-    t: np.ndarray,
-    rot: Rotation,
-    t_start: float,
-    t_vert: float | None,
-    parallel: float,
-    t_par: float | None = None,
-) -> float | None:
+def _heading_change(at: np.ndarray | None, t_par: float | None) -> float | None:
     """beta = |heading(t*) - heading(t_start)| wrapped to [0, pi] (rad), or None.
 
-    t* is the first instant at or after t_vert at which the fore-aft axis lies within
-    ``parallel`` (rad) of horizontal (:func:`_parallel_instant`); the poses at t_start and t*
-    are slerped between samples. Defined whenever both instants exist and both headings are
-    defined, for any outcome. A pitch over the head gives pi, a roll onto the side and over 0.
-    ``t_par``: t*, if already known.
+    t* = ``t_par`` is the first instant at or after t_vert at which the fore-aft axis lies
+    within ``thresholds.parallel`` of horizontal (:func:`_parallel_instant`); ``at``
+    (3, 3, 3) holds the poses at t_start and t*, slerped between samples, first and last
+    (:func:`_instants`). Defined whenever both instants exist and both headings are defined,
+    for any outcome. A pitch over the head gives pi, a roll onto the side and over 0.
     """
-    if t_vert is None:
+    if t_par is None or at is None:
         return None
-    if t_par is None:
-        t_par = _parallel_instant(t, rot, t_vert, parallel)
-    if t_par is None:
-        return None
-    h0, h1 = _heading_of(_rotation_at(t, rot, [t_start, t_par]))
+    h0, h1 = orientation.heading(np.stack([at[0], at[2]]), undefined_below=1e-9)
     if np.isfinite(h0) and np.isfinite(h1):
         return _wrap_abs(float(h1 - h0))
     return None

@@ -9,6 +9,7 @@ ground the plane Z = 0).
 * :func:`rotation_axis_angle`: the angle between the ground-plane axis of the rotation from one
   pose to another and the first pose's fore-aft axis, the study's beta/2 (Fig. 11a,
   docs/heading.md);
+* :func:`rotation_axis_angles`: the same from one pose to several, in one conversion;
 * :func:`righting_mode`: ``pitch`` (over the head) or ``roll`` (over a side) from that angle;
 * :func:`contact_region` and :func:`first_contact`: the region of the base body's box that
   touches the ground first after the body passes vertical.
@@ -78,7 +79,36 @@ def rotation_axis_angle(start: object, end: object) -> float | None:
         (its axis projects to less than 1e-9), or a vertical fore-aft axis at ``start``.
     """
     rs, re = _matrix("start", start), _matrix("end", end)
-    rotvec = Rotation.from_matrix(re @ rs.T).as_rotvec()
+    return _axis_angle(Rotation.from_matrix(re @ rs.T).as_rotvec(), rs)
+
+
+def rotation_axis_angles(start: object, ends: object) -> list[float | None]:
+    """:func:`rotation_axis_angle` from ``start`` to each of ``ends``, with one conversion of
+    all the rotations to rotation vectors (docs/trials.md).
+
+    Parameters
+    ----------
+    start : array_like, shape (3, 3)
+        Rotation matrix of the first pose, B to W.
+    ends : array_like, shape (k, 3, 3)
+        Rotation matrices of the other poses, B to W.
+
+    Returns
+    -------
+    list of (float or None), length k
+        Each angle (rad) in [0, pi/2], or None where it does not exist.
+    """
+    rs = _matrix("start", start)
+    re = np.asarray(ends, dtype=float)
+    if re.ndim != 3 or re.shape[1:] != (3, 3) or not np.all(np.isfinite(re)):
+        raise InputError(f"ends must be finite 3 x 3 rotation matrices, got shape {re.shape}")
+    rotvecs = Rotation.from_matrix(np.stack([r @ rs.T for r in re])).as_rotvec()
+    return [_axis_angle(v, rs) for v in rotvecs]
+
+
+def _axis_angle(rotvec: np.ndarray, rs: np.ndarray) -> float | None:
+    """The angle of :func:`rotation_axis_angle` from the rotation vector (3,) of the relative
+    rotation and the start's matrix ``rs`` (3, 3)."""
     u, x = rotvec[:2], rs[:2, 0]
     nu, nx = float(np.hypot(*u)), float(np.hypot(*x))
     if nu < _AXIS_EPS or nx < _AXIS_EPS:
