@@ -131,9 +131,13 @@ def _robot(m: RobotLike, options: SimOptions) -> Robot:
     return m if isinstance(m, Robot) else robot_of(m, options)
 
 
+@lru_cache(maxsize=64)
 def _hull_points_closed(m: RobotLike, options: SimOptions) -> np.ndarray:
-    """The collision hull's points with the joints at zero, in B (m): the landscape's points."""
-    return _robot(m, options).closed_points()
+    """The collision hull's points with the joints at zero, in B (m): the landscape's points
+    (cached, read-only: every trial's initial state reads them)."""
+    points = _robot(m, options).closed_points()
+    points.flags.writeable = False
+    return points
 
 
 def _penetration_corners(m: RobotLike, options: SimOptions) -> np.ndarray:
@@ -604,11 +608,12 @@ def _healthy(
 
 def _lowest_corner(free: np.ndarray, corners: np.ndarray) -> np.ndarray:
     """:func:`_corner_heights` as one matrix product (m), shape (...): equal to round-off."""
-    w, x, y, z = free[..., 3], free[..., 4], free[..., 5], free[..., 6]
+    # The quaternion's components side by side in memory, not strided by the state's length.
+    w, x, y, z = np.ascontiguousarray(np.moveaxis(free[..., 3:7], -1, 0))
     n2 = w * w + x * x + y * y + z * z
     # Third row of the rotation matrix of the normalised quaternion, times |q|^2.
-    r2 = np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), n2 - 2 * (x * x + y * y)], axis=-1)
-    return free[..., 2] + (r2 @ corners.T).min(axis=-1) / n2
+    r2 = np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), n2 - 2 * (x * x + y * y)])
+    return free[..., 2] + np.tensordot(corners, r2, axes=(1, 0)).min(axis=0) / n2
 
 
 def _at_rest(model: mujoco.MjModel, states: np.ndarray, window: int) -> bool:
