@@ -299,3 +299,24 @@ def test_store_rows_carry_the_path_and_files_of_other_columns_are_recomputed(tmp
         st.append([row])
         assert st.finished_keys() == {planned.key}
     assert isinstance(old, pa.Table) and (st.directory / "quarantine").is_dir()
+
+
+@given(
+    st.lists(st.tuples(*(st.floats(-3.0, 3.0) for _ in range(3))), min_size=1, max_size=4),
+    st.tuples(*(st.floats(-3.0, 3.0) for _ in range(3))),
+)
+def test_the_axis_angles_of_several_ends_are_each_pair_s_bit_for_bit(ends, start):
+    """rotation_axis_angles converts all the rotations at once and gives, to the last bit, what
+    rotation_axis_angle gives for each end on its own."""
+    rs = Rotation.from_rotvec(start).as_matrix()
+    re = Rotation.from_rotvec(np.array(ends)).as_matrix()
+    assert righting_path.rotation_axis_angles(rs, re) == [
+        righting_path.rotation_axis_angle(rs, r) for r in re
+    ]
+
+
+def test_the_axis_angles_of_several_ends_check_their_shape():
+    with pytest.raises(InputError, match="ends"):
+        righting_path.rotation_axis_angles(np.eye(3), np.eye(3))
+    with pytest.raises(InputError, match="ends"):
+        righting_path.rotation_axis_angles(np.eye(3), np.full((1, 3, 3), np.nan))

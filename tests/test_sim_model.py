@@ -18,6 +18,7 @@ from selfright.sim.model import (
     PARTS,
     SIDES,
     ModelIndex,
+    PartInertia,
     SensorLayout,
     SimOptions,
     build_model,
@@ -360,3 +361,30 @@ def test_contact_sensors_see_each_part():
     flipped, _ = _sensor_state(model, m, (0.0, 0.0, 0.0296, math.pi, 0.0, 0.0), (0.0, 0.0), 3)
     assert list(layout.read(upright.sensordata[None], *names)[0] > 0) == [True, False, False]
     assert list(layout.read(flipped.sensordata[None], *names)[0] > 0) == [False, True, True]
+
+
+def _kinetic_reference(model, sensordata):
+    """The kinetic energy term by term with numpy.cross, each part's sensors read by name."""
+    layout = SensorLayout.of(model)
+    names = [name[2:] for name in layout.columns if name.startswith("v_")]
+    parts = np.stack([layout.read(sensordata, f"v_{b}", f"w_{b}", f"q_{b}") for b in names], 1)
+    bodies = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, b) for b in names]
+    v, w, q = parts[..., 0:3], parts[..., 3:6], parts[..., 6:10]
+    qw, qv = q[..., :1], q[..., 1:]
+    t = 2.0 * np.cross(-qv, w)
+    w_local = w + qw * t + np.cross(-qv, t)
+    lin = 0.5 * (model.body_mass[bodies] * (v**2).sum(-1)).sum(-1)
+    rot = 0.5 * (model.body_inertia[bodies] * w_local**2).sum(-1).sum(-1)
+    return lin + rot
+
+
+@pytest.mark.parametrize("name", sorted(MODELS))
+def test_the_parts_found_once_give_the_kinetic_energy_bit_for_bit(name):
+    """PartInertia, looked up once per batch, gives kinetic_energy to the last bit, and so does
+    the term-by-term reference with numpy.cross, on random sensor rows."""
+    _, model = MODELS[name]
+    sd = np.random.default_rng(7).normal(size=(50, model.nsensordata))
+    parts = PartInertia.of(model)
+    assert parts.columns.shape == (len(PARTS), 10)
+    assert np.array_equal(parts.kinetic_energy(sd), kinetic_energy(model, sd))
+    assert np.array_equal(parts.kinetic_energy(sd), _kinetic_reference(model, sd))

@@ -58,6 +58,31 @@ def test_same_seed_bit_identical_whatever_threads_and_batch():
     assert not np.array_equal(other.series.position, first[0].series.position)
 
 
+def test_a_thread_s_reused_models_carry_no_friction_from_one_batch_to_the_next():
+    """Each thread reuses its models from batch to batch, each trial writing its friction into
+    one: a nominal trial after trials with scaled friction, in the same thread, equals the trial
+    in a thread of its own (fresh models) and its plan's own copied model."""
+    import threading
+
+    v = presets.variation("robot-83g")
+    scaled = [_spec(60, 55, 120, 110, seed=s, variation=v, duration=0.3) for s in (21, 22)]
+    nominal = _spec(50, 50, 80, 80, duration=0.3)
+    assert R.plan_trial(ROBOT, scaled[0]).sample.friction_scale != 1.0
+    R.run_trials(ROBOT, scaled)
+    after = R.run_trials(ROBOT, [nominal, scaled[1]])
+    fresh: list[TrialResult] = []
+    worker = threading.Thread(
+        target=lambda: fresh.extend(R.run_trials(ROBOT, [scaled[1], nominal]))
+    )
+    worker.start()
+    worker.join()
+    assert _same(after[0], fresh[1]) and _same(after[1], fresh[0])
+    plan = R.plan_trial(ROBOT, scaled[1])
+    base = build_model(ROBOT)
+    assert not np.array_equal(plan.model.geom_friction, base.geom_friction)
+    assert np.array_equal(R.plan_trial(ROBOT, nominal).model.geom_friction, base.geom_friction)
+
+
 def test_batched_rollout_equals_plain_step_loop():
     """mujoco.rollout in run_trials against mj_step in Python, segment by segment, bit for bit."""
     spec = _spec(
