@@ -852,7 +852,7 @@ def _heading_change(at: np.ndarray | None, t_par: float | None) -> float | None:
     """
     if t_par is None or at is None:
         return None
-    h0, h1 = orientation.heading(np.stack([at[0], at[2]]), undefined_below=1e-9)
+    h0, h1 = np.asarray(orientation.heading(np.stack([at[0], at[2]]), undefined_below=1e-9))
     if np.isfinite(h0) and np.isfinite(h1):
         return _wrap_abs(float(h1 - h0))
     return None
