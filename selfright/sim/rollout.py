@@ -698,8 +698,10 @@ def run_trials(
     return [run.result(mhash, corners, layout, data, models[0]) for run in runs]
 
 
-MODEL_POOL = 64
-"""The most models of one robot that a thread keeps for its batches (:func:`_models_of`)."""
+MODEL_POOL = 32
+"""The most models of one robot that a thread keeps for its batches (:func:`_models_of`): as
+many as the largest batch of a sweep's runners (a Dask task's 32 trials), some 0.6 MB each for
+the study's robots."""
 
 
 def _models_of(
