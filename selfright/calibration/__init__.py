@@ -20,7 +20,13 @@ release's names are kept for one release (:mod:`~selfright.calibration.renamed`)
 """
 
 from selfright.calibration.cmaes_search import SIGMA0, CmaesSearch
-from selfright.calibration.evaluation import FIT_ROOT_SEED, FIT_TRIALS, Evaluation, evaluate
+from selfright.calibration.evaluation import (
+    FIT_ROOT_SEED,
+    FIT_TRIALS,
+    Evaluation,
+    evaluate,
+    evaluate_results,
+)
 from selfright.calibration.motion import REBOUND, TrialMotion, trial_motion
 from selfright.calibration.observations import (
     ALWAYS_THETA,
@@ -141,6 +147,7 @@ __all__ = [
     "calibrate",
     "convergence",
     "evaluate",
+    "evaluate_results",
     "format_table",
     "from_scaled",
     "global_samples",

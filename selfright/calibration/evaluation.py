@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from selfright.calibration.motion import TrialMotion, trial_motion
 from selfright.calibration.observations import (
@@ -16,11 +16,13 @@ from selfright.calibration.observations import (
     penalties,
 )
 from selfright.experiments import protocols as experiments
+from selfright.experiments.protocols import SymmetricConfig
 from selfright.experiments.runners import result_rows
 from selfright.experiments.store import rows_to_table
 from selfright.experiments.summary import SweepSummary, summarise
 from selfright.geometry.morphology import Morphology
 from selfright.sim.rollout import run_trials
+from selfright.sim.trial import TrialResult
 from selfright.trials.spec import Variation
 
 FIT_ROOT_SEED = 1
@@ -117,8 +119,40 @@ def evaluate(
         omega_wing=omega_wing,
         variation=variation,
     )
+    results = run_trials(m, [p.spec for p in config.trials()], n_threads=n_threads)
+    scored = evaluate_results(config, results, weights=weights, targets=targets)
+    return replace(scored, wall_time=time.perf_counter() - t0)
+
+
+def evaluate_results(
+    config: SymmetricConfig,
+    results: Sequence[TrialResult],
+    *,
+    weights: Mapping[str, float] = WEIGHTS,
+    targets: SymmetricTargets | None = None,
+) -> Evaluation:
+    """Score trials of the symmetric protocol ``config`` that are already simulated.
+
+    :func:`evaluate` runs the trials and scores them here; a caller that has the same trials
+    from elsewhere (the protocol's own sweep, in ``selfright reproduce``) scores them without
+    running them again, with the same result (docs/calibration.md).
+
+    Parameters
+    ----------
+    config : SymmetricConfig
+        The protocol the trials ran (its morphology with the parameter set applied).
+    results : sequence of TrialResult
+        The results of ``config.trials()``, in that order.
+    weights : mapping of str to float
+        Weight w_k of each penalty in the misfit.
+    targets : SymmetricTargets, optional
+        The observations' numbers; default the study's robot-83g.
+    """
+    t0 = time.perf_counter()
+    m = config.morphology
+    if not isinstance(m, Morphology):
+        raise TypeError(f"the calibration scores a parametric robot, not {type(m).__name__}")
     planned = config.trials()
-    results = run_trials(m, [p.spec for p in planned], n_threads=n_threads)
     rows = result_rows(m, config.experiment, planned, results)
     summary = summarise(rows_to_table(rows), config)
     motions = tuple(trial_motion(r, m, p.cell.index) for p, r in zip(planned, results, strict=True))

@@ -6,13 +6,21 @@ the one place in :mod:`selfright.report` that runs them) and hands them to its s
 (:mod:`~selfright.report.planar_section` and its siblings), which formats them without
 computing anything. :mod:`selfright.report.document` then draws the figures and writes
 ``report.md`` and ``report.html``.
+
+The steps run on two processes where the platform allows (:mod:`selfright.report.step_pool`),
+and trials that several parts of the report need run once: the sweeps keep the results that
+the calibration check and the path of small asymmetric trials reuse (:func:`run_cache`). Each
+step is timed, and the report ends with the table of the times; nothing else depends on them.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
-from dataclasses import asdict
+import os
+import time
+from collections.abc import Callable, Hashable, Iterator, Sequence
+from contextlib import contextmanager
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -20,10 +28,10 @@ import numpy as np
 from selfright import calibration, presets
 from selfright.calibration.joint import asymmetric_evidence
 from selfright.experiments import opening_energy, protocols, runners
+from selfright.experiments.protocols import PlannedTrial
 from selfright.geometry.morphology import Morphology
 from selfright.models import falling, landscape, planar
-from selfright.progress import steps
-from selfright.report import document
+from selfright.report import document, step_pool
 from selfright.report.asymmetric_path_section import (
     AsymmetricPathFindings,
     asymmetric_path_section,
@@ -66,6 +74,47 @@ SWEEP_RUNS = (
 
 HEADING_SEMI_AXES = (0.18, 0.13, 0.03)
 """Semi-axes (m) of the study's ellipsoid heading model (Fig. 11b)."""
+
+Kept = dict[str, tuple[TrialSpec, TrialResult]]
+"""Simulated trials kept for reuse: trial key -> (its spec, its result)."""
+
+_RUN_CACHE: dict[Hashable, object] | None = None
+
+
+@contextmanager
+def run_cache() -> Iterator[None]:
+    """Within one run of :func:`reproduce`, let steps share what they computed.
+
+    A step stores results that a later step needs (:func:`_remember`), and the later step
+    takes them instead of computing them again (:func:`_recall`), where both run in the same
+    process (``STEP_AFTER``). Outside a run, nothing is kept and every step computes all it
+    needs, so that each step stands alone.
+    """
+    global _RUN_CACHE
+    _RUN_CACHE = {}
+    try:
+        yield
+    finally:
+        _RUN_CACHE = None
+
+
+def _remember(key: Hashable, value: object) -> None:
+    if _RUN_CACHE is not None:
+        _RUN_CACHE[key] = value
+
+
+def _recall(key: Hashable) -> object | None:
+    return None if _RUN_CACHE is None else _RUN_CACHE.get(key)
+
+
+def _reuse_or_run(
+    m: rollout.RobotLike, planned: Sequence[PlannedTrial], kept: Kept
+) -> list[TrialResult]:
+    """The results of ``planned``: those in ``kept`` where every one is there with the same
+    spec, else all of them simulated now (two threads; the results do not depend on them)."""
+    if all(p.key in kept and kept[p.key][0] == p.spec for p in planned):
+        return [kept[p.key][1] for p in planned]
+    return rollout.run_trials(m, [p.spec for p in planned], n_threads=2)
 
 
 def _planar_step(folder: Path, quick: bool) -> Section:
@@ -182,7 +231,7 @@ def _simulation_step(folder: Path, quick: bool) -> Section:
     trials = rollout.run_trials(m, [_symmetric_spec(t, w) for t, w in cells], n_threads=2)
     fig_thetas = (40, 55, 70) if quick else (40, 50, 55, 60, 70)
     fig_trials = rollout.run_trials(m, [_symmetric_spec(t, 75) for t in fig_thetas], n_threads=2)
-    righting = rollout.run_trials(m, [_symmetric_spec(60, 125)])[0]
+    righting = dict(zip(cells, trials, strict=True))[(60, 125)]  # a cell of the scan
     strip = _frame_strip(folder, m, righting, f"{ROBOT}, 60 deg at 125 deg/s")
     res = 2.5 * DEG if quick else 1.0 * DEG
     slow = {
@@ -224,21 +273,104 @@ def _sweep_options(experiment: str, quick: bool) -> dict[str, object]:
     return options
 
 
-def _sweep_run(folder: Path, experiment: str, name: str, quick: bool) -> SweepRun:
+@dataclass
+class _KeepingRunner:
+    """A local runner on two threads (:class:`~selfright.experiments.runners.LocalRunner`)
+    that keeps the results of the trials whose keys are in ``keys`` (every trial where None)
+    for the steps that reuse them; it computes the same rows."""
+
+    keys: frozenset[str] | None
+    kept: Kept = field(default_factory=dict)
+    local: runners.LocalRunner = field(default_factory=lambda: runners.LocalRunner(workers=2))
+
+    def batch_size(self, n_pending: int) -> int:
+        """The local runner's batch size (:meth:`LocalRunner.batch_size`)."""
+        return self.local.batch_size(n_pending)
+
+    def __enter__(self) -> _KeepingRunner:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        return None
+
+    def run(
+        self,
+        morphology: object,
+        experiment: str,
+        batches: Sequence[Sequence[PlannedTrial]],
+        batch_function: runners.BatchFunction = runners.run_batch,
+    ) -> Iterator[list[runners.Row]]:
+        """The local runner's batches, each run by :meth:`_batch`."""
+        return self.local.run(morphology, experiment, batches, self._batch)  # type: ignore[arg-type]
+
+    def _batch(
+        self, m: object, experiment: str, trials: Sequence[PlannedTrial], n_threads: int
+    ) -> list[runners.Row]:
+        if not isinstance(m, Morphology):  # the report's sweeps are of presets on level ground
+            return runners.run_batch(m, experiment, trials, n_threads)  # type: ignore[arg-type]
+        results = rollout.run_trials(m, [t.spec for t in trials], n_threads=n_threads)
+        for t, r in zip(trials, results, strict=True):
+            if self.keys is None or t.key in self.keys:
+                self.kept[t.key] = (t.spec, r)
+        return runners.result_rows(m, experiment, trials, results)
+
+
+def _sweep_config(experiment: str, name: str, quick: bool) -> protocols.ExperimentConfig:
     m = presets.get(name)
     presets.warn_mujoco_mismatch(presets.load(name))
-    config = protocols.get(experiment, m, **_sweep_options(experiment, quick))
-    result = runners.run_sweep(
-        config, folder / "sweeps" / f"{experiment}-{name}", runners.LocalRunner(workers=2)
-    )
+    return protocols.get(experiment, m, **_sweep_options(experiment, quick))
+
+
+def _sweep_run(
+    folder: Path, config: protocols.ExperimentConfig, runner: _KeepingRunner
+) -> SweepRun:
+    name = config.preset
+    result = runners.run_sweep(config, folder / "sweeps" / f"{config.experiment}-{name}", runner)
     dz = None
-    if experiment != "symmetric":
+    if config.experiment != "symmetric":
         _, _, beta = result.summary.grid("beta_mean")
         dz = np.full(beta.shape, np.nan)
         finite = np.isfinite(beta)
         if finite.any():
             dz[finite] = landscape.heading_barrier(*HEADING_SEMI_AXES, beta[finite]).dz
-    return SweepRun(experiment, name, config.n_trials, result, dz)
+    return SweepRun(config.experiment, name, config.n_trials, result, dz)
+
+
+def _calibration_protocol(quick: bool) -> protocols.SymmetricConfig:
+    """The symmetric protocol of the calibration check: :func:`calibration.evaluate`'s
+    trials of :data:`ROBOT`, root seed 0 (the same trials as the report's sweep of it)."""
+    return protocols.symmetric(
+        presets.get(ROBOT),
+        trials_per_cell=1 if quick else 3,
+        root_seed=0,
+        variation=presets.variation(ROBOT),
+    )
+
+
+def _kept_keys(config: protocols.ExperimentConfig, quick: bool) -> frozenset[str] | None:
+    """The trials of a report sweep that other parts of the report reuse: every trial of the
+    calibration check's robot, and the asymmetric robot's small cells and frame strip."""
+    if config.experiment == "symmetric" and config.preset == ROBOT:
+        return None
+    if config.experiment == "asymmetric" and config.preset == ASYMMETRIC_PRESET:
+        return frozenset(p.key for p in [*_path_trials(config), _strip_trial(config)])
+    return frozenset()
+
+
+def _calibration_evaluation(kept: Kept, quick: bool) -> calibration.Evaluation:
+    """The calibration check of :data:`ROBOT`, scored on its sweep's trials where they are
+    the check's (``kept``), else on trials run now (docs/calibration.md)."""
+    config = _calibration_protocol(quick)
+    planned = config.trials()
+    if all(p.key in kept and kept[p.key][0] == p.spec for p in planned):
+        return calibration.evaluate_results(config, [kept[p.key][1] for p in planned])
+    return calibration.evaluate(
+        presets.get(ROBOT),
+        presets.variation(ROBOT),
+        trials_per_cell=config.trials_per_cell,
+        root_seed=0,
+        n_threads=2,
+    )
 
 
 EXPLORER_PRESET = "robot-100g"
@@ -266,21 +398,21 @@ def _explorer_step(folder: Path, quick: bool) -> Section:
 
 
 def _sweep_step(folder: Path, quick: bool) -> Section:
-    runs = [_sweep_run(folder, experiment, name, quick) for experiment, name in SWEEP_RUNS]
-    trials = 1 if quick else 3
-    evaluation = calibration.evaluate(
-        presets.get(ROBOT),
-        presets.variation(ROBOT),
-        trials_per_cell=trials,
-        root_seed=0,
-        n_threads=2,
-    )
+    runs, kept = [], {}
+    for experiment, name in SWEEP_RUNS:
+        config = _sweep_config(experiment, name, quick)
+        runner = _KeepingRunner(_kept_keys(config, quick))
+        runs.append(_sweep_run(folder, config, runner))
+        kept[experiment, name] = runner.kept
+        _remember(("trials", config), runner.kept)
+    evaluation = _calibration_evaluation(kept.get(("symmetric", ROBOT), {}), quick)
     fitted = [p.name for p in calibration.parameter_set(presets.get(ROBOT)).parameters]
     asym = next(r for r in runs if r.experiment == "asymmetric")
     evidence = asymmetric_evidence(asym.result.summary, asym.result.table.to_pylist())
-    return sweep_section(
-        runs, calibration_text(evaluation, trials, fitted, preset=ROBOT, asymmetric=evidence)
+    text = calibration_text(
+        evaluation, evaluation.summary.trials_per_cell, fitted, preset=ROBOT, asymmetric=evidence
     )
+    return sweep_section(runs, text)
 
 
 ASYMMETRIC_PRESET = "robot-100g"
@@ -290,15 +422,33 @@ STRIP_OPENING_DEG = (25.0, 45.0)
 """The (theta_L, theta_R) cell (deg) of the asymmetric frame strip: a small asymmetric one."""
 
 
-def _asymmetric_strip(folder: Path, config: protocols.ExperimentConfig) -> ReportFigure | str:
-    """The frame strip of trial 0 of the :data:`STRIP_OPENING_DEG` cell of ``config``'s sweep
-    (the same key and seed as in the sweep), at its events and its first body contact."""
+def _strip_trial(config: protocols.ExperimentConfig) -> PlannedTrial:
+    """Trial 0 of the :data:`STRIP_OPENING_DEG` cell of ``config``'s sweep (the same key and
+    seed as in the sweep, where the sweep has the cell)."""
     tl, tr = (x * DEG for x in STRIP_OPENING_DEG)
-    one = protocols.get(
+    return protocols.get(
         "asymmetric", config.morphology, theta_left=(tl,), theta_right=(tr,), trials_per_cell=1
     ).trials()[0]
+
+
+def _path_trials(config: protocols.ExperimentConfig) -> list[PlannedTrial]:
+    """The trials of the small asymmetric cells of ``config``: both openings <= 40 deg,
+    unequal."""
+    return [
+        p
+        for p in config.trials()
+        if p.cell.theta_left != p.cell.theta_right
+        and max(p.cell.theta_left, p.cell.theta_right) <= 40 * DEG + 1e-9
+    ]
+
+
+def _asymmetric_strip(
+    folder: Path, config: protocols.ExperimentConfig, kept: Kept
+) -> ReportFigure | str:
+    """The frame strip of :func:`_strip_trial` (reused from ``kept`` where it is there), at its
+    events and its first body contact."""
     m = presets.get(ASYMMETRIC_PRESET)
-    trial = rollout.run_trials(m, [one.spec])[0]
+    trial = _reuse_or_run(m, [_strip_trial(config)], kept)[0]
     events = render.event_times(trial)
     if trial.metrics.t_first_contact is not None:
         events["first contact"] = float(trial.series.t_open_start) + trial.metrics.t_first_contact
@@ -324,20 +474,20 @@ def _asymmetric_path_step(folder: Path, quick: bool) -> Section:
     """The path measures of the small asymmetric cells of the report's asymmetric sweep."""
     m = presets.get(ASYMMETRIC_PRESET)
     config = protocols.get("asymmetric", m, **_sweep_options("asymmetric", quick))
-    small = [
-        p.spec
-        for p in config.trials()
-        if p.cell.theta_left != p.cell.theta_right
-        and max(p.cell.theta_left, p.cell.theta_right) <= 40 * DEG + 1e-9
-    ]
-    results = rollout.run_trials(config.robot, small, n_threads=2)
+    kept = _recall(("trials", config))  # the trials of section 6's sweep, in the same run
+    kept = kept if isinstance(kept, dict) else {}
+    results = _reuse_or_run(config.robot, _path_trials(config), kept)
     rows = opening_energy.cell_rows(opening_energy.path_energies(m, results))
     command = (
         f"selfright sweep asymmetric --preset {ASYMMETRIC_PRESET} "
         f"--trials {config.trials_per_cell} --out sweeps/asymmetric-{ASYMMETRIC_PRESET} --json"
     )
     findings = AsymmetricPathFindings(
-        ASYMMETRIC_PRESET, rows, config.trials_per_cell, command, _asymmetric_strip(folder, config)
+        ASYMMETRIC_PRESET,
+        rows,
+        config.trials_per_cell,
+        command,
+        _asymmetric_strip(folder, config, kept),
     )
     return asymmetric_path_section(findings)
 
@@ -391,13 +541,66 @@ STEPS: tuple[tuple[str, Step], ...] = (
 )
 """The report's steps, in the order of its sections."""
 
+STEP_AFTER = {"asymmetric path": "experiments"}
+"""Step -> the step whose results it reuses (:func:`run_cache`): the two run in one process,
+in this order."""
 
-def reproduce(out: str | Path, quick: bool = False, progress: bool = True) -> dict[str, object]:
+STEP_CPU_S = {
+    # (full run, --quick), measured on 2 shared cores; only the order of the steps depends on it
+    "planar": (5.5, 5.0),
+    "falling": (1.3, 0.9),
+    "landscape": (15.6, 2.8),
+    "explorer": (1.5, 0.3),
+    "simulation": (5.5, 4.0),
+    "experiments": (41.0, 14.0),
+    "asymmetric path": (1.0, 1.0),
+    "leg robot": (13.0, 1.5),
+}
+"""Estimated CPU time (s) of each step, its figures drawn: the costliest start first; a step
+not listed counts :data:`STEP_CPU_DEFAULT_S`."""
+STEP_CPU_DEFAULT_S = 3.0
+
+REPORT_WORKERS = 2
+"""Processes that share the steps (at most the cores this process may use)."""
+
+
+def _workers() -> int:
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    return max(1, min(REPORT_WORKERS, cores or 1))
+
+
+def _section_job(step: Step, folder: Path, quick: bool) -> Callable[[], Section]:
+    """A job that runs ``step`` and draws its figures into ``folder``; the section it returns
+    holds no drawing functions (they would not pickle, and the figures are drawn)."""
+
+    def job() -> Section:
+        section = step(folder, quick)
+        document.save_figures(section, folder)
+        return replace(section, figures=tuple(replace(f, draw=None) for f in section.figures))
+
+    return job
+
+
+def _timing_section(times: Sequence[step_pool.StepTime], wall: float, workers: int) -> Section:
+    text = (
+        "How long each step took, its figures drawn (wall-clock and CPU time of the process "
+        "that ran it; the steps share the processes, so their wall times overlap). The times "
+        "depend on the machine and its load, and nothing else in the report depends on "
+        "them.\n\n" + step_pool.timing_table(times, wall, workers)
+    )
+    return Section("Time taken", text)
+
+
+def reproduce(
+    out: str | Path, quick: bool = False, progress: bool = True, workers: int | None = None
+) -> dict[str, object]:
     """Build every section into ``out`` and write ``report.md`` and ``report.html``.
 
     The work is done in a temporary folder beside ``out`` and moved into place at the end
     (:func:`selfright.report.document.staged_folder`), so an interrupted run leaves no
-    half-written report.
+    half-written report. The steps run on ``workers`` processes where the platform allows
+    (:func:`selfright.report.step_pool.run_jobs`); the report does not depend on how many.
+    Its last section, "Time taken", gives each step's wall and CPU time.
 
     Parameters
     ----------
@@ -407,24 +610,46 @@ def reproduce(out: str | Path, quick: bool = False, progress: bool = True) -> di
         Reduced grids and trials, for a check of the whole pipeline.
     progress : bool
         Show a progress bar over the named steps on a terminal.
+    workers : int, optional
+        Processes that share the steps; default :data:`REPORT_WORKERS`, at most the cores
+        available; 1 runs them in turn in this process.
 
     Returns
     -------
     dict
         ``{"out": str, "headlines": [{"quantity", "value", "command"}, ...],
-        "figures": [file names], "explorer": file name}``.
+        "figures": [file names], "explorer": file name, "timings": {"steps": [{"step",
+        "wall_s", "cpu_s", "process"}, ...], "wall_s": whole run, "workers": int}}``; the
+        timings vary from run to run, everything else does not.
     """
+    t0 = time.perf_counter()
     out = Path(out)
-    sections: list[Section] = []
-    with document.staged_folder(out) as work:
-        for _, step in steps(STEPS, description="reproduce", enabled=progress):
-            section = step(work, quick)
-            document.save_figures(section, work)
-            sections.append(section)
-        document.write_report(work, sections, quick)
+    n = _workers() if workers is None else max(1, workers)
+    with document.staged_folder(out) as work, run_cache():
+        jobs = [(name, _section_job(step, work, quick)) for name, step in STEPS]
+        done = step_pool.run_jobs(
+            jobs, workers=n, after=STEP_AFTER, cost=lambda s: _cost(s, quick), progress=progress
+        )
+        sections = [section for section, _ in done]
+        times = [t for _, t in done]
+        wall = time.perf_counter() - t0
+        document.write_report(work, [*sections, _timing_section(times, wall, n)], quick)
     return {
         "out": str(out),
         "headlines": [asdict(h) for s in sections for h in s.headlines],
         "figures": [f.file_name for s in sections for f in s.figures],
         "explorer": f"explorer-{EXPLORER_PRESET}.html",
+        "timings": {
+            "steps": [
+                {"step": t.name, "wall_s": t.wall, "cpu_s": t.cpu, "process": t.process}
+                for t in times
+            ],
+            "wall_s": time.perf_counter() - t0,
+            "workers": n,
+        },
     }
+
+
+def _cost(name: str, quick: bool) -> float:
+    full, reduced = STEP_CPU_S.get(name, (STEP_CPU_DEFAULT_S, STEP_CPU_DEFAULT_S))
+    return reduced if quick else full
