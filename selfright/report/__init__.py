@@ -15,7 +15,8 @@ models without computing anything: :mod:`selfright.report.planar_section`,
 sweeps and the calibration check), :mod:`selfright.report.asymmetric_path_section` (the path
 of small asymmetric trials) and :mod:`selfright.report.leg_robot_section` (the leg-assisted
 robot). :mod:`selfright.report.reproduce` runs the steps: it
-computes each section's results through the library and hands them to its builder.
+computes each section's results through the library and hands them to its builder;
+:mod:`selfright.report.step_pool` shares the steps between processes and times them.
 :mod:`selfright.report.folder_summary` writes the summary of a sweep or design folder
 (``selfright plot``), and :mod:`selfright.report.explorer` the offline landscape explorer.
 """

@@ -53,7 +53,17 @@ class StepTime:
 
 @dataclass(frozen=True)
 class Timed(Generic[T]):
-    """A job's value and its time (:class:`StepTime`, ``process`` 0 until it is known)."""
+    """A job's value and its time.
+
+    Attributes
+    ----------
+    value : object
+        What the job returned.
+    time : StepTime
+        Its time, ``process`` 0 until the pool's processes are numbered.
+    pid : int
+        The operating system's id of the process that ran it.
+    """
 
     value: T
     time: StepTime
@@ -178,14 +188,14 @@ def _pooled(
 
 
 def timing_table(times: Sequence[StepTime], wall: float, workers: int) -> str:
-    """The Markdown table of the steps' times, then the whole run's wall time.
+    """The Markdown table of the steps' times, then the whole run's wall and CPU time.
 
     Parameters
     ----------
     times : sequence of StepTime
         In the report's order.
     wall : float
-        The whole run's wall-clock time (s), the report written.
+        The whole run's wall-clock time (s) up to the writing of the report.
     workers : int
         The processes that shared the steps.
     """
