@@ -458,3 +458,19 @@ def test_the_failure_posture_takes_its_target_from_an_observation_file(tmp_path)
     own.write_text("[symmetric]\nfailure_theta_deg = 400\n")
     with pytest.raises(InputError, match="^failure_theta must be in"):
         read_observations(own)
+
+
+def test_scoring_trials_run_elsewhere_is_the_evaluation():
+    """``evaluate_results`` on the protocol's trials, run apart (as the report's sweep runs
+    them), gives ``evaluate``'s summary, penalties and misfit exactly."""
+    from selfright.experiments import protocols
+    from selfright.sim.rollout import run_trials
+
+    m, var = presets.get("robot-83g"), presets.variation("robot-83g")
+    grid = {"theta_wing": (45 * DEG, 60 * DEG), "omega_wing": (125 * DEG,)}
+    whole = cal.evaluate(m, var, trials_per_cell=1, root_seed=0, **grid)
+    config = protocols.symmetric(m, trials_per_cell=1, root_seed=0, variation=var, **grid)
+    results = [run_trials(m, [p.spec])[0] for p in config.trials()]
+    scored = cal.evaluate_results(config, results)
+    assert scored.summary == whole.summary and scored.misfit == whole.misfit
+    assert dict(scored.penalties) == dict(whole.penalties)

@@ -181,8 +181,12 @@ def _pooled(
         with concurrent.futures.ProcessPoolExecutor(min(workers, len(groups)), context) as pool:
             futures = [pool.submit(_run_group, k) for k in range(len(groups))]
             labels = [(" + ".join(g), f) for g, f in zip(groups, futures, strict=True)]
-            for _, future in steps(labels, "reproduce", progress):
-                yield from future.result()
+            try:
+                for _, future in steps(labels, "reproduce", progress):
+                    yield from future.result()
+            except BaseException:
+                pool.shutdown(cancel_futures=True)  # no group starts after an error
+                raise
     finally:
         _FORKED.clear()
 
