@@ -22,8 +22,11 @@ from selfright import presets
 from selfright.calibration import asymmetric as asym
 from selfright.calibration import joint
 from selfright.calibration.parameters import (
+    BODY_FRONT_RADIUS,
     OBLIQUE_AXIS,
+    OBLIQUE_ROUNDED_FRONT,
     PITCH_THEN_ROLL,
+    SHELL_REAR_VERTEX,
     axis_angles,
     oblique_axis,
     parameter_set,
@@ -39,6 +42,7 @@ from selfright.trials.spec import Variation
 
 THETA = (25.0, 45.0, 65.0)  # deg
 OBLIQUE_FILE = "examples/morphologies/robot-83g-oblique-axis.toml"
+ROUNDED_FRONT_FILE = "examples/morphologies/robot-83g-oblique-rounded-front.toml"
 cli = CliRunner()
 
 
@@ -147,6 +151,32 @@ def test_the_structure_picks_its_parameters_and_they_apply_and_read_back():
     bad[0] = 70 * DEG  # the sweep's range is 20 to 60 deg
     with pytest.raises(InputError, match=r"wing_axis_sweep must be in \[0.349"):
         OBLIQUE_AXIS.apply(bad, base)
+
+
+def test_a_rounded_front_adds_its_radius_to_the_oblique_axis_parameters():
+    # docs/roll.md: the rounded-front candidate fits the oblique axis's parameters, unchanged
+    # and in their order, then the front's radius and the shells' rear vertex
+    base = presets.read(ROUNDED_FRONT_FILE).morphology
+    assert base.body_front_radius == 0.005
+    assert parameter_set(base) is OBLIQUE_ROUNDED_FRONT
+    assert OBLIQUE_ROUNDED_FRONT.parameters == (
+        *OBLIQUE_AXIS.parameters,
+        BODY_FRONT_RADIUS,
+        SHELL_REAR_VERTEX,
+    )
+    assert parameter_set(presets.read(OBLIQUE_FILE).morphology) is OBLIQUE_AXIS
+    d = len(OBLIQUE_ROUNDED_FRONT.parameters)
+    x = OBLIQUE_ROUNDED_FRONT.from_scaled(np.linspace(0.1, 0.9, d))
+    m, var = OBLIQUE_ROUNDED_FRONT.apply(x, base)
+    m_axis, var_axis = OBLIQUE_AXIS.apply(x[:-2], base)
+    assert m == m_axis.replace(body_front_radius=x[-2], D=x[-1]) and var == var_axis
+    assert np.allclose(OBLIQUE_ROUNDED_FRONT.values_of(m, var), x, rtol=0, atol=1e-12)
+    square = base.replace(body_front_radius=None)
+    assert OBLIQUE_ROUNDED_FRONT.values_of(square, var)[-2] == 0.0
+    bad = x.copy()
+    bad[-2] = 0.013  # at most h_body / 2
+    with pytest.raises(InputError, match=r"body_front_radius must be in \[0, 0.0125\]"):
+        OBLIQUE_ROUNDED_FRONT.apply(bad, base)
 
 
 def test_the_heavier_twin_of_robot_83g_is_robot_100g():

@@ -39,6 +39,8 @@ ROOT = Path(__file__).resolve().parents[1]
 ROBOT = presets.get("robot-83g")
 PRESETS = ("robot-83g", "robot-100g", "cockroach", "study-planar-robot")
 EXAMPLES = sorted((ROOT / "examples" / "morphologies").glob("*.toml"))
+WITH_OPTIONS = {"robot-83g-oblique-rounded-front.toml"}
+"""Example files that set a structural option (docs/roll.md): no model of before the options."""
 
 GOLDEN_MUJOCO = "4.0.0"
 GOLDEN_MJCF = {
@@ -67,7 +69,8 @@ def _morphologies():
     for name in PRESETS:
         yield name, presets.get(name)
     for path in EXAMPLES:
-        yield path.name, presets.read(path).morphology
+        if path.name not in WITH_OPTIONS:
+            yield path.name, presets.read(path).morphology
 
 
 # -- the defaults keep today's model ------------------------------------------------------------

@@ -49,6 +49,7 @@ from selfright.calibration.observations import (
 )
 from selfright.calibration.parameters import (
     OBLIQUE_AXIS,
+    OBLIQUE_ROUNDED_FRONT,
     PARAMETERS,
     PITCH_THEN_ROLL,
     PRESET,
@@ -102,6 +103,7 @@ __all__ = [
     "OBSERVATIONS",
     "OSCILLATION_FRACTION",
     "OBLIQUE_AXIS",
+    "OBLIQUE_ROUNDED_FRONT",
     "PARAMETERS",
     "PITCH_THEN_ROLL",
     "POSTURE_TOLERANCE",

@@ -291,6 +291,44 @@ OBLIQUE_AXIS_PARAMETERS: tuple[FittedParameter, ...] = (
 the hinge axis's sweep and tilt, its pivot, the body CoM, friction, servos and the variation;
 its pitch axis has no coupled roll (``roll_per_pitch = 0``)."""
 
+BODY_FRONT_RADIUS = FittedParameter(
+    "body_front_radius",
+    "morphology",
+    "body_front_radius",
+    0.005,
+    0.0,
+    0.0125,
+    "m",
+    "the rounding of the body's front edges, on which the robot stands in the head-stand: "
+    "from square edges to a half-round front (h_body / 2)",
+)
+"""The radius of the rounded body front (docs/morphology.md#structural-options), fitted where
+the base has a rounded front."""
+
+SHELL_REAR_VERTEX = FittedParameter(
+    "D",
+    "morphology",
+    "D",
+    0.15,
+    0.12,
+    0.18,
+    "m",
+    "the wing shell's rear vertex behind the front, from two thirds of the ellipsoid's length "
+    "L to all of it; quasi-statically it sets how far the body rises toward the head-stand "
+    "at small openings (docs/roll.md)",
+)
+"""The wing shells' rear vertex ``D`` (docs/morphology.md), fitted where the base has a rounded
+front."""
+
+OBLIQUE_ROUNDED_FRONT_PARAMETERS: tuple[FittedParameter, ...] = (
+    *OBLIQUE_AXIS_PARAMETERS,
+    BODY_FRONT_RADIUS,
+    SHELL_REAR_VERTEX,
+)
+"""The fitted parameters of the oblique-axis wing joint with a rounded body front
+(docs/roll.md): :data:`OBLIQUE_AXIS_PARAMETERS`, then the two fields that shape the
+head-stand, :data:`BODY_FRONT_RADIUS` and :data:`SHELL_REAR_VERTEX`."""
+
 
 @dataclass(frozen=True)
 class ParameterSet:
@@ -413,18 +451,24 @@ PITCH_THEN_ROLL = ParameterSet("pitch-then-roll", PARAMETERS)
 """The parameters of the pitch-then-roll joint, :data:`PARAMETERS`."""
 OBLIQUE_AXIS = ParameterSet("oblique-axis", OBLIQUE_AXIS_PARAMETERS)
 """The parameters of the oblique-axis joint, :data:`OBLIQUE_AXIS_PARAMETERS`."""
+OBLIQUE_ROUNDED_FRONT = ParameterSet("oblique-axis-rounded-front", OBLIQUE_ROUNDED_FRONT_PARAMETERS)
+"""The parameters of the oblique-axis joint with a rounded body front,
+:data:`OBLIQUE_ROUNDED_FRONT_PARAMETERS`."""
 
 
 def parameter_set(m: Morphology) -> ParameterSet:
     """The parameters to fit for ``m``'s wing-joint structure: :data:`OBLIQUE_AXIS` where it
-    gives a ``wing_axis``, else :data:`PITCH_THEN_ROLL` (docs/calibration.md).
+    gives a ``wing_axis`` (:data:`OBLIQUE_ROUNDED_FRONT` where it also gives a
+    ``body_front_radius``), else :data:`PITCH_THEN_ROLL` (docs/calibration.md).
 
     Parameters
     ----------
     m : Morphology
         The base morphology of a calibration.
     """
-    return PITCH_THEN_ROLL if m.wing_axis is None else OBLIQUE_AXIS
+    if m.wing_axis is None:
+        return PITCH_THEN_ROLL
+    return OBLIQUE_AXIS if m.body_front_radius is None else OBLIQUE_ROUNDED_FRONT
 
 
 def oblique_axis(sweep: float, tilt: float) -> tuple[float, float, float]:
@@ -569,6 +613,8 @@ def _value_of(p: FittedParameter, m: Morphology, variation: Variation) -> float:
         return axis_angles(axis)[p.field == "wing_axis_tilt"]
     if p.field == "wing_pivot_y":
         return 0.0 if m.wing_pivot is None else float(m.wing_pivot[1])
+    if p.field == "body_front_radius":
+        return 0.0 if m.body_front_radius is None else float(m.body_front_radius)
     if p.target == "morphology":
         return float(getattr(m, p.field))
     return float(getattr(variation, p.field))
