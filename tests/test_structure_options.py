@@ -39,7 +39,7 @@ ROOT = Path(__file__).resolve().parents[1]
 ROBOT = presets.get("robot-83g")
 PRESETS = ("robot-83g", "robot-100g", "cockroach", "study-planar-robot")
 EXAMPLES = sorted((ROOT / "examples" / "morphologies").glob("*.toml"))
-WITH_OPTIONS = {"robot-83g-oblique-rounded-front.toml"}
+WITH_OPTIONS = {"robot-83g-oblique-rounded-front.toml", "robot-100g-oblique-rounded-front.toml"}
 """Example files that set a structural option (docs/roll.md): no model of before the options."""
 
 GOLDEN_MUJOCO = "4.0.0"
