@@ -66,6 +66,11 @@ BYTES_PER_RAY_SAMPLE = 80
 """Memory (bytes) of the ray-casting estimate per ray and sample along it."""
 BYTES_PER_SHAPE_POINT = 200
 """Memory (bytes) per sampled surface point while a shape's hull is built."""
+TILE_ANGLE = 8.0 * DEG
+"""Pitch extent (rad) of a tile of grid cells whose heights :func:`_grid_heights` computes from
+the few hull vertices that can be lowest anywhere on it (the roll extent is twice this)."""
+FULL_PRODUCT_POINTS = 32
+"""Hull vertices up to which :func:`_grid_heights` takes every vertex at every cell."""
 
 # ---------------------------------------------------------------------------------------------
 # The ellipsoid heading model
@@ -594,8 +599,113 @@ def _sphere_grid(n: int) -> _SphereGrid:
     return _SphereGrid(n=n, rows=rows, **arrays)
 
 
+@dataclass(frozen=True)
+class _Tiles:
+    """The half grid cut into tiles of nearby cells, for :func:`_grid_heights`."""
+
+    cells: np.ndarray  # (T, m) node indices of each tile, padded by repeating its first cell
+    centre: np.ndarray  # (T, 3) a direction near all of the tile's
+    reach: np.ndarray  # (T,) an upper bound of |u - centre| over the tile's directions u
+
+
+@lru_cache(maxsize=8)
+def _tiles(n: int) -> _Tiles:
+    grid = _sphere_grid(n)
+    tr = max(2, round(TILE_ANGLE / (2.0 * math.pi / n)))
+    tc = 2 * tr
+    idx = np.arange(grid.rows * n).reshape(grid.rows, n)
+    tiles = []
+    for i in range(0, grid.rows, tr):
+        for j in range(0, n, tc):
+            block = idx[i : i + tr, j : j + tc].ravel()
+            tiles.append(np.concatenate([block, np.full(tr * tc - block.size, block[0])]))
+    cells = np.array(tiles, dtype=np.int64)
+    up = grid.up[cells]
+    centre = up.mean(axis=1)
+    reach = np.linalg.norm(up - centre[:, None, :], axis=2).max(axis=1) * (1.0 + 1e-9) + 1e-15
+    for arr in (cells, centre, reach):
+        arr.setflags(write=False)
+    return _Tiles(cells=cells, centre=centre, reach=reach)
+
+
 def _grid_heights(shape: Shape, grid: _SphereGrid) -> np.ndarray:
-    """z_CoM at every cell of ``grid``, shape (N,); one matrix product per chunk of cells."""
+    """z_CoM at every cell of ``grid``, shape (N,) (docs/landscape.md).
+
+    The lowest point along a direction is a hull vertex, and along the directions of a tile
+    of nearby cells only the vertices near the lowest one along its centre can be lowest
+    (:func:`_tile_candidates`). Each cell's height is the minimum over those candidates of the
+    same products as over all the vertices, so the result is the same to the bit.
+    """
+    pts = np.ascontiguousarray(shape.points.T)
+    if pts.shape[1] <= FULL_PRODUCT_POINTS:
+        return _grid_heights_all(shape, grid)
+    tiles = _tiles(grid.n)
+    cand, count = _tile_candidates(pts, tiles.centre, tiles.reach)
+    low = np.empty(len(grid.up))
+    m = tiles.cells.shape[1]
+    width = 2
+    while True:
+        sel = np.flatnonzero((count <= width) & (count > (width // 2 if width > 2 else 0)))
+        # Blocks of ~512 kB of products stay in cache.
+        per = max(1, (1 << 16) // (m * width))
+        for s in range(0, sel.size, per):
+            t = sel[s : s + per]
+            # (t, width, 3) @ (t, 3, m): one matrix product per tile, of the same 3-term dot
+            # products as over all the vertices; the minimum over the short axis is then
+            # elementwise over rows.
+            cells = tiles.cells[t]
+            up_t = np.ascontiguousarray(grid.up[cells].transpose(0, 2, 1))
+            low[cells] = np.min(pts.T[cand[t, :width]] @ up_t, axis=1)
+        if width >= cand.shape[1]:
+            break
+        width *= 2
+    return grid.up @ shape.com - low
+
+
+def _tile_candidates(
+    pts: np.ndarray, centre: np.ndarray, reach: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The hull vertices that can be lowest along some direction of each tile.
+
+    For ``q`` the lowest vertex along the tile's centre ``d`` and ``u`` any of its directions,
+    ``(p - q).u >= (p - q).d - |p - q| |u - d|``, so only a vertex with
+    ``(p - q).d <= (|p - o| + |q - o|) reach`` (``o`` the vertices' centroid) can lie as low
+    as ``q`` along ``u``; a margin covers the rounding. ``pts`` (3, k); ``centre`` (t, 3) and
+    ``reach`` (t,) as in :class:`_Tiles`. Returns the candidates (t, c), each row padded with
+    its ``q``, and their numbers (t,).
+    """
+    k = pts.shape[1]
+    dist = np.linalg.norm(pts.T - pts.mean(axis=1), axis=1)
+    tol = 1e-7 * max(float(np.abs(pts).max()), 1e-300)
+    # Rows (d, -reach) times columns (p, |p - o|): p.d - |p - o| reach in one product.
+    lifted = np.vstack([pts, dist])
+    q = np.empty(len(centre), dtype=np.int64)
+    hits = []
+    per = max(1, (1 << 16) // k)  # ~512 kB blocks stay in cache
+    for s in range(0, len(centre), per):
+        d = centre[s : s + per]
+        along = d @ pts
+        qs = np.argmin(along, axis=1)
+        rows = np.arange(len(qs))
+        thr = along[rows, qs] + dist[qs] * reach[s : s + per] + tol
+        low = np.column_stack([d, -reach[s : s + per]]) @ lifted
+        ti, pi = np.nonzero(low <= thr[:, None])
+        q[s : s + per] = qs
+        hits.append((ti + s, pi))
+    ti = np.concatenate([h[0] for h in hits])
+    pi = np.concatenate([h[1] for h in hits])
+    count = np.bincount(ti, minlength=len(q))
+    start = np.concatenate([[0], np.cumsum(count)[:-1]])
+    width = 2
+    while width < count.max():
+        width *= 2
+    cand = np.repeat(q[:, None], width, axis=1)
+    cand[ti, np.arange(ti.size) - start[ti]] = pi
+    return cand, count
+
+
+def _grid_heights_all(shape: Shape, grid: _SphereGrid) -> np.ndarray:
+    """z_CoM at every cell of ``grid``, shape (N,), over every hull vertex at every cell."""
     up = grid.up
     pts = np.ascontiguousarray(shape.points.T)
     # Blocks of ~512 kB stay in cache; the whole product at once is several times slower.
