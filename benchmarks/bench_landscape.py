@@ -4,7 +4,9 @@
   hull vertices) and at 60 deg. The grid is the periodic 360 x 360 torus, i.e. the 361 x 361
   closed grid without its duplicated last row and column; the computation runs on its half
   (181 x 360, every orientation once).
-* A 19 x 19 theta_L x theta_R barrier grid (target < 30 s) at 1-deg landscapes.
+* A 19 x 19 theta_L x theta_R barrier grid (target < 30 s) at 1-deg landscapes, and a 7 x 7 one
+  with the grid heights from each tile's candidate vertices against every hull vertex at every
+  cell, interleaved (CPU time, the speed-up, and that the barriers agree to the bit).
 * The plain per-orientation reference loop (tests/landscape_reference.py), timed on a random
   subset of the orientations and scaled to the full torus grid, and its Dijkstra barrier search
   on the full 1-deg torus, both against the vectorised code in the same run.
@@ -37,6 +39,7 @@ import landscape_reference as ref
 from selfright import presets
 from selfright.geometry.assembly import load_assembly
 from selfright.geometry.shape import shape_points, total_com
+from selfright.models import landscape
 from selfright.models.landscape import barrier_grid, energy_landscape, robot_shape
 from selfright.models.landscape_refine import refined_barrier
 from selfright.models.landscape_scan import assembly_shape, landscape_scan
@@ -51,6 +54,33 @@ def _times(fn, repeats: int) -> list[float]:
         fn()
         out.append(time.perf_counter() - start)
     return out
+
+
+def _tiled_against_full_product(m, repeats: int) -> dict[str, object]:
+    """A 7 x 7 barrier grid at 1 deg with the tiled grid heights and with every hull vertex at
+    every cell, interleaved in one run (CPU seconds), and whether the barriers agree to the bit."""
+    thetas = np.linspace(0.0, m.theta_wing_max, 7)
+    tiled = landscape._grid_heights
+    times: dict[str, list[float]] = {"tiled": [], "full_product": []}
+    grids = {}
+    try:
+        for _ in range(repeats):
+            for name, fn in (("full_product", landscape._grid_heights_all), ("tiled", tiled)):
+                landscape._grid_heights = fn
+                start = time.process_time()
+                grids[name] = barrier_grid(m, thetas, thetas, resolution=1.0 * DEG)
+                times[name].append(time.process_time() - start)
+    finally:
+        landscape._grid_heights = tiled
+    a, b = grids["tiled"], grids["full_product"]
+    fields = ("barrier", "escape_barrier", "ray_barrier", "heading_change")
+    return {
+        "shape": [7, 7],
+        "cpu_s_tiled_min": min(times["tiled"]),
+        "cpu_s_full_product_min": min(times["full_product"]),
+        "speed_up": min(times["full_product"]) / min(times["tiled"]),
+        "bit_identical": all(np.array_equal(getattr(a, f), getattr(b, f)) for f in fields),
+    }
 
 
 def main(quick: bool = False) -> dict[str, object]:
@@ -99,6 +129,7 @@ def main(quick: bool = False) -> dict[str, object]:
         "barrier_mm_min": float(np.min(grid.barrier) * 1e3),
         "barrier_mm_max": float(np.max(grid.barrier) * 1e3),
     }
+    doc["barrier_grid_heights"] = _tiled_against_full_product(m, 2 if quick else 3)
 
     # The plain reference: every raw point rotated per orientation (no hull), on a subset.
     th = 60.0 * DEG

@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 from selfright import presets
 from selfright.errors import InputError
 from selfright.geometry.shape import shape_points, total_com
+from selfright.models import landscape
 from selfright.models.landscape import (
     com_height,
     ellipsoid_shape,
@@ -186,6 +187,31 @@ def test_hull_reduction_does_not_change_the_height():
         assert com_height(shape, pi, ri) == pytest.approx(
             ref.com_height(pts, com, pi, ri), abs=1e-12
         )
+
+
+@pytest.mark.parametrize("name", presets.NAMES)
+@pytest.mark.parametrize("resolution_deg", [1.0, 2.0, 30.0])
+def test_tiled_grid_heights_equal_every_vertex_at_every_cell_to_the_bit(name, resolution_deg):
+    # The heights from each tile's candidate vertices are the same products as over all of
+    # them (docs/landscape.md), so they must agree bit for bit, not to a tolerance.
+    m = presets.get(name)
+    grid = landscape._sphere_grid(round(360 / resolution_deg))
+    for th_l, th_r in ((0.0, 0.0), (0.5, 0.2), (m.theta_wing_max, m.theta_wing_max)):
+        shape = robot_shape(m, th_l, th_r)
+        assert len(shape.points) > landscape.FULL_PRODUCT_POINTS
+        z = landscape._grid_heights(shape, grid)
+        assert np.array_equal(z, landscape._grid_heights_all(shape, grid))
+
+
+@settings(max_examples=15, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1), n=st.integers(40, 400), offset=st.floats(-2.0, 2.0))
+def test_tiled_grid_heights_equal_every_vertex_for_random_convex_shapes(seed, n, offset):
+    rng = np.random.default_rng(seed)
+    pts = rng.normal(size=(n, 3)) * rng.uniform(0.01, 0.2, 3) + offset
+    shape = point_shape(pts, pts.mean(axis=0))
+    grid = landscape._sphere_grid(180)
+    z = landscape._grid_heights(shape, grid)
+    assert np.array_equal(z, landscape._grid_heights_all(shape, grid))
 
 
 def test_up_direction_is_world_up_in_the_body_frame():
