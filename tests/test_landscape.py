@@ -190,7 +190,9 @@ def test_hull_reduction_does_not_change_the_height():
 
 
 @pytest.mark.parametrize("name", presets.NAMES)
-@pytest.mark.parametrize("resolution_deg", [1.0, 2.0, 30.0])
+@pytest.mark.parametrize(
+    "resolution_deg", [pytest.param(0.25, marks=pytest.mark.slow), 1.0, 2.0, 30.0]
+)
 def test_tiled_grid_heights_equal_every_vertex_at_every_cell_to_the_bit(name, resolution_deg):
     # The heights from each tile's candidate vertices are the same products as over all of
     # them (docs/landscape.md), so they must agree bit for bit, not to a tolerance.

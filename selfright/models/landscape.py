@@ -68,7 +68,8 @@ BYTES_PER_SHAPE_POINT = 200
 """Memory (bytes) per sampled surface point while a shape's hull is built."""
 TILE_ANGLE = 8.0 * DEG
 """Pitch extent (rad) of a tile of grid cells whose heights :func:`_grid_heights` computes from
-the few hull vertices that can be lowest anywhere on it (the roll extent is twice this)."""
+the few hull vertices that can be lowest anywhere on it (the roll extent is twice this; at most
+16 x 32 cells, at least 2 x 4)."""
 FULL_PRODUCT_POINTS = 32
 """Hull vertices up to which :func:`_grid_heights` takes every vertex at every cell."""
 
@@ -611,7 +612,8 @@ class _Tiles:
 @lru_cache(maxsize=8)
 def _tiles(n: int) -> _Tiles:
     grid = _sphere_grid(n)
-    tr = max(2, round(TILE_ANGLE / (2.0 * math.pi / n)))
+    # At most 16 x 32 cells, so that a tile's products stay small on fine grids.
+    tr = min(max(2, round(TILE_ANGLE / (2.0 * math.pi / n))), 16)
     tc = 2 * tr
     idx = np.arange(grid.rows * n).reshape(grid.rows, n)
     tiles = []
