@@ -596,7 +596,7 @@ STEP_CPU_S = {
     # (full run, --quick), measured on 2 shared cores; only the order of the steps depends on it
     "planar": (5.5, 5.0),
     "falling": (1.3, 0.9),
-    "landscape": (15.6, 2.8),
+    "landscape": (12.0, 2.4),
     "explorer": (1.5, 0.3),
     "simulation": (5.5, 4.0),
     "experiments": (41.0, 14.0),
