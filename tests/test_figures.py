@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 
+import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 from matplotlib.patches import Rectangle
@@ -277,3 +278,31 @@ def test_the_frame_strip_times_are_the_trials_events():
     never = SimpleNamespace(t_vertical=None, t_fall=None)
     times = event_times(SimpleNamespace(series=series, metrics=never))  # type: ignore[arg-type]
     assert times == pytest.approx({"start": 0.1, "rise": 0.35, "rest": 2.0})
+
+
+def test_save_draws_the_pixels_of_plain_savefig(tmp_path):
+    """figures.save shares text measurements between its figures (docs/reproducing.md); the
+    pixels are those of matplotlib's own savefig, math text, ticks and layout included."""
+    from PIL import Image
+
+    def draw():
+        fig, (ax, bx) = plt.subplots(1, 2, figsize=(5.0, 2.5), constrained_layout=True)
+        for a in (ax, bx):
+            a.plot([0.0, 1.0, 2.0], [1.0, -0.5, 3.0], label=r"$P_\mathrm{right}$")
+            a.set_xlabel(r"$\theta_\mathrm{wing}$ (deg)")
+            a.set_title("outcomes: trials per cell", fontsize=8)
+            a.legend()
+        fig.suptitle("robot-83g: symmetric sweep")
+        return fig
+
+    reference = tmp_path / "reference.png"
+    fig = draw()
+    fig.savefig(reference, dpi=120, bbox_inches="tight", format="png")
+    plt.close(fig)
+    first, again = (
+        figures.save(draw(), tmp_path / "a.png"),
+        figures.save(draw(), tmp_path / "b.png"),
+    )
+    want = np.asarray(Image.open(reference))
+    for path in (first, again):
+        assert np.array_equal(np.asarray(Image.open(path)), want)

@@ -7,9 +7,9 @@ Axes are labelled in degrees and centimetres (docs/conventions.md: degrees only 
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import matplotlib
 
@@ -20,7 +20,14 @@ import numpy as np  # noqa: E402
 import numpy.typing as npt  # noqa: E402
 from matplotlib import patheffects  # noqa: E402
 from matplotlib.axes import Axes  # noqa: E402
+from matplotlib.backends.backend_agg import (  # noqa: E402
+    FigureCanvasAgg,
+    RendererAgg,
+    get_hinting_flag,
+)
 from matplotlib.figure import Figure  # noqa: E402
+from matplotlib.font_manager import FontProperties  # noqa: E402
+from matplotlib.mathtext import MathTextParser  # noqa: E402
 
 from selfright import deprecation  # noqa: E402
 from selfright.atomic import staged  # noqa: E402
@@ -35,6 +42,96 @@ if TYPE_CHECKING:
     from selfright.trials.analysis import PoseSeries
 
 CONTACT_COLOURS = {"wing": "tab:blue", "body": "tab:orange", "body+wing": "tab:green"}
+
+
+_MATH_TEXT = MathTextParser("path")
+"""The one math text parser of every figure :func:`save` draws: it keeps the last parsed
+expressions, so a label such as ``$P_\\mathrm{right}$`` is parsed once, not once per drawing
+pass of each figure (``bbox_inches="tight"`` draws a figure twice)."""
+
+
+_TEXT_EXTENTS: dict[tuple[object, ...], tuple[float, float, float]] = {}
+"""Width, height and descent (pixels) of plain text by (text, font, dpi, hinting), and
+(``"font"``, font, dpi) -> a font's ascent, descent and line gap (pixels), shared by the
+renderers of :func:`save` as :data:`_MATH_TEXT` is: text is measured once per process, not
+once per drawing pass and text object."""
+_TEXT_EXTENTS_MAX = 8192
+
+
+def _remember_extent(
+    key: tuple[object, ...], measure: Callable[[], tuple[float, float, float]]
+) -> tuple[float, float, float]:
+    extent = _TEXT_EXTENTS.get(key)
+    if extent is None:
+        if len(_TEXT_EXTENTS) >= _TEXT_EXTENTS_MAX:
+            _TEXT_EXTENTS.clear()
+        extent = _TEXT_EXTENTS[key] = measure()
+    return extent
+
+
+def _font_height_metrics(prop: FontProperties, dpi: float) -> tuple[float, float, float]:
+    """A font's (ascent, descent, line gap) in pixels, from its OS/2 or hhea table: what
+    matplotlib's text layout reads from the font for each text object it lays out."""
+    from matplotlib.font_manager import fontManager, get_font
+
+    font: Any = get_font(fontManager._find_fonts_by_props(prop))
+    for table_name, gap_key, ascent_key, descent_key in (
+        ("OS/2", "sTypoLineGap", "sTypoAscender", "sTypoDescender"),
+        ("hhea", "lineGap", "ascent", "descent"),
+    ):
+        table = font.get_sfnt_table(table_name)
+        if table is None:
+            continue
+        fontsize = prop.get_size_in_points()
+        scale = 1 / font.get_sfnt_table("head")["unitsPerEm"] * fontsize * dpi / 72
+        return table[ascent_key] * scale, -table[descent_key] * scale, table[gap_key] * scale
+    raise LookupError("no OS/2 or hhea table")
+
+
+class _SharedTextRenderer(RendererAgg):
+    """The Agg renderer with the shared math text parser :data:`_MATH_TEXT` and the shared
+    plain text extents :data:`_TEXT_EXTENTS`; it draws the same pixels."""
+
+    def __init__(self, width: float, height: float, dpi: float) -> None:
+        super().__init__(width, height, dpi)
+        self.mathtext_parser = _MATH_TEXT
+
+    def get_text_width_height_descent(
+        self, s: str, prop: FontProperties, ismath: bool | str
+    ) -> tuple[float, float, float]:
+        if ismath:  # math text: the shared parser keeps it
+            return super().get_text_width_height_descent(s, prop, ismath)
+        key = (s, prop.copy(), self.dpi, get_hinting_flag())
+        return _remember_extent(
+            key,
+            lambda: super(_SharedTextRenderer, self).get_text_width_height_descent(s, prop, ismath),
+        )
+
+    def _get_font_height_metrics(
+        self, prop: FontProperties
+    ) -> tuple[float | None, float | None, float | None]:
+        # matplotlib's text layout asks the renderer first (matplotlib/text.py, _get_layout)
+        try:
+            return _remember_extent(
+                ("font", prop.copy(), self.dpi), lambda: _font_height_metrics(prop, self.dpi)
+            )
+        except LookupError:  # matplotlib then measures "lp" instead
+            return None, None, None
+
+
+class _Canvas(FigureCanvasAgg):
+    """The Agg canvas, drawing with :class:`_SharedTextRenderer` (a new one when the size in
+    pixels or the resolution changes, as matplotlib's own)."""
+
+    _renderer_key: tuple[int, int, float] | None = None
+
+    def get_renderer(self) -> RendererAgg:
+        w, h = self.get_width_height(physical=True)
+        key = w, h, self.figure.dpi
+        if self._renderer_key != key:
+            self.renderer = _SharedTextRenderer(w, h, self.figure.dpi)
+            self._renderer_key = key
+        return self.renderer
 
 
 def save(fig: Figure, path: str | Path, dpi: int = 120) -> Path:
@@ -57,6 +154,7 @@ def save(fig: Figure, path: str | Path, dpi: int = 120) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     try:
+        _Canvas(fig)
         with staged(path) as tmp:
             fig.savefig(tmp, dpi=dpi, bbox_inches="tight", format="png")
     finally:
