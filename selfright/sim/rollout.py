@@ -613,7 +613,19 @@ def _lowest_corner(free: np.ndarray, corners: np.ndarray) -> np.ndarray:
     n2 = w * w + x * x + y * y + z * z
     # Third row of the rotation matrix of the normalised quaternion, times |q|^2.
     r2 = np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), n2 - 2 * (x * x + y * y)])
-    return free[..., 2] + np.tensordot(corners, r2, axes=(1, 0)).min(axis=0) / n2
+    r2 = r2.reshape(3, -1)
+    # The (corners, states) products a block of states at a time, each block small enough to
+    # stay in the cache: a body of a few hundred points (a mesh) would otherwise write and
+    # read back an array hundreds of times the states' size.
+    lowest = np.empty(r2.shape[1])
+    block = max(1, LOWEST_CORNER_BLOCK // len(corners))
+    for k in range(0, r2.shape[1], block):
+        lowest[k : k + block] = (corners @ r2[:, k : k + block]).min(axis=0)
+    return free[..., 2] + lowest.reshape(n2.shape) / n2
+
+
+LOWEST_CORNER_BLOCK = 65536
+"""Products of corners and states that :func:`_lowest_corner` forms at a time."""
 
 
 def _at_rest(model: mujoco.MjModel, states: np.ndarray, window: int) -> bool:
