@@ -137,6 +137,10 @@ class _Canvas(FigureCanvasAgg):
 def save(fig: Figure, path: str | Path, dpi: int = 120) -> Path:
     """Save ``fig`` as PNG at ``path`` (written whole, then renamed) and close it.
 
+    It is drawn on an Agg canvas whose renderer keeps text measurements for every figure of
+    the process (:data:`_MATH_TEXT`, :data:`_TEXT_EXTENTS`): the same pixels as matplotlib's
+    own, with text measured once (docs/reproducing.md).
+
     Parameters
     ----------
     fig : Figure
