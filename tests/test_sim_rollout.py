@@ -6,7 +6,7 @@ import math
 import mujoco
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from rollout_reference import python_rollout
 
@@ -355,6 +355,7 @@ def test_health_check_flags_divergence():
     step=st.integers(0, 19),
     excess=st.floats(-1e-6, 1e-6),
 )
+@example(kind="stalled", step=19, excess=0.0)  # the last sample only, at the threshold
 def test_the_batch_screen_passes_only_what_the_health_check_passes(kind, step, excess):
     # The screen may flag a healthy segment (the check then decides) but never pass a sick one,
     # also within round-off of each threshold.
@@ -373,7 +374,8 @@ def test_the_batch_screen_passes_only_what_the_health_check_passes(kind, step, e
         z = R._corner_heights(seg[step, 1:8], corners)
         seg[step, 3] += -R.MAX_PENETRATION + excess - z
     elif kind == "stalled":
-        seg[step:, 0] = seg[step, 0] - 0.5e-3 - abs(excess)
+        # Beyond half a step late (exactly half a step is on time, by design of the check).
+        seg[step:, 0] = seg[step, 0] - 0.5e-3 * (1 + 1e-6) - abs(excess)
     other = good.copy()
     batch = np.stack([good, seg, other])
     screened = R._healthy(model, corners, batch, 0.0, 0.001)
