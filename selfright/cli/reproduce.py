@@ -10,7 +10,13 @@ import typer
 from selfright.cli.options import JsonFlag, os_errors_of, output_folder
 from selfright.cli.output import emit_json
 
-_QuickOpt = Annotated[bool, typer.Option("--quick", help="Reduced run for CI (about a minute).")]
+_QuickOpt = Annotated[
+    bool,
+    typer.Option(
+        "--quick",
+        help="Reduced grids and trials, for a check of the whole pipeline (about 20 s on 2 cores).",
+    ),
+]
 _OutOpt = Annotated[Path, typer.Option("--out", help="Output folder (created if needed).")]
 
 
