@@ -64,7 +64,7 @@ def test_timing_table_lists_each_step_then_the_whole_run():
         "| planar | 1.2 | 1.0 | 1 |",
         "| leg robot | 10.0 | 19.5 | 2 |",
     ]
-    assert lines[5].startswith("The whole run took 12.3 s of wall-clock time on 2 process(es)")
+    assert lines[5].startswith("The whole run took 12.3 s of wall-clock time on 2 processes")
     assert "20.5 s of CPU time in its steps" in lines[5]
 
 

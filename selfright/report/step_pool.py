@@ -208,7 +208,8 @@ def timing_table(times: Sequence[StepTime], wall: float, workers: int) -> str:
         "|---|---|---|---|",
         *(f"| {t.name} | {t.wall:.1f} | {t.cpu:.1f} | {t.process} |" for t in times),
         "",
-        f"The whole run took {wall:.1f} s of wall-clock time on {workers} process(es) "
+        f"The whole run took {wall:.1f} s of wall-clock time on {workers} "
+        f"{'process' if workers == 1 else 'processes'} "
         f"({sum(t.cpu for t in times):.1f} s of CPU time in its steps{_load()}).",
     ]
     return "\n".join(lines)

@@ -70,7 +70,7 @@ def p_right_slope_figure(maps: Mapping[float, DesignMap], *, trials: int | None 
         ax.grid(alpha=0.3)
     axes[0][0].set_ylabel("P_right")
     axes[0][-1].legend(title="theta_wing", fontsize=8)
-    note = "" if trials is None else f", {trials} trials per point"
+    note = "" if trials is None else f", {trials} {'trial' if trials == 1 else 'trials'} per point"
     fig.suptitle(f"{first.name}: P_right on a slope{note}")
     fig.tight_layout()
     return fig
@@ -114,7 +114,9 @@ def terrain_p_right_figure(result: TerrainSweepResult) -> Figure:
         title=r"$\theta_\mathrm{wing}$", fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0)
     )
     n = result.trials_per_cell * len(result.omega_wing)
-    fig.suptitle(f"{result.preset}: P_right on a slope, {n} trials per point")
+    fig.suptitle(
+        f"{result.preset}: P_right on a slope, {n} {'trial' if n == 1 else 'trials'} per point"
+    )
     fig.tight_layout()
     return fig
 
