@@ -361,16 +361,8 @@ def _calibration_evaluation(kept: Kept, quick: bool) -> calibration.Evaluation:
     """The calibration check of :data:`ROBOT`, scored on its sweep's trials where they are
     the check's (``kept``), else on trials run now (docs/calibration.md)."""
     config = _calibration_protocol(quick)
-    planned = config.trials()
-    if all(p.key in kept and kept[p.key][0] == p.spec for p in planned):
-        return calibration.evaluate_results(config, [kept[p.key][1] for p in planned])
-    return calibration.evaluate(
-        presets.get(ROBOT),
-        presets.variation(ROBOT),
-        trials_per_cell=config.trials_per_cell,
-        root_seed=0,
-        n_threads=2,
-    )
+    results = _reuse_or_run(presets.get(ROBOT), config.trials(), kept)
+    return calibration.evaluate_results(config, results)
 
 
 EXPLORER_PRESET = "robot-100g"
