@@ -154,8 +154,9 @@ def sweep(
     check_choice("experiment", experiment, (*experiments.EXPERIMENTS, "schedule", "terrain"))
     _check_terrain_flags(experiment, slopes_deg, slope_dirs_deg, slope_deg, slope_dir_deg)
     output_folder("--out", out)
-    terrain_grid: tuple[str, str] | None = (slopes_deg or "0:30:5", slope_dirs_deg or "0,90,180")
-    terrain_grid = terrain_grid if experiment == "terrain" else None
+    terrain_grid = (
+        (slopes_deg or "0:30:5", slope_dirs_deg or "0,90,180") if experiment == "terrain" else None
+    )
     experiment = "symmetric" if experiment == "terrain" else experiment
     robot, own, chosen = _robot(experiment, preset, morphology, assembly)
     var = chosen_variation(own, no_variation, variation)
