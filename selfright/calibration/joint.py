@@ -601,11 +601,58 @@ def calibrate_joint(
         :class:`~selfright.calibration.search.StagedSearch` of ``budget`` that stops when a
         stage stalls (:data:`STALL_TOLERANCE`).
     """
+    budget = check_positive_int("budget", budget, lo=1)
+    problem = joint_problem(
+        base,
+        seed=seed,
+        grid=grid,
+        check=check,
+        runner=runner,
+        added_mass=added_mass,
+        targets=targets,
+        symmetric_targets=symmetric_targets,
+    )
+    search = StagedSearch(budget, STALL_TOLERANCE) if search is None else search
+    return run_calibration(problem, search, seed=seed, progress=progress)
+
+
+def joint_problem(
+    base: Morphology,
+    *,
+    seed: int = 0,
+    grid: JointGrid | None = None,
+    check: bool = True,
+    runner: Runner | None = None,
+    added_mass: float = ADDED_MASS,
+    targets: AsymmetricTargets | None = None,
+    symmetric_targets: SymmetricTargets | None = None,
+) -> JointFit:
+    """The :class:`JointFit` of ``base``'s wing-joint structure that :func:`calibrate_joint`
+    searches, for a search of its own (docs/calibration.md: the search across structures
+    holds one per structure).
+
+    Parameters
+    ----------
+    base : Morphology
+        The lighter robot; its structure picks the parameters
+        (:func:`~selfright.calibration.parameters.parameter_set`).
+    seed : int
+        Seeds the fit's trials (root seed ``FIT_ROOT_SEED + seed``), >= 0.
+    grid : JointGrid, optional
+        The fit's grids and trial counts.
+    check : bool
+        Whether the problem's check runs the protocols' own trials (root seed 0).
+    runner : Runner, optional
+        Where the trials run (default one local thread).
+    added_mass : float
+        Mass that makes the heavier twin (kg).
+    targets, symmetric_targets : AsymmetricTargets, SymmetricTargets, optional
+        The observations' numbers; default the study's.
+    """
     if not isinstance(base, Morphology):
         raise InputError("base must be a selfright Morphology")
-    budget = check_positive_int("budget", budget, lo=1)
     seed = check_positive_int("seed", seed, lo=0)
-    problem = JointFit(
+    return JointFit(
         base,
         parameter_set(base),
         JointGrid() if grid is None else grid,
@@ -616,8 +663,6 @@ def calibrate_joint(
         symmetric_targets,
         check,
     )
-    search = StagedSearch(budget, STALL_TOLERANCE) if search is None else search
-    return run_calibration(problem, search, seed=seed, progress=progress)
 
 
 # ---------------------------------------------------------------------------------------------

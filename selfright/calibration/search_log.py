@@ -62,11 +62,16 @@ class SearchLog:
         What the log belongs to: the search's settings, seed, parameters and problem.
     logged : dict of tuple to Candidate
         The candidates read back, by their scaled point ``u``.
+    entries : list of Candidate
+        Every candidate of the log in order, those read back and those appended since (a
+        search whose points can repeat across its rounds, as the search across structures
+        does across structures that share a starting point, keys them itself).
     """
 
     path: Path
     header: dict[str, object]
     logged: dict[tuple[float, ...], Candidate] = field(default_factory=dict)
+    entries: list[Candidate] = field(default_factory=list)
 
     @classmethod
     def open(cls, path: str | Path, header: Mapping[str, object]) -> SearchLog:
@@ -111,6 +116,7 @@ class SearchLog:
                 raise InputError(f"{path} line {number} is not JSON") from None
             c = _candidate(entry, path, number)
             log.logged[c.u] = c
+            log.entries.append(c)
         return log
 
     def append(self, candidate: Candidate) -> None:
@@ -133,3 +139,4 @@ class SearchLog:
             f.flush()
             os.fsync(f.fileno())
         self.logged[candidate.u] = candidate
+        self.entries.append(candidate)
