@@ -17,7 +17,19 @@ import pytest
 
 import selfright
 
-HEAVY = ("scipy", "mujoco", "matplotlib", "pyarrow", "dask", "trimesh", "h5py", "pandas")
+HEAVY = (
+    "scipy",
+    "mujoco",
+    "matplotlib",
+    "pyarrow",
+    "dask",
+    "trimesh",
+    "h5py",
+    "pandas",
+    "optuna",
+    "cmaes",
+    "sqlalchemy",
+)
 START_FREE = ("numpy", *HEAVY)
 """What the start (``import selfright``, the application, ``--help``, ``--version``) never loads."""
 

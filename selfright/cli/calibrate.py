@@ -92,15 +92,24 @@ _SearchOpt = Annotated[
     str,
     typer.Option(
         "--search",
-        help="The parameter search: staged (the staged Sobol search) or cmaes (CMA-ES in the "
-        "fit ranges, resumable from <out>/search-log.jsonl; needs the search extra).",
+        help="The parameter search: staged (the staged Sobol search), cmaes (CMA-ES in the "
+        "fit ranges, resumable from <out>/search-log.jsonl; needs the search extra) or optuna "
+        "(with --joint: Optuna's TPE across the --structure robots, resumable likewise).",
+    ),
+]
+_StructureOpt = Annotated[
+    list[str] | None,
+    typer.Option(
+        "--structure",
+        help="With --search optuna: a candidate base robot, a preset name or a morphology "
+        "file (TOML); repeat it for each structure searched.",
     ),
 ]
 _TimeBudgetOpt = Annotated[
     float | None,
     typer.Option(
         "--time-budget-min",
-        help="With --search cmaes: start no evaluation after this many minutes (> 0).",
+        help="With --search cmaes or optuna: start no evaluation after this many minutes (> 0).",
     ),
 ]
 _PopulationOpt = Annotated[
@@ -161,6 +170,7 @@ def calibrate(
     time_budget_min: _TimeBudgetOpt = None,
     population: _PopulationOpt = None,
     no_robustness: _NoRobustnessOpt = False,
+    structure: _StructureOpt = None,
     preset: PresetOpt = None,
     morphology: MorphologyOpt = None,
     scheduler: SchedulerOpt = None,
@@ -176,6 +186,12 @@ def calibrate(
         raise InputError("--check-only needs --joint")
     if check_only and strategy.name != "staged":
         raise InputError("--check-only fits nothing: it takes no --search")
+    if strategy.name == "optuna" or structure:
+        bases = _structures(strategy, structure, joint, preset, morphology)
+        settings = _JointSettings(budget, seed, trials, quick, strategy)
+        runner = runner_from_flags(scheduler, dask_local, workers)
+        _calibrate_structures(settings, out, bases, runner, obs, json_out)
+        return
     base = load_preset(preset, morphology, default="robot-83g")
     if joint:
         runner = runner_from_flags(scheduler, dask_local, workers)
@@ -312,9 +328,18 @@ class _SearchFlags(NamedTuple):
             return self
         if self.time_budget_min is not None:
             check_range("--time-budget-min", self.time_budget_min, 0.0, None, lo_open=True)
+        if self.name == "optuna":
+            for flag, given in (
+                ("--population", self.population is not None),
+                ("--no-robustness", not self.robustness),
+            ):
+                if given:
+                    raise InputError(f"{flag} needs --search cmaes, not optuna")
+            require_extra("search", "--search optuna needs", ("optuna",))
+            return self
         if self.population is not None:
             check_positive_int("--population", self.population, lo=4, hi=10_000)
-        require_extra("search", "--search cmaes needs")
+        require_extra("search", "--search cmaes needs", ("cmaes",))
         return self
 
     def build(self, out: Path, budget: int, context: dict[str, object]) -> CmaesSearch | None:
@@ -346,7 +371,7 @@ class _SearchFlags(NamedTuple):
         )
 
 
-SEARCHES = ("staged", "cmaes")
+SEARCHES = ("staged", "cmaes", "optuna")
 """The names of ``--search``."""
 
 
@@ -439,21 +464,7 @@ def _calibrate_joint(
     from selfright import presets as preset_registry
     from selfright.calibration import joint as joint_fit
 
-    _check_asymmetric(obs)
-    grid = joint_fit.quick_grid() if flags.quick else joint_fit.JointGrid()
-    if obs is not None and not flags.quick:
-        grid = obs.joint_grid()
-    if flags.trials is not None:
-        n = check_positive_int("--trials", flags.trials, lo=1)
-        grid = joint_fit.JointGrid(grid.theta_wing, grid.omega_wing, n, grid.asymmetric_theta, n)
-    budget = joint_fit.JOINT_QUICK_BUDGET if flags.quick else joint_fit.JOINT_BUDGET
-    budget = budget if flags.budget is None else check_positive_int("--budget", flags.budget, lo=1)
-    check_trial_count(
-        f"--budget {budget} evaluations x {grid.n_trials()} trials",
-        budget * grid.n_trials(),
-        f"use --budget <= {max(1, MAX_TRIALS // grid.n_trials())}",
-    )
-    check_positive_int("--seed", flags.seed, lo=0)
+    grid, budget = _joint_grid_and_budget(flags, obs)
     output_folder("--out", out)
     context = {"calibration": "joint", "base": base.morphology, "obs": obs, "grid": grid}
     search = flags.strategy.build(out, budget, {**context, "check": not flags.quick})
@@ -492,6 +503,28 @@ def _calibrate_joint(
         f"{result.stopped}; wrote {out / 'calibration.json'}, {files[0]} and {files[1]} "
         f"({result.wall_time:.1f} s)"
     )
+
+
+def _joint_grid_and_budget(flags: _JointSettings, obs: ObservationSet | None) -> tuple[Any, int]:
+    """The fit's grids and the budget of ``calibrate --joint``, checked (one-line errors)."""
+    from selfright.calibration import joint as joint_fit
+
+    _check_asymmetric(obs)
+    grid = joint_fit.quick_grid() if flags.quick else joint_fit.JointGrid()
+    if obs is not None and not flags.quick:
+        grid = obs.joint_grid()
+    if flags.trials is not None:
+        n = check_positive_int("--trials", flags.trials, lo=1)
+        grid = joint_fit.JointGrid(grid.theta_wing, grid.omega_wing, n, grid.asymmetric_theta, n)
+    budget = joint_fit.JOINT_QUICK_BUDGET if flags.quick else joint_fit.JOINT_BUDGET
+    budget = budget if flags.budget is None else check_positive_int("--budget", flags.budget, lo=1)
+    check_trial_count(
+        f"--budget {budget} evaluations x {grid.n_trials()} trials",
+        budget * grid.n_trials(),
+        f"use --budget <= {max(1, MAX_TRIALS // grid.n_trials())}",
+    )
+    check_positive_int("--seed", flags.seed, lo=0)
+    return grid, budget
 
 
 def _check_joint(
@@ -542,3 +575,147 @@ def _target_options(obs: ObservationSet | None) -> dict[str, Any]:
         "targets": obs.asymmetric,
         "symmetric_targets": obs.symmetric,
     }
+
+
+# ---------------------------------------------------------------------------------------------
+# The search across structures (`--joint --search optuna --structure A --structure B ...`)
+
+
+def _structures(
+    strategy: _SearchFlags,
+    entries: list[str] | None,
+    joint: bool,
+    preset: str | None,
+    morphology: Path | None,
+) -> list[preset_registry.Preset]:
+    """The base robots of ``--structure``, each a preset name or a morphology file, checked:
+    one-line errors for a flag combination that does not search across structures, and for a
+    robot given twice."""
+    from selfright import presets as preset_registry
+
+    if strategy.name != "optuna":
+        raise InputError("--structure needs --search optuna")
+    if not joint:
+        raise InputError("--search optuna needs --joint: it searches the joint calibration")
+    if preset is not None or morphology is not None:
+        raise InputError(
+            "--search optuna takes its robots from --structure, not --preset or --morphology"
+        )
+    if not entries:
+        raise InputError(
+            "--search optuna needs --structure, once per candidate robot (a preset name or a "
+            "morphology file)"
+        )
+    bases: list[preset_registry.Preset] = []
+    seen: dict[object, str] = {}
+    names: dict[str, str] = {}
+    for entry in entries:
+        is_preset = entry in preset_registry.PRESETS
+        key: object = entry if is_preset else Path(entry).resolve()
+        if key in seen:
+            raise InputError(f"--structure {entry} is given twice")
+        seen[key] = entry
+        base = load_preset(entry, None) if is_preset else load_preset(None, Path(entry))
+        name = base.morphology.name
+        if name in names:
+            raise InputError(
+                f"--structure {names[name]} and {entry} are both robot {name!r}; each "
+                "structure needs a robot of its own name"
+            )
+        names[name] = entry
+        bases.append(base)
+    return bases
+
+
+def _calibrate_structures(
+    flags: _JointSettings,
+    out: Path,
+    bases: list[preset_registry.Preset],
+    runner: Runner,
+    obs: ObservationSet | None,
+    json_out: bool,
+) -> None:
+    """``calibrate --joint --search optuna``: search across the structures of ``bases``, then
+    write calibration.json, the best structure's two fitted presets, the log and the
+    convergence figure."""
+    from selfright import calibration
+    from selfright import presets as preset_registry
+    from selfright.calibration import joint as joint_fit
+    from selfright.calibration.search import convergence
+    from selfright.calibration.search_log import LOG_NAME
+    from selfright.calibration.structure_search import StructureSearch, calibrate_structures
+    from selfright.report import figures
+    from selfright.report.search_figure import structure_convergence_figure
+
+    grid, budget = _joint_grid_and_budget(flags, obs)
+    output_folder("--out", out)
+    context = {
+        "calibration": "joint-structures",
+        "bases": [b.morphology for b in bases],
+        "obs": obs,
+        "grid": grid,
+        "check": not flags.quick,
+    }
+    digest = hashlib.sha256(repr(sorted(context.items())).encode()).hexdigest()
+    minutes = flags.strategy.time_budget_min
+    search = StructureSearch(
+        budget,
+        time_budget=None if minutes is None else 60.0 * minutes,
+        log=out / LOG_NAME,
+        context={"problem_sha256": digest},
+    )
+    with runner:
+        problems = [
+            joint_fit.joint_problem(
+                b.morphology,
+                seed=flags.seed,
+                grid=grid,
+                check=not flags.quick,
+                runner=runner,
+                **_target_options(obs),
+            )
+            for b in bases
+        ]
+        found = calibrate_structures(problems, search, seed=flags.seed, progress=not json_out)
+    result = found.result
+    light, heavy = result.to_presets(bases[found.best])
+    files = [out / f"{light.morphology.name}.toml", out / f"{heavy.morphology.name}.toml"]
+    text = json_text(found.to_dict())
+    header = [
+        f"{light.morphology.name} as fitted by `selfright calibrate --joint --search optuna`, "
+        "the best of the structures searched."
+    ]
+    outputs = [("--out", out / "calibration.json"), ("--out", files[0]), ("--out", files[1])]
+    fig = structure_convergence_figure(convergence(found.trace.history), found.trace.labels)
+    with writing_outputs([*outputs, ("--out", out / "convergence.png")]) as tmps:
+        tmps[0].write_text(text)
+        preset_registry.write(light, tmps[1], header=header)
+        preset_registry.write(heavy, tmps[2], header=header)
+        figures.save(fig, tmps[3])
+    if json_out:
+        sys.stdout.write(text)
+        return
+    typer.echo(calibration.format_table((result.check or result.fit).observations()))
+    _echo_structures(found.summary(), result, out, search)
+
+
+def _echo_structures(
+    rows: list[dict[str, Any]], result: CalibrationResult[Any], out: Path, search: Any
+) -> None:
+    """Print each structure's line, the best one's fit against its check, and the files."""
+    for row in rows:
+        best = "" if row["best_criterion"] is None else f"best J {row['best_criterion']:.4g}"
+        on_check = "" if row["check_misfit"] is None else f", check {row['check_misfit']:.4g}"
+        mark = " (best)" if row["best"] else ""
+        typer.echo(f"{row['structure']}{mark}: {row['evaluations']} evaluations {best}{on_check}")
+    check = result.check
+    typer.echo(
+        f"misfit at the fit {result.fit.misfit:.4g} (root seed "
+        f"{getattr(result.problem, 'root_seed', '?')}); on the check "
+        + ("skipped" if check is None else f"{check.misfit:.4g} (root seed 0, the check's trials)")
+    )
+    typer.echo(
+        f"stopped: {result.stopped}; convergence in {out / 'convergence.png'}; the search's "
+        f"log, which a rerun resumes from, is {search.log}; wrote {out / 'calibration.json'} "
+        f"and the best structure's two presets"
+    )

@@ -224,7 +224,7 @@ EXTRAS = {
     "dask": ("dask", "distributed"),
     "hdf5": ("h5py",),
     "decompose": ("coacd",),
-    "search": ("cmaes",),
+    "search": ("cmaes", "optuna"),
 }
 """The optional extras of the toolkit and the modules each installs (docs/cli.md)."""
 
