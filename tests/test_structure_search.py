@@ -25,6 +25,7 @@ from selfright.calibration.structure_search import (
     StructureSearch,
     calibrate_structures,
     optuna_package,
+    same_search_space,
 )
 from selfright.cli.app import app
 from selfright.errors import InputError
@@ -34,6 +35,8 @@ from selfright.report.search_figure import structure_convergence_figure
 pytest.importorskip("optuna")
 ROOT = Path(__file__).resolve().parents[1]
 OBLIQUE = str(ROOT / "examples" / "morphologies" / "robot-83g-oblique-axis.toml")
+FRONT = str(ROOT / "examples" / "morphologies" / "robot-83g-front-halves.toml")
+ROUNDED = str(ROOT / "examples" / "morphologies" / "robot-83g-oblique-rounded-front.toml")
 
 
 @dataclass(frozen=True)
@@ -178,9 +181,20 @@ def test_calibrate_search_optuna_writes_the_best_structure_and_resumes(tmp_path)
     assert json.loads(r.stdout)["structures"]["convergence"] == doc["structures"]["convergence"]
 
 
+def test_robots_that_differ_only_in_fitted_fields_are_one_structure():
+    oblique, front, rounded = (presets.read(f).morphology for f in (OBLIQUE, FRONT, ROUNDED))
+    assert same_search_space(oblique, front)  # the hinge's axis and pivot are both fitted
+    assert not same_search_space(oblique, rounded)  # another parameter set
+    assert not same_search_space(presets.get("robot-83g"), presets.get("robot-100g"))
+
+
 @pytest.mark.parametrize(
     ("extra", "fragment"),
     [
+        (
+            ["--joint", "--search", "optuna", "--structure", OBLIQUE, "--structure", FRONT],
+            "are one structure to the search",
+        ),
         (["--search", "optuna", "--structure", "robot-83g"], "--search optuna needs --joint"),
         (["--joint", "--search", "optuna"], "--search optuna needs --structure"),
         (["--joint", "--structure", "robot-83g"], "--structure needs --search optuna"),

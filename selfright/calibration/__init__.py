@@ -4,7 +4,8 @@ The parameters that the study does not give (:mod:`~selfright.calibration.parame
 fitted by one pipeline (:mod:`~selfright.calibration.pipeline`): a problem, the observations
 over the protocols that it runs, and a search strategy (:mod:`~selfright.calibration.search`,
 by default the seeded staged Sobol search; :mod:`~selfright.calibration.cmaes_search` is the
-global CMA-ES search, resumable from its log, :mod:`~selfright.calibration.search_log`), which
+global CMA-ES search, resumable from its log, :mod:`~selfright.calibration.search_log`, and
+:mod:`~selfright.calibration.structure_search` the search across wing-joint structures), which
 give one result that writes
 ``calibration.json`` and the fitted preset files. The symmetric calibration
 (:mod:`~selfright.calibration.symmetric`) fits the simulated symmetric protocol
@@ -92,6 +93,7 @@ from selfright.calibration.search import (
     staged_search,
 )
 from selfright.calibration.search_log import SearchLog
+from selfright.calibration.structure_search import StructureSearch, calibrate_structures
 from selfright.calibration.symmetric import QUICK, SymmetricFit, calibrate
 
 __all__ = [
@@ -139,6 +141,8 @@ __all__ = [
     "ObservationCheck",
     "RobustnessTable",
     "SearchLog",
+    "StructureSearch",
+    "calibrate_structures",
     "SearchStrategy",
     "SearchTrace",
     "StagedSearch",

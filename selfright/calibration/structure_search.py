@@ -26,7 +26,7 @@ import numpy as np
 import numpy.typing as npt
 
 from selfright import progress as progress_bars
-from selfright.calibration.parameters import ParameterSet
+from selfright.calibration.parameters import ParameterSet, parameter_set
 from selfright.calibration.pipeline import CalibrationProblem, CalibrationResult, run_calibration
 from selfright.calibration.search import (
     Candidate,
@@ -38,6 +38,7 @@ from selfright.calibration.search import (
 )
 from selfright.calibration.search_log import SearchLog
 from selfright.errors import InputError, check_positive_int, check_range
+from selfright.geometry.morphology import Morphology
 
 STRUCTURE = "structure"
 """The name of the sampler's categorical parameter: the structure's label."""
@@ -57,6 +58,24 @@ def optuna_package() -> Any:
             "the search across structures needs the 'search' extra: pip install 'selfright[search]'"
         ) from None
     return optuna
+
+
+def same_search_space(a: Morphology, b: Morphology) -> bool:
+    """Whether robots ``a`` and ``b`` are one structure to the search: the same parameter set
+    (:func:`~selfright.calibration.parameters.parameter_set`), and every field in which they
+    differ, other than the name, is fitted, so that each point gives both the same robot.
+
+    Parameters
+    ----------
+    a, b : Morphology
+        Two base robots.
+    """
+    ps = parameter_set(a)
+    if parameter_set(b) != ps:
+        return False
+    fitted_a, var_a = ps.apply(ps.start, a)
+    fitted_b, var_b = ps.apply(ps.start, b.replace(name=a.name))
+    return fitted_a == fitted_b and var_a == var_b
 
 
 class _OutOfTime(Exception):

@@ -592,6 +592,7 @@ def _structures(
     one-line errors for a flag combination that does not search across structures, and for a
     robot given twice."""
     from selfright import presets as preset_registry
+    from selfright.calibration.structure_search import same_search_space
 
     if strategy.name != "optuna":
         raise InputError("--structure needs --search optuna")
@@ -622,6 +623,12 @@ def _structures(
                 f"--structure {names[name]} and {entry} are both robot {name!r}; each "
                 "structure needs a robot of its own name"
             )
+        for other, given in zip(bases, names.values(), strict=False):
+            if same_search_space(other.morphology, base.morphology):
+                raise InputError(
+                    f"--structure {given} and {entry} are one structure to the search: every "
+                    "field in which they differ is fitted; give one of them"
+                )
         names[name] = entry
         bases.append(base)
     return bases
