@@ -714,7 +714,9 @@ def _echo_structures(
         best = "" if row["best_criterion"] is None else f"best J {row['best_criterion']:.4g}"
         on_check = "" if row["check_misfit"] is None else f", check {row['check_misfit']:.4g}"
         mark = " (best)" if row["best"] else ""
-        typer.echo(f"{row['structure']}{mark}: {row['evaluations']} evaluations {best}{on_check}")
+        n = row["evaluations"]
+        count = f"{n} evaluation" + ("" if n == 1 else "s")
+        typer.echo(f"{row['structure']}{mark}: {count}, {best}{on_check}")
     check = result.check
     typer.echo(
         f"misfit at the fit {result.fit.misfit:.4g} (root seed "

@@ -96,7 +96,7 @@ def structure_convergence_figure(
     if j.size and j.min() > 0 and j.max() > 10.0 * j.min():
         ax.set_yscale("log")
     ax.set_xlabel("evaluation (all structures)")
-    ax.set_ylabel("criterion J (-): each candidate, the best so far")
+    ax.set_ylabel("criterion J (-)")
     ax.set_title(title or "convergence of the search across structures")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=7)
