@@ -102,20 +102,17 @@ def opening_angle(
     if theta == 0.0:
         return np.zeros_like(tau)
     T, ta, v = trapezoid_timing(theta, omega, f)
-    out = np.empty_like(tau)
+    # Each phase's expression at every time, then chosen element by element: the same
+    # numbers as evaluating each phase on its own times, without the masked copies (the
+    # values of a phase outside its own times, which may overflow, are dropped).
+    out = v * (tau - ta) + (0.5 * v * ta)
     if ta > 0.0:
         acc = v / ta
-        up = tau < ta
-        out[up] = 0.5 * acc * tau[up] ** 2
-        down = tau > T - ta
-        out[down] = theta - 0.5 * acc * (T - tau[down]) ** 2
-        mid = ~up & ~down
-    else:
-        mid = np.ones_like(tau, dtype=bool)
-    out[mid] = v * (tau[mid] - ta) + (0.5 * v * ta)
-    out[tau <= 0.0] = 0.0
-    out[tau >= T] = theta
-    return out
+        with np.errstate(over="ignore", invalid="ignore"):
+            out = np.where(tau < ta, 0.5 * acc * tau**2, out)
+            out = np.where(tau > T - ta, theta - 0.5 * acc * (T - tau) ** 2, out)
+    out = np.where(tau <= 0.0, 0.0, out)
+    return np.where(tau >= T, theta, out)
 
 
 def opening_speed(
