@@ -593,8 +593,9 @@ def _healthy(
     """
     nq, nv = model.nq, model.nv
     with np.errstate(invalid="ignore", over="ignore"):
-        # A sum is non-finite where any term is (or where it overflows: flagged, examined).
-        ok = np.isfinite(out.sum(axis=2)).all(axis=1)
+        # A sum is non-finite where any term is (or where it overflows: flagged, examined);
+        # one sum per trial over its whole segment, which lies in one block of memory.
+        ok = np.isfinite(out.sum(axis=(1, 2)))
         expected = t0 + dt * np.arange(1, out.shape[1] + 1)
         ok &= (np.abs(out[:, :, 0] - expected) <= 0.5 * dt).all(axis=1)
         ok &= np.abs(out[:, :, 1 + nq : 1 + nq + nv]).max(axis=(1, 2)) <= MAX_SPEED
@@ -701,13 +702,16 @@ def run_trials(
     settled_error = settle(m, options).error
     corners = _penetration_corners(m, options)
     models = _models_of(m, options, base, len(runs))
+    datas = [mujoco.MjData(base) for _ in range(n_threads)]
     if settled_error is not None:
         for run in runs:
             run.error = settled_error
     else:
-        _run_batched(base, models, runs, steps, corners, n_threads)
-    layout, data = _Layout.of(base, runs[0].plan.actuators), mujoco.MjData(base)
-    return [run.result(mhash, corners, layout, data, models[0]) for run in runs]
+        _run_batched(base, models, datas, runs, steps, corners)
+    layout = _Layout.of(base, runs[0].plan.actuators)
+    # The rollout's first MjData is the scratch space of the last frames' sensors, which
+    # clear its warm start (_sensors).
+    return [run.result(mhash, corners, layout, datas[0], models[0]) for run in runs]
 
 
 MODEL_POOL = 32
@@ -836,28 +840,33 @@ class _RunningTrial:
         points in B (m), ``data`` and ``model`` (a copy of the plan's) are scratch space for
         the last frame's sensors."""
         states = np.vstack([self.plan.state0[None]] + self.frames)
-        last = _sensors(self.model_on(model), self.plan, states[-1], data)
+        # The commands of every frame, once: the last frame's sensors and the record read them.
+        controls = self.plan.controls(states[:, 0].copy())
+        last = _sensors(self.model_on(model), states[-1], controls[-1], data)
         sensors = np.vstack(self.sensors + [last])
-        return _record(self.plan, states, sensors, self.error, self.at_rest, mhash, corners, layout)
+        return _record(
+            self.plan, states, sensors, self.error, self.at_rest, mhash, corners, layout, controls
+        )
 
 
 def _run_batched(
     base: mujoco.MjModel,
     models: list[mujoco.MjModel],
+    datas: list[mujoco.MjData],
     runs: list[_RunningTrial],
     steps: _Steps,
     corners: np.ndarray,
-    n_threads: int,
 ) -> None:
     """Run every trial of ``runs`` to its end, segment after segment, all at once per segment.
 
     Segments start from the recorded state with zero solver warm start, so that a trial's
     trajectory does not depend on the batch. ``models``: as many copies of ``base`` as
-    ``runs`` (:func:`_models_of`), into which each segment writes its trials' friction.
+    ``runs`` (:func:`_models_of`), into which each segment writes its trials' friction;
+    ``datas``: one ``MjData`` of ``base`` per rollout thread.
     """
     seg, dt = steps.segment, steps.dt
-    datas = [mujoco.MjData(base) for _ in range(n_threads)]
     active = list(runs)
+    n_threads = len(datas)
     with mujoco.rollout.Rollout(nthread=n_threads if n_threads > 1 else 0) as pool:
         k0 = 0
         while active:
@@ -876,17 +885,17 @@ def _run_batched(
 
 
 def _sensors(
-    model: mujoco.MjModel, plan: TrialPlan, state: np.ndarray, data: mujoco.MjData
+    model: mujoco.MjModel, state: np.ndarray, ctrl: np.ndarray, data: mujoco.MjData
 ) -> np.ndarray:
-    """The sensors (1, nsensordata) of ``model`` (the trial's) at one state, as the rollout
-    computes them.
+    """The sensors (1, nsensordata) of ``model`` (the trial's) at one state under the
+    commands ``ctrl`` (nu,) of its time, as the rollout computes them.
 
     ``data`` is any ``MjData`` of the model's structure; its solver warm start is cleared, so
     that the values are those of a fresh ``MjData``.
     """
     data.qacc_warmstart[:] = 0.0
     mujoco.mj_setState(model, data, state, FULLPHYSICS)
-    data.ctrl[:] = plan.controls(np.array([state[0]]))[0]
+    data.ctrl[:] = ctrl
     mujoco.mj_forward(model, data)
     return data.sensordata[None].copy()
 
@@ -931,17 +940,22 @@ def _record(
     mhash: str,
     corners: np.ndarray,
     layout: _Layout | None = None,
+    controls: np.ndarray | None = None,
 ) -> TrialResult:
     """A trial's recordings from its frame states (n, nstate) and sensors (n, nsensordata).
 
     ``corners`` (k, 3) are the points of the base's penetration geom in B (m): with the base's
     contact sensor (the first), they give the first body contact (docs/trials.md). ``layout``:
-    the model's (:meth:`_Layout.of`, found here if not given)."""
+    the model's (:meth:`_Layout.of`, found here if not given); ``controls`` (n, nu): every
+    actuator's command at the frames' times (:meth:`TrialPlan.controls`, found here if not
+    given)."""
     model = plan.model
     if layout is None:
         layout = _Layout.of(model, plan.actuators)
     t = frames[:, 0].copy()
-    ctrl = plan.commands(t)
+    if controls is None:
+        controls = plan.controls(t)
+    ctrl = controls[:, list(plan.actuators)]
     nq = model.nq
     com = layout.sensors.read(sensors, "com")
     potential = layout.sensors.read(sensors, "potential")[:, 0]
@@ -960,8 +974,8 @@ def _record(
         error = "simulation diverged: non-finite energy or power"
     series = trial.PoseSeries(
         t=t,
-        position=qpos[:, 0:3].copy(),
-        quat=qpos[:, 3:7].copy(),
+        position=qpos[:, 0:3],  # copied by the series
+        quat=qpos[:, 3:7],
         t_open_start=plan.t_open_start,
         t_open_end=plan.t_open_end,
         com=com,
