@@ -24,7 +24,7 @@ from scipy.spatial.transform import Rotation, Slerp
 
 from selfright.errors import InputError, check_finite, check_range
 from selfright.geometry import orientation
-from selfright.trials import righting_path
+from selfright.trials import righting_path, rotations
 
 OUTCOMES = ("success", "over_righting", "under_righting", "failure", "error", "slid")
 """Every value :attr:`TrialMetrics.outcome` can take (docs/trials.md); ``slid`` only on a
@@ -531,13 +531,14 @@ def _window(t: np.ndarray, y: np.ndarray, a: float, b: float) -> tuple[np.ndarra
     return tw, np.interp(tw, t, y)
 
 
-def _rotation_at(t: np.ndarray, rot: Rotation, times: object) -> Rotation:
-    """Orientations at ``times`` (clipped to the series), slerped between bracketing samples."""
+def _rotation_at(t: np.ndarray, quat: np.ndarray, times: object) -> np.ndarray:
+    """Rotation matrices (k, 3, 3) at ``times`` (k,) (clipped to the series), slerped between
+    bracketing samples of the unit quaternions ``quat`` (n, 4), scalar last
+    (:func:`selfright.trials.rotations.slerp_between`)."""
     tq = np.clip(np.atleast_1d(np.asarray(times, dtype=float)), t[0], t[-1])
     i = np.clip(np.searchsorted(t, tq, side="right") - 1, 0, len(t) - 2)
     frac = (tq - t[i]) / (t[i + 1] - t[i])
-    a = rot[i]
-    return a * Rotation.from_rotvec((a.inv() * rot[i + 1]).as_rotvec() * frac[:, None])
+    return rotations.matrices(rotations.slerp_between(quat, i, frac))
 
 
 def _parallel_instant(
@@ -624,9 +625,10 @@ def analyse(
     t = series.t
     # An opening outside the record would be clipped into it silently (docs/trials.md).
     check_range("t_open_start", series.t_open_start, float(t[0]), float(t[-1]), unit="s")
-    rot = series.rotation
-    # The matrices once for every measure that reads them (docs/trials.md).
-    matrix = rot.as_matrix().reshape(-1, 3, 3)
+    # The unit quaternions and matrices once for every measure that reads them
+    # (docs/trials.md), as series.rotation gives them.
+    quat = rotations.unit_quat(series.quat)
+    matrix = rotations.matrices(quat).reshape(-1, 3, 3)
     theta = orientation.axis_elevation(matrix, 2)
     classified = _classify(matrix, thresholds)
     outcome = _outcome(series, classified, downhill, body_points)
@@ -636,7 +638,7 @@ def analyse(
     )
     t_start = min(max(series.t_open_start, float(t[0])), float(t[-1]))
     peak, t_peak = _peak_com(series, t_start)
-    t_par, at = _instants(t, rot, matrix, (t_start, t_vert), thresholds.parallel)
+    t_par, at = _instants(t, quat, matrix, (t_start, t_vert), thresholds.parallel)
     path = _path_metrics(series, matrix, (t_vert, at), outcome, body_points, body_contact)
     return TrialMetrics(
         outcome=outcome,
@@ -662,7 +664,7 @@ def analyse(
 
 def _instants(
     t: np.ndarray,
-    rot: Rotation,
+    quat: np.ndarray,
     matrix: np.ndarray,
     times: tuple[float, float | None],
     parallel: float,
@@ -673,18 +675,18 @@ def _instants(
     ``t_vert`` at which the fore-aft axis lies within ``parallel`` (rad) of horizontal
     (:func:`_parallel_instant`); the poses are the rotation matrices (3, 3, 3), slerped
     (:func:`_rotation_at`), at ``t_start``, ``t_vert`` and t_par (the last sample where there
-    is no t_par). ``matrix`` (n, 3, 3): the series' rotation matrices. (None, None) without
-    ``t_vert``.
+    is no t_par). ``quat`` (n, 4) and ``matrix`` (n, 3, 3): the series' unit quaternions,
+    scalar last, and rotation matrices. (None, None) without ``t_vert``.
     """
     t_start, t_vert = times
     if t_vert is None:
         return None, None
     # One slerp for all three instants (each pose is slerped on its own, the same numbers).
-    at = _rotation_at(t, rot, [t_start, t_vert, float(t[-1])]).as_matrix()
+    at = _rotation_at(t, quat, [t_start, t_vert, float(t[-1])])
     fore = orientation.axis_elevation(matrix, 0)
     t_par = _parallel_instant(t, fore, t_vert, orientation.axis_elevation(at[1:2], 0), parallel)
     if t_par is not None:
-        at[2] = _rotation_at(t, rot, [t_par]).as_matrix()[0]
+        at[2] = _rotation_at(t, quat, [t_par])[0]
     return t_par, at
 
 

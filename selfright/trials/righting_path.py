@@ -23,6 +23,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from selfright.errors import InputError
+from selfright.trials import rotations
 
 RIGHTING_MODES = ("pitch", "roll")
 """Every value :func:`righting_mode` returns (docs/trials.md)."""
@@ -102,7 +103,7 @@ def rotation_axis_angles(start: object, ends: object) -> list[float | None]:
     re = np.asarray(ends, dtype=float)
     if re.ndim != 3 or re.shape[1:] != (3, 3) or not np.all(np.isfinite(re)):
         raise InputError(f"ends must be finite 3 x 3 rotation matrices, got shape {re.shape}")
-    rotvecs = Rotation.from_matrix(np.stack([r @ rs.T for r in re])).as_rotvec()
+    rotvecs = rotations.matrix_rotvecs(np.stack([r @ rs.T for r in re]))
     return [_axis_angle(v, rs) for v in rotvecs]
 
 
