@@ -870,18 +870,42 @@ def _run_batched(
     with mujoco.rollout.Rollout(nthread=n_threads if n_threads > 1 else 0) as pool:
         k0 = 0
         while active:
-            control = np.stack([r.controls[k0 : k0 + seg] for r in active])
-            state0 = np.stack([r.current for r in active])
-            on = [r.model_on(mdl) for r, mdl in zip(active, models, strict=False)]
-            out, sens = pool.rollout(on, datas, state0, control)
-            healthy = _healthy(base, corners, out, k0 * dt, dt)
-            still = []
-            for j, run in enumerate(active):
-                args = (on[j], out[j], sens[j], bool(healthy[j]), state0[j], control[j], k0)
-                if run.record_segment(*args, steps, corners):
-                    still.append(run)
-            active = still
+            # A trial in its last segment runs only the steps to its time limit, in a rollout
+            # of its own length: its steps do not depend on any that would follow.
+            lengths = [min(seg, run.limit - k0) for run in active]
+            going: set[int] = set()
+            for n in sorted(set(lengths), reverse=True):
+                group = [run for run, m in zip(active, lengths, strict=True) if m == n]
+                going |= _run_segment(pool, base, models, datas, group, k0, n, steps, corners)
+            active = [run for run in active if id(run) in going]
             k0 += seg
+
+
+def _run_segment(
+    pool: mujoco.rollout.Rollout,
+    base: mujoco.MjModel,
+    models: list[mujoco.MjModel],
+    datas: list[mujoco.MjData],
+    group: list[_RunningTrial],
+    k0: int,
+    n: int,
+    steps: _Steps,
+    corners: np.ndarray,
+) -> set[int]:
+    """Run ``n`` steps of the trials of ``group`` from step ``k0`` in one batched rollout and
+    record them (:meth:`_RunningTrial.record_segment`); the ids of the trials that go on."""
+    dt = steps.dt
+    control = np.stack([r.controls[k0 : k0 + n] for r in group])
+    state0 = np.stack([r.current for r in group])
+    on = [r.model_on(mdl) for r, mdl in zip(group, models, strict=False)]
+    out, sens = pool.rollout(on, datas, state0, control)
+    healthy = _healthy(base, corners, out, k0 * dt, dt)
+    going = set()
+    for j, run in enumerate(group):
+        args = (on[j], out[j], sens[j], bool(healthy[j]), state0[j], control[j], k0)
+        if run.record_segment(*args, steps, corners):
+            going.add(id(run))
+    return going
 
 
 def _sensors(
@@ -970,7 +994,7 @@ def _record(
     for k, adr in enumerate(layout.roll_qposadr):
         if adr is not None:
             roll[:, k] = qpos[:, adr]
-    if error is None and not np.all(np.isfinite(np.c_[kinetic, potential, power])):
+    if error is None and not all(np.isfinite(x).all() for x in (kinetic, potential, power)):
         error = "simulation diverged: non-finite energy or power"
     series = trial.PoseSeries(
         t=t,
