@@ -18,9 +18,9 @@ A trial runs in three parts.
    MuJoCo's native batched rollout (``mujoco.rollout``), in segments of
    :data:`SEGMENT_DURATION`. After each segment, a trial stops when it is at rest (every body
    speed below :data:`REST_SPEED` for :data:`REST_WINDOW` after the commands ended) or when
-   ``duration`` has passed since the opening started. Segments start from the recorded state
-   with zero solver warm start, so a trial's trajectory depends only on its own spec and
-   seed, never on the batch, its order or the number of threads.
+   ``duration`` has passed since the opening started (its last segment ends there). Segments
+   start from the recorded state with zero solver warm start, so a trial's trajectory depends
+   only on its own spec and seed, never on the batch, its order or the number of threads.
 
 Health: a trial whose state becomes non-finite, whose speeds or position diverge
 (:data:`MAX_SPEED`, :data:`MAX_DISTANCE`), whose body sinks below the ground (a box corner
