@@ -733,7 +733,7 @@ def run_sweep(
     t0 = time.perf_counter()
     runner = LocalRunner() if runner is None else runner
     store = ResultsStore.open(out, config)
-    planned = config.trials()
+    planned = store.planned
     with ExitStack() as stack:
         if store.directory.exists():
             stack.enter_context(store.lock())  # a second sweep stops here, before any work

@@ -276,9 +276,16 @@ class ResultsStore:
         self.config = config
         self.document = config_document(config)
         self.fingerprint = fingerprint(self.document)
-        self._planned = {t.key: t for t in config.trials()}
+        self._trials = config.trials()
+        self._planned = {t.key: t for t in self._trials}
         self._locked = False
         self._reused: tuple[str, ...] = ()  # fingerprints of the smaller sweeps it extends
+
+    @property
+    def planned(self) -> tuple[PlannedTrial, ...]:
+        """Every trial of the configuration, ordered by (cell, trial index): its
+        ``trials()``, planned once for the store and the sweep that runs into it."""
+        return self._trials
 
     @property
     def parts_dir(self) -> Path:

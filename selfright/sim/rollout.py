@@ -864,7 +864,7 @@ def _run_batched(
     ``runs`` (:func:`_models_of`), into which each segment writes its trials' friction;
     ``datas``: one ``MjData`` of ``base`` per rollout thread.
     """
-    seg, dt = steps.segment, steps.dt
+    seg = steps.segment
     active = list(runs)
     n_threads = len(datas)
     with mujoco.rollout.Rollout(nthread=n_threads if n_threads > 1 else 0) as pool:
