@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from scipy.spatial import ConvexHull
 
@@ -62,6 +62,7 @@ def test_box_on_a_plane_tips_at_the_closed_form_slope(a: float, c: float) -> Non
 
 @settings(max_examples=8, deadline=None)
 @given(seed=st.integers(0, 2**31 - 1), rms=st.floats(0.0005, 0.005))
+@example(seed=256, rms=0.0011331187529733933)  # a pivot end resting just inside the tolerance
 def test_rest_on_rough_ground_is_a_stable_contact(seed: int, rms: float) -> None:
     """On a random height field the pose found touches without penetrating, the CoM's
     vertical line passes inside the contacts' support polygon, and the CoM fell."""

@@ -4,8 +4,8 @@ On rough ground the resting state is computed, not assumed. The body is lowered 
 until it touches it and then pivots, without slipping, about its contacts, the way gravity
 turns it: about one contact point in the vertical plane through the CoM, about the line of two,
 or, when the contacts span a polygon that the CoM's vertical line misses, about the polygon's
-edge that the line lies beyond. Each pivot turns until another point of the body reaches the
-ground, and the CoM's height falls at every pivot. The body rests when the vertical line
+edge that the line lies beyond. Each pivot turns until another point of the body, off the
+pivot's axis, reaches the ground, and the CoM's height falls at every pivot. The body rests when the vertical line
 through the CoM passes strictly inside the contacts' support polygon (:func:`resting_pose`).
 """
 
@@ -158,7 +158,15 @@ def _turn(pts: np.ndarray, pivot: np.ndarray, axis: np.ndarray, angle: np.ndarra
 def _next_touch(
     ground: HeightField, pts: np.ndarray, pivot: np.ndarray, axis: np.ndarray, tol: float
 ) -> float:
-    """The smallest angle (rad) about (pivot, axis) at which another point reaches the ground."""
+    """The smallest angle (rad) about (pivot, axis) at which another point reaches the ground.
+
+    Points on the axis (within ``100 * tol``: the pivot and the edge's other end) do not move,
+    so they are left out; turned, they would change their gap by rounding alone, and one that
+    rests just inside ``tol`` would stop every turn at once.
+    """
+    r = pts - pivot
+    off_axis = np.linalg.norm(r - np.outer(r @ axis, axis), axis=1) > 100.0 * tol
+    pts = pts[off_axis]
     lo = 0.0
     steps = PIVOT_STEP * np.arange(1, 73)
     while lo < 2.0 * math.pi:
