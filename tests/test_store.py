@@ -75,7 +75,12 @@ def _rows(config, metrics=_CELL_METRICS):
         m = metrics[t.cell.index][t.trial]
         rows.append(
             store.trial_row(
-                t, config.experiment, config.preset, m, doc["mujoco_version"], doc["model_hash"]
+                t,
+                experiment=config.experiment,
+                preset=config.preset,
+                metrics=m,
+                mujoco_version=doc["mujoco_version"],
+                model_hash=doc["model_hash"],
             )
         )
     return rows
@@ -96,6 +101,18 @@ def test_rows_carry_parameters_seed_metrics_in_column_units():
     assert rows[3]["error"] == "diverged" and rows[2]["t_right_s"] is None
     table = store.rows_to_table(rows)
     assert table.schema == store.SCHEMA and table.num_rows == 8
+
+
+def test_trial_row_by_position_warns_and_gives_the_same_row():
+    cfg = _config()
+    t = cfg.trials()[0]
+    m = _metrics("success", 0.1)
+    keywords = store.trial_row(
+        t, experiment="symmetric", preset="robot-83g", metrics=m, mujoco_version="v", model_hash="h"
+    )
+    with pytest.warns(DeprecationWarning, match="keyword-only"):
+        positional = store.trial_row(t, "symmetric", "robot-83g", m, "v", "h")
+    assert positional == keywords
 
 
 def test_aggregation_arithmetic_by_hand():
@@ -191,7 +208,16 @@ def test_summary_grid_places_each_cell():
     for t in cfg.trials():
         # p_right encodes the cell: theta (deg) + omega (deg/s) / 1000.
         p = t.cell.theta_left / DEG + t.cell.omega_left / DEG / 1000
-        rows.append(store.trial_row(t, "symmetric", "robot-83g", _metrics("failure", p), "v", "h"))
+        rows.append(
+            store.trial_row(
+                t,
+                experiment="symmetric",
+                preset="robot-83g",
+                metrics=_metrics("failure", p),
+                mujoco_version="v",
+                model_hash="h",
+            )
+        )
     s = store.summarise(store.rows_to_table(rows), cfg)
     x0, x1, z = s.grid("p_right")
     np.testing.assert_allclose(x0 / DEG, [40, 60])
@@ -364,7 +390,16 @@ def _grid_summary():
         th, w = t.cell.theta_left / DEG, t.cell.omega_left / DEG
         # t_rise = 20 deg / omega exactly, so the 1/omega fit has C = 20 deg.
         m = _metrics("success", th / 100, 20.0 / w, th / 1000, 20.0 / w + th / 1000, th + 100)
-        rows.append(store.trial_row(t, "symmetric", "robot-83g", m, "v", "h"))
+        rows.append(
+            store.trial_row(
+                t,
+                experiment="symmetric",
+                preset="robot-83g",
+                metrics=m,
+                mujoco_version="v",
+                model_hash="h",
+            )
+        )
     return store.summarise(store.rows_to_table(rows), cfg)
 
 
