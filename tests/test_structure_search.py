@@ -1,7 +1,8 @@
 """The search across wing-joint structures (docs/calibration.md): every structure's starting
 point first, deterministic under a seed, a killed search resumed from its log to the same
 trace as an uninterrupted run, the time budget, each structure's bookkeeping, one real tiny
-joint search through the pipeline and the CLI, its bad input (one line, exit 2, no file) and
+joint search through the pipeline and the CLI, the best structure's robustness table (logged,
+resumed, passed over by the search's replay), its bad input (one line, exit 2, no file) and
 the missing extra."""
 
 from __future__ import annotations
@@ -19,13 +20,15 @@ from typer.testing import CliRunner
 from selfright import presets
 from selfright.calibration import joint
 from selfright.calibration.parameters import OBLIQUE_AXIS, PITCH_THEN_ROLL, ParameterSet
+from selfright.calibration.robustness import ROBUSTNESS_STAGE
 from selfright.calibration.search import convergence
-from selfright.calibration.search_log import LOG_NAME
+from selfright.calibration.search_log import LOG_NAME, SearchLog
 from selfright.calibration.structure_search import (
     StructureSearch,
     calibrate_structures,
     optuna_package,
     same_search_space,
+    structure_robustness,
 )
 from selfright.cli.app import app
 from selfright.errors import InputError
@@ -162,6 +165,7 @@ def test_calibrate_search_optuna_writes_the_best_structure_and_resumes(tmp_path)
     out = tmp_path / "fit"
     args = ["calibrate", "--joint", "--quick", "--search", "optuna", "--budget", "3"]
     args += ["--structure", "robot-83g", "--structure", OBLIQUE, "--out", str(out), "--json"]
+    args += ["--no-robustness"]  # the table's own test follows
     r = CliRunner().invoke(app, args)
     assert r.exit_code == 0, r.output
     doc = json.loads(r.stdout)
@@ -179,6 +183,96 @@ def test_calibrate_search_optuna_writes_the_best_structure_and_resumes(tmp_path)
     assert r.exit_code == 0, r.output
     assert (out / LOG_NAME).read_text() == log
     assert json.loads(r.stdout)["structures"]["convergence"] == doc["structures"]["convergence"]
+
+
+def test_the_best_structures_robustness_table_is_logged_resumed_and_passed_over(tmp_path):
+    log = tmp_path / LOG_NAME
+    bowls = _bowls()
+    search = StructureSearch(12, log=log)
+    trace = search.search_structures(bowls, seed=2)
+    k = trace.best_structure()
+    table = structure_robustness(trace, bowls, search=search, seed=2)
+    d = len(bowls[k].parameters.parameters)
+    assert len(table.rows) == d and bowls[k].calls == len(trace.of(k).history) + _points(table)
+    assert [r.name for r in table.rows] == [p.name for p in bowls[k].parameters.parameters]
+    assert table.misfit == min(c.misfit for c in trace.of(k).history)
+    opened = SearchLog.open(log, search.header([(b.base.name, b.parameters) for b in bowls], 2))
+    extra = [(c, s) for c, s in zip(opened.entries, opened.structures, strict=True) if c.stage < 0]
+    assert len(extra) == _points(table) and opened.entries[:12] == list(trace.history)
+    assert {c.stage for c, _ in extra} == {ROBUSTNESS_STAGE} and {s for _, s in extra} == {
+        trace.labels[k]
+    }
+    again = _bowls()  # a rerun reads the table back: the same, nothing evaluated
+    assert structure_robustness(trace, again, search=search, seed=2) == table
+    assert sum(b.calls for b in again) == 0
+    # the search's replay passes over the table's points: a longer search resumes as if
+    # they were not there, to the uninterrupted trace
+    longer, whole = _bowls(), _search(20)
+    resumed = StructureSearch(20, log=log).search_structures(longer, seed=2)
+    assert resumed.history == whole.history and sum(b.calls for b in longer) == 20 - 12
+
+
+def test_the_robustness_table_is_the_same_under_the_same_seed(tmp_path):
+    tables = []
+    for name in ("one", "two"):
+        bowls = _bowls()
+        search = StructureSearch(10, log=tmp_path / name / LOG_NAME)
+        trace = search.search_structures(bowls, seed=4)
+        tables.append(structure_robustness(trace, bowls, search=search, seed=4))
+    assert tables[0] == tables[1]
+    bowls = _bowls()  # without a log, the same table too
+    trace = StructureSearch(10).search_structures(bowls, seed=4)
+    assert structure_robustness(trace, bowls, search=StructureSearch(10), seed=4) == tables[0]
+
+
+def _points(table):
+    return sum((r.below is not None) + (r.above is not None) for r in table.rows)
+
+
+def test_another_structures_robustness_points_are_not_read_back(tmp_path):
+    # b and c share a parameter set and a starting point, so their neighbours are one set of
+    # points: b's misfits there are not c's
+    bowls, other = _bowls(), _bowls()
+    search = StructureSearch(3, log=tmp_path / LOG_NAME)  # the three starting points only
+    trace = search.search_structures(bowls, seed=0)
+    of_b = structure_robustness(trace, bowls, search=search, seed=0, structure=1)
+    of_c = structure_robustness(trace, other, search=search, seed=0, structure=2)
+    assert [r.value for r in of_b.rows] == [r.value for r in of_c.rows]
+    assert other[2].calls == _points(of_c) > 0 and of_b.rows != of_c.rows
+
+
+def test_calibrate_search_optuna_adds_the_robustness_table_to_a_finished_search(tmp_path):
+    # a log written without the table (as by a search that predates it), then the same
+    # command with it: every search evaluation is read back, only the neighbours evaluated
+    out = tmp_path / "fit"
+    args = ["calibrate", "--joint", "--quick", "--search", "optuna", "--budget", "2"]
+    args += ["--structure", "robot-83g", "--structure", OBLIQUE, "--out", str(out), "--json"]
+    r = CliRunner().invoke(app, [*args, "--no-robustness"])
+    assert r.exit_code == 0, r.output
+    assert "robustness" not in json.loads(r.stdout)
+    before = (out / LOG_NAME).read_text().splitlines()
+    assert len(before) == 3 and all(json.loads(line).get("stage", 0) >= 0 for line in before)
+    r = CliRunner().invoke(app, args)
+    assert r.exit_code == 0, r.output
+    doc = json.loads(r.stdout)
+    table = doc["robustness"]
+    after = (out / LOG_NAME).read_text().splitlines()
+    assert after[:3] == before  # the header as it was, no search evaluation repeated
+    added = [json.loads(line) for line in after[3:]]
+    n = sum(
+        (row["misfit_below"] is not None) + (row["misfit_above"] is not None)
+        for row in table["rows"]
+    )
+    assert len(added) == n > 0
+    assert {e["stage"] for e in added} == {ROBUSTNESS_STAGE}
+    assert {e["structure"] for e in added} == {doc["structures"]["best"]}
+    (best,) = [row for row in doc["structures"]["summary"] if row["best"]]
+    assert table["step_scaled"] == 0.05 and table["misfit"] == best["best_misfit"]
+    r = CliRunner().invoke(app, args[:-1])  # once more: all read back, the same table printed
+    assert r.exit_code == 0, r.output
+    assert (out / LOG_NAME).read_text().splitlines() == after
+    assert json.loads((out / "calibration.json").read_text())["robustness"] == table
+    assert "robustness: misfit" in r.stdout
 
 
 def test_robots_that_differ_only_in_fitted_fields_are_one_structure():
@@ -215,6 +309,7 @@ def test_robots_that_differ_only_in_fitted_fields_are_one_structure():
             ["--joint", "--search", "optuna", "--structure", "robot-83g", "--population", "6"],
             "--population needs --search cmaes",
         ),
+        (["--no-robustness"], "--no-robustness needs --search cmaes or optuna"),
         (
             ["--joint", "--search", "optuna", "--structure", "robot-83g", "--preset", "robot-83g"],
             "not --preset or --morphology",

@@ -93,7 +93,11 @@ from selfright.calibration.search import (
     staged_search,
 )
 from selfright.calibration.search_log import SearchLog
-from selfright.calibration.structure_search import StructureSearch, calibrate_structures
+from selfright.calibration.structure_search import (
+    StructureSearch,
+    calibrate_structures,
+    structure_robustness,
+)
 from selfright.calibration.symmetric import QUICK, SymmetricFit, calibrate
 
 __all__ = [
@@ -167,6 +171,7 @@ __all__ = [
     "run_calibration",
     "stage_sizes",
     "staged_search",
+    "structure_robustness",
     "to_scaled",
     "trial_motion",
     "values_of",

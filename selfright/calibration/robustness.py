@@ -5,8 +5,9 @@ fit's trials. In this model small changes often flip outcomes, and the table sho
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 import numpy.typing as npt
@@ -14,7 +15,6 @@ import numpy.typing as npt
 from selfright import progress as progress_bars
 from selfright.calibration.parameters import ParameterSet
 from selfright.calibration.search import Candidate, Scored, score
-from selfright.calibration.search_log import SearchLog
 from selfright.errors import check_range
 
 ROBUSTNESS_STEP = 0.05
@@ -23,6 +23,21 @@ ROBUSTNESS_STAGE = -1
 """The ``stage`` of the neighbouring points in a search log."""
 
 Array = npt.NDArray[np.float64]
+
+
+class PointLog(Protocol):
+    """Where the neighbouring points are read back from and appended to: a
+    :class:`~selfright.calibration.search_log.SearchLog`, or a view of one that holds one
+    structure's points only (:mod:`~selfright.calibration.structure_search`)."""
+
+    @property
+    def logged(self) -> Mapping[tuple[float, ...], Candidate]:
+        """The candidates that can be read back, by their scaled point."""
+        ...
+
+    def append(self, candidate: Candidate) -> None:
+        """Keep ``candidate``, just evaluated."""
+        ...
 
 
 @dataclass(frozen=True)
@@ -115,7 +130,7 @@ def robustness(
     best: Candidate,
     *,
     step: float = ROBUSTNESS_STEP,
-    log: SearchLog | None = None,
+    log: PointLog | None = None,
     progress: bool = False,
 ) -> RobustnessTable:
     """The misfit one ``step`` (scaled) below and above each parameter of ``best``, the others
@@ -131,8 +146,8 @@ def robustness(
         The fit.
     step : float
         The step in scaled units, in (0, 0.5].
-    log : SearchLog, optional
-        A search log: points it holds are read back, new ones appended.
+    log : PointLog, optional
+        A search log (or a view of one): points it holds are read back, new ones appended.
     progress : bool
         Draw a progress bar on a terminal.
     """
@@ -170,7 +185,7 @@ def _neighbours(u0: Array, step: float) -> Sequence[tuple[tuple[int, int], Array
 
 
 def _misfit(
-    evaluate: Callable[[Array], Scored], parameters: ParameterSet, u: Array, log: SearchLog | None
+    evaluate: Callable[[Array], Scored], parameters: ParameterSet, u: Array, log: PointLog | None
 ) -> float:
     """J_obs at ``u``: read back from ``log`` where it holds it, else evaluated (and logged)."""
     key = tuple(map(float, u))

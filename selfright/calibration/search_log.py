@@ -66,12 +66,16 @@ class SearchLog:
         Every candidate of the log in order, those read back and those appended since (a
         search whose points can repeat across its rounds, as the search across structures
         does across structures that share a starting point, keys them itself).
+    structures : list of str or None
+        The structure's label that each entry of :attr:`entries` was logged with (the
+        search across structures labels its robustness points so); None where none was.
     """
 
     path: Path
     header: dict[str, object]
     logged: dict[tuple[float, ...], Candidate] = field(default_factory=dict)
     entries: list[Candidate] = field(default_factory=list)
+    structures: list[str | None] = field(default_factory=list)
 
     @classmethod
     def open(cls, path: str | Path, header: Mapping[str, object]) -> SearchLog:
@@ -117,26 +121,33 @@ class SearchLog:
             c = _candidate(entry, path, number)
             log.logged[c.u] = c
             log.entries.append(c)
+            label = entry.get("structure")
+            log.structures.append(label if isinstance(label, str) else None)
         return log
 
-    def append(self, candidate: Candidate) -> None:
+    def append(self, candidate: Candidate, *, structure: str | None = None) -> None:
         """Append ``candidate`` and flush it to disk before returning.
 
         Parameters
         ----------
         candidate : Candidate
             A candidate just evaluated.
+        structure : str, optional
+            The label of the structure it belongs to, kept in its line where given.
         """
-        entry = {
+        entry: dict[str, object] = {
             "stage": candidate.stage,
             "u": list(candidate.u),
             "x": list(candidate.x),
             "misfit": candidate.misfit,
             "criterion": candidate.criterion,
         }
+        if structure is not None:
+            entry["structure"] = structure
         with self.path.open("a") as f:
             f.write(_line(entry))
             f.flush()
             os.fsync(f.fileno())
         self.logged[candidate.u] = candidate
         self.entries.append(candidate)
+        self.structures.append(structure)

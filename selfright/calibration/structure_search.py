@@ -10,7 +10,10 @@ under its seed, stops at its budget of evaluations or its time budget, and, give
 (:mod:`~selfright.calibration.search_log`), resumes a killed search: the sampler is asked
 again and told the logged criterion of each point it proposes, without evaluating it. The best
 structure then goes through :func:`~selfright.calibration.pipeline.run_calibration` (best,
-apply, check), so its result is the one every calibration returns.
+apply, check), so its result is the one every calibration returns, and
+:func:`structure_robustness` gives its robustness table, logged into the same log under the
+stage :data:`~selfright.calibration.robustness.ROBUSTNESS_STAGE`, which the search's replay
+passes over.
 """
 
 from __future__ import annotations
@@ -28,6 +31,7 @@ import numpy.typing as npt
 from selfright import progress as progress_bars
 from selfright.calibration.parameters import ParameterSet, parameter_set
 from selfright.calibration.pipeline import CalibrationProblem, CalibrationResult, run_calibration
+from selfright.calibration.robustness import ROBUSTNESS_STAGE, RobustnessTable, robustness
 from selfright.calibration.search import (
     Candidate,
     E,
@@ -267,7 +271,8 @@ class _Run(Generic[E]):
     def __post_init__(self) -> None:
         # structures of one parameter set share their starting point: key by structure too
         for c in [] if self.log is None else self.log.entries:
-            self.logged[c.stage, c.u] = c
+            if c.stage >= 0:  # not the robustness table's points (ROBUSTNESS_STAGE)
+                self.logged[c.stage, c.u] = c
 
     def candidate(self, k: int, u: Array) -> Candidate:
         """Structure ``k``'s candidate at ``u``: read back from the log, else evaluated."""
@@ -475,3 +480,80 @@ def calibrate_structures(
     k = trace.best_structure()
     result = run_calibration(problems[k], _Found(search, trace.of(k)), seed=seed)
     return StructureCalibration(result, trace, tuple(problems), time.perf_counter() - t0)
+
+
+# ---------------------------------------------------------------------------------------------
+# The best structure's robustness table
+
+
+@dataclass
+class _StructurePoints:
+    """The points of one structure in a search log, for
+    :func:`~selfright.calibration.robustness.robustness` to read back and append to: the
+    structure's own search points and its robustness points (labelled with the structure, so
+    that those of another structure at the same scaled point are never taken for its own)."""
+
+    log: SearchLog
+    k: int  # the structure's index
+    label: str
+    logged: dict[tuple[float, ...], Candidate] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        for c, label in zip(self.log.entries, self.log.structures, strict=True):
+            if c.stage == self.k or (c.stage == ROBUSTNESS_STAGE and label == self.label):
+                self.logged[c.u] = c
+
+    def append(self, candidate: Candidate) -> None:
+        """Append ``candidate`` to the log, labelled with the structure.
+
+        Parameters
+        ----------
+        candidate : Candidate
+            A neighbouring point just evaluated.
+        """
+        self.log.append(candidate, structure=self.label)
+        self.logged[candidate.u] = candidate
+
+
+def structure_robustness(
+    trace: StructureTrace[E],
+    problems: Sequence[CalibrationProblem[E]],
+    *,
+    search: StructureSearch,
+    seed: int,
+    structure: int | None = None,
+    progress: bool = False,
+) -> RobustnessTable:
+    """The best structure's robustness table (docs/calibration.md): the misfit one step either
+    way of each of its fitted parameters around its best point, on its fit's trials
+    (:func:`~selfright.calibration.robustness.robustness`). Given ``search``'s log, each point
+    is read back from it where it holds it, else evaluated and appended with the stage
+    :data:`~selfright.calibration.robustness.ROBUSTNESS_STAGE` and the structure's label, so
+    that a rerun resumes them and the search's replay passes over them.
+
+    Parameters
+    ----------
+    trace : StructureTrace
+        The finished search across structures (:attr:`StructureCalibration.trace`).
+    problems : sequence of CalibrationProblem
+        Its problems, one per structure, in the order of ``trace.labels``.
+    search : StructureSearch
+        The search, whose log (if any) holds the points.
+    seed : int
+        The search's seed (it names the log's header).
+    structure : int, optional
+        The index of the structure whose table is made; default the best.
+    progress : bool
+        Draw a progress bar on a terminal.
+    """
+    k = trace.best_structure() if structure is None else structure
+    problem = problems[k]
+    points = None
+    if search.log is not None:
+        structures = [(p.base.name, p.parameters) for p in problems]
+        log = SearchLog.open(search.log, search.header(structures, seed))
+        points = _StructurePoints(log, k, trace.labels[k])
+    own = trace.of(k).history
+    best = own[best_index(own)]  # the pipeline's best, for the best structure
+    evaluate: Callable[[Array], Any] = problem.evaluate
+    return robustness(evaluate, problem.parameters, best, log=points, progress=progress)

@@ -15,6 +15,8 @@ if TYPE_CHECKING:
     from selfright.calibration.cmaes_search import CmaesSearch
     from selfright.calibration.observation_file import ObservationSet
     from selfright.calibration.pipeline import CalibrationResult
+    from selfright.calibration.robustness import RobustnessTable
+    from selfright.calibration.structure_search import StructureCalibration, StructureSearch
     from selfright.experiments.runners import Runner
 
 from selfright.cli.options import (
@@ -123,7 +125,8 @@ _NoRobustnessOpt = Annotated[
     bool,
     typer.Option(
         "--no-robustness",
-        help="With --search cmaes: skip the misfits at each parameter's neighbouring values.",
+        help="With --search cmaes or optuna: skip the robustness table (the misfits at each "
+        "fitted parameter's neighbouring values; with optuna, the best structure's).",
     ),
 ]
 _ObservationsOpt = Annotated[
@@ -321,20 +324,17 @@ class _SearchFlags(NamedTuple):
             for flag, given in (
                 ("--time-budget-min", self.time_budget_min is not None),
                 ("--population", self.population is not None),
-                ("--no-robustness", not self.robustness),
             ):
                 if given:
                     raise InputError(f"{flag} needs --search cmaes")
+            if not self.robustness:
+                raise InputError("--no-robustness needs --search cmaes or optuna")
             return self
         if self.time_budget_min is not None:
             check_range("--time-budget-min", self.time_budget_min, 0.0, None, lo_open=True)
         if self.name == "optuna":
-            for flag, given in (
-                ("--population", self.population is not None),
-                ("--no-robustness", not self.robustness),
-            ):
-                if given:
-                    raise InputError(f"{flag} needs --search cmaes, not optuna")
+            if self.population is not None:
+                raise InputError("--population needs --search cmaes, not optuna")
             require_extra("search", "--search optuna needs", ("optuna",))
             return self
         if self.population is not None:
@@ -644,7 +644,8 @@ def _calibrate_structures(
 ) -> None:
     """``calibrate --joint --search optuna``: search across the structures of ``bases``, then
     write calibration.json, the best structure's two fitted presets, the log and the
-    convergence figure."""
+    convergence figure, and print the best structure's robustness table unless
+    ``--no-robustness``."""
     from selfright import calibration
     from selfright import presets as preset_registry
     from selfright.calibration import joint as joint_fit
@@ -684,10 +685,14 @@ def _calibrate_structures(
             for b in bases
         ]
         found = calibrate_structures(problems, search, seed=flags.seed, progress=not json_out)
+        table = _structure_robustness(found, search, flags, progress=not json_out)
     result = found.result
     light, heavy = result.to_presets(bases[found.best])
     files = [out / f"{light.morphology.name}.toml", out / f"{heavy.morphology.name}.toml"]
-    text = json_text(found.to_dict())
+    doc = found.to_dict()
+    if table is not None:
+        doc["robustness"] = table.to_dict()
+    text = json_text(doc)
     header = [
         f"{light.morphology.name} as fitted by `selfright calibrate --joint --search optuna`, "
         "the best of the structures searched."
@@ -704,6 +709,26 @@ def _calibrate_structures(
         return
     typer.echo(calibration.format_table((result.check or result.fit).observations()))
     _echo_structures(found.summary(), result, out, search)
+    if table is not None:
+        typer.echo(table.format())
+
+
+def _structure_robustness(
+    found: StructureCalibration[Any],
+    search: StructureSearch,
+    flags: _JointSettings,
+    *,
+    progress: bool,
+) -> RobustnessTable | None:
+    """The best structure's robustness table, its points logged into the search's log; None
+    with ``--no-robustness``."""
+    from selfright.calibration.structure_search import structure_robustness
+
+    if not flags.strategy.robustness:
+        return None
+    return structure_robustness(
+        found.trace, found.problems, search=search, seed=flags.seed, progress=progress
+    )
 
 
 def _echo_structures(
