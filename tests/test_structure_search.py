@@ -251,7 +251,9 @@ def test_calibrate_search_optuna_adds_the_robustness_table_to_a_finished_search(
     assert r.exit_code == 0, r.output
     assert "robustness" not in json.loads(r.stdout)
     before = (out / LOG_NAME).read_text().splitlines()
-    assert len(before) == 3 and all(json.loads(line).get("stage", 0) >= 0 for line in before)
+    assert len(before) == 3
+    for line in before[1:]:  # the search's lines as they were before the table
+        assert set(json.loads(line)) == {"stage", "u", "x", "misfit", "criterion"}
     r = CliRunner().invoke(app, args)
     assert r.exit_code == 0, r.output
     doc = json.loads(r.stdout)

@@ -36,7 +36,13 @@ class PointLog(Protocol):
         ...
 
     def append(self, candidate: Candidate) -> None:
-        """Keep ``candidate``, just evaluated."""
+        """Keep ``candidate``, just evaluated.
+
+        Parameters
+        ----------
+        candidate : Candidate
+            A neighbouring point just evaluated.
+        """
         ...
 
 
