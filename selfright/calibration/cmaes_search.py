@@ -21,9 +21,15 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from selfright import progress as progress_bars
 from selfright.calibration.parameters import ParameterSet
-from selfright.calibration.search import Candidate, E, SearchTrace, score
+from selfright.calibration.search import (
+    Candidate,
+    E,
+    OutOfTime,
+    SearchTrace,
+    score,
+    tracked_run,
+)
 from selfright.calibration.search_log import SearchLog
 from selfright.errors import InputError, check_positive_int, check_range
 
@@ -53,10 +59,6 @@ def default_population(d: int) -> int:
         Parameters searched, >= 1.
     """
     return 4 + int(np.floor(3.0 * np.log(check_positive_int("d", d, lo=1))))
-
-
-class _OutOfTime(Exception):
-    """The time budget is spent."""
 
 
 @dataclass(frozen=True)
@@ -171,17 +173,9 @@ class CmaesSearch:
         seed = check_positive_int("seed", seed, lo=0)
         log = None if self.log is None else SearchLog.open(self.log, self.header(parameters, seed))
         run = _Run(self, evaluate, parameters, log, time.monotonic())
-        bar = progress_bars.track(
-            range(self.budget), description, total=self.budget, enabled=progress, unit="points"
+        stopped = tracked_run(
+            lambda points: run.generations(seed, points), self.budget, description, progress
         )
-        try:
-            stopped = run.generations(seed, iter(bar))
-        except _OutOfTime:
-            stopped = "time"
-        finally:
-            close = getattr(bar, "close", None)
-            if close is not None:
-                close()
         return SearchTrace(tuple(run.history), tuple(run.evaluations), stopped)
 
 
@@ -206,7 +200,7 @@ class _Run:
         if c is None:
             limit = self.search.time_budget
             if limit is not None and self.history and time.monotonic() - self.t0 >= limit:
-                raise _OutOfTime
+                raise OutOfTime
             c, ev = score(self.evaluate, self.parameters, np.asarray(key), stage)
             if self.log is not None:
                 self.log.append(c)

@@ -475,3 +475,37 @@ def __getattr__(name: str) -> object:
     from selfright.calibration import renamed
 
     return renamed.forward(__name__, name)
+
+
+class OutOfTime(Exception):
+    """A search's time budget is spent (raised by its run, caught by :func:`tracked_run`)."""
+
+
+def tracked_run(
+    run: Callable[[Iterator[int]], str], budget: int, description: str, progress: bool
+) -> str:
+    """How a budgeted search stopped: ``run`` given a progress bar's iterator over ``budget``
+    points, ``"time"`` where it raised :class:`OutOfTime`; the bar is closed either way.
+
+    Parameters
+    ----------
+    run : callable
+        The search's loop; returns why it stopped (``"budget"``, ``"converged"``, ...).
+    budget : int
+        Points at most, the bar's total.
+    description : str
+        The bar's label.
+    progress : bool
+        Draw the bar on a terminal.
+    """
+    bar = progress_bars.track(
+        range(budget), description, total=budget, enabled=progress, unit="points"
+    )
+    try:
+        return run(iter(bar))
+    except OutOfTime:
+        return "time"
+    finally:
+        close = getattr(bar, "close", None)
+        if close is not None:
+            close()

@@ -28,17 +28,18 @@ from typing import Any, Generic
 import numpy as np
 import numpy.typing as npt
 
-from selfright import progress as progress_bars
 from selfright.calibration.parameters import ParameterSet, parameter_set
 from selfright.calibration.pipeline import CalibrationProblem, CalibrationResult, run_calibration
 from selfright.calibration.robustness import ROBUSTNESS_STAGE, RobustnessTable, robustness
 from selfright.calibration.search import (
     Candidate,
     E,
+    OutOfTime,
     SearchTrace,
     best_index,
     convergence,
     score,
+    tracked_run,
 )
 from selfright.calibration.search_log import SearchLog
 from selfright.errors import InputError, check_positive_int, check_range
@@ -80,10 +81,6 @@ def same_search_space(a: Morphology, b: Morphology) -> bool:
     fitted_a, var_a = ps.apply(ps.start, a)
     fitted_b, var_b = ps.apply(ps.start, b.replace(name=a.name))
     return fitted_a == fitted_b and var_a == var_b
-
-
-class _OutOfTime(Exception):
-    """The time budget is spent."""
 
 
 @dataclass(frozen=True)
@@ -230,21 +227,12 @@ class StructureSearch:
         structures = [(p.base.name, p.parameters) for p in problems]
         log = None if self.log is None else SearchLog.open(self.log, self.header(structures, seed))
         run = _Run(self, problems, labels, log, time.monotonic())
-        bar = progress_bars.track(
-            range(self.budget),
+        stopped = tracked_run(
+            lambda points: run.trials(seed, points),
+            self.budget,
             "search across structures",
-            total=self.budget,
-            enabled=progress,
-            unit="points",
+            progress,
         )
-        try:
-            stopped = run.trials(seed, iter(bar))
-        except _OutOfTime:
-            stopped = "time"
-        finally:
-            close = getattr(bar, "close", None)
-            if close is not None:
-                close()
         return StructureTrace(labels, tuple(run.history), tuple(run.evaluations), stopped)
 
 
@@ -282,7 +270,7 @@ class _Run(Generic[E]):
         if c is None:
             limit = self.search.time_budget
             if limit is not None and self.history and time.monotonic() - self.t0 >= limit:
-                raise _OutOfTime
+                raise OutOfTime
             problem = self.problems[k]
             evaluate: Callable[[Array], E] = problem.evaluate
             c, ev = score(evaluate, problem.parameters, np.asarray(key), k)
