@@ -124,6 +124,40 @@ def test_the_budgets_and_settings():
         CmaesSearch(3, time_budget=0.0)
 
 
+def test_a_given_start_is_where_the_search_starts_and_the_prior_stays_put(tmp_path):
+    start = PS.from_scaled(TARGET)
+    trace = _search(30, start=tuple(start))
+    assert np.allclose(trace.history[0].x, start, rtol=0, atol=1e-15)
+    assert np.allclose(trace.history[0].u, TARGET, rtol=0, atol=1e-12)
+    # the prior is centred on the parameter set's starting values, not on the given start
+    assert trace.history[0].criterion == pytest.approx(
+        trace.history[0].misfit + 0.5 * PS.prior(TARGET), abs=1e-12
+    )
+    assert PS.prior(TARGET) > 0.01
+    assert _search(30, start=tuple(start)).history == trace.history  # deterministic
+    assert _search(30).history[0].x != trace.history[0].x
+    # a start outside the ranges is clipped into them
+    outside = np.where(np.arange(len(PS.parameters)) % 2 == 0, PS.hi + 1.0, PS.lo - 1.0)
+    clipped = _search(1, start=tuple(outside)).history[0]
+    assert np.allclose(clipped.x, np.where(np.arange(len(outside)) % 2 == 0, PS.hi, PS.lo))
+    # the log records the start, and a log of another start is refused
+    log = tmp_path / LOG_NAME
+    CmaesSearch(5, start=tuple(start), log=log).search(_Bowl(), PS, seed=3, description="t")
+    assert json.loads(log.read_text().splitlines()[0])["start"] == list(start)
+    with pytest.raises(InputError, match="log of another search"):
+        CmaesSearch(5, log=log).search(_Bowl(), PS, seed=3, description="t")
+    assert CmaesSearch(5, start=tuple(start)).settings()["start"] == list(start)
+    assert "start" not in CmaesSearch(5).settings()
+
+
+def test_a_bad_start_is_refused():
+    with pytest.raises(InputError, match="start must have 16 values"):
+        _search(3, start=(0.0, 1.0))
+    for bad in ((), (float("nan"),) * 16, (float("inf"),) * 16):
+        with pytest.raises(InputError, match="start must be one or more finite values"):
+            CmaesSearch(3, start=bad)
+
+
 def test_the_robustness_table_steps_each_field_inside_its_range(tmp_path):
     trace = _search(30)
     best = trace.history[trace.best()]
@@ -181,6 +215,24 @@ def test_calibrate_search_cmaes_writes_the_log_and_the_convergence(tmp_path):
     assert len((out / LOG_NAME).read_text().splitlines()) == 4
 
 
+def test_calibrate_start_from_base_starts_at_the_base_robots_own_values(tmp_path):
+    out = tmp_path / "fit"
+    args = ["calibrate", "--joint", "--quick", "--search", "cmaes", "--budget", "1"]
+    args += ["--start-from-base", "--sigma", "0.05", "--no-robustness", "--out", str(out)]
+    r = cli.invoke(app, [*args, "--json"])
+    assert r.exit_code == 0, r.output
+    doc = json.loads(r.stdout)
+    base = presets.load("robot-83g")
+    own = PS.values_of(base.morphology, base.variation)
+    assert doc["search"]["settings"]["start"] == pytest.approx(list(own), rel=0, abs=0)
+    assert doc["search"]["settings"]["sigma0"] == 0.05
+    header = json.loads((out / LOG_NAME).read_text().splitlines()[0])
+    assert header["start"] == list(own) and header["sigma0"] == 0.05
+    first = json.loads((out / LOG_NAME).read_text().splitlines()[1])
+    assert np.allclose(first["x"], np.clip(own, PS.lo, PS.hi), rtol=0, atol=1e-15)
+    assert not np.allclose(first["x"], PS.start)
+
+
 @pytest.mark.parametrize(
     ("extra", "fragment"),
     [
@@ -190,6 +242,10 @@ def test_calibrate_search_cmaes_writes_the_log_and_the_convergence(tmp_path):
         (["--search", "annealing"], "unknown --search 'annealing'"),
         (["--time-budget-min", "5"], "--time-budget-min needs --search cmaes"),
         (["--search", "cmaes", "--population", "3"], "--population must be an integer"),
+        (["--search", "cmaes", "--sigma", "0"], "--sigma must be in (0, 1]"),
+        (["--search", "cmaes", "--sigma", "1.5"], "--sigma must be in (0, 1]"),
+        (["--sigma", "0.1"], "--sigma needs --search cmaes"),
+        (["--start-from-base"], "--start-from-base needs --search cmaes"),
     ],
 )
 def test_bad_search_flags_are_one_line_exit_2_and_no_file(tmp_path, monkeypatch, extra, fragment):

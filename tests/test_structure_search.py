@@ -311,6 +311,14 @@ def test_robots_that_differ_only_in_fitted_fields_are_one_structure():
             ["--joint", "--search", "optuna", "--structure", "robot-83g", "--population", "6"],
             "--population needs --search cmaes",
         ),
+        (
+            ["--joint", "--search", "optuna", "--structure", "robot-83g", "--sigma", "0.1"],
+            "--sigma needs --search cmaes, not optuna",
+        ),
+        (
+            ["--joint", "--search", "optuna", "--structure", "robot-83g", "--start-from-base"],
+            "--start-from-base needs --search cmaes, not optuna",
+        ),
         (["--no-robustness"], "--no-robustness needs --search cmaes or optuna"),
         (
             ["--joint", "--search", "optuna", "--structure", "robot-83g", "--preset", "robot-83g"],

@@ -2,12 +2,12 @@
 the scaled unit box of a structure's fit ranges, a
 :class:`~selfright.calibration.search.SearchStrategy` beside the staged Sobol search.
 
-It starts at the starting point with a step size of :data:`SIGMA0` (a fraction of each
-parameter's range), lets ``cmaes`` keep its samples inside the box, and minimises the
-criterion J of :func:`~selfright.calibration.search.score`. It is deterministic under its
-seed, stops at its budget of evaluations, at its time budget or when CMA-ES converges, and,
-given a log (:mod:`~selfright.calibration.search_log`), resumes a killed search where it
-stopped.
+It starts at the parameters' starting point, or at a given point such as the base robot's own
+values, with a step size of :data:`SIGMA0` (a fraction of each parameter's range), lets
+``cmaes`` keep its samples inside the box, and minimises the criterion J of
+:func:`~selfright.calibration.search.score`. It is deterministic under its seed, stops at its
+budget of evaluations, at its time budget or when CMA-ES converges, and, given a log
+(:mod:`~selfright.calibration.search_log`), resumes a killed search where it stopped.
 """
 
 from __future__ import annotations
@@ -74,6 +74,10 @@ class CmaesSearch:
         Candidates per generation (>= 4: CMA-ES recombines the better half, at least 2); None: :func:`default_population`.
     sigma : float
         Initial step size in scaled units, in (0, 1].
+    start : tuple of float or None
+        Where the search starts (SI, the parameter set's order), clipped into the fit ranges;
+        None: the set's starting values. The criterion's prior stays centred on the set's
+        starting values either way (docs/calibration.md).
     time_budget : float or None
         Start no evaluation after this much time (s) has passed (the starting point is always
         evaluated); None: no limit.
@@ -88,6 +92,7 @@ class CmaesSearch:
     budget: int
     population_size: int | None = None
     sigma: float = SIGMA0
+    start: tuple[float, ...] | None = None  # SI, the parameter set's order
     time_budget: float | None = None  # s
     log: Path | None = None
     context: Mapping[str, object] = field(default_factory=dict)
@@ -97,13 +102,19 @@ class CmaesSearch:
         if self.population_size is not None:
             check_positive_int("population_size", self.population_size, lo=4)
         check_range("sigma", self.sigma, 0.0, 1.0, lo_open=True)
+        if self.start is not None:
+            values = tuple(float(v) for v in self.start)
+            if not values or not all(np.isfinite(values)):
+                raise InputError("start must be one or more finite values (SI)")
+            object.__setattr__(self, "start", values)
         if self.time_budget is not None:
             check_range("time_budget", self.time_budget, 0.0, None, lo_open=True, unit="s")
 
     def method(self) -> str:
         """The search in words, for ``calibration.json``."""
+        origin = "the starting point" if self.start is None else "the given start"
         return (
-            "CMA-ES in the unit box of the fit ranges, from the starting point; stops at the "
+            f"CMA-ES in the unit box of the fit ranges, from {origin}; stops at the "
             "budget, the time budget or convergence"
         )
 
@@ -112,6 +123,7 @@ class CmaesSearch:
         return {
             "population_size": self.population_size,
             "sigma0": self.sigma,
+            **({} if self.start is None else {"start": list(self.start)}),
             "budget": self.budget,
             "time_budget_s": self.time_budget,
             "cmaes_version": cmaes_package().__version__,
@@ -137,6 +149,7 @@ class CmaesSearch:
             "structure": parameters.name,
             "parameters": [[p.name, p.lo, p.hi, p.start] for p in parameters.parameters],
             "context": dict(self.context),
+            **({} if self.start is None else {"start": list(self.start)}),
         }
 
     def search(
@@ -171,6 +184,11 @@ class CmaesSearch:
             back from the log, are None.
         """
         seed = check_positive_int("seed", seed, lo=0)
+        if self.start is not None and len(self.start) != len(parameters.parameters):
+            raise InputError(
+                f"start must have {len(parameters.parameters)} values, one per parameter of "
+                f"{parameters.name}, got {len(self.start)}"
+            )
         log = None if self.log is None else SearchLog.open(self.log, self.header(parameters, seed))
         run = _Run(self, evaluate, parameters, log, time.monotonic())
         stopped = tracked_run(
@@ -220,7 +238,7 @@ class _Run:
         cma = cmaes_package().CMA
         p = self.parameters
         d = len(p.parameters)
-        u0 = np.clip(p.to_scaled(p.start), 0.0, 1.0)
+        u0 = np.clip(p.to_scaled(p.start if self.search.start is None else self.search.start), 0, 1)
         next(ticks, None)
         self.candidate(u0, 0)
         opt = cma(

@@ -121,6 +121,23 @@ _PopulationOpt = Annotated[
         help="With --search cmaes: candidates per generation, >= 4 (default 4 + 3 ln d).",
     ),
 ]
+_SigmaOpt = Annotated[
+    float | None,
+    typer.Option(
+        "--sigma",
+        help="With --search cmaes: CMA-ES's initial step size, a fraction of each fit range, "
+        "in (0, 1] (default 0.2).",
+    ),
+]
+_StartFromBaseOpt = Annotated[
+    bool,
+    typer.Option(
+        "--start-from-base",
+        help="With --search cmaes: start at the base robot's own values of the fitted "
+        "parameters (clipped into their ranges), such as an earlier fit's preset file, instead "
+        "of the parameters' starting values; the prior stays centred on the latter.",
+    ),
+]
 _NoRobustnessOpt = Annotated[
     bool,
     typer.Option(
@@ -172,6 +189,8 @@ def calibrate(
     search: _SearchOpt = "staged",
     time_budget_min: _TimeBudgetOpt = None,
     population: _PopulationOpt = None,
+    sigma: _SigmaOpt = None,
+    start_from_base: _StartFromBaseOpt = False,
     no_robustness: _NoRobustnessOpt = False,
     structure: _StructureOpt = None,
     preset: PresetOpt = None,
@@ -183,7 +202,9 @@ def calibrate(
     """Fit a robot's unknown parameters to the physical robot's observations."""
     from selfright.calibration.observation_file import read_observations
 
-    strategy = _SearchFlags(search, time_budget_min, population, not no_robustness).checked()
+    strategy = _SearchFlags(
+        search, time_budget_min, population, not no_robustness, sigma, start_from_base
+    ).checked()
     obs = None if observations is None else read_observations(observations)
     if check_only and not joint:
         raise InputError("--check-only needs --joint")
@@ -238,6 +259,7 @@ def _calibrate_symmetric(
     """``calibrate``: the symmetric protocol of ``base``, then calibration.json and the preset."""
     from selfright import calibration
     from selfright import presets as preset_registry
+    from selfright.calibration.parameters import PITCH_THEN_ROLL
 
     settings: dict[str, Any] = (
         dict(calibration.QUICK)
@@ -260,7 +282,10 @@ def _calibrate_symmetric(
     name = base.morphology.name
     preset_file = out / f"{name}.toml" if preset_file is None else preset_file
     context = {"calibration": "symmetric", "base": base.morphology, "obs": obs, **settings}
-    search = flags.strategy.build(out, settings["budget"], context)
+    own = None
+    if flags.strategy.start_from_base:
+        own = PITCH_THEN_ROLL.values_of(base.morphology, base.variation)
+    search = flags.strategy.build(out, settings["budget"], context, own)
     result = calibration.calibrate(
         base.morphology,
         seed=flags.seed,
@@ -316,6 +341,8 @@ class _SearchFlags(NamedTuple):
     time_budget_min: float | None
     population: int | None
     robustness: bool
+    sigma: float | None = None
+    start_from_base: bool = False
 
     def checked(self) -> _SearchFlags:
         """These flags, checked before anything runs (one-line errors)."""
@@ -324,6 +351,8 @@ class _SearchFlags(NamedTuple):
             for flag, given in (
                 ("--time-budget-min", self.time_budget_min is not None),
                 ("--population", self.population is not None),
+                ("--sigma", self.sigma is not None),
+                ("--start-from-base", self.start_from_base),
             ):
                 if given:
                     raise InputError(f"{flag} needs --search cmaes")
@@ -333,16 +362,29 @@ class _SearchFlags(NamedTuple):
         if self.time_budget_min is not None:
             check_range("--time-budget-min", self.time_budget_min, 0.0, None, lo_open=True)
         if self.name == "optuna":
-            if self.population is not None:
-                raise InputError("--population needs --search cmaes, not optuna")
+            for flag, given in (
+                ("--population", self.population is not None),
+                ("--sigma", self.sigma is not None),
+                ("--start-from-base", self.start_from_base),
+            ):
+                if given:
+                    raise InputError(f"{flag} needs --search cmaes, not optuna")
             require_extra("search", "--search optuna needs", ("optuna",))
             return self
         if self.population is not None:
             check_positive_int("--population", self.population, lo=4, hi=10_000)
+        if self.sigma is not None:
+            check_range("--sigma", self.sigma, 0.0, 1.0, lo_open=True)
         require_extra("search", "--search cmaes needs", ("cmaes",))
         return self
 
-    def build(self, out: Path, budget: int, context: dict[str, object]) -> CmaesSearch | None:
+    def build(
+        self,
+        out: Path,
+        budget: int,
+        context: dict[str, object],
+        base_values: Any = None,
+    ) -> CmaesSearch | None:
         """The strategy of these flags for ``budget`` evaluations, logging into ``out``; None
         for the staged search (each calibration's default).
 
@@ -354,10 +396,13 @@ class _SearchFlags(NamedTuple):
             Evaluations at most.
         context : dict
             What the objective is; its digest goes into the log's header.
+        base_values : array_like, optional
+            The base robot's own values of the fitted parameters (SI), where
+            ``--start-from-base`` starts.
         """
         if self.name == "staged":
             return None
-        from selfright.calibration.cmaes_search import CmaesSearch
+        from selfright.calibration.cmaes_search import SIGMA0, CmaesSearch
         from selfright.calibration.search_log import LOG_NAME
 
         digest = hashlib.sha256(repr(sorted(context.items())).encode()).hexdigest()
@@ -365,6 +410,8 @@ class _SearchFlags(NamedTuple):
         return CmaesSearch(
             budget,
             population_size=self.population,
+            sigma=SIGMA0 if self.sigma is None else self.sigma,
+            start=tuple(base_values) if self.start_from_base else None,
             time_budget=None if minutes is None else 60.0 * minutes,
             log=out / LOG_NAME,
             context={"problem_sha256": digest},
@@ -463,11 +510,15 @@ def _calibrate_joint(
     from selfright import calibration
     from selfright import presets as preset_registry
     from selfright.calibration import joint as joint_fit
+    from selfright.calibration.parameters import parameter_set
 
     grid, budget = _joint_grid_and_budget(flags, obs)
     output_folder("--out", out)
     context = {"calibration": "joint", "base": base.morphology, "obs": obs, "grid": grid}
-    search = flags.strategy.build(out, budget, {**context, "check": not flags.quick})
+    own = None
+    if flags.strategy.start_from_base:
+        own = parameter_set(base.morphology).values_of(base.morphology, base.variation)
+    search = flags.strategy.build(out, budget, {**context, "check": not flags.quick}, own)
     with runner:
         result = joint_fit.calibrate_joint(
             base.morphology,
