@@ -466,17 +466,6 @@ def staged_search(
     return SearchTrace(tuple(history), tuple(evaluations), stopped[0])
 
 
-# ---------------------------------------------------------------------------------------------
-# Names of the previous release
-
-
-def __getattr__(name: str) -> object:
-    """The previous release's names of this module, with a :class:`DeprecationWarning`."""
-    from selfright.calibration import renamed
-
-    return renamed.forward(__name__, name)
-
-
 class OutOfTime(Exception):
     """A search's time budget is spent (raised by its run, caught by :func:`tracked_run`)."""
 
@@ -509,3 +498,14 @@ def tracked_run(
         close = getattr(bar, "close", None)
         if close is not None:
             close()
+
+
+# ---------------------------------------------------------------------------------------------
+# Names of the previous release
+
+
+def __getattr__(name: str) -> object:
+    """The previous release's names of this module, with a :class:`DeprecationWarning`."""
+    from selfright.calibration import renamed
+
+    return renamed.forward(__name__, name)

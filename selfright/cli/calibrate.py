@@ -14,6 +14,7 @@ if TYPE_CHECKING:
     from selfright import presets as preset_registry
     from selfright.calibration.cmaes_search import CmaesSearch
     from selfright.calibration.observation_file import ObservationSet
+    from selfright.calibration.parameters import ParameterSet
     from selfright.calibration.pipeline import CalibrationResult
     from selfright.calibration.robustness import RobustnessTable
     from selfright.calibration.structure_search import StructureCalibration, StructureSearch
@@ -282,10 +283,7 @@ def _calibrate_symmetric(
     name = base.morphology.name
     preset_file = out / f"{name}.toml" if preset_file is None else preset_file
     context = {"calibration": "symmetric", "base": base.morphology, "obs": obs, **settings}
-    own = None
-    if flags.strategy.start_from_base:
-        own = PITCH_THEN_ROLL.values_of(base.morphology, base.variation)
-    search = flags.strategy.build(out, settings["budget"], context, own)
+    search = flags.strategy.build(out, settings["budget"], context, PITCH_THEN_ROLL, base)
     result = calibration.calibrate(
         base.morphology,
         seed=flags.seed,
@@ -383,7 +381,8 @@ class _SearchFlags(NamedTuple):
         out: Path,
         budget: int,
         context: dict[str, object],
-        base_values: Any = None,
+        parameters: ParameterSet,
+        base: preset_registry.Preset,
     ) -> CmaesSearch | None:
         """The strategy of these flags for ``budget`` evaluations, logging into ``out``; None
         for the staged search (each calibration's default).
@@ -396,9 +395,10 @@ class _SearchFlags(NamedTuple):
             Evaluations at most.
         context : dict
             What the objective is; its digest goes into the log's header.
-        base_values : array_like, optional
-            The base robot's own values of the fitted parameters (SI), where
-            ``--start-from-base`` starts.
+        parameters : ParameterSet
+            The fitted parameters.
+        base : Preset
+            The base robot, whose own values of ``parameters`` ``--start-from-base`` starts at.
         """
         if self.name == "staged":
             return None
@@ -411,7 +411,9 @@ class _SearchFlags(NamedTuple):
             budget,
             population_size=self.population,
             sigma=SIGMA0 if self.sigma is None else self.sigma,
-            start=tuple(base_values) if self.start_from_base else None,
+            start=tuple(parameters.values_of(base.morphology, base.variation))
+            if self.start_from_base
+            else None,
             time_budget=None if minutes is None else 60.0 * minutes,
             log=out / LOG_NAME,
             context={"problem_sha256": digest},
@@ -515,10 +517,8 @@ def _calibrate_joint(
     grid, budget = _joint_grid_and_budget(flags, obs)
     output_folder("--out", out)
     context = {"calibration": "joint", "base": base.morphology, "obs": obs, "grid": grid}
-    own = None
-    if flags.strategy.start_from_base:
-        own = parameter_set(base.morphology).values_of(base.morphology, base.variation)
-    search = flags.strategy.build(out, budget, {**context, "check": not flags.quick}, own)
+    fitted = parameter_set(base.morphology)
+    search = flags.strategy.build(out, budget, {**context, "check": not flags.quick}, fitted, base)
     with runner:
         result = joint_fit.calibrate_joint(
             base.morphology,
